@@ -1,0 +1,62 @@
+"""`oim bake`: the six maps as PNG files, an atlas preview and the per-map statistics."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+from app.compose import save_png
+from app.core.passes import MAP_NAMES
+from app.gl.bake import MAP_FORMATS, atlas_preview, bake_oim_maps
+from app.gl.context import create_headless_context
+from app.pipeline import prepare_model
+
+MAP_FILE_NAMES = tuple(name.replace("+", "pos").replace("-", "neg") for name in MAP_NAMES)  # Nxpos.png, ...
+
+
+def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_faces: int, unwrap_timeout_s: float) -> dict:
+    dtype = MAP_FORMATS[storage]
+    columns = (TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn())
+    with Progress(*columns, transient=False) as progress:
+        task = progress.add_task("loading and unwrapping", total=4)
+        prepared = prepare_model(model, max_faces=max_faces, unwrap_timeout_s=unwrap_timeout_s)
+        progress.update(task, advance=1, description=f"baking {map_size}x{map_size}")
+        ctx = create_headless_context()
+        try:
+            start = time.perf_counter()
+            maps = bake_oim_maps(ctx, prepared.model, map_size)
+            bake_s = time.perf_counter() - start
+        finally:
+            ctx.release()
+        progress.update(task, advance=1, description="writing maps")
+        stored = maps.stored(dtype)
+        for name, plane in zip(MAP_FILE_NAMES, stored):
+            image = plane[::-1]  # PNG rows go top down; v = 1 is at the top
+            if dtype != "f1":
+                image = np.round(np.clip(image.astype(np.float64), 0, 1) * 65535).astype(np.uint16)
+            save_png(out / f"{name}.png", image) if dtype == "f1" else _save_png16(out / f"{name}.png", image)
+        if dtype == "f4":
+            np.savez_compressed(out / "maps.npz", **{name: plane for name, plane in zip(MAP_FILE_NAMES, stored)})
+        progress.update(task, advance=1, description="writing atlas preview")
+        save_png(out / "atlas.png", atlas_preview(maps))
+        report = {
+            "model": prepared.model.path, "faces": int(len(prepared.model.faces)), "map_size": map_size, "storage": storage,
+            "uv_source": prepared.atlas.source, "uv_note": prepared.atlas.note,
+            "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},
+            "texels_covered": float(maps.covered.mean()),
+            "maps": {stat.name: {"max": stat.max_value, "mean": stat.mean_value} for stat in maps.statistics(dtype)},
+        }
+        (out / "maps.json").write_text(json.dumps(report, indent=2) + "\n")
+        progress.update(task, advance=1, description=f"wrote {out}/ (bake {bake_s:.3f} s, {prepared.atlas.source} UVs)")
+    return report
+
+
+def _save_png16(path: Path, pixels: np.ndarray) -> None:
+    from PIL import Image
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(pixels, mode="I;16").save(path)

@@ -1,0 +1,159 @@
+"""The `oim` command. Heavy modules are imported inside each sub-command, so start-up stays short."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from app.core.camera import OrbitCamera
+from app.core.light import DEFAULT_LIGHT_COLOUR, DEFAULT_LIGHT_WORLD, DEFAULT_MATERIAL_COLOUR
+from app.errors import OimError
+
+MODES = ("vertex", "oim", "reference", "all")
+
+
+def _floats(count: int, what: str):
+    def parse(text: str) -> tuple[float, ...]:
+        try:
+            values = tuple(float(part) for part in text.replace(" ", "").split(","))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} must be {count} numbers separated by commas, got '{text}'") from None
+        if len(values) != count:
+            raise argparse.ArgumentTypeError(f"{what} must be {count} numbers separated by commas, got '{text}'")
+        return values
+
+    return parse
+
+
+def _image_size(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(part) for part in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must look like 800x600, got '{text}'") from None
+    if not (16 <= width <= 8192 and 16 <= height <= 8192):
+        raise argparse.ArgumentTypeError(f"size must be from 16 to 8192 pixels a side, got '{text}'")
+    return width, height
+
+
+def _map_size(text: str) -> int:
+    from app.gl.bake import MAP_SIZES
+
+    try:
+        size = int(text)
+    except ValueError:
+        size = -1
+    if size not in MAP_SIZES:
+        raise argparse.ArgumentTypeError(f"map size must be one of {', '.join(map(str, MAP_SIZES))}, got '{text}'")
+    return size
+
+
+def _add_model_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("model", nargs="?", help="model file (OBJ, PLY, STL, OFF, GLB/glTF, ...); default: the bundled Stanford bunny")
+    parser.add_argument("--max-faces", type=int, default=4_000_000, help="refuse models with more faces (default 4,000,000)")
+    parser.add_argument("--map-size", type=_map_size, default=1024, help="illumination map size, a power of two from 64 to 4096 (default 1024)")
+    parser.add_argument("--unwrap-timeout", type=float, default=60.0, metavar="SECONDS",
+                        help="give xatlas this long before falling back to a grid atlas (default 60)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="oim", description="Orthogonal Illumination Maps: bake, render and compare multipass lighting.")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    view = commands.add_parser("view", help="interactive viewer (the default command)")
+    _add_model_options(view)
+
+    shot = commands.add_parser("shot", help="render headless (EGL) to PNG, with error metrics")
+    _add_model_options(shot)
+    shot.add_argument("--light", type=_floats(3, "--light"), default=DEFAULT_LIGHT_WORLD, metavar="X,Y,Z",
+                      help="direction towards the light in world space, normalised (default %(default)s)")
+    shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=DEFAULT_LIGHT_COLOUR, metavar="R,G,B")
+    shot.add_argument("--material-colour", type=_floats(3, "--material-colour"), default=DEFAULT_MATERIAL_COLOUR, metavar="R,G,B")
+    shot.add_argument("--mode", choices=MODES, default="all", help="which render to write to --out (default all, side by side)")
+    shot.add_argument("--size", type=_image_size, default=(800, 800), metavar="WxH", help="image size (default 800x800)")
+    shot.add_argument("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given)")
+    shot.add_argument("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png, mask.png, metrics.json")
+    shot.add_argument("--passes", action="store_true", help="also write a contact sheet of the framebuffer after each OIM pass")
+    shot.add_argument("--precision", choices=("8bit", "16f", "32f"), default="8bit",
+                      help="8bit: RGBA8 as in 1999 (default); 16f: RGBA16F accumulation; 32f: float maps and target")
+    shot.add_argument("--filtering", choices=("nearest", "bilinear", "mipmap"), default="bilinear", help="map filtering (default bilinear)")
+    shot.add_argument("--order", choices=("additive-first", "subtractive-first"), default="additive-first",
+                      help="OIM pass order; subtractive-first shows what the clamp does to a naive order")
+    shot.add_argument("--yaw", type=float, default=OrbitCamera.yaw_deg, help="camera yaw in degrees around +Y (default %(default)s)")
+    shot.add_argument("--pitch", type=float, default=OrbitCamera.pitch_deg, help="camera pitch in degrees (default %(default)s)")
+
+    bake = commands.add_parser("bake", help="bake the six maps to PNGs plus an atlas preview")
+    _add_model_options(bake)
+    bake.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder to write the maps into")
+    bake.add_argument("--format", choices=("8", "16f", "32f"), default="8",
+                      help="map storage: 8-bit PNG (default); 16f: 16-bit PNG; 32f: 16-bit PNG plus float32 maps.npz")
+
+    for name, text in (("bench", "sweep run time against error"), ("stress", "numerical stress test")):
+        commands.add_parser(name, help=text).add_argument("rest", nargs=argparse.REMAINDER)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command in (None, "view"):
+            raise OimError("the interactive viewer is not built yet; render headless with `oim shot` "
+                           "(for example `oim shot --mode all --out bunny.png`)")
+        if args.command == "shot":
+            return _shot(args)
+        if args.command == "bake":
+            return _bake(args)
+        raise OimError(f"`oim {args.command}` is not built yet")
+    except OimError as error:
+        if args.debug:
+            raise
+        print(f"oim: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("oim: interrupted", file=sys.stderr)
+        return 130
+
+
+def _shot(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from app.core.light import unit_light_direction
+    from app.core.passes import PassOrder
+    from app.gl.scene import Lighting
+    from app.shot import ShotOptions, run_shot
+
+    light = unit_light_direction(args.light)
+    options = ShotOptions(
+        model=args.model,
+        lighting=Lighting(tuple(light), args.light_colour, args.material_colour, PassOrder(args.order)),
+        mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
+        map_size=args.map_size, precision=args.precision, filtering=args.filtering,
+        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=args.pitch), max_faces=args.max_faces,
+        unwrap_timeout_s=args.unwrap_timeout,
+    )
+    console = Console(stderr=True)
+    with console.status("oim shot") as status:
+        metrics = run_shot(options, status=lambda message: status.update(f"oim shot: {message}"))
+    written = [str(p) for p in ([options.out or Path("oim-shot.png")] if options.out or not options.out_dir else [])]
+    if options.out_dir:
+        written.append(f"{options.out_dir}/")
+    for name, values in metrics["modes"].items():
+        console.print(f"{name:>9}: max {values['max_lsb']:6.2f}  RMSE {values['rmse_lsb']:5.2f}  "
+                      f"p99 {values['p99_lsb']:5.2f} LSB  {values['frame_ms']:6.2f} ms", highlight=False)
+    console.print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
+                  f"{len(metrics['oim']['passes'])} OIM passes)", highlight=False)
+    return 0
+
+
+def _bake(args: argparse.Namespace) -> int:
+    from app.bake_command import run_bake
+
+    run_bake(args.model, args.out, map_size=args.map_size, storage=args.format,
+             max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

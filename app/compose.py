@@ -1,0 +1,44 @@
+"""Labelled side-by-side pictures and contact sheets (GL-free, Pillow)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+
+def to_uint8(image: np.ndarray) -> np.ndarray:
+    """(H, W, 3) floats in [0, 1] (already 8-bit values) to uint8, exactly."""
+    return np.round(np.clip(image, 0.0, 1.0) * 255.0).astype(np.uint8)
+
+
+def save_png(path: Path, pixels: np.ndarray) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(pixels if pixels.dtype == np.uint8 else to_uint8(pixels)).save(path)
+    return path
+
+
+def _font(size: int) -> ImageFont.ImageFont:
+    return ImageFont.load_default(size=size)
+
+
+def labelled_row(tiles: list[tuple[np.ndarray, list[str]]], columns: int | None = None) -> np.ndarray:
+    """Tiles (uint8 (H, W, 3) of one size, lines of caption) on a grid, each caption under its tile."""
+    height, width = tiles[0][0].shape[:2]
+    font_size = max(12, width // 32)
+    line_height = int(font_size * 1.3)
+    caption = line_height * max(len(lines) for _, lines in tiles) + font_size // 2
+    columns = columns or len(tiles)
+    rows = (len(tiles) + columns - 1) // columns
+    gap = 4
+    sheet = Image.new("RGB", (columns * width + (columns - 1) * gap, rows * (height + caption) + (rows - 1) * gap), (24, 24, 24))
+    draw = ImageDraw.Draw(sheet)
+    font = _font(font_size)
+    for index, (pixels, lines) in enumerate(tiles):
+        x = (index % columns) * (width + gap)
+        y = (index // columns) * (height + caption + gap)
+        sheet.paste(Image.fromarray(pixels), (x, y))
+        for row, text in enumerate(lines):
+            draw.text((x + font_size // 2, y + height + font_size // 4 + row * line_height), text, fill=(235, 235, 235), font=font)
+    return np.asarray(sheet)

@@ -1,0 +1,228 @@
+"""The UV atlas the maps are baked into: the model's own UVs when usable, else xatlas, else a grid.
+
+GL-free. xatlas runs in a child process (`app.core.unwrap_worker`) because its Python bindings can
+segfault and never release the GIL; a crash or a timeout there falls back to `grid_atlas`, a
+parametrization that always succeeds. Results are cached on disk as `.npz` without pickle.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from app.core.model import Model
+
+ATLAS_FORMAT = 1  # bump when the cached arrays or their meaning change
+XATLAS_RESOLUTION = 1024  # xatlas packs charts for this many texels...
+XATLAS_PADDING = 4  # ...with this many texels between charts
+DEFAULT_UNWRAP_TIMEOUT_S = 60.0
+OVERLAP_CHECK_SIZE = 512
+OVERLAP_TOLERANCE = 0.001  # fraction of covered texels that may be covered twice (rounding at shared edges)
+
+
+@dataclass(frozen=True)
+class AtlasInfo:
+    source: str  # "model", "xatlas" or "grid"
+    note: str  # why this source, in words (shown to the user)
+    seconds: float
+    cached: bool
+
+
+def prepare_atlas(
+    model: Model, *, cache_dir: Path | None = None, timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S
+) -> tuple[Model, AtlasInfo]:
+    """Return the model with per-vertex UVs for baking, and where they came from."""
+    start = time.perf_counter()
+    if model.uvs is not None:
+        reason = uv_atlas_problem(model.uvs, model.faces)
+        if reason is None:
+            return model, AtlasInfo("model", "the model's own UVs", time.perf_counter() - start, cached=False)
+        why_not_own = f"the model's UVs are unusable ({reason}); "
+    else:
+        why_not_own = ""
+
+    cache_file = _cache_path(model, cache_dir)
+    cached = _read_cache(cache_file, model)
+    if cached is not None:
+        vertex_map, faces, uvs, source, note = cached
+        return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, time.perf_counter() - start, True)
+
+    try:
+        vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s)
+        source, note = "xatlas", why_not_own + "unwrapped with xatlas"
+    except UnwrapFailed as failure:
+        vertex_map, faces, uvs = grid_atlas(model.faces)
+        source, note = "grid", why_not_own + f"xatlas {failure}; fell back to one grid cell per pair of triangles"
+    _write_cache(cache_file, vertex_map, faces, uvs, source, note)
+    return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, time.perf_counter() - start, False)
+
+
+class UnwrapFailed(Exception):
+    """xatlas crashed, timed out or returned nonsense; the message says which."""
+
+
+def unwrap_with_xatlas(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Run xatlas in a child process so that its segfaults and hangs cannot take this one down."""
+    with tempfile.TemporaryDirectory(prefix="oim-unwrap-") as scratch:
+        request, answer = Path(scratch) / "mesh.npz", Path(scratch) / "atlas.npz"
+        np.savez(request, positions=model.positions, normals=model.normals, faces=model.faces,
+                 resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING)
+        try:
+            run = subprocess.run(
+                [sys.executable, "-m", "app.core.unwrap_worker", str(request), str(answer)],
+                capture_output=True, timeout=timeout_s, cwd=Path(__file__).resolve().parents[2],
+            )
+        except subprocess.TimeoutExpired:
+            raise UnwrapFailed(f"took longer than {timeout_s:g} s") from None
+        if run.returncode != 0:
+            last_line = (run.stderr.decode(errors="replace").strip().splitlines() or [""])[-1]
+            how = f"crashed (signal {-run.returncode})" if run.returncode < 0 else f"failed (exit {run.returncode}: {last_line})"
+            raise UnwrapFailed(how)
+        try:
+            with np.load(answer, allow_pickle=False) as result:
+                vertex_map, faces, uvs = result["vertex_map"], result["faces"], result["uvs"]
+        except (OSError, KeyError, ValueError) as error:
+            raise UnwrapFailed(f"gave an unreadable result ({error})") from None
+    problem = _atlas_arrays_problem(vertex_map, faces, uvs, len(model.positions))
+    if problem is not None or len(faces) != len(model.faces):
+        raise UnwrapFailed(f"gave an invalid atlas ({problem or 'face count changed'})")
+    return vertex_map, faces, uvs
+
+
+def grid_atlas(faces: np.ndarray, gap: float = 0.08) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pair triangles into square cells on a grid: always succeeds, never overlaps.
+
+    Each triangle gets its own three vertices (vertex_map repeats the originals, so normals stay
+    smooth); the lower-left and upper-right halves of a cell hold two triangles with `gap` (a
+    fraction of the cell) between them and around them, so each can be dilated on its own.
+    """
+    count = len(faces)
+    side = int(np.ceil(np.sqrt((count + 1) // 2)))
+    cell = np.arange(count) // 2
+    origin = np.stack([cell % side, cell // side], axis=1).astype(np.float64)
+    t = gap
+    lower = np.array([[t, t], [1 - 2 * t, t], [t, 1 - 2 * t]])
+    upper = np.array([[1 - t, 2 * t], [1 - t, 1 - t], [2 * t, 1 - t]])
+    corners = np.where((np.arange(count) % 2 == 0)[:, None, None], lower, upper)  # (F, 3, 2)
+    uvs = ((origin[:, None, :] + corners) / side).reshape(-1, 2)
+    vertex_map = np.asarray(faces, dtype=np.uint32).reshape(-1)
+    new_faces = np.arange(3 * count, dtype=np.uint32).reshape(-1, 3)
+    return vertex_map, new_faces, uvs.astype(np.float32)
+
+
+def uv_atlas_problem(uvs: np.ndarray, faces: np.ndarray) -> str | None:
+    """Why these UVs cannot hold the maps (outside [0,1], collapsed or overlapping charts), or None."""
+    if not np.isfinite(uvs).all():
+        return "non-finite UVs"
+    if uvs.min() < -1e-6 or uvs.max() > 1 + 1e-6:
+        return f"UVs outside [0, 1] (from {uvs.min():.3g} to {uvs.max():.3g}), so texels repeat"
+    corners = uvs[faces].astype(np.float64)
+    area = np.abs(_cross2(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])) / 2
+    collapsed = float((area < 1e-12).mean())
+    if collapsed > 0.01:
+        return f"{collapsed:.0%} of the faces have zero area in UV space"
+    coverage = uv_coverage(uvs, faces, OVERLAP_CHECK_SIZE)
+    covered = np.count_nonzero(coverage)
+    overlapped = np.count_nonzero(coverage > 1)
+    if covered == 0 or overlapped > OVERLAP_TOLERANCE * covered:
+        return f"charts overlap on {overlapped / max(covered, 1):.1%} of the covered texels"
+    return None
+
+
+def uv_coverage(uvs: np.ndarray, faces: np.ndarray, size: int) -> np.ndarray:
+    """How many triangles strictly contain each texel centre of a size x size grid: (size, size) int32.
+
+    Vectorised by bucketing triangles on the size of their bounding box, so a mesh of 100k small
+    triangles costs a few numpy operations rather than 100k Python iterations.
+    """
+    triangles = uvs[faces].astype(np.float64) * size  # (F, 3, 2) in texels
+    low = np.floor(triangles.min(axis=1) - 0.5).astype(np.int64)
+    high = np.ceil(triangles.max(axis=1) - 0.5).astype(np.int64)
+    extent = (high - low + 1).max(axis=1)
+    counts = np.zeros(size * size, dtype=np.int64)
+    bucket = 1
+    while bucket // 2 < extent.max(initial=0):
+        chosen = np.flatnonzero((extent <= bucket) & (extent > bucket // 2))
+        offsets = np.stack(np.meshgrid(np.arange(bucket), np.arange(bucket), indexing="ij"), -1).reshape(-1, 2)
+        chunk = max(1, (1 << 22) // len(offsets))
+        for begin in range(0, len(chosen), chunk):
+            part = chosen[begin:begin + chunk]
+            texel = low[part, None, :] + offsets[None]  # (n, k, 2)
+            centre = texel + 0.5
+            a, b, c = (triangles[part, i, None, :] for i in range(3))
+            w0, w1, w2 = _cross2(b - a, centre - a), _cross2(c - b, centre - b), _cross2(a - c, centre - c)
+            inside = ((w0 > 0) & (w1 > 0) & (w2 > 0)) | ((w0 < 0) & (w1 < 0) & (w2 < 0))
+            inside &= (texel >= 0).all(-1) & (texel < size).all(-1)
+            flat = texel[..., 1] * size + texel[..., 0]
+            counts += np.bincount(flat[inside], minlength=size * size)
+        bucket *= 2
+    return counts.reshape(size, size).astype(np.int32)
+
+
+def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def cache_directory() -> Path:
+    """`$OIM_CACHE_DIR`, else `$XDG_CACHE_HOME/oim-viewer`, else `~/.cache/oim-viewer`."""
+    if os.environ.get("OIM_CACHE_DIR"):
+        return Path(os.environ["OIM_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "oim-viewer"
+
+
+def _cache_path(model: Model, cache_dir: Path | None) -> Path:
+    digest = hashlib.sha256()
+    for array in (model.positions, model.normals, model.faces):
+        digest.update(np.ascontiguousarray(array).tobytes())
+    settings = {"format": ATLAS_FORMAT, "xatlas_resolution": XATLAS_RESOLUTION, "xatlas_padding": XATLAS_PADDING}
+    digest.update(json.dumps(settings, sort_keys=True).encode())
+    return (cache_dir or cache_directory()) / f"atlas-{digest.hexdigest()[:32]}.npz"
+
+
+def _read_cache(path: Path, model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, str, str] | None:
+    """The cached atlas, or None when absent or corrupt (a corrupt entry is deleted and rebuilt)."""
+    if not path.exists():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as entry:
+            vertex_map, faces, uvs = entry["vertex_map"], entry["faces"], entry["uvs"]
+            source, note = str(entry["source"]), str(entry["note"])
+        problem = _atlas_arrays_problem(vertex_map, faces, uvs, len(model.positions))
+        if problem is None and len(faces) == len(model.faces):
+            return vertex_map, faces, uvs, source, note
+    except Exception:  # a truncated or foreign file can fail in zipfile, numpy or the checks alike
+        pass
+    path.unlink(missing_ok=True)
+    return None
+
+
+def _write_cache(path: Path, vertex_map, faces, uvs, source: str, note: str) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".tmp", delete=False) as stream:
+            np.savez(stream, vertex_map=vertex_map, faces=faces, uvs=uvs, source=np.str_(source), note=np.str_(note))
+        os.replace(stream.name, path)  # atomic: a reader never sees half an entry
+    except OSError:
+        pass  # a read-only cache only costs time
+
+
+def _atlas_arrays_problem(vertex_map, faces, uvs, vertex_count: int) -> str | None:
+    if vertex_map.ndim != 1 or faces.ndim != 2 or faces.shape[1:] != (3,) or uvs.shape != (len(vertex_map), 2):
+        return "wrong array shapes"
+    if len(vertex_map) and (vertex_map.min() < 0 or vertex_map.max() >= vertex_count):
+        return "vertex map out of range"
+    if len(faces) and (faces.min() < 0 or faces.max() >= len(vertex_map)):
+        return "face indices out of range"
+    if not np.isfinite(uvs).all() or uvs.min() < -1e-6 or uvs.max() > 1 + 1e-6:
+        return "UVs outside [0, 1]"
+    return None

@@ -1,0 +1,73 @@
+"""CPU emulation of the OIM passes: the same plan, the same texels, the same rounding and clamping.
+
+It is the independent check of the GPU executor, and the place where the error of the blending
+arithmetic can be studied without any GL: give it the exact map values a pixel reads and it
+returns what the framebuffer holds after each pass.
+"""
+
+from __future__ import annotations
+
+from typing import Iterator, Sequence
+
+import numpy as np
+
+from app.core.passes import PassStep
+from app.core.precision import PrecisionModel, TargetFormat, quantise_unorm8
+
+
+def pass_colour(step: PassStep, precision: PrecisionModel) -> np.ndarray:
+    """The colour the GPU is given for this pass: rounded to 8 bits where the precision model says so."""
+    colour = np.asarray(step.colour, dtype=np.float64)
+    return quantise_unorm8(colour) if precision.quantised_colour else colour.astype(np.float32).astype(np.float64)
+
+
+def accumulate_passes(
+    plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel
+) -> Iterator[np.ndarray]:
+    """Yield the framebuffer (..., 3) after each pass, before any final resolve.
+
+    texels: (6, ...) float, the value each pixel samples from Nx+, Nx-, Ny+, Ny-, Nz+, Nz-.
+    RGBA8: the fragment is rounded to 8 bits and the blend result clamped to [0, 1] (kept in integer
+    LSB, so no float drift). Float targets: the fragment and the blend result are rounded to the
+    target's float format and never clamped.
+    """
+    texels = np.asarray(texels, dtype=np.float64)
+    shape = texels.shape[1:] + (3,)
+    if precision.target is TargetFormat.RGBA8:
+        framebuffer = np.zeros(shape, dtype=np.int64)
+        for step in plan:
+            fragment = np.round(texels[step.map_index][..., None] * pass_colour(step, precision) * 255.0).astype(np.int64)
+            framebuffer = np.clip(framebuffer + step.blend.sign * fragment, 0, 255)
+            yield framebuffer / 255.0
+    else:
+        storage = np.float16 if precision.target is TargetFormat.RGBA16F else np.float32
+        framebuffer = np.zeros(shape, dtype=storage)
+        for step in plan:
+            fragment = (texels[step.map_index][..., None] * pass_colour(step, precision)).astype(storage)
+            framebuffer = (framebuffer.astype(np.float64) + step.blend.sign * fragment).astype(storage)
+            yield framebuffer.astype(np.float64)
+
+
+def resolve(framebuffer: np.ndarray) -> np.ndarray:
+    """What the 8-bit display image shows: clamp to [0, 1] (explicit for float targets), round."""
+    return quantise_unorm8(framebuffer)
+
+
+def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel) -> np.ndarray:
+    """The 8-bit OIM image (..., 3), as floats k/255, that the GPU should produce from these texels."""
+    framebuffer = np.zeros(np.shape(texels)[1:] + (3,))
+    for framebuffer in accumulate_passes(plan, texels, precision):
+        pass
+    return resolve(framebuffer)
+
+
+def texels_from_normals(normals: np.ndarray, map_dtype: str = "f1") -> np.ndarray:
+    """The six map values (6, ...) that a texel holding these unit normals (..., 3) stores.
+
+    Equation 3 of the draft: Ni+ = clamp(Ni, 0, 1), Ni- = clamp(-Ni, 0, 1); 8-bit maps round them.
+    """
+    normals = np.asarray(normals, dtype=np.float64)
+    halves = np.stack([np.clip(sign * normals[..., axis], 0.0, 1.0) for axis in range(3) for sign in (1, -1)])
+    if map_dtype == "f1":
+        return quantise_unorm8(halves)
+    return halves.astype(np.float16 if map_dtype == "f2" else np.float32).astype(np.float64)

@@ -1,0 +1,35 @@
+"""The directional light: checked, normalised, and brought from world into object space once a frame."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.errors import OimError
+
+DEFAULT_LIGHT_WORLD = (0.3, 0.5, 0.8)  # normalised before use
+DEFAULT_LIGHT_COLOUR = (1.0, 1.0, 1.0)
+DEFAULT_MATERIAL_COLOUR = (0.9, 0.85, 0.75)  # a light clay, so the renders are not pure grey
+
+
+def unit_light_direction(direction) -> np.ndarray:
+    """The direction as a unit float64 3-vector; zero length, NaN or infinity is the user's error."""
+    vector = np.asarray(direction, dtype=np.float64).reshape(-1)
+    if vector.shape != (3,) or not np.isfinite(vector).all():
+        raise OimError(f"light direction must be three finite numbers, got {tuple(np.atleast_1d(direction))}")
+    length = float(np.linalg.norm(vector))
+    if length == 0.0:
+        raise OimError("light direction has zero length")
+    return vector / length
+
+
+def light_to_object(direction_world, model_matrix: np.ndarray | None = None) -> np.ndarray:
+    """Bring a world-space light direction into the object space of the maps.
+
+    Normals go to world space with the inverse transpose of M, so L_w . N_w = (M^-1 L_w) . N_o: the
+    object-space light is M^-1 L_w, renormalised (M may scale).
+    """
+    light = unit_light_direction(direction_world)
+    if model_matrix is None:
+        return light
+    linear = np.asarray(model_matrix, dtype=np.float64)[:3, :3]
+    return unit_light_direction(np.linalg.solve(linear, light))

@@ -1,0 +1,56 @@
+"""Error of a rendered image against the float reference, over the pixels the model covers."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+LSB = 1.0 / 255.0
+
+
+@dataclass(frozen=True)
+class ErrorMetrics:
+    max_lsb: float  # largest error of any channel of any covered pixel
+    rmse_lsb: float  # over every channel of every covered pixel
+    p99_lsb: float  # 99th percentile of the per-pixel worst channel
+    psnr_db: float  # 20 log10(255 / RMSE in LSB); infinite for an exact match
+    pixels: int
+
+    def as_json(self) -> dict:
+        values = asdict(self)
+        values["psnr_db"] = None if math.isinf(self.psnr_db) else self.psnr_db  # JSON has no infinity
+        return values
+
+
+def error_lsb(image: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Per-pixel worst-channel absolute error in 8-bit LSB: (H, W) float64. Images are (H, W, 3) in [0, 1]."""
+    return np.abs(np.asarray(image, np.float64) - np.asarray(reference, np.float64)).max(axis=-1) / LSB
+
+
+def error_metrics(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) -> ErrorMetrics:
+    if not mask.any():
+        raise ValueError("no covered pixel to measure")
+    channels = np.abs(np.asarray(image, np.float64)[mask] - np.asarray(reference, np.float64)[mask]) / LSB
+    per_pixel = channels.max(axis=-1)
+    rmse = float(np.sqrt(np.mean(channels**2)))
+    psnr = math.inf if rmse == 0 else 20 * math.log10(255.0 / rmse)
+    return ErrorMetrics(float(per_pixel.max()), rmse, float(np.percentile(per_pixel, 99)), psnr, int(mask.sum()))
+
+
+# A perceptually ordered ramp (black, purple, red, orange, yellow, white), like matplotlib's inferno.
+_RAMP = np.array([[0, 0, 4], [87, 16, 110], [188, 55, 84], [249, 142, 9], [252, 255, 164], [255, 255, 255]], float)
+
+
+def error_heatmap(image: np.ndarray, reference: np.ndarray, mask: np.ndarray, full_scale_lsb: float) -> np.ndarray:
+    """An (H, W, 3) uint8 picture of the error: black is exact, white is full_scale_lsb or more.
+
+    Pixels the model does not cover are mid grey, so a zero-error region is not mistaken for background.
+    """
+    scaled = np.clip(error_lsb(image, reference) / full_scale_lsb, 0.0, 1.0) * (len(_RAMP) - 1)
+    low = np.minimum(scaled.astype(int), len(_RAMP) - 2)
+    fraction = (scaled - low)[..., None]
+    colours = _RAMP[low] * (1 - fraction) + _RAMP[low + 1] * fraction
+    colours[~mask] = 96
+    return np.round(colours).astype(np.uint8)

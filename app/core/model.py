@@ -1,0 +1,234 @@
+"""Load a model with trimesh and make it safe to render: validated, welded normals, unit bounding sphere.
+
+GL-free. Every problem with the user's file becomes an `OimError` whose message names the file.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from app.errors import OimError
+
+DEFAULT_MAX_FACES = 4_000_000
+
+# A face is degenerate when its area, on the model scaled to a unit bounding sphere, is below this.
+# Relative to the scale, so a model 1e-5 across keeps its faces.
+DEGENERATE_AREA = 1e-12
+
+
+@dataclass(frozen=True)
+class Model:
+    """A triangle mesh ready for the GPU, recentred and scaled into the unit sphere.
+
+    positions: (V, 3) float32.  normals: (V, 3) float32, unit length.  faces: (F, 3) uint32.
+    uvs: (V, 2) float32 from the file, or None; whether they form a usable atlas is decided later.
+    """
+
+    path: str
+    positions: np.ndarray
+    normals: np.ndarray
+    faces: np.ndarray
+    uvs: np.ndarray | None
+    normals_source: str  # "file" or "computed (angle-weighted)"
+    degenerate_faces_removed: int = 0
+
+    @property
+    def name(self) -> str:
+        return Path(self.path).name
+
+    def with_vertices(self, vertex_map: np.ndarray, faces: np.ndarray, uvs: np.ndarray) -> Model:
+        """The same surface re-indexed (for example by an unwrap), vertex i taken from vertex_map[i]."""
+        return replace(
+            self,
+            positions=self.positions[vertex_map],
+            normals=self.normals[vertex_map],
+            faces=np.ascontiguousarray(faces, dtype=np.uint32),
+            uvs=np.ascontiguousarray(uvs, dtype=np.float32),
+        )
+
+
+def load_model(path: str | os.PathLike, max_faces: int = DEFAULT_MAX_FACES) -> Model:
+    """Read any format trimesh reads, flatten its scene, validate, compute missing normals, normalise."""
+    path = Path(path)
+    _check_readable(path)
+    positions, faces, normals, uvs = _read_scene(path)
+    if len(faces) > max_faces:
+        raise OimError(f"{path}: {len(faces):,} faces is more than the limit of {max_faces:,} (raise it with --max-faces)")
+    return build_model(str(path), positions, faces, normals, uvs)
+
+
+def build_model(
+    path: str, positions: np.ndarray, faces: np.ndarray, normals: np.ndarray | None = None, uvs: np.ndarray | None = None
+) -> Model:
+    """Validate raw arrays (as read from a file or made in code) and turn them into a `Model`."""
+    positions = np.asarray(positions, dtype=np.float64)
+    faces = np.asarray(faces)
+    if len(faces) == 0:
+        raise OimError(f"{path}: no faces (a point cloud of {len(positions):,} points cannot be lit)")
+    if faces.ndim != 2 or faces.shape[1] != 3:
+        raise OimError(f"{path}: faces must be triangles, got an array of shape {faces.shape}")
+    if faces.min() < 0 or faces.max() >= len(positions):
+        raise OimError(f"{path}: face indices out of range (0 to {len(positions) - 1} allowed, found {faces.min()} to {faces.max()})")
+    if not np.isfinite(positions).all():
+        bad = int((~np.isfinite(positions)).any(axis=1).sum())
+        raise OimError(f"{path}: {bad:,} vertices have non-finite coordinates (NaN or infinity)")
+    if not positions.any():
+        raise OimError(f"{path}: every vertex is at (0, 0, 0); {_zero_geometry_hint(path)}")
+
+    positions = _to_unit_sphere(positions, path)
+    keep = _non_degenerate(positions, faces)
+    if not keep.any():
+        raise OimError(f"{path}: all {len(faces):,} faces are degenerate (zero area)")
+    faces = faces[keep]
+
+    source = "file"
+    computed = angle_weighted_normals(positions, faces)
+    if normals is None:
+        normals, source = computed, "computed (angle-weighted)"
+    else:
+        normals = np.asarray(normals, dtype=np.float64)
+        length = np.linalg.norm(normals, axis=1, keepdims=True)
+        usable = np.isfinite(length) & (length > 1e-6)
+        # A zero or NaN normal in the file would light nothing (or everything): use the computed one there.
+        normals = np.where(usable, normals / np.where(usable, length, 1.0), computed)
+    return Model(
+        path=path,
+        positions=np.ascontiguousarray(positions, dtype=np.float32),
+        normals=np.ascontiguousarray(normals, dtype=np.float32),
+        faces=np.ascontiguousarray(faces, dtype=np.uint32),
+        uvs=None if uvs is None else np.ascontiguousarray(uvs, dtype=np.float32),
+        normals_source=source,
+        degenerate_faces_removed=int((~keep).sum()),
+    )
+
+
+def angle_weighted_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Unit vertex normals, each face's normal weighted by its corner angle (Thürmer & Wüthrich).
+
+    Vertices at the same position are welded first, so a triangle soup (STL) or a UV seam still
+    gets smooth normals. A vertex whose faces cancel out gets +Z rather than a zero vector.
+    """
+    welded_positions, weld = np.unique(positions, axis=0, return_inverse=True)
+    weld = weld.reshape(-1)
+    corners = welded_positions[weld[faces]]  # (F, 3 corners, 3)
+    face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    face_normals /= np.maximum(np.linalg.norm(face_normals, axis=1, keepdims=True), 1e-300)
+    accumulated = np.zeros((len(welded_positions), 3))
+    for corner in range(3):
+        to_next = corners[:, (corner + 1) % 3] - corners[:, corner]
+        to_prev = corners[:, (corner + 2) % 3] - corners[:, corner]
+        cosine = (to_next * to_prev).sum(axis=1) / np.maximum(
+            np.linalg.norm(to_next, axis=1) * np.linalg.norm(to_prev, axis=1), 1e-300
+        )
+        weighted = face_normals * np.arccos(np.clip(cosine, -1.0, 1.0))[:, None]
+        for axis in range(3):
+            accumulated[:, axis] += np.bincount(weld[faces[:, corner]], weighted[:, axis], minlength=len(welded_positions))
+    length = np.linalg.norm(accumulated, axis=1, keepdims=True)
+    normals = np.where(length > 1e-12, accumulated / np.maximum(length, 1e-300), [0.0, 0.0, 1.0])
+    return normals[weld]
+
+
+def _check_readable(path: Path) -> None:
+    if not path.exists():
+        raise OimError(f"{path}: no such file")
+    if path.is_dir():
+        raise OimError(f"{path}: is a directory, not a model file")
+    try:
+        with path.open("rb") as stream:
+            head = stream.read(1)
+    except OSError as error:
+        raise OimError(f"{path}: cannot be read ({error.strerror or error})") from None
+    if not head:
+        raise OimError(f"{path}: the file is empty")
+
+
+def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """Flatten every mesh of the file's scene graph into one set of arrays, transforms applied."""
+    import trimesh  # heavy: only when a file is actually loaded
+
+    logging.getLogger("trimesh").setLevel(logging.CRITICAL)  # its warnings become our one-line errors
+    file_type = path.suffix.lower().lstrip(".")
+    if file_type not in trimesh.available_formats():
+        raise OimError(f"{path}: unknown model format '.{file_type}' (trimesh reads {', '.join(sorted(trimesh.available_formats()))})")
+    try:
+        scene = trimesh.load(path, process=False, force="scene")
+    except ModuleNotFoundError as error:
+        # trimesh falls back to charset detection for text that is not UTF-8: garbage, not a missing feature.
+        if error.name == "charset_normalizer":
+            raise OimError(f"{path}: not a valid .{file_type} file (its text is not UTF-8 or ASCII)") from None
+        raise OimError(f"{path}: reading .{file_type} needs the Python module '{error.name}'") from None
+    except Exception as error:  # trimesh raises anything from ValueError to IndexError on bad bytes
+        raise OimError(f"{path}: not a valid .{file_type} file ({_describe(error)})") from None
+
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]] = []
+    points = 0
+    for node in scene.graph.nodes_geometry:
+        transform, geometry_name = scene.graph[node]
+        geometry = scene.geometry[geometry_name]
+        faces = getattr(geometry, "faces", None)
+        if faces is None or len(faces) == 0:
+            points += len(getattr(geometry, "vertices", ()))
+            continue
+        vertices = np.asarray(geometry.vertices, dtype=np.float64)
+        positions = vertices @ transform[:3, :3].T + transform[:3, 3]
+        normals = None
+        if "vertex_normals" in geometry._cache:  # present in the file (trimesh would otherwise compute them)
+            normals = np.asarray(geometry.vertex_normals, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
+        uv = getattr(geometry.visual, "uv", None)
+        uv = None if uv is None or len(uv) != len(vertices) else np.asarray(uv, dtype=np.float64)
+        parts.append((positions, np.asarray(faces, dtype=np.int64), normals, uv))
+    if not parts:
+        raise OimError(f"{path}: no faces (a point cloud of {points:,} points cannot be lit)")
+
+    offsets = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])
+    positions = np.concatenate([p[0] for p in parts])
+    faces = np.concatenate([p[1] + offset for p, offset in zip(parts, offsets)])
+    normals = np.concatenate([p[2] for p in parts]) if all(p[2] is not None for p in parts) else None
+    uvs = np.concatenate([p[3] for p in parts]) if all(p[3] is not None for p in parts) else None
+    if not positions.any() and _mentions_draco(path):
+        raise OimError(f"{path}: {_zero_geometry_hint(path)}")
+    return positions, faces, normals, uvs
+
+
+def _to_unit_sphere(positions: np.ndarray, path: str) -> np.ndarray:
+    """Centre on the bounding box and scale so every vertex lies within distance 1 of the origin.
+
+    Done in float64 before the cast to float32, so a model 1e6 from the origin keeps its detail.
+    """
+    centre = (positions.min(axis=0) + positions.max(axis=0)) / 2
+    centred = positions - centre
+    radius = np.linalg.norm(centred, axis=1).max()
+    if not radius > 0:
+        raise OimError(f"{path}: all vertices are at one point")
+    return centred / radius
+
+
+def _non_degenerate(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    corners = positions[faces]
+    doubled_area = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
+    distinct = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
+    return distinct & (doubled_area > 2 * DEGENERATE_AREA)
+
+
+def _mentions_draco(path: str | Path) -> bool:
+    with open(path, "rb") as stream:
+        return b"KHR_draco_mesh_compression" in stream.read(1 << 20)
+
+
+def _zero_geometry_hint(path: str | Path) -> str:
+    if _mentions_draco(path):
+        return (
+            "the geometry decoded as all zeros because it is Draco-compressed (KHR_draco_mesh_compression) "
+            "and no Draco decoder is installed; decompress it first (for example `gltf-transform copy` or Blender)"
+        )
+    return "the geometry decoded as all zeros"
+
+
+def _describe(error: Exception) -> str:
+    text = str(error).strip().splitlines()[0] if str(error).strip() else ""
+    return f"{type(error).__name__}: {text}" if text else type(error).__name__

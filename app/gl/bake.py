@@ -1,0 +1,131 @@
+"""Bake the six orthogonal illumination maps: rasterise normals in UV space, dilate, split by sign."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+from scipy import ndimage
+
+from app.core.model import Model
+from app.core.passes import MAP_NAMES
+from app.core.precision import TargetFormat
+from app.gl.programs import load_program
+from app.gl.resources import RenderTarget
+
+MAP_SIZES = tuple(2**k for k in range(6, 13))  # 64 ... 4096
+DEFAULT_MAP_SIZE = 1024
+MAP_FORMATS = {"8": "f1", "16f": "f2", "32f": "f4"}  # name on the command line -> moderngl dtype
+
+
+class Filtering:
+    NEAREST = "nearest"
+    BILINEAR = "bilinear"
+    MIPMAP = "mipmap"  # trilinear; filtered normals are shorter than 1, so OIM computes L.avg(N)
+    ALL = (NEAREST, BILINEAR, MIPMAP)
+
+
+@dataclass(frozen=True)
+class MapStatistics:
+    name: str
+    max_value: float  # a pass on this map can add at most |Li| Cl Cd * max_value
+    mean_value: float
+
+
+@dataclass(frozen=True)
+class OimMaps:
+    """The six maps as float values before storage: (6, S, S) float32 in [0, 1], row 0 at v = 0.
+
+    normals: (S, S, 3) float32 unit normals after dilation; covered: (S, S) bool, the texels the
+    rasteriser reached before dilation.
+    """
+
+    values: np.ndarray
+    normals: np.ndarray
+    covered: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return self.values.shape[-1]
+
+    def stored(self, dtype: str) -> np.ndarray:
+        """The maps as the GPU stores them: uint8 for "f1", float16 for "f2", float32 for "f4"."""
+        if dtype == "f1":
+            return np.round(self.values * 255.0).astype(np.uint8)
+        return self.values.astype(np.float16 if dtype == "f2" else np.float32)
+
+    def statistics(self, dtype: str = "f1") -> list[MapStatistics]:
+        stored = self.stored(dtype).astype(np.float64) / (255.0 if dtype == "f1" else 1.0)
+        return [MapStatistics(name, float(m.max()), float(m.mean())) for name, m in zip(MAP_NAMES, stored)]
+
+
+def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_SIZE) -> OimMaps:
+    """Rasterise `model` (which must carry its atlas UVs) into size x size maps.
+
+    Each texel gets the interpolated normal, renormalised (Equation 3 then splits it). Texels no
+    triangle covers take the value of the nearest covered texel, so bilinear filtering and every
+    mip level read chart values only: the margin is the whole empty space, at least 8 texels at 1024.
+    """
+    if size not in MAP_SIZES:
+        raise ValueError(f"map size must be a power of two from {MAP_SIZES[0]} to {MAP_SIZES[-1]}, got {size}")
+    corners = model.faces.reshape(-1)
+    triangle = model.positions[model.faces].astype(np.float64)
+    face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
+    face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
+    # Unindexed, so each corner can carry its face's normal as a flat attribute.
+    vertices = np.hstack([model.uvs[corners], model.normals[corners], np.repeat(face_normal, 3, axis=0)]).astype("f4")
+
+    program = load_program(ctx, "bake_normals.glsl")
+    buffer = ctx.buffer(vertices.tobytes())
+    vao = ctx.vertex_array(program, [(buffer, "2f 3f 3f", "in_uv", "in_normal", "in_face_normal")])
+    target = RenderTarget(ctx, (size, size), TargetFormat.RGBA32F)
+    try:
+        target.use_and_clear()
+        ctx.viewport = (0, 0, size, size)
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+        vao.render(moderngl.TRIANGLES)
+        texels = target.read()[::-1]  # back to row 0 at v = 0, as the textures are addressed
+    finally:
+        for resource in (vao, buffer, program, target):
+            resource.release()
+
+    covered = texels[..., 3] > 0.5
+    if not covered.any():
+        raise ValueError("the atlas covers no texel")
+    nearest = ndimage.distance_transform_edt(~covered, return_distances=False, return_indices=True)
+    normals = texels[..., :3][nearest[0], nearest[1]]
+    normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
+    values = np.stack([np.clip(sign * normals[..., axis], 0.0, 1.0) for axis in range(3) for sign in (1.0, -1.0)])
+    return OimMaps(values.astype(np.float32), normals.astype(np.float32), covered)
+
+
+class IlluminationTextures:
+    """The six maps as single-channel GL textures of one storage format and one filtering."""
+
+    def __init__(self, ctx: moderngl.Context, maps: OimMaps, dtype: str = "f1", filtering: str = Filtering.BILINEAR):
+        stored = maps.stored(dtype)
+        self.dtype, self.filtering = dtype, filtering
+        self.statistics = maps.statistics(dtype)
+        self.textures = []
+        for plane in stored:
+            texture = ctx.texture((maps.size, maps.size), 1, np.ascontiguousarray(plane).tobytes(), dtype=dtype)
+            texture.repeat_x = texture.repeat_y = False
+            if filtering == Filtering.MIPMAP:
+                texture.build_mipmaps()
+                texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+            elif filtering == Filtering.BILINEAR:
+                texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            else:
+                texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self.textures.append(texture)
+
+    def release(self) -> None:
+        for texture in self.textures:
+            texture.release()
+
+
+def atlas_preview(maps: OimMaps) -> np.ndarray:
+    """(S, S, 3) uint8, top row at v = 1: the normal as colour, texels filled by dilation dimmed."""
+    colour = (maps.normals * 0.5 + 0.5) * np.where(maps.covered, 1.0, 0.35)[..., None]
+    return np.round(colour[::-1] * 255).astype(np.uint8)

@@ -1,0 +1,197 @@
+"""The three ways of lighting the model, each a small class behind one interface.
+
+    mode.render(frame, target)   draws into an RGBA8 display target (same camera for every mode)
+    mode.release()
+
+The per-vertex and reference modes share `lighting.glsl`; the OIM mode executes a pass plan and
+contains no dot product.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import glm
+import moderngl
+import numpy as np
+
+from app.core.emulate import pass_colour
+from app.core.passes import Blend, PassStep
+from app.core.precision import PRECISIONS, PrecisionModel, TargetFormat
+from app.gl.bake import IlluminationTextures
+from app.gl.programs import load_program
+from app.gl.resources import GpuMesh, RenderTarget
+
+
+class ModeName(enum.Enum):
+    VERTEX = "vertex"
+    OIM = "oim"
+    REFERENCE = "reference"
+
+    @property
+    def label(self) -> str:
+        return {"vertex": "per-vertex (Gouraud)", "oim": "OIM multipass", "reference": "per-pixel reference"}[self.value]
+
+
+@dataclass(frozen=True)
+class Frame:
+    """Everything a mode needs to draw one frame; built once a frame and shared by all modes."""
+
+    model_view_projection: glm.mat4
+    light_object: np.ndarray  # unit, object space
+    light_colour: tuple[float, float, float]
+    material_colour: tuple[float, float, float]
+    plan: tuple[PassStep, ...] = ()  # the OIM passes to draw (a prefix of the plan shows pass k of n)
+    precision: PrecisionModel = field(default_factory=lambda: PRECISIONS["8bit"])
+
+
+class RenderMode:
+    name: ModeName
+
+    def render(self, frame: Frame, target: RenderTarget) -> None:
+        raise NotImplementedError
+
+    def release(self) -> None:
+        raise NotImplementedError
+
+
+class _LitMode(RenderMode):
+    """A single pass of a program that includes lighting.glsl (per-vertex or per-pixel)."""
+
+    program_file: str
+
+    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh):
+        self.ctx = ctx
+        self.program = load_program(ctx, self.program_file)
+        self.vao = mesh.vertex_array(self.program)
+
+    def draw(self, frame: Frame, target: RenderTarget) -> None:
+        target.use_and_clear()
+        self.ctx.enable_only(moderngl.DEPTH_TEST)
+        self.ctx.depth_func = "<"
+        self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
+        self.program["light_direction_object"].value = tuple(float(c) for c in frame.light_object)
+        self.program["light_colour"].value = tuple(frame.light_colour)
+        self.program["material_colour"].value = tuple(frame.material_colour)
+        self.vao.render(moderngl.TRIANGLES)
+
+    def release(self) -> None:
+        self.program.release()
+
+
+class PerVertexMode(_LitMode):
+    """max(0, N.L) Cl Cd at the vertices, interpolated: what OpenGL's fixed function did."""
+
+    name = ModeName.VERTEX
+    program_file = "vertex_lit.glsl"
+
+    def render(self, frame: Frame, target: RenderTarget) -> None:
+        self.draw(frame, target)
+
+
+class FloatResolve:
+    """Clamp a float target into an 8-bit display target (the explicit max(0, .) of float OIM)."""
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+        self.program = load_program(ctx, "resolve.glsl")
+        self.vao = ctx.vertex_array(self.program, [])
+        self._scratch: dict[TargetFormat, RenderTarget] = {}
+
+    def scratch(self, fmt: TargetFormat, size: tuple[int, int]) -> RenderTarget:
+        """A float target of this format and size, made once and reused frame after frame."""
+        target = self._scratch.get(fmt)
+        if target is None or target.size != size:
+            if target is not None:
+                target.release()
+            target = self._scratch[fmt] = RenderTarget(self.ctx, size, fmt)
+        return target
+
+    def __call__(self, source: RenderTarget, target: RenderTarget) -> None:
+        target.use_and_clear()
+        self.ctx.enable_only(moderngl.NOTHING)
+        source.colour[0].use(0)
+        self.program["source"].value = 0
+        self.vao.render(moderngl.TRIANGLES, vertices=3)
+
+    def release(self) -> None:
+        for target in self._scratch.values():
+            target.release()
+        self.vao.release()
+        self.program.release()
+
+
+class ReferenceMode(_LitMode):
+    """Per-pixel lighting in float32, the interpolated normal renormalised per fragment."""
+
+    name = ModeName.REFERENCE
+    program_file = "reference.glsl"
+
+    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, resolve: FloatResolve):
+        super().__init__(ctx, mesh)
+        self.resolve = resolve
+        self.float_target: RenderTarget | None = None
+
+    def render(self, frame: Frame, target: RenderTarget) -> None:
+        self.float_target = self.resolve.scratch(TargetFormat.RGBA32F, target.size)
+        self.draw(frame, self.float_target)
+        self.resolve(self.float_target, target)
+
+
+class OimMode(RenderMode):
+    """Orthogonal illumination maps: one pass per plan step, map x colour, blended ONE, ONE."""
+
+    name = ModeName.OIM
+
+    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, maps: IlluminationTextures, resolve: FloatResolve):
+        self.ctx, self.maps, self.resolve = ctx, maps, resolve
+        self.program = load_program(ctx, "oim_pass.glsl")
+        self.vao = mesh.vertex_array(self.program)
+        self.float_target: RenderTarget | None = None
+
+    def render(self, frame: Frame, target: RenderTarget) -> None:
+        fmt = frame.precision.target
+        accumulation = target if fmt is TargetFormat.RGBA8 else self.resolve.scratch(fmt, target.size)
+        self.draw_passes(frame, accumulation)
+        if accumulation is not target:
+            self.float_target = accumulation
+            self.resolve(accumulation, target)
+
+    def draw_passes(self, frame: Frame, target: RenderTarget) -> None:
+        """The multipass loop. The first pass lays depth with LESS; the rest use LEQUAL, depth writes off.
+
+        A first additive pass is drawn with blending off: on the cleared (zero) framebuffer that
+        equals ONE, ONE addition, but a farther fragment drawn before a nearer one is replaced
+        rather than added to. A first subtractive pass (naive order) cannot do that, so a
+        depth-only pass lays depth first.
+        """
+        ctx = self.ctx
+        target.use_and_clear()
+        ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
+        ctx.blend_func = moderngl.ONE, moderngl.ONE
+        self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
+        self.program["illumination_map"].value = 0
+        if frame.plan and frame.plan[0].blend is not Blend.ADD:
+            ctx.depth_func = "<"
+            target.framebuffer.color_mask = (False, False, False, False)
+            self.vao.render(moderngl.TRIANGLES)
+            target.framebuffer.color_mask = (True, True, True, True)
+            target.framebuffer.depth_mask = False
+        for index, step in enumerate(frame.plan):
+            lays_depth = index == 0 and step.blend is Blend.ADD
+            ctx.depth_func = "<" if lays_depth else "<="
+            target.framebuffer.depth_mask = lays_depth
+            if lays_depth:
+                ctx.disable(moderngl.BLEND)
+            else:
+                ctx.enable(moderngl.BLEND)
+                ctx.blend_equation = moderngl.FUNC_ADD if step.blend is Blend.ADD else moderngl.FUNC_REVERSE_SUBTRACT
+            self.program["pass_colour"].value = tuple(pass_colour(step, frame.precision))
+            self.maps.textures[step.map_index].use(0)
+            self.vao.render(moderngl.TRIANGLES)
+        target.framebuffer.depth_mask = True
+        ctx.blend_equation = moderngl.FUNC_ADD
+
+    def release(self) -> None:
+        self.program.release()

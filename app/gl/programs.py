@@ -1,0 +1,37 @@
+"""Shader programs from `shaders/*.glsl`: one file a program, `#include`, and defines from Python.
+
+Each file holds its stages between `#if defined VERTEX_SHADER` / `#elif defined FRAGMENT_SHADER`;
+the stage macro and any `defines` are inserted as `#define` lines after `#version`, so a constant
+shared with Python lives only in Python.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+
+import moderngl
+
+from app.resources import resource_dir
+
+_INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', re.M)
+
+
+@lru_cache(maxsize=None)
+def shader_source(name: str) -> str:
+    """The file's text with every `#include "file"` replaced by that file's text (recursively)."""
+    text = (resource_dir("shaders") / name).read_text()
+    return _INCLUDE.sub(lambda match: shader_source(match.group(1)), text)
+
+
+def stage_source(name: str, stage: str, defines: dict[str, object] | None = None) -> str:
+    version, _, body = shader_source(name).partition("\n")
+    lines = [version, f"#define {stage}"] + [f"#define {key} {value}" for key, value in (defines or {}).items()]
+    return "\n".join(lines) + "\n" + body
+
+
+def load_program(ctx: moderngl.Context, name: str, defines: dict[str, object] | None = None) -> moderngl.Program:
+    return ctx.program(
+        vertex_shader=stage_source(name, "VERTEX_SHADER", defines),
+        fragment_shader=stage_source(name, "FRAGMENT_SHADER", defines),
+    )

@@ -1,0 +1,80 @@
+"""GPU copies of what the core computed: the mesh buffers and render targets."""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from app.core.model import Model
+from app.core.precision import TargetFormat
+
+# (attribute name in the shaders, float components), interleaved in this order.
+VERTEX_LAYOUT = (("in_position", 3), ("in_normal", 3), ("in_uv", 2))
+
+
+class GpuMesh:
+    """One interleaved vertex buffer and an index buffer; each program gets its own vertex array."""
+
+    def __init__(self, ctx: moderngl.Context, model: Model):
+        if model.uvs is None:
+            raise ValueError("the mesh needs its atlas UVs before it goes to the GPU")
+        self.ctx = ctx
+        self.triangles = len(model.faces)
+        interleaved = np.hstack([model.positions, model.normals, model.uvs]).astype("f4")
+        self.vertex_buffer = ctx.buffer(interleaved.tobytes())
+        self.index_buffer = ctx.buffer(np.ascontiguousarray(model.faces, dtype="u4").tobytes())
+        self._vertex_arrays: list[moderngl.VertexArray] = []
+
+    def vertex_array(self, program: moderngl.Program) -> moderngl.VertexArray:
+        """A vertex array feeding the attributes this program declares and skipping the rest."""
+        layout = " ".join(f"{size}f" if name in program else f"{size}x4" for name, size in VERTEX_LAYOUT)
+        names = [name for name, _ in VERTEX_LAYOUT if name in program]
+        vao = self.ctx.vertex_array(program, [(self.vertex_buffer, layout, *names)], self.index_buffer, index_element_size=4)
+        self._vertex_arrays.append(vao)
+        return vao
+
+    def release(self) -> None:
+        for vao in self._vertex_arrays:
+            vao.release()
+        self.vertex_buffer.release()
+        self.index_buffer.release()
+
+
+class RenderTarget:
+    """Colour attachments of one format plus a depth texture; reads come back top row first."""
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], fmt: TargetFormat, attachments: int = 1):
+        self.size, self.format = size, fmt
+        self.colour = [ctx.texture(size, 4, dtype=fmt.value) for _ in range(attachments)]
+        for texture in self.colour:
+            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.depth = ctx.depth_texture(size)
+        self.framebuffer = ctx.framebuffer(self.colour, self.depth)
+
+    def use_and_clear(self) -> None:
+        self.framebuffer.use()
+        self.framebuffer.depth_mask = True
+        self.framebuffer.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+
+    def read(self, attachment: int = 0) -> np.ndarray:
+        """(H, W, 4) float32; 8-bit targets come back as k/255."""
+        width, height = self.size
+        if self.format is TargetFormat.RGBA8:
+            raw = np.frombuffer(self.framebuffer.read(components=4, attachment=attachment), np.uint8)
+            pixels = raw.reshape(height, width, 4).astype(np.float32) / 255.0
+        else:
+            raw = np.frombuffer(self.framebuffer.read(components=4, attachment=attachment, dtype="f4"), np.float32)
+            pixels = raw.reshape(height, width, 4)
+        return pixels[::-1].copy()
+
+    def read_coverage(self) -> np.ndarray:
+        """(H, W) bool: where something was drawn (depth below the cleared 1.0)."""
+        width, height = self.size
+        depth = np.frombuffer(self.framebuffer.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(height, width)
+        return depth[::-1] < 1.0
+
+    def release(self) -> None:
+        self.framebuffer.release()
+        self.depth.release()
+        for texture in self.colour:
+            texture.release()

@@ -1,0 +1,127 @@
+"""One model on the GPU with all three render modes: what `oim shot` and the viewer draw from."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from app.core.camera import OrbitCamera
+from app.core.light import light_to_object
+from app.core.model import Model
+from app.core.passes import PassOrder, plan_passes
+from app.core.precision import PrecisionModel, TargetFormat
+from app.gl.bake import Filtering, IlluminationTextures, OimMaps
+from app.gl.modes import FloatResolve, Frame, ModeName, OimMode, PerVertexMode, ReferenceMode, RenderMode
+from app.gl.programs import load_program
+from app.gl.resources import GpuMesh, RenderTarget
+
+
+@dataclass(frozen=True)
+class FrameTime:
+    median_ms: float  # wall clock of the draw calls plus glFinish
+    spread_ms: float  # max - min of those frames
+    gl_timer_ms: float  # GL_TIME_ELAPSED median
+
+
+@dataclass(frozen=True)
+class Lighting:
+    direction_world: tuple[float, float, float]
+    colour: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    material: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    order: PassOrder = PassOrder.ADDITIVE_FIRST
+
+
+class SceneRenderer:
+    """The mesh, the maps and one instance of each render mode, drawing at one image size."""
+
+    def __init__(self, ctx: moderngl.Context, model: Model, maps: OimMaps, precision: PrecisionModel,
+                 filtering: str = Filtering.BILINEAR, size: tuple[int, int] = (800, 800)):
+        self.ctx, self.model, self.maps, self.precision, self.size = ctx, model, maps, precision, size
+        self.mesh = GpuMesh(ctx, model)
+        self.textures = IlluminationTextures(ctx, maps, precision.map_dtype, filtering)
+        self.resolve = FloatResolve(ctx)
+        self.modes: dict[ModeName, RenderMode] = {
+            ModeName.VERTEX: PerVertexMode(ctx, self.mesh),
+            ModeName.OIM: OimMode(ctx, self.mesh, self.textures, self.resolve),
+            ModeName.REFERENCE: ReferenceMode(ctx, self.mesh, self.resolve),
+        }
+        self.targets = {name: RenderTarget(ctx, size, TargetFormat.RGBA8) for name in ModeName}
+
+    def frame(self, camera: OrbitCamera, lighting: Lighting) -> Frame:
+        """Bring the light into object space once, plan the passes once; every mode shares the result."""
+        light_object = light_to_object(lighting.direction_world)  # the model matrix is the identity
+        plan = plan_passes(light_object, lighting.colour, lighting.material, order=lighting.order)
+        width, height = self.size
+        return Frame(camera.model_view_projection(width / height), light_object, lighting.colour,
+                     lighting.material, tuple(plan), self.precision)
+
+    def render(self, name: ModeName, frame: Frame) -> RenderTarget:
+        self.ctx.viewport = (0, 0, *self.size)
+        target = self.targets[name]
+        self.modes[name].render(frame, target)
+        return target
+
+    def image(self, name: ModeName, frame: Frame) -> np.ndarray:
+        """(H, W, 3) float32 8-bit values k/255, top row first."""
+        return self.render(name, frame).read()[..., :3]
+
+    def reference_float(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
+        """The unquantised reference (H, W, 3) float32 and the coverage mask (H, W) bool."""
+        self.render(ModeName.REFERENCE, frame)
+        float_target = self.modes[ModeName.REFERENCE].float_target
+        return float_target.read()[..., :3], float_target.read_coverage()
+
+    def frame_ms(self, name: ModeName, frame: Frame, frames: int = 9, warmup: int = 2) -> FrameTime:
+        """Time drawing this mode: wall clock to glFinish, and the GL timer query, medians in ms.
+
+        Both are kept because Mesa llvmpipe defers rasterising to a flush that its timer query does
+        not cover: there the query reads near zero and the wall clock is the true cost.
+        """
+        wall, timer = [], []
+        query = self.ctx.query(time=True)  # moderngl queries have no release: one per measurement
+        for index in range(warmup + frames):
+            start = time.perf_counter()
+            with query:
+                self.render(name, frame)
+                self.ctx.finish()
+            if index >= warmup:
+                wall.append((time.perf_counter() - start) * 1e3)
+                timer.append(query.elapsed / 1e6)
+        return FrameTime(statistics.median(wall), max(wall) - min(wall), statistics.median(timer))
+
+    def sample_map_texels(self, frame: Frame) -> np.ndarray:
+        """(6, H, W) float32: the value each pixel reads from each map, with the OIM passes' sampler.
+
+        The CPU emulator replays the pass plan on these, so GPU and CPU start from the same texels.
+        """
+        program = load_program(self.ctx, "sample_maps.glsl")
+        vao = self.mesh.vertex_array(program)
+        target = RenderTarget(self.ctx, self.size, TargetFormat.RGBA32F, attachments=2)
+        try:
+            target.use_and_clear()
+            self.ctx.viewport = (0, 0, *self.size)
+            self.ctx.enable_only(moderngl.DEPTH_TEST)
+            self.ctx.depth_func = "<"
+            program["model_view_projection"].write(frame.model_view_projection.to_bytes())
+            for unit, texture in enumerate(self.textures.textures):
+                texture.use(unit)
+            program["illumination_maps"].value = tuple(range(6))
+            vao.render(moderngl.TRIANGLES)
+            first, second = target.read(0), target.read(1)
+        finally:
+            target.release()
+            program.release()
+        return np.concatenate([first.transpose(2, 0, 1), second.transpose(2, 0, 1)[:2]])
+
+    def release(self) -> None:
+        for target in self.targets.values():
+            target.release()
+        for mode in self.modes.values():
+            mode.release()
+        self.resolve.release()
+        self.textures.release()
+        self.mesh.release()

@@ -1,0 +1,143 @@
+"""`oim shot`: render the three modes headless, measure their error, write PNGs and metrics.json."""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from app.compose import labelled_row, save_png, to_uint8
+from app.core.camera import OrbitCamera
+from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics
+from app.core.precision import PRECISIONS
+from app.gl.bake import bake_oim_maps
+from app.gl.context import create_headless_context, renderer_name
+from app.gl.modes import Frame, ModeName
+from app.gl.scene import Lighting, SceneRenderer
+from app.pipeline import prepare_model
+
+HEAT_FULL_SCALE_LSB = 8.0  # white in every heatmap, so heatmaps of different modes compare by eye
+
+
+@dataclass(frozen=True)
+class ShotOptions:
+    model: str | None
+    lighting: Lighting
+    mode: str = "all"  # a ModeName value or "all"
+    size: tuple[int, int] = (800, 800)
+    out: Path | None = None
+    out_dir: Path | None = None
+    passes: bool = False
+    map_size: int = 1024
+    precision: str = "8bit"
+    filtering: str = "bilinear"
+    camera: OrbitCamera = OrbitCamera()
+    max_faces: int = 4_000_000
+    unwrap_timeout_s: float = 60.0
+
+
+def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
+    """Do the whole shot; returns the metrics that metrics.json holds. `status` hears each step."""
+    status("loading and unwrapping")
+    prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s)
+    ctx = create_headless_context()
+    try:
+        status("baking the six maps")
+        start = time.perf_counter()
+        maps = bake_oim_maps(ctx, prepared.model, options.map_size)
+        bake_s = time.perf_counter() - start
+        status("rendering")
+        scene = SceneRenderer(ctx, prepared.model, maps, PRECISIONS[options.precision], options.filtering, options.size)
+        try:
+            frame = scene.frame(options.camera, options.lighting)
+            reference, mask = scene.reference_float(frame)
+            images = {name: scene.image(name, frame) for name in ModeName}
+            errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
+            times = {name: scene.frame_ms(name, frame) for name in ModeName}
+            pass_images = [scene.image(ModeName.OIM, _prefix(frame, k)) for k in range(1, len(frame.plan) + 1)] if options.passes else []
+        finally:
+            scene.release()
+        gl_renderer = renderer_name(ctx)
+    finally:
+        ctx.release()
+
+    metrics = {
+        "modes": {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms,
+                             "frame_ms_spread": times[name].spread_ms, "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName},
+        "oim": {"passes": [{"map": s.map_name, "colour": list(s.colour), "blend": s.blend.value, "reason": s.reason} for s in frame.plan],
+                "precision": options.precision, "filtering": options.filtering, "map_size": options.map_size},
+        "light": {"world": list(options.lighting.direction_world), "object": frame.light_object.tolist(),
+                  "colour": list(options.lighting.colour), "material": list(options.lighting.material)},
+        "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},
+        "model": {"path": prepared.model.path, "faces": int(len(prepared.model.faces)), "vertices": int(len(prepared.model.positions)),
+                  "uv_source": prepared.atlas.source, "uv_note": prepared.atlas.note, "uv_cached": prepared.atlas.cached,
+                  "normals": prepared.model.normals_source, "degenerate_faces_removed": prepared.model.degenerate_faces_removed},
+        "image": {"width": options.size[0], "height": options.size[1], "covered_pixels": int(mask.sum())},
+        "gl_renderer": gl_renderer,
+    }
+    _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics)
+    return metrics
+
+
+def _prefix(frame: Frame, passes: int) -> Frame:
+    return replace(frame, plan=frame.plan[:passes])
+
+
+def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame, options: ShotOptions) -> list[str]:
+    lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", f"{frame_ms:.2f} ms/frame"]
+    if name is ModeName.OIM:
+        lines.append(f"{len(frame.plan)} passes, {options.precision}, {options.filtering}, {options.map_size}x{options.map_size} maps")
+    return lines
+
+
+def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics) -> None:
+    heat = {name: error_heatmap(images[name], reference, mask, HEAT_FULL_SCALE_LSB) for name in ModeName}
+    if options.out_dir is not None:
+        out_dir = options.out_dir
+        for name in ModeName:
+            save_png(out_dir / f"{name.value}.png", images[name])
+        save_png(out_dir / "heatmap.png", heat[ModeName.OIM])
+        save_png(out_dir / "heatmap_vertex.png", heat[ModeName.VERTEX])
+        save_png(out_dir / "mask.png", np.where(mask[..., None], 255, 0).astype(np.uint8).repeat(3, axis=-1))
+        save_png(out_dir / "all.png", _side_by_side(frame, images, heat, errors, times, options))
+        (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+        if pass_images:
+            save_png(out_dir / "passes.png", _contact_sheet(frame, pass_images))
+    if options.out is not None or options.out_dir is None:
+        out = options.out or Path("oim-shot.png")
+        if options.mode == "all":
+            save_png(out, _side_by_side(frame, images, heat, errors, times, options))
+        else:
+            save_png(out, images[ModeName(options.mode)])
+        if pass_images:
+            save_png(out.with_name(out.stem + "-passes.png"), _contact_sheet(frame, pass_images))
+
+
+def _side_by_side(frame, images, heat, errors, times, options) -> np.ndarray:
+    tiles = [(to_uint8(images[name]), _caption(name, errors[name], times[name].median_ms, frame, options)) for name in ModeName]
+    for name in (ModeName.VERTEX, ModeName.OIM):
+        tiles.append((heat[name], [f"error of {name.label}", f"black 0, white >= {HEAT_FULL_SCALE_LSB:g} LSB"]))
+    tiles.append((_heat_legend(images[ModeName.VERTEX].shape[:2]), ["error scale (LSB = 1/255)", "grey: background"]))
+    return labelled_row(tiles, columns=3)
+
+
+def _heat_legend(shape: tuple[int, int]) -> np.ndarray:
+    height, width = shape
+    ramp = np.linspace(0, 1, width)[None, :, None].repeat(3, axis=-1)
+    band = error_heatmap(ramp * HEAT_FULL_SCALE_LSB / 255.0, np.zeros_like(ramp), np.ones((1, width), bool), HEAT_FULL_SCALE_LSB)
+    legend = np.full((height, width, 3), 24, np.uint8)
+    legend[height // 3: 2 * height // 3] = band
+    return legend
+
+
+def _contact_sheet(frame: Frame, pass_images: list[np.ndarray]) -> np.ndarray:
+    tiles = []
+    for index, (step, image) in enumerate(zip(frame.plan, pass_images), start=1):
+        sign = "+" if step.blend.sign > 0 else "-"
+        colour = ", ".join(f"{c:.3f}" for c in step.colour)
+        tiles.append((to_uint8(image), [f"after pass {index} of {len(frame.plan)}: {sign} {step.map_name}",
+                                        f"colour ({colour})", f"blend ONE, ONE, {step.blend.value}"]))
+    return labelled_row(tiles, columns=min(3, len(tiles)))

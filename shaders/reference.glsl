@@ -1,0 +1,25 @@
+#version 330 core
+// Per-pixel reference: the interpolated normal renormalised per fragment, lit in float.
+#include "lighting.glsl"
+
+#if defined VERTEX_SHADER
+uniform mat4 model_view_projection;
+in vec3 in_position;
+in vec3 in_normal;
+out vec3 surface_normal;
+void main() {
+    gl_Position = model_view_projection * vec4(in_position, 1.0);
+    surface_normal = in_normal;
+}
+
+#elif defined FRAGMENT_SHADER
+uniform vec3 light_direction_object;
+uniform vec3 light_colour;
+uniform vec3 material_colour;
+in vec3 surface_normal;
+out vec4 frag_colour;
+void main() {
+    vec3 normal = normalize(surface_normal);
+    frag_colour = vec4(diffuse_directional(normal, light_direction_object, light_colour, material_colour), 1.0);
+}
+#endif

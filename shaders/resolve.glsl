@@ -1,0 +1,18 @@
+#version 330 core
+// Copy a float render target into an 8-bit one. A float target does not clamp, so the max(0, .)
+// that fixed point gives the subtractive OIM passes for free is applied here, explicitly.
+
+#if defined VERTEX_SHADER
+void main() {
+    // One triangle that covers the viewport.
+    vec2 corner = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
+    gl_Position = vec4(corner, 0.0, 1.0);
+}
+
+#elif defined FRAGMENT_SHADER
+uniform sampler2D source;
+out vec4 frag_colour;
+void main() {
+    frag_colour = clamp(texelFetch(source, ivec2(gl_FragCoord.xy), 0), 0.0, 1.0);
+}
+#endif

@@ -1,0 +1,25 @@
+#version 330 core
+// Writes, for each pixel, the six illumination-map values the OIM passes would read there, with
+// the same sampler state. The CPU emulator takes these texels and replays the blending arithmetic.
+
+#if defined VERTEX_SHADER
+uniform mat4 model_view_projection;
+in vec3 in_position;
+in vec2 in_uv;
+out vec2 map_uv;
+void main() {
+    gl_Position = model_view_projection * vec4(in_position, 1.0);
+    map_uv = in_uv;
+}
+
+#elif defined FRAGMENT_SHADER
+uniform sampler2D illumination_maps[6];
+in vec2 map_uv;
+layout(location = 0) out vec4 maps_0123;
+layout(location = 1) out vec4 maps_45;
+void main() {
+    maps_0123 = vec4(texture(illumination_maps[0], map_uv).r, texture(illumination_maps[1], map_uv).r,
+                     texture(illumination_maps[2], map_uv).r, texture(illumination_maps[3], map_uv).r);
+    maps_45 = vec4(texture(illumination_maps[4], map_uv).r, texture(illumination_maps[5], map_uv).r, 0.0, 1.0);
+}
+#endif

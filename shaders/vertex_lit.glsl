@@ -1,0 +1,24 @@
+#version 330 core
+// Classic fixed-function OpenGL lighting: evaluated at the vertices, colours interpolated (Gouraud).
+#include "lighting.glsl"
+
+#if defined VERTEX_SHADER
+uniform mat4 model_view_projection;
+uniform vec3 light_direction_object;  // unit, already in object space
+uniform vec3 light_colour;
+uniform vec3 material_colour;
+in vec3 in_position;
+in vec3 in_normal;
+out vec3 vertex_colour;
+void main() {
+    gl_Position = model_view_projection * vec4(in_position, 1.0);
+    vertex_colour = diffuse_directional(in_normal, light_direction_object, light_colour, material_colour);
+}
+
+#elif defined FRAGMENT_SHADER
+in vec3 vertex_colour;
+out vec4 frag_colour;
+void main() {
+    frag_colour = vec4(vertex_colour, 1.0);
+}
+#endif
