@@ -28,7 +28,7 @@ def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_f
         ctx = create_headless_context()
         try:
             start = time.perf_counter()
-            maps = bake_oim_maps(ctx, prepared.model, map_size)
+            maps = bake_oim_maps(ctx, prepared.model, map_size, prepared.atlas.gutter_uv)
             bake_s = time.perf_counter() - start
         finally:
             ctx.release()
@@ -36,9 +36,9 @@ def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_f
         stored = maps.stored(dtype)
         for name, plane in zip(MAP_FILE_NAMES, stored):
             image = plane[::-1]  # PNG rows go top down; v = 1 is at the top
-            if dtype != "f1":
+            if dtype != "f1":  # PNG holds no floats: 16-bit unorm keeps 1/65535 steps
                 image = np.round(np.clip(image.astype(np.float64), 0, 1) * 65535).astype(np.uint16)
-            save_png(out / f"{name}.png", image) if dtype == "f1" else _save_png16(out / f"{name}.png", image)
+            save_png(out / f"{name}.png", image)
         if dtype == "f4":
             np.savez_compressed(out / "maps.npz", **{name: plane for name, plane in zip(MAP_FILE_NAMES, stored)})
         progress.update(task, advance=1, description="writing atlas preview")
@@ -54,9 +54,3 @@ def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_f
         progress.update(task, advance=1, description=f"wrote {out}/ (bake {bake_s:.3f} s, {prepared.atlas.source} UVs)")
     return report
 
-
-def _save_png16(path: Path, pixels: np.ndarray) -> None:
-    from PIL import Image
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(pixels, mode="I;16").save(path)

@@ -15,7 +15,9 @@ def to_uint8(image: np.ndarray) -> np.ndarray:
 
 def save_png(path: Path, pixels: np.ndarray) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(pixels if pixels.dtype == np.uint8 else to_uint8(pixels)).save(path)
+    if pixels.dtype.kind == "f":
+        pixels = to_uint8(pixels)
+    Image.fromarray(pixels).save(path)  # uint8 (H, W[, 3]) or uint16 (H, W), which PNG stores as 16-bit
     return path
 
 

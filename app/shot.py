@@ -47,7 +47,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     try:
         status("baking the six maps")
         start = time.perf_counter()
-        maps = bake_oim_maps(ctx, prepared.model, options.map_size)
+        maps = bake_oim_maps(ctx, prepared.model, options.map_size, prepared.atlas.gutter_uv)
         bake_s = time.perf_counter() - start
         status("rendering")
         scene = SceneRenderer(ctx, prepared.model, maps, PRECISIONS[options.precision], options.filtering, options.size)
@@ -120,7 +120,8 @@ def _side_by_side(frame, images, heat, errors, times, options) -> np.ndarray:
     tiles = [(to_uint8(images[name]), _caption(name, errors[name], times[name].median_ms, frame, options)) for name in ModeName]
     for name in (ModeName.VERTEX, ModeName.OIM):
         tiles.append((heat[name], [f"error of {name.label}", f"black 0, white >= {HEAT_FULL_SCALE_LSB:g} LSB"]))
-    tiles.append((_heat_legend(images[ModeName.VERTEX].shape[:2]), ["error scale (LSB = 1/255)", "grey: background"]))
+    legend = [f"error scale: 0 (left) to {HEAT_FULL_SCALE_LSB:g} LSB (right)", "LSB = 1/255; grey: background"]
+    tiles.append((_heat_legend(images[ModeName.VERTEX].shape[:2]), legend))
     return labelled_row(tiles, columns=3)
 
 

@@ -23,7 +23,9 @@ from app.core.model import Model
 
 ATLAS_FORMAT = 1  # bump when the cached arrays or their meaning change
 XATLAS_RESOLUTION = 1024  # xatlas packs charts for this many texels...
-XATLAS_PADDING = 4  # ...with this many texels between charts
+XATLAS_PADDING = 8  # ...with this many texels between charts (mip level 2 stays inside its chart)
+GRID_GAP = 0.08  # grid_atlas: gap around each triangle, as a fraction of its cell
+OWN_UV_GUTTER = 4 / 1024  # assumed for a model's own atlas: what bakers' presets leave at 1024
 DEFAULT_UNWRAP_TIMEOUT_S = 60.0
 OVERLAP_CHECK_SIZE = 512
 OVERLAP_TOLERANCE = 0.001  # fraction of covered texels that may be covered twice (rounding at shared edges)
@@ -35,6 +37,7 @@ class AtlasInfo:
     note: str  # why this source, in words (shown to the user)
     seconds: float
     cached: bool
+    gutter_uv: float  # the narrowest gap between charts, in UV units: bounds the usable mip levels
 
 
 def prepare_atlas(
@@ -45,7 +48,7 @@ def prepare_atlas(
     if model.uvs is not None:
         reason = uv_atlas_problem(model.uvs, model.faces)
         if reason is None:
-            return model, AtlasInfo("model", "the model's own UVs", time.perf_counter() - start, cached=False)
+            return model, AtlasInfo("model", "the model's own UVs", time.perf_counter() - start, False, OWN_UV_GUTTER)
         why_not_own = f"the model's UVs are unusable ({reason}); "
     else:
         why_not_own = ""
@@ -54,20 +57,39 @@ def prepare_atlas(
     cached = _read_cache(cache_file, model)
     if cached is not None:
         vertex_map, faces, uvs, source, note = cached
-        return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, time.perf_counter() - start, True)
+        seconds = time.perf_counter() - start
+        return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, seconds, True, _gutter(source, len(faces)))
 
     try:
         vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s)
-        source, note = "xatlas", why_not_own + "unwrapped with xatlas"
+        source, note, cacheable = "xatlas", why_not_own + "unwrapped with xatlas", True
     except UnwrapFailed as failure:
         vertex_map, faces, uvs = grid_atlas(model.faces)
         source, note = "grid", why_not_own + f"xatlas {failure}; fell back to one grid cell per pair of triangles"
-    _write_cache(cache_file, vertex_map, faces, uvs, source, note)
-    return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, time.perf_counter() - start, False)
+        cacheable = not failure.timed_out  # a longer --unwrap-timeout next time may succeed
+    if cacheable:
+        _write_cache(cache_file, vertex_map, faces, uvs, source, note)
+    seconds = time.perf_counter() - start
+    return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, seconds, False, _gutter(source, len(faces)))
+
+
+def _gutter(source: str, face_count: int) -> float:
+    if source == "xatlas":
+        return XATLAS_PADDING / XATLAS_RESOLUTION
+    # Grid: the two triangles of a cell face each other across sqrt(2) * gap.
+    return np.sqrt(2) * GRID_GAP / _grid_side(face_count)
+
+
+def _grid_side(face_count: int) -> int:
+    return int(np.ceil(np.sqrt((face_count + 1) // 2)))
 
 
 class UnwrapFailed(Exception):
     """xatlas crashed, timed out or returned nonsense; the message says which."""
+
+    def __init__(self, message: str, timed_out: bool = False):
+        super().__init__(message)
+        self.timed_out = timed_out
 
 
 def unwrap_with_xatlas(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -82,7 +104,7 @@ def unwrap_with_xatlas(model: Model, timeout_s: float) -> tuple[np.ndarray, np.n
                 capture_output=True, timeout=timeout_s, cwd=Path(__file__).resolve().parents[2],
             )
         except subprocess.TimeoutExpired:
-            raise UnwrapFailed(f"took longer than {timeout_s:g} s") from None
+            raise UnwrapFailed(f"took longer than {timeout_s:g} s", timed_out=True) from None
         if run.returncode != 0:
             last_line = (run.stderr.decode(errors="replace").strip().splitlines() or [""])[-1]
             how = f"crashed (signal {-run.returncode})" if run.returncode < 0 else f"failed (exit {run.returncode}: {last_line})"
@@ -98,7 +120,7 @@ def unwrap_with_xatlas(model: Model, timeout_s: float) -> tuple[np.ndarray, np.n
     return vertex_map, faces, uvs
 
 
-def grid_atlas(faces: np.ndarray, gap: float = 0.08) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def grid_atlas(faces: np.ndarray, gap: float = GRID_GAP) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pair triangles into square cells on a grid: always succeeds, never overlaps.
 
     Each triangle gets its own three vertices (vertex_map repeats the originals, so normals stay
@@ -106,7 +128,7 @@ def grid_atlas(faces: np.ndarray, gap: float = 0.08) -> tuple[np.ndarray, np.nda
     fraction of the cell) between them and around them, so each can be dilated on its own.
     """
     count = len(faces)
-    side = int(np.ceil(np.sqrt((count + 1) // 2)))
+    side = _grid_side(count)
     cell = np.arange(count) // 2
     origin = np.stack([cell % side, cell // side], axis=1).astype(np.float64)
     t = gap

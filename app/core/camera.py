@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-import glm
+from pyglm import glm
 
 
 @dataclass(frozen=True)

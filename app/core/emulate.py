@@ -43,8 +43,9 @@ def accumulate_passes(
         storage = np.float16 if precision.target is TargetFormat.RGBA16F else np.float32
         framebuffer = np.zeros(shape, dtype=storage)
         for step in plan:
-            fragment = (texels[step.map_index][..., None] * pass_colour(step, precision)).astype(storage)
-            framebuffer = (framebuffer.astype(np.float64) + step.blend.sign * fragment).astype(storage)
+            with np.errstate(under="ignore"):  # tiny values become half-float subnormals, on the GPU too
+                fragment = (texels[step.map_index][..., None] * pass_colour(step, precision)).astype(storage)
+                framebuffer = (framebuffer.astype(np.float64) + step.blend.sign * fragment).astype(storage)
             yield framebuffer.astype(np.float64)
 
 

@@ -8,6 +8,7 @@ import moderngl
 import numpy as np
 from scipy import ndimage
 
+from app.core.atlas import OWN_UV_GUTTER
 from app.core.model import Model
 from app.core.passes import MAP_NAMES
 from app.core.precision import TargetFormat
@@ -44,6 +45,7 @@ class OimMaps:
     values: np.ndarray
     normals: np.ndarray
     covered: np.ndarray
+    max_mip_level: int  # coarser levels would average texels of neighbouring charts
 
     @property
     def size(self) -> int:
@@ -60,24 +62,34 @@ class OimMaps:
         return [MapStatistics(name, float(m.max()), float(m.mean())) for name, m in zip(MAP_NAMES, stored)]
 
 
-def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_SIZE) -> OimMaps:
+def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_SIZE, gutter_uv: float = OWN_UV_GUTTER) -> OimMaps:
     """Rasterise `model` (which must carry its atlas UVs) into size x size maps.
 
-    Each texel gets the interpolated normal, renormalised (Equation 3 then splits it). Texels no
-    triangle covers take the value of the nearest covered texel, so bilinear filtering and every
-    mip level read chart values only: the margin is the whole empty space, at least 8 texels at 1024.
+    Each texel gets the interpolated normal, renormalised (Equation 3 then splits it).
+    Plain rasterisation misses the texels on a chart's border whose centre lies just outside every
+    triangle, yet bilinear filtering reads them: so every triangle is first drawn grown by 1.5
+    texels, its normals extrapolated linearly, and then drawn exactly on top (a stand-in for
+    conservative rasterisation). Texels still empty take the value of the nearest covered texel,
+    so filtering and every mip level read chart values only: the margin is the whole empty space,
+    at least 8 texels at 1024. Mip level k averages 2^k texels, so levels stop where that would
+    reach across half the gutter (`gutter_uv`, the narrowest gap between charts).
     """
     if size not in MAP_SIZES:
         raise ValueError(f"map size must be a power of two from {MAP_SIZES[0]} to {MAP_SIZES[-1]}, got {size}")
-    corners = model.faces.reshape(-1)
     triangle = model.positions[model.faces].astype(np.float64)
     face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
     face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
-    # Unindexed, so each corner can carry its face's normal as a flat attribute.
-    vertices = np.hstack([model.uvs[corners], model.normals[corners], np.repeat(face_normal, 3, axis=0)]).astype("f4")
+    uv, normal = model.uvs[model.faces].astype(np.float64), model.normals[model.faces].astype(np.float64)
+    grown_uv, grown_normal = grow_triangles(uv, normal, 1.5 / size)
+    # Unindexed, so each corner can carry its face's normal as a flat attribute; grown ones first,
+    # since GL writes the primitives of one draw in order.
+    corners = np.concatenate([
+        np.concatenate([grown_uv, grown_normal, np.repeat(face_normal[:, None], 3, axis=1)], axis=2),
+        np.concatenate([uv, normal, np.repeat(face_normal[:, None], 3, axis=1)], axis=2),
+    ]).reshape(-1, 8).astype("f4")
 
     program = load_program(ctx, "bake_normals.glsl")
-    buffer = ctx.buffer(vertices.tobytes())
+    buffer = ctx.buffer(corners.tobytes())
     vao = ctx.vertex_array(program, [(buffer, "2f 3f 3f", "in_uv", "in_normal", "in_face_normal")])
     target = RenderTarget(ctx, (size, size), TargetFormat.RGBA32F)
     try:
@@ -97,7 +109,37 @@ def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_S
     normals = texels[..., :3][nearest[0], nearest[1]]
     normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
     values = np.stack([np.clip(sign * normals[..., axis], 0.0, 1.0) for axis in range(3) for sign in (1.0, -1.0)])
-    return OimMaps(values.astype(np.float32), normals.astype(np.float32), covered)
+    max_mip_level = max(0, int(np.floor(np.log2(max(gutter_uv * size / 2, 1.0)))))
+    return OimMaps(values.astype(np.float32), normals.astype(np.float32), covered, max_mip_level)
+
+
+def grow_triangles(uv: np.ndarray, values: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """Move every edge of each UV triangle outward by `margin`; extrapolate the per-corner values.
+
+    uv: (F, 3, 2), values: (F, 3, C). Scaling a triangle about its incentre by (r + margin) / r
+    moves each edge out by exactly `margin` (r is the inradius); the scale is capped so that a
+    sliver does not shoot its corners across the atlas. The new corners' values come from their
+    barycentric coordinates in the original triangle, so linear interpolation over the grown
+    triangle continues the original one.
+    """
+    a, b, c = uv[:, 0], uv[:, 1], uv[:, 2]
+    la, lb, lc = (np.linalg.norm(b - c, axis=1), np.linalg.norm(c - a, axis=1), np.linalg.norm(a - b, axis=1))
+    perimeter = la + lb + lc
+    doubled_area = np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+    usable = (doubled_area > 1e-20) & (perimeter > 0)
+    safe_perimeter = np.where(usable, perimeter, 1.0)
+    incentre = (la[:, None] * a + lb[:, None] * b + lc[:, None] * c) / safe_perimeter[:, None]
+    inradius = np.where(usable, doubled_area / safe_perimeter, 1.0)
+    longest = np.maximum(np.maximum(la, lb), lc)
+    scale = np.minimum(1 + margin / inradius, 1 + 3 * margin / np.maximum(longest, 1e-30))
+    scale = np.where(usable, scale, 1.0)[:, None, None]
+    grown = incentre[:, None, :] + (uv - incentre[:, None, :]) * scale
+    # Barycentric coordinates of the grown corners in the original triangle: solve [b-a, c-a] w = p - a.
+    basis = np.stack([b - a, c - a], axis=2)  # (F, 2, 2), columns are the edge vectors
+    basis[~usable] = np.eye(2)
+    weights = np.linalg.solve(basis[:, None], (grown - a[:, None, :])[..., None])[..., 0]  # (F, 3, 2)
+    barycentric = np.concatenate([1 - weights.sum(axis=2, keepdims=True), weights], axis=2)  # (F, 3, 3)
+    return grown, np.einsum("fkj,fjc->fkc", barycentric, values)
 
 
 class IlluminationTextures:
@@ -112,7 +154,7 @@ class IlluminationTextures:
             texture = ctx.texture((maps.size, maps.size), 1, np.ascontiguousarray(plane).tobytes(), dtype=dtype)
             texture.repeat_x = texture.repeat_y = False
             if filtering == Filtering.MIPMAP:
-                texture.build_mipmaps()
+                texture.build_mipmaps(max_level=maps.max_mip_level)
                 texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             elif filtering == Filtering.BILINEAR:
                 texture.filter = (moderngl.LINEAR, moderngl.LINEAR)

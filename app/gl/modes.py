@@ -12,7 +12,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 
-import glm
+from pyglm import glm
 import moderngl
 import numpy as np
 
@@ -97,16 +97,6 @@ class FloatResolve:
         self.ctx = ctx
         self.program = load_program(ctx, "resolve.glsl")
         self.vao = ctx.vertex_array(self.program, [])
-        self._scratch: dict[TargetFormat, RenderTarget] = {}
-
-    def scratch(self, fmt: TargetFormat, size: tuple[int, int]) -> RenderTarget:
-        """A float target of this format and size, made once and reused frame after frame."""
-        target = self._scratch.get(fmt)
-        if target is None or target.size != size:
-            if target is not None:
-                target.release()
-            target = self._scratch[fmt] = RenderTarget(self.ctx, size, fmt)
-        return target
 
     def __call__(self, source: RenderTarget, target: RenderTarget) -> None:
         target.use_and_clear()
@@ -116,10 +106,17 @@ class FloatResolve:
         self.vao.render(moderngl.TRIANGLES, vertices=3)
 
     def release(self) -> None:
-        for target in self._scratch.values():
-            target.release()
         self.vao.release()
         self.program.release()
+
+
+def matching_target(ctx: moderngl.Context, current: RenderTarget | None, fmt: TargetFormat, size) -> RenderTarget:
+    """`current` if it already has this format and size, else a new one (the old one released)."""
+    if current is not None and current.format is fmt and current.size == size:
+        return current
+    if current is not None:
+        current.release()
+    return RenderTarget(ctx, size, fmt)
 
 
 class ReferenceMode(_LitMode):
@@ -134,9 +131,14 @@ class ReferenceMode(_LitMode):
         self.float_target: RenderTarget | None = None
 
     def render(self, frame: Frame, target: RenderTarget) -> None:
-        self.float_target = self.resolve.scratch(TargetFormat.RGBA32F, target.size)
+        self.float_target = matching_target(self.ctx, self.float_target, TargetFormat.RGBA32F, target.size)
         self.draw(frame, self.float_target)
         self.resolve(self.float_target, target)
+
+    def release(self) -> None:
+        super().release()
+        if self.float_target is not None:
+            self.float_target.release()
 
 
 class OimMode(RenderMode):
@@ -152,11 +154,12 @@ class OimMode(RenderMode):
 
     def render(self, frame: Frame, target: RenderTarget) -> None:
         fmt = frame.precision.target
-        accumulation = target if fmt is TargetFormat.RGBA8 else self.resolve.scratch(fmt, target.size)
-        self.draw_passes(frame, accumulation)
-        if accumulation is not target:
-            self.float_target = accumulation
-            self.resolve(accumulation, target)
+        if fmt is TargetFormat.RGBA8:  # fixed point: the framebuffer itself clamps, nothing to resolve
+            self.draw_passes(frame, target)
+            return
+        self.float_target = matching_target(self.ctx, self.float_target, fmt, target.size)
+        self.draw_passes(frame, self.float_target)
+        self.resolve(self.float_target, target)
 
     def draw_passes(self, frame: Frame, target: RenderTarget) -> None:
         """The multipass loop. The first pass lays depth with LESS; the rest use LEQUAL, depth writes off.
@@ -195,3 +198,5 @@ class OimMode(RenderMode):
 
     def release(self) -> None:
         self.program.release()
+        if self.float_target is not None:
+            self.float_target.release()

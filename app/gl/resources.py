@@ -41,14 +41,14 @@ class GpuMesh:
 
 
 class RenderTarget:
-    """Colour attachments of one format plus a depth texture; reads come back top row first."""
+    """Colour attachments of one format plus a depth buffer; reads come back top row first."""
 
     def __init__(self, ctx: moderngl.Context, size: tuple[int, int], fmt: TargetFormat, attachments: int = 1):
         self.size, self.format = size, fmt
         self.colour = [ctx.texture(size, 4, dtype=fmt.value) for _ in range(attachments)]
         for texture in self.colour:
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self.depth = ctx.depth_texture(size)
+        self.depth = ctx.depth_renderbuffer(size)  # a depth texture beside RGBA8 raises GL_INVALID_OPERATION in moderngl on Mesa
         self.framebuffer = ctx.framebuffer(self.colour, self.depth)
 
     def use_and_clear(self) -> None:
@@ -74,6 +74,9 @@ class RenderTarget:
         return depth[::-1] < 1.0
 
     def release(self) -> None:
+        # moderngl re-binds the current framebuffer after creating another, so the current one must
+        # not be a deleted one: bind framebuffer 0 (a standalone context has no ctx.fbo to use).
+        self.framebuffer.ctx.detect_framebuffer(0).use()
         self.framebuffer.release()
         self.depth.release()
         for texture in self.colour:

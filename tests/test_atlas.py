@@ -1,0 +1,102 @@
+"""The UV atlas: own UVs when valid, xatlas in a child process, a grid when xatlas fails, a safe cache."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from app.core.atlas import grid_atlas, prepare_atlas, uv_atlas_problem, uv_coverage
+from app.core.model import build_model
+from scenes import uv_sphere
+
+
+def icosphere_model(subdivisions: int):
+    sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
+    return build_model(f"icosphere-{subdivisions}", sphere.vertices, sphere.faces)
+
+
+def test_coverage_counts_texel_centres_strictly_inside():
+    uvs = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    faces = np.array([[0, 1, 2], [1, 3, 2]])  # two triangles tiling the square
+    coverage = uv_coverage(uvs, faces, 16)
+    assert (coverage <= 1).all()
+    # Texel centres on the shared diagonal belong to neither; every other centre to exactly one.
+    on_diagonal = np.add.outer(np.arange(16), np.arange(16)) == 15
+    assert (coverage[~on_diagonal] == 1).all() and (coverage[on_diagonal] == 0).all()
+
+
+def test_overlapping_and_out_of_range_uvs_are_refused_valid_ones_kept():
+    sphere = uv_sphere(16, 8)
+    assert uv_atlas_problem(sphere.uvs, sphere.faces) is None
+    stacked = sphere.uvs * 0.5  # still inside [0, 1]; now mirror half of it onto the other half
+    stacked[:, 0] = np.where(stacked[:, 0] > 0.25, 0.5 - stacked[:, 0], stacked[:, 0])
+    assert "overlap" in uv_atlas_problem(stacked, sphere.faces)
+    assert "outside [0, 1]" in uv_atlas_problem(sphere.uvs * 2, sphere.faces)
+    collapsed = np.zeros_like(sphere.uvs)
+    assert "zero area" in uv_atlas_problem(collapsed, sphere.faces)
+
+
+def test_own_uvs_are_used_without_unwrapping(tmp_path):
+    sphere = uv_sphere(16, 8)
+    model, info = prepare_atlas(sphere, cache_dir=tmp_path)
+    assert info.source == "model" and model is sphere
+    assert not list(tmp_path.iterdir())  # nothing unwrapped, nothing cached
+
+
+def test_grid_atlas_never_overlaps_and_keeps_the_surface():
+    model = icosphere_model(3)
+    vertex_map, faces, uvs = grid_atlas(model.faces)
+    assert uv_atlas_problem(uvs, faces) is None
+    assert uvs.min() > 0 and uvs.max() < 1
+    # Each new triangle is the old one: same corner vertices, in the same order.
+    assert (vertex_map[faces] == model.faces).all()
+
+
+def test_xatlas_unwrap_is_valid_and_cached(tmp_path):
+    model = icosphere_model(2)
+    unwrapped, info = prepare_atlas(model, cache_dir=tmp_path)
+    assert info.source == "xatlas" and not info.cached
+    assert uv_atlas_problem(unwrapped.uvs, unwrapped.faces) is None
+    again, info_again = prepare_atlas(model, cache_dir=tmp_path)
+    assert info_again.cached and np.array_equal(again.uvs, unwrapped.uvs)
+
+
+def test_corrupt_cache_entry_is_rebuilt(tmp_path):
+    model = icosphere_model(2)
+    first, _ = prepare_atlas(model, cache_dir=tmp_path)
+    (entry,) = tmp_path.glob("atlas-*.npz")
+    entry.write_bytes(entry.read_bytes()[:200])  # truncated, as after a crash mid-write
+    rebuilt, info = prepare_atlas(model, cache_dir=tmp_path)
+    assert not info.cached and np.array_equal(rebuilt.uvs, first.uvs)
+    _, info_after = prepare_atlas(model, cache_dir=tmp_path)
+    assert info_after.cached
+
+
+def test_cached_entry_with_pickled_objects_is_not_loaded(tmp_path):
+    model = icosphere_model(1)
+    prepare_atlas(model, cache_dir=tmp_path)
+    (entry,) = tmp_path.glob("atlas-*.npz")
+    np.savez(entry, vertex_map=np.array([object()], dtype=object), faces=np.zeros((1, 3)), uvs=np.zeros((1, 2)),
+             source=np.str_("xatlas"), note=np.str_(""))
+    _, info = prepare_atlas(model, cache_dir=tmp_path)
+    assert not info.cached and info.source == "xatlas"
+
+
+def test_xatlas_crash_falls_back_to_the_grid(tmp_path):
+    """xatlas 0.0.11 segfaults at once on an 81,920-face icosphere; this process must not notice."""
+    model = icosphere_model(6)
+    assert len(model.faces) == 81920
+    unwrapped, info = prepare_atlas(model, cache_dir=tmp_path, timeout_s=120)
+    if info.source == "xatlas":
+        pytest.skip("this xatlas build did not crash on the icosphere; the timeout test covers the fallback")
+    assert info.source == "grid" and "xatlas" in info.note
+    assert uv_atlas_problem(unwrapped.uvs, unwrapped.faces) is None
+
+
+def test_xatlas_timeout_falls_back_to_the_grid(tmp_path):
+    model = icosphere_model(4)
+    unwrapped, info = prepare_atlas(model, cache_dir=tmp_path, timeout_s=0.05)
+    assert info.source == "grid" and "longer than" in info.note
+    assert len(unwrapped.faces) == len(model.faces)
+    # Not cached: with time enough, the next run gets the real unwrap.
+    _, patient = prepare_atlas(model, cache_dir=tmp_path, timeout_s=120)
+    assert patient.source == "xatlas" and not patient.cached

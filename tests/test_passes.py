@@ -1,0 +1,70 @@
+"""The pass plan, as plain data: which maps, which colours, which blend, in which order."""
+
+import itertools
+
+import pytest
+
+from app.core.passes import MAP_NAMES, Blend, PassOrder, plan_passes
+
+
+def expected_maps(light):
+    """By hand: for Li > 0 add Ni+ and subtract Ni-; for Li < 0 add Ni- and subtract Ni+."""
+    add, subtract = [], []
+    for axis, component in enumerate(light):
+        if component > 0:
+            add.append(f"N{'xyz'[axis]}+")
+            subtract.append(f"N{'xyz'[axis]}-")
+        elif component < 0:
+            add.append(f"N{'xyz'[axis]}-")
+            subtract.append(f"N{'xyz'[axis]}+")
+    return add, subtract
+
+
+@pytest.mark.parametrize("signs", list(itertools.product((-1, 1), repeat=3)))
+def test_every_octant_gives_three_additive_then_three_subtractive_passes(signs):
+    light = [s * v for s, v in zip(signs, (0.2, 0.3, 0.9))]
+    plan = plan_passes(light)
+    add, subtract = expected_maps(light)
+    assert [p.map_name for p in plan] == add + subtract
+    assert [p.blend for p in plan] == [Blend.ADD] * 3 + [Blend.REVERSE_SUBTRACT] * 3
+
+
+@pytest.mark.parametrize("light", [(1, 0, 0), (0, -1, 0), (0, 0, 1), (0.6, 0, -0.8), (0, 0.6, 0.8)])
+def test_zero_components_give_no_pass(light):
+    plan = plan_passes(light)
+    nonzero = sum(1 for c in light if c != 0)
+    assert len(plan) == 2 * nonzero
+    used_axes = {p.map_name[1] for p in plan}
+    assert used_axes == {"xyz"[i] for i, c in enumerate(light) if c != 0}
+
+
+def test_colours_are_premultiplied_absolute_component_times_light_times_material():
+    light, cl, cd = (-0.48, 0.6, 0.64), (1.0, 0.5, 0.25), (0.5, 0.8, 1.0)
+    for step in plan_passes(light, cl, cd):
+        axis = "xyz".index(step.map_name[1])
+        assert step.colour == pytest.approx(tuple(abs(light[axis]) * a * b for a, b in zip(cl, cd)))
+        assert all(c >= 0 for c in step.colour)
+
+
+def test_negative_component_adds_the_negative_map():
+    plan = plan_passes((-1.0, 0.0, 0.0))
+    assert [(p.map_name, p.blend) for p in plan] == [("Nx-", Blend.ADD), ("Nx+", Blend.REVERSE_SUBTRACT)]
+
+
+def test_naive_order_puts_subtractive_passes_first():
+    plan = plan_passes((0.3, -0.5, 0.8), order=PassOrder.NAIVE)
+    assert [p.blend for p in plan] == [Blend.REVERSE_SUBTRACT] * 3 + [Blend.ADD] * 3
+
+
+def test_each_map_used_at_most_once_and_records_are_frozen():
+    plan = plan_passes((0.3, -0.5, 0.8))
+    assert sorted(p.map_index for p in plan) == list(range(6))
+    assert all(p.map_name == MAP_NAMES[p.map_index] and p.reason for p in plan)
+    with pytest.raises(AttributeError):
+        plan[0].colour = (0, 0, 0)
+
+
+@pytest.mark.parametrize("bad", [(float("nan"), 0, 1), (0, float("inf"), 0), (1, 2)])
+def test_non_finite_light_is_refused(bad):
+    with pytest.raises(ValueError):
+        plan_passes(bad)
