@@ -101,3 +101,20 @@ def test_bake_16_bit(needs_gl, tmp_path):
     assert result.returncode == 0, result.stderr
     image = Image.open(tmp_path / "Nxpos.png")
     assert image.mode.startswith("I") and np.asarray(image).max() > 255
+
+
+def test_no_gl_context_is_one_actionable_line(monkeypatch):
+    import moderngl
+
+    from app.errors import OimError
+    from app.gl.context import create_headless_context
+
+    def refuse(**_):
+        raise Exception("eglInitialize failed (0x3001)\nsecond line")
+
+    monkeypatch.setattr(moderngl, "create_context", refuse)
+    with pytest.raises(OimError) as caught:
+        create_headless_context()
+    message = str(caught.value)
+    assert "\n" not in message and "eglInitialize failed" in message
+    assert "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri" in message and "__EGL_VENDOR_LIBRARY_FILENAMES" in message

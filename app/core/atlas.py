@@ -169,13 +169,15 @@ def uv_coverage(uvs: np.ndarray, faces: np.ndarray, size: int) -> np.ndarray:
     triangles = uvs[faces].astype(np.float64) * size  # (F, 3, 2) in texels
     low = np.floor(triangles.min(axis=1) - 0.5).astype(np.int64)
     high = np.ceil(triangles.max(axis=1) - 0.5).astype(np.int64)
-    extent = (high - low + 1).max(axis=1)
+    # Bucket by the bounding box rounded up to powers of two in x and in y separately, so long thin
+    # triangles do not pay for a square window.
+    extent_bits = np.ceil(np.log2(np.maximum(high - low + 1, 1))).astype(np.int64)  # (F, 2)
     counts = np.zeros(size * size, dtype=np.int64)
-    bucket = 1
-    while bucket // 2 < extent.max(initial=0):
-        chosen = np.flatnonzero((extent <= bucket) & (extent > bucket // 2))
-        offsets = np.stack(np.meshgrid(np.arange(bucket), np.arange(bucket), indexing="ij"), -1).reshape(-1, 2)
-        chunk = max(1, (1 << 22) // len(offsets))
+    buckets, bucket_of = np.unique(extent_bits, axis=0, return_inverse=True)
+    for bucket_index, (bits_x, bits_y) in enumerate(buckets):
+        chosen = np.flatnonzero(bucket_of.reshape(-1) == bucket_index)
+        offsets = np.stack(np.meshgrid(np.arange(1 << bits_x), np.arange(1 << bits_y), indexing="ij"), -1).reshape(-1, 2)
+        chunk = max(1, (1 << 21) // len(offsets))
         for begin in range(0, len(chosen), chunk):
             part = chosen[begin:begin + chunk]
             texel = low[part, None, :] + offsets[None]  # (n, k, 2)
@@ -186,7 +188,6 @@ def uv_coverage(uvs: np.ndarray, faces: np.ndarray, size: int) -> np.ndarray:
             inside &= (texel >= 0).all(-1) & (texel < size).all(-1)
             flat = texel[..., 1] * size + texel[..., 0]
             counts += np.bincount(flat[inside], minlength=size * size)
-        bucket *= 2
     return counts.reshape(size, size).astype(np.int32)
 
 
