@@ -70,6 +70,10 @@ def build_parser() -> argparse.ArgumentParser:
                       help="direction towards the light in world space, normalised (default %(default)s)")
     shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=DEFAULT_LIGHT_COLOUR, metavar="R,G,B")
     shot.add_argument("--material-colour", type=_floats(3, "--material-colour"), default=DEFAULT_MATERIAL_COLOUR, metavar="R,G,B")
+    shot.add_argument("--intensity", type=float, default=1.0, help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation")
+    shot.add_argument("--ambient", type=_floats(3, "--ambient"), default=(0.0, 0.0, 0.0), metavar="R,G,B",
+                      help="ambient light Ca, added as Ca Cd after the subtractive passes (default 0,0,0)")
+    shot.add_argument("--no-skip", action="store_true", help="draw every pass, even those that cannot change an 8-bit pixel")
     shot.add_argument("--mode", choices=MODES, default="all", help="which render to write to --out (default all, side by side)")
     shot.add_argument("--size", type=_image_size, default=(800, 800), metavar="WxH", help="image size (default 800x800)")
     shot.add_argument("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given)")
@@ -125,15 +129,20 @@ def _shot(args: argparse.Namespace) -> int:
     from app.shot import ShotOptions, run_shot
 
     light = unit_light_direction(args.light)
+    console = Console(stderr=True)
+    length = sum(c * c for c in args.light) ** 0.5
+    if abs(length - 1.0) > 1e-6:
+        console.print(f"note: light direction normalised (its length was {length:.6g})", highlight=False)
+    light_colour = tuple(c * args.intensity for c in args.light_colour)
     options = ShotOptions(
         model=args.model,
-        lighting=Lighting(tuple(light), args.light_colour, args.material_colour, PassOrder(args.order)),
+        lighting=Lighting(tuple(light), light_colour, args.material_colour, PassOrder(args.order),
+                          ambient=args.ambient, skip_passes=not args.no_skip),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=args.pitch), max_faces=args.max_faces,
         unwrap_timeout_s=args.unwrap_timeout,
     )
-    console = Console(stderr=True)
     with console.status("oim shot") as status:
         metrics = run_shot(options, status=lambda message: status.update(f"oim shot: {message}"))
     written = [str(p) for p in ([options.out or Path("oim-shot.png")] if options.out or not options.out_dir else [])]
@@ -142,8 +151,9 @@ def _shot(args: argparse.Namespace) -> int:
     for name, values in metrics["modes"].items():
         console.print(f"{name:>9}: max {values['max_lsb']:6.2f}  RMSE {values['rmse_lsb']:5.2f}  "
                       f"p99 {values['p99_lsb']:5.2f} LSB  {values['frame_ms']:6.2f} ms", highlight=False)
+    skipped = metrics["oim"]["skipped"]
     console.print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
-                  f"{len(metrics['oim']['passes'])} OIM passes)", highlight=False)
+                  f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", highlight=False)
     return 0
 
 

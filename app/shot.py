@@ -11,6 +11,7 @@ import numpy as np
 
 from app.compose import labelled_row, save_png, to_uint8
 from app.core.camera import OrbitCamera
+from app.core.passes import Blend, drawn_passes
 from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics
 from app.core.precision import PRECISIONS
 from app.gl.bake import bake_oim_maps
@@ -57,7 +58,8 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
             images = {name: scene.image(name, frame) for name in ModeName}
             errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
             times = {name: scene.frame_ms(name, frame) for name in ModeName}
-            pass_images = [scene.image(ModeName.OIM, _prefix(frame, k)) for k in range(1, len(frame.plan) + 1)] if options.passes else []
+            drawn = drawn_passes(frame.plan)
+            pass_images = [scene.image(ModeName.OIM, _prefix(frame, k)) for k in range(1, len(drawn) + 1)] if options.passes else []
         finally:
             scene.release()
         gl_renderer = renderer_name(ctx)
@@ -67,7 +69,8 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     metrics = {
         "modes": {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms,
                              "frame_ms_spread": times[name].spread_ms, "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName},
-        "oim": {"passes": [{"map": s.map_name, "colour": list(s.colour), "blend": s.blend.value, "reason": s.reason} for s in frame.plan],
+        "oim": {"passes": [{"map": s.map_name, "colour": list(s.colour), "blend": s.blend.value, "reason": s.reason} for s in drawn],
+                "skipped": [{"map": s.map_name, "why": s.skipped} for s in frame.plan if not s.drawn],
                 "precision": options.precision, "filtering": options.filtering, "map_size": options.map_size},
         "light": {"world": list(options.lighting.direction_world), "object": frame.light_object.tolist(),
                   "colour": list(options.lighting.colour), "material": list(options.lighting.material)},
@@ -83,13 +86,17 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
 
 
 def _prefix(frame: Frame, passes: int) -> Frame:
-    return replace(frame, plan=frame.plan[:passes])
+    """The frame with only the first `passes` drawn passes (skipped ones do not count)."""
+    drawn_indices = [i for i, step in enumerate(frame.plan) if step.drawn]
+    return replace(frame, plan=frame.plan[: drawn_indices[passes - 1] + 1])
 
 
 def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame, options: ShotOptions) -> list[str]:
     lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", f"{frame_ms:.2f} ms/frame"]
     if name is ModeName.OIM:
-        lines.append(f"{len(frame.plan)} passes, {options.precision}, {options.filtering}, {options.map_size}x{options.map_size} maps")
+        drawn = drawn_passes(frame.plan)
+        skipped = f" ({len(frame.plan) - len(drawn)} skipped)" if len(drawn) < len(frame.plan) else ""
+        lines.append(f"{len(drawn)} passes{skipped}, {options.precision}, {options.filtering}, {options.map_size}x{options.map_size} maps")
     return lines
 
 
@@ -136,9 +143,10 @@ def _heat_legend(shape: tuple[int, int]) -> np.ndarray:
 
 def _contact_sheet(frame: Frame, pass_images: list[np.ndarray]) -> np.ndarray:
     tiles = []
-    for index, (step, image) in enumerate(zip(frame.plan, pass_images), start=1):
-        sign = "+" if step.blend.sign > 0 else "-"
+    drawn = drawn_passes(frame.plan)
+    for index, (step, image) in enumerate(zip(drawn, pass_images), start=1):
+        sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x"}[step.blend]
         colour = ", ".join(f"{c:.3f}" for c in step.colour)
-        tiles.append((to_uint8(image), [f"after pass {index} of {len(frame.plan)}: {sign} {step.map_name}",
-                                        f"colour ({colour})", f"blend ONE, ONE, {step.blend.value}"]))
+        tiles.append((to_uint8(image), [f"after pass {index} of {len(drawn)}: {sign} {step.map_name}",
+                                        f"colour ({colour})", f"blend {step.blend.value}"]))
     return labelled_row(tiles, columns=min(3, len(tiles)))

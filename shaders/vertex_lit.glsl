@@ -7,12 +7,13 @@ uniform mat4 model_view_projection;
 uniform vec3 light_direction_object;  // unit, already in object space
 uniform vec3 light_colour;
 uniform vec3 material_colour;
+uniform vec3 ambient_colour;
 in vec3 in_position;
 in vec3 in_normal;
 out vec3 vertex_colour;
 void main() {
     gl_Position = model_view_projection * vec4(in_position, 1.0);
-    vertex_colour = diffuse_directional(in_normal, light_direction_object, light_colour, material_colour);
+    vertex_colour = lit_colour(in_normal, light_direction_object, light_colour, material_colour, ambient_colour);
 }
 
 #elif defined FRAGMENT_SHADER

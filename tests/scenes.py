@@ -17,3 +17,16 @@ def uv_sphere(segments: int, rings: int) -> Model:
     faces = np.concatenate([np.stack([a, c, b], -1).reshape(-1, 3), np.stack([a, d, c], -1).reshape(-1, 3)])
     model = build_model(f"uv-sphere-{segments}x{rings}", positions, faces, positions, np.stack([u.ravel(), v.ravel()], -1))
     return model
+
+
+def heightfield(cells: int = 48, seed: int = 3) -> Model:
+    """z = h(x, y) over the unit square, its own UVs; every normal has nz > 0, so Nz- is empty."""
+    x, y = np.meshgrid(np.linspace(-1, 1, cells + 1), np.linspace(-1, 1, cells + 1), indexing="ij")
+    rng = np.random.default_rng(seed)
+    height = sum(0.08 * rng.uniform(0.5, 1) * np.sin(f * x + rng.uniform(0, 6)) * np.cos(f * y + rng.uniform(0, 6)) for f in (2, 5, 9))
+    positions = np.stack([x.ravel(), y.ravel(), height.ravel()], -1)
+    index = np.arange(len(positions)).reshape(cells + 1, cells + 1)
+    a, b, c, d = index[:-1, :-1], index[1:, :-1], index[1:, 1:], index[:-1, 1:]
+    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    uvs = np.stack([(x.ravel() + 1) / 2, (y.ravel() + 1) / 2], -1)
+    return build_model(f"heightfield-{cells}", positions, faces, None, uvs)

@@ -11,7 +11,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from app.core.passes import PassStep
+from app.core.passes import Blend, PassStep, drawn_passes
 from app.core.precision import PrecisionModel, TargetFormat, quantise_unorm8
 
 
@@ -27,26 +27,31 @@ def accumulate_passes(
     """Yield the framebuffer (..., 3) after each pass, before any final resolve.
 
     texels: (6, ...) float, the value each pixel samples from Nx+, Nx-, Ny+, Ny-, Nz+, Nz-.
+    Skipped steps are not drawn; a step without a map reads 1 (a constant colour).
     RGBA8: the fragment is rounded to 8 bits and the blend result clamped to [0, 1] (kept in integer
     LSB, so no float drift). Float targets: the fragment and the blend result are rounded to the
     target's float format and never clamped.
     """
     texels = np.asarray(texels, dtype=np.float64)
     shape = texels.shape[1:] + (3,)
-    if precision.target is TargetFormat.RGBA8:
-        framebuffer = np.zeros(shape, dtype=np.int64)
-        for step in plan:
-            fragment = np.round(texels[step.map_index][..., None] * pass_colour(step, precision) * 255.0).astype(np.int64)
-            framebuffer = np.clip(framebuffer + step.blend.sign * fragment, 0, 255)
-            yield framebuffer / 255.0
-    else:
-        storage = np.float16 if precision.target is TargetFormat.RGBA16F else np.float32
-        framebuffer = np.zeros(shape, dtype=storage)
-        for step in plan:
-            with np.errstate(under="ignore"):  # tiny values become half-float subnormals, on the GPU too
-                fragment = (texels[step.map_index][..., None] * pass_colour(step, precision)).astype(storage)
+    fixed_point = precision.target is TargetFormat.RGBA8
+    storage = np.int64 if fixed_point else np.float16 if precision.target is TargetFormat.RGBA16F else np.float32
+    framebuffer = np.zeros(shape, dtype=storage)
+    for step in drawn_passes(plan):
+        texel = 1.0 if step.map_index is None else texels[step.map_index][..., None]
+        fragment = texel * pass_colour(step, precision)
+        with np.errstate(under="ignore"):  # tiny values become half-float subnormals, on the GPU too
+            if fixed_point:
+                fragment = np.round(fragment * 255.0).astype(np.int64)
+                if step.blend is Blend.SCALE_UP:  # DST_COLOR, ONE: d + round(s d)
+                    fragment = np.round(fragment * framebuffer / 255.0).astype(np.int64)
+                framebuffer = np.clip(framebuffer + step.blend.sign * fragment, 0, 255)
+            else:
+                fragment = fragment.astype(storage)
+                if step.blend is Blend.SCALE_UP:
+                    fragment = (fragment.astype(np.float64) * framebuffer).astype(storage)
                 framebuffer = (framebuffer.astype(np.float64) + step.blend.sign * fragment).astype(storage)
-            yield framebuffer.astype(np.float64)
+        yield framebuffer / 255.0 if fixed_point else framebuffer.astype(np.float64)
 
 
 def resolve(framebuffer: np.ndarray) -> np.ndarray:

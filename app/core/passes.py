@@ -22,14 +22,15 @@ RGB = tuple[float, float, float]
 
 
 class Blend(enum.Enum):
-    """The blend equation of a pass; the blend function is always ONE, ONE."""
+    """How a pass lands in the framebuffer (source = the fragment, destination = the framebuffer)."""
 
-    ADD = "add"  # framebuffer + fragment
-    REVERSE_SUBTRACT = "reverse-subtract"  # framebuffer - fragment
+    ADD = "add"  # ONE, ONE, FUNC_ADD: framebuffer + fragment
+    REVERSE_SUBTRACT = "reverse-subtract"  # ONE, ONE, FUNC_REVERSE_SUBTRACT: framebuffer - fragment
+    SCALE_UP = "scale-up"  # DST_COLOR, ONE, FUNC_ADD: framebuffer * (1 + fragment)
 
     @property
     def sign(self) -> int:
-        return 1 if self is Blend.ADD else -1
+        return -1 if self is Blend.REVERSE_SUBTRACT else 1
 
 
 class PassOrder(enum.Enum):
@@ -37,18 +38,36 @@ class PassOrder(enum.Enum):
     NAIVE = "subtractive-first"  # for teaching: early subtractions clamp at 0 and are lost
 
 
+HALF_LSB = 0.5 / 255  # a pass that cannot add this much to any pixel changes no 8-bit pixel
+
+
 @dataclass(frozen=True)
 class PassStep:
-    """One rendering pass of the mesh: framebuffer <- framebuffer +- map * colour."""
+    """One rendering pass of the mesh: framebuffer <- blend(framebuffer, map * colour).
 
-    map_index: int  # index into MAP_NAMES
-    colour: RGB  # premultiplied |Li| Cl Cd
+    map_index None means no map (a constant colour: the ambient and scale-up passes). A step with
+    a non-empty `skipped` is part of the plan, for the UI, but is not drawn.
+    """
+
+    map_index: int | None  # index into MAP_NAMES
+    colour: RGB  # premultiplied: |Li| Cl Cd for a diffuse pass
     blend: Blend
     reason: str
+    skipped: str = ""
 
     @property
     def map_name(self) -> str:
-        return MAP_NAMES[self.map_index]
+        if self.map_index is not None:
+            return MAP_NAMES[self.map_index]
+        return "scale" if self.blend is Blend.SCALE_UP else "ambient"
+
+    @property
+    def drawn(self) -> bool:
+        return not self.skipped
+
+
+def drawn_passes(plan: Sequence[PassStep]) -> list[PassStep]:
+    return [step for step in plan if step.drawn]
 
 
 def plan_passes(
@@ -56,14 +75,26 @@ def plan_passes(
     light_colour: Sequence[float] = (1.0, 1.0, 1.0),
     material_colour: Sequence[float] = (1.0, 1.0, 1.0),
     order: PassOrder = PassOrder.ADDITIVE_FIRST,
+    *,
+    map_max: Sequence[float] | None = None,
+    ambient: Sequence[float] = (0.0, 0.0, 0.0),
+    target_clamps: bool = True,
 ) -> list[PassStep]:
     """The ordered passes that light a surface from `light_dir_object` (object space, unit length).
 
     A zero component gives no pass. Within each group the passes go x, y, z.
+    map_max: the largest value of each map (MAP_NAMES order). With it, a pass whose largest
+    possible contribution |Li| Cl Cd max(map) is below half an LSB, or whose map is empty, is
+    kept in the plan marked skipped: it could not change any 8-bit pixel.
+    ambient: Ca, added as Ca Cd after the subtractive passes, so they cannot eat into it.
+    target_clamps: True for a fixed-point framebuffer. There a light brighter than 1 can saturate
+    the additive partial sum before the subtractive passes run; the diffuse passes are then scaled
+    down by the peak and the framebuffer scaled back up after them (each SCALE_UP pass at most x2).
     """
     if len(light_dir_object) != 3 or not all(math.isfinite(c) for c in light_dir_object):
         raise ValueError(f"light direction must be three finite numbers, got {tuple(light_dir_object)}")
     base = tuple(float(cl) * float(cd) for cl, cd in zip(light_colour, material_colour))
+    maxima = tuple(map_max) if map_max is not None else (1.0,) * 6
     additive: list[PassStep] = []
     subtractive: list[PassStep] = []
     for axis, component in enumerate(light_dir_object):
@@ -73,10 +104,63 @@ def plan_passes(
         colour: RGB = (weight * base[0], weight * base[1], weight * base[2])
         lit_side = 0 if component > 0 else 1  # the half of the normal that faces the light
         name = f"L{AXES[axis]}={component:+.3f}"
-        lit_map, dark_map = MAP_NAMES[2 * axis + lit_side], MAP_NAMES[2 * axis + 1 - lit_side]
-        additive.append(PassStep(2 * axis + lit_side, colour, Blend.ADD, f"{name}: add {weight:.3f} {lit_map}"))
-        subtractive.append(PassStep(
-            2 * axis + 1 - lit_side, colour, Blend.REVERSE_SUBTRACT,
-            f"{name}: subtract {weight:.3f} {dark_map}" + (" after the additive passes" if order is PassOrder.ADDITIVE_FIRST else ""),
-        ))
-    return additive + subtractive if order is PassOrder.ADDITIVE_FIRST else subtractive + additive
+        for group, index, verb, blend in ((additive, 2 * axis + lit_side, "add", Blend.ADD),
+                                          (subtractive, 2 * axis + 1 - lit_side, "subtract", Blend.REVERSE_SUBTRACT)):
+            reason = f"{name}: {verb} {weight:.3f} {MAP_NAMES[index]}"
+            if blend is Blend.REVERSE_SUBTRACT and order is PassOrder.ADDITIVE_FIRST:
+                reason += " after the additive passes"
+            group.append(PassStep(index, colour, blend, reason, _skip_reason(colour, index, maxima, map_max is not None)))
+
+    peak = _additive_peak([step for step in additive if step.drawn], maxima)
+    tail: list[PassStep] = []
+    if target_clamps and peak > 1.0:
+        scale = 1.0 / peak
+        additive, subtractive = ([_scaled(step, scale) for step in group] for group in (additive, subtractive))
+        tail = _scale_up_passes(peak)
+    diffuse = additive + subtractive if order is PassOrder.ADDITIVE_FIRST else subtractive + additive
+    ambient_colour = tuple(float(a) * float(cd) for a, cd in zip(ambient, material_colour))
+    if any(c > 0 for c in ambient_colour):
+        tail.append(PassStep(None, ambient_colour, Blend.ADD, "ambient Ca Cd, after the subtractive passes so they cannot eat into it"))
+    return diffuse + tail
+
+
+def _additive_peak(additive: list[PassStep], maxima: Sequence[float]) -> float:
+    """The largest value the additive passes can sum to, in any channel.
+
+    At most sum_i k_i max(map_i); and, the normal being a unit vector, at most |k| (Cauchy-Schwarz:
+    sum_i k_i N_i <= |k| |N|). With a unit light and Cl Cd <= 1 that is never above 1.
+    """
+    peaks = []
+    for channel in range(3):
+        weights = [step.colour[channel] for step in additive]
+        by_maps = sum(w * maxima[step.map_index] for w, step in zip(weights, additive))
+        peaks.append(min(by_maps, math.sqrt(sum(w * w for w in weights))))
+    return max(peaks, default=0.0)
+
+
+def _skip_reason(colour: RGB, map_index: int, maxima: Sequence[float], known: bool) -> str:
+    if not known:
+        return ""
+    if maxima[map_index] <= 0.0:
+        return f"map {MAP_NAMES[map_index]} is empty"
+    largest = max(colour) * maxima[map_index]
+    if largest < HALF_LSB:
+        return f"adds at most {largest * 255:.3f} LSB, below half an LSB"
+    return ""
+
+
+def _scaled(step: PassStep, scale: float) -> PassStep:
+    colour: RGB = tuple(c * scale for c in step.colour)  # type: ignore[assignment]
+    return PassStep(step.map_index, colour, step.blend, step.reason + f", scaled by {scale:.3f} against saturation", step.skipped)
+
+
+def _scale_up_passes(factor: float) -> list[PassStep]:
+    """Passes multiplying the framebuffer by `factor` in total, each by (1 + c) with c <= 1."""
+    steps = []
+    remaining = factor
+    while remaining > 1.0 + 1e-9:
+        step_factor = min(2.0, remaining)
+        steps.append(PassStep(None, (step_factor - 1.0,) * 3, Blend.SCALE_UP,
+                              f"scale the framebuffer by {step_factor:.3f} (the additive sum peaked at {factor:.3f} > 1)"))
+        remaining /= step_factor
+    return steps

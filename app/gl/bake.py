@@ -161,10 +161,16 @@ class IlluminationTextures:
             else:
                 texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
             self.textures.append(texture)
+        self.white = ctx.texture((1, 1), 1, b"\xff", dtype="f1")
+
+    @property
+    def map_max(self) -> tuple[float, ...]:
+        return tuple(stat.max_value for stat in self.statistics)
 
     def release(self) -> None:
         for texture in self.textures:
             texture.release()
+        self.white.release()
 
 
 def atlas_preview(maps: OimMaps) -> np.ndarray:

@@ -17,7 +17,7 @@ import moderngl
 import numpy as np
 
 from app.core.emulate import pass_colour
-from app.core.passes import Blend, PassStep
+from app.core.passes import Blend, PassStep, drawn_passes
 from app.core.precision import PRECISIONS, PrecisionModel, TargetFormat
 from app.gl.bake import IlluminationTextures
 from app.gl.programs import load_program
@@ -42,8 +42,9 @@ class Frame:
     light_object: np.ndarray  # unit, object space
     light_colour: tuple[float, float, float]
     material_colour: tuple[float, float, float]
-    plan: tuple[PassStep, ...] = ()  # the OIM passes to draw (a prefix of the plan shows pass k of n)
+    plan: tuple[PassStep, ...] = ()  # the OIM passes (a prefix of the plan shows pass k of n)
     precision: PrecisionModel = field(default_factory=lambda: PRECISIONS["8bit"])
+    ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 class RenderMode:
@@ -74,6 +75,7 @@ class _LitMode(RenderMode):
         self.program["light_direction_object"].value = tuple(float(c) for c in frame.light_object)
         self.program["light_colour"].value = tuple(frame.light_colour)
         self.program["material_colour"].value = tuple(frame.material_colour)
+        self.program["ambient_colour"].value = tuple(frame.ambient)
         self.vao.render(moderngl.TRIANGLES)
 
     def release(self) -> None:
@@ -141,6 +143,13 @@ class ReferenceMode(_LitMode):
             self.float_target.release()
 
 
+BLEND_FUNCTIONS = {
+    Blend.ADD: (moderngl.ONE, moderngl.ONE),
+    Blend.REVERSE_SUBTRACT: (moderngl.ONE, moderngl.ONE),
+    Blend.SCALE_UP: (moderngl.DST_COLOR, moderngl.ONE),  # framebuffer * fragment + framebuffer
+}
+
+
 class OimMode(RenderMode):
     """Orthogonal illumination maps: one pass per plan step, map x colour, blended ONE, ONE."""
 
@@ -172,16 +181,16 @@ class OimMode(RenderMode):
         ctx = self.ctx
         target.use_and_clear()
         ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
-        ctx.blend_func = moderngl.ONE, moderngl.ONE
         self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
         self.program["illumination_map"].value = 0
-        if frame.plan and frame.plan[0].blend is not Blend.ADD:
+        passes = drawn_passes(frame.plan)
+        if passes and passes[0].blend is not Blend.ADD:
             ctx.depth_func = "<"
             target.framebuffer.color_mask = (False, False, False, False)
             self.vao.render(moderngl.TRIANGLES)
             target.framebuffer.color_mask = (True, True, True, True)
             target.framebuffer.depth_mask = False
-        for index, step in enumerate(frame.plan):
+        for index, step in enumerate(passes):
             lays_depth = index == 0 and step.blend is Blend.ADD
             ctx.depth_func = "<" if lays_depth else "<="
             target.framebuffer.depth_mask = lays_depth
@@ -189,11 +198,14 @@ class OimMode(RenderMode):
                 ctx.disable(moderngl.BLEND)
             else:
                 ctx.enable(moderngl.BLEND)
-                ctx.blend_equation = moderngl.FUNC_ADD if step.blend is Blend.ADD else moderngl.FUNC_REVERSE_SUBTRACT
+                ctx.blend_func = BLEND_FUNCTIONS[step.blend]
+                ctx.blend_equation = moderngl.FUNC_REVERSE_SUBTRACT if step.blend is Blend.REVERSE_SUBTRACT else moderngl.FUNC_ADD
             self.program["pass_colour"].value = tuple(pass_colour(step, frame.precision))
-            self.maps.textures[step.map_index].use(0)
+            # A pass without a map (ambient, scale-up) reads a white texel: still texture x colour.
+            (self.maps.white if step.map_index is None else self.maps.textures[step.map_index]).use(0)
             self.vao.render(moderngl.TRIANGLES)
         target.framebuffer.depth_mask = True
+        ctx.blend_func = moderngl.ONE, moderngl.ONE
         ctx.blend_equation = moderngl.FUNC_ADD
 
     def release(self) -> None:

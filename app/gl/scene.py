@@ -33,6 +33,8 @@ class Lighting:
     colour: tuple[float, float, float] = (1.0, 1.0, 1.0)
     material: tuple[float, float, float] = (1.0, 1.0, 1.0)
     order: PassOrder = PassOrder.ADDITIVE_FIRST
+    ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    skip_passes: bool = True  # drop passes that cannot change an 8-bit pixel
 
 
 class SceneRenderer:
@@ -54,10 +56,12 @@ class SceneRenderer:
     def frame(self, camera: OrbitCamera, lighting: Lighting) -> Frame:
         """Bring the light into object space once, plan the passes once; every mode shares the result."""
         light_object = light_to_object(lighting.direction_world)  # the model matrix is the identity
-        plan = plan_passes(light_object, lighting.colour, lighting.material, order=lighting.order)
+        plan = plan_passes(light_object, lighting.colour, lighting.material, order=lighting.order,
+                           map_max=self.textures.map_max if lighting.skip_passes else None,
+                           ambient=lighting.ambient, target_clamps=self.precision.target.clamps)
         width, height = self.size
         return Frame(camera.model_view_projection(width / height), light_object, lighting.colour,
-                     lighting.material, tuple(plan), self.precision)
+                     lighting.material, tuple(plan), self.precision, lighting.ambient)
 
     def render(self, name: ModeName, frame: Frame) -> RenderTarget:
         self.ctx.viewport = (0, 0, *self.size)
@@ -70,10 +74,11 @@ class SceneRenderer:
         return self.render(name, frame).read()[..., :3]
 
     def reference_float(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
-        """The unquantised reference (H, W, 3) float32 and the coverage mask (H, W) bool."""
+        """The unquantised reference (H, W, 3) float32, clamped to what a display shows, and the
+        coverage mask (H, W) bool."""
         self.render(ModeName.REFERENCE, frame)
         float_target = self.modes[ModeName.REFERENCE].float_target
-        return float_target.read()[..., :3], float_target.read_coverage()
+        return np.clip(float_target.read()[..., :3], 0.0, 1.0), float_target.read_coverage()
 
     def frame_ms(self, name: ModeName, frame: Frame, frames: int = 9, warmup: int = 2) -> FrameTime:
         """Time drawing this mode: wall clock to glFinish, and the GL timer query, medians in ms.

@@ -1,0 +1,92 @@
+"""Pass skipping, saturation and ambient on the GPU, against the emulator and the reference."""
+
+import numpy as np
+import pytest
+
+from app.core.atlas import prepare_atlas
+from app.core.camera import OrbitCamera
+from app.core.emulate import emulate_oim
+from app.core.metrics import error_metrics
+from app.core.passes import Blend
+from app.core.precision import PRECISIONS
+from app.gl.bake import bake_oim_maps
+from app.gl.modes import ModeName
+from app.gl.scene import Lighting, SceneRenderer
+from app.pipeline import prepare_model
+from scenes import heightfield, uv_sphere
+
+TOP = OrbitCamera(yaw_deg=0, pitch_deg=60)
+
+
+@pytest.fixture(scope="module")
+def terrain(gl_ctx):
+    model, _ = prepare_atlas(heightfield())
+    return model, bake_oim_maps(gl_ctx, model, 512)
+
+
+@pytest.fixture(scope="module")
+def sphere(gl_ctx):
+    model, _ = prepare_atlas(uv_sphere(128, 64))
+    return model, bake_oim_maps(gl_ctx, model, 1024)
+
+
+def render(ctx, model, maps, lighting, camera=OrbitCamera(), precision="8bit"):
+    scene = SceneRenderer(ctx, model, maps, PRECISIONS[precision], "bilinear", (256, 256))
+    try:
+        frame = scene.frame(camera, lighting)
+        reference, mask = scene.reference_float(frame)
+        oim = scene.image(ModeName.OIM, frame)
+        texels = scene.sample_map_texels(frame)
+    finally:
+        scene.release()
+    return frame, oim, reference, mask, texels
+
+
+def test_a_heightfield_never_draws_nz_minus_and_skipping_changes_no_pixel(gl_ctx, terrain):
+    light = (0.3, -0.5, 0.8)
+    frame, oim, _, mask, _ = render(gl_ctx, *terrain, Lighting(light), TOP)
+    skipped = [step for step in frame.plan if not step.drawn]
+    assert [step.map_name for step in skipped] == ["Nz-"] and "empty" in skipped[0].skipped
+    _, everything, _, _, _ = render(gl_ctx, *terrain, Lighting(light, skip_passes=False), TOP)
+    assert mask.mean() > 0.2 and np.array_equal(oim, everything)
+
+
+def test_a_pass_below_half_an_lsb_is_skipped_and_changes_no_pixel(gl_ctx, sphere):
+    light = (1e-4, 0.6, 0.8)  # unit to 1e-8: Lx contributes at most 0.0255 LSB
+    frame, oim, _, _, _ = render(gl_ctx, *sphere, Lighting(light))
+    assert sorted(step.map_name for step in frame.plan if not step.drawn) == ["Nx+", "Nx-"]
+    _, everything, _, _, _ = render(gl_ctx, *sphere, Lighting(light, skip_passes=False))
+    assert np.array_equal(oim, everything)
+
+
+@pytest.mark.parametrize("intensity", [1.5, 2.0, 3.7])
+def test_a_light_brighter_than_one_is_scaled_and_still_right(gl_ctx, sphere, intensity):
+    lighting = Lighting((0.3, 0.5, 0.8), colour=(intensity,) * 3)
+    frame, oim, reference, mask, texels = render(gl_ctx, *sphere, lighting)
+    assert any(step.blend is Blend.SCALE_UP for step in frame.plan)
+    assert np.abs(oim - emulate_oim(frame.plan, texels, PRECISIONS["8bit"]))[mask].max() * 255 <= 1.0 + 1e-3
+    error = error_metrics(oim, reference, mask)
+    # Scaling by 1/peak multiplies the 8-bit rounding error by the peak (docs/precision.md).
+    peak = intensity
+    assert error.max_lsb <= 3.3 * peak and error.rmse_lsb <= 0.7 * peak, error
+    # Without the scaling the additive sum clips at 1 before the subtractions: visibly wrong.
+    unscaled = [step for step in frame.plan if step.blend is not Blend.SCALE_UP]
+    naive = emulate_oim([_unscale(step, peak) for step in unscaled], texels, PRECISIONS["8bit"])
+    assert error_metrics(naive, reference, mask).max_lsb > 4 * error.max_lsb
+
+
+def _unscale(step, peak):
+    from dataclasses import replace
+
+    return replace(step, colour=tuple(c * peak for c in step.colour))
+
+
+def test_ambient_is_added_after_the_subtractive_passes(gl_ctx, sphere):
+    ambient = (0.2, 0.2, 0.2)
+    lighting = Lighting((0.0, 0.0, -1.0), ambient=ambient)  # from behind: much of the view is unlit
+    frame, oim, reference, mask, _ = render(gl_ctx, *sphere, lighting)
+    assert frame.plan[-1].map_name == "ambient"
+    unlit = mask & (reference.max(-1) < 0.2 + 1e-3)
+    assert unlit.sum() > 0.3 * mask.sum()
+    assert np.abs(oim[unlit] - 0.2).max() <= 1.5 / 255  # the ambient survives where L.N < 0
+    assert error_metrics(oim, reference, mask).max_lsb <= 3.5
