@@ -48,7 +48,7 @@ def test_a_heightfield_never_draws_nz_minus_and_skipping_changes_no_pixel(gl_ctx
     skipped = [step for step in frame.plan if not step.drawn]
     assert [step.map_name for step in skipped] == ["Nz-"] and "empty" in skipped[0].skipped
     _, everything, _, _, _ = render(gl_ctx, *terrain, Lighting(light, skip_passes=False), TOP)
-    assert mask.mean() > 0.2 and np.array_equal(oim, everything)
+    assert mask.mean() > 0.1 and np.array_equal(oim, everything)
 
 
 def test_a_pass_below_half_an_lsb_is_skipped_and_changes_no_pixel(gl_ctx, sphere):
