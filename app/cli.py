@@ -93,8 +93,13 @@ def build_parser() -> argparse.ArgumentParser:
     bake.add_argument("--format", choices=("8", "16f", "32f"), default="8",
                       help="map storage: 8-bit PNG (default); 16f: 16-bit PNG; 32f: 16-bit PNG plus float32 maps.npz")
 
-    for name, text in (("bench", "sweep run time against error"), ("stress", "numerical stress test")):
-        commands.add_parser(name, help=text).add_argument("rest", nargs=argparse.REMAINDER)
+    bench = commands.add_parser("bench", help="sweep run time against error; writes results.csv/json, pareto.png, summary.md")
+    bench.add_argument("models", nargs="*", help="model files (default: the bundled bunny)")
+    bench.add_argument("--out", type=Path, required=True, metavar="DIR")
+    bench.add_argument("--quick", action="store_true", help="a small sweep that finishes in under a minute")
+
+    stress = commands.add_parser("stress", help="numerical stress test; exits 1 when an invariant fails")
+    stress.add_argument("--quick", action="store_true", help="fewer random lights and cases")
     return parser
 
 
@@ -109,6 +114,8 @@ def main(argv: list[str] | None = None) -> int:
             return _shot(args)
         if args.command == "bake":
             return _bake(args)
+        if args.command == "bench":
+            return _bench(args)
         raise OimError(f"`oim {args.command}` is not built yet")
     except OimError as error:
         if args.debug:
@@ -162,6 +169,23 @@ def _bake(args: argparse.Namespace) -> int:
 
     run_bake(args.model, args.out, map_size=args.map_size, storage=args.format,
              max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout)
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from app.bench import BenchPlan, run_bench
+
+    plan = BenchPlan.quick() if args.quick else BenchPlan.full()
+    models = args.models or [None]
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as progress:
+        task = progress.add_task("oim bench", total=plan.count(len(models)))
+        results = run_bench(models, args.out, plan, lambda text: progress.update(task, advance=1, description=text))
+    for ratio in results["oim_pass_ratio"]:
+        print(f"{ratio['model']}: OIM frame {ratio['oim_frame_ms']:.2f} ms = {ratio['ratio']:.3f} x "
+              f"({ratio['passes']} passes x {ratio['one_textured_pass_ms']:.2f} ms)")
+    print(f"wrote {args.out}/results.csv, results.json, pareto.png, summary.md")
     return 0
 
 

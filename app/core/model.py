@@ -232,3 +232,27 @@ def _zero_geometry_hint(path: str | Path) -> str:
 def _describe(error: Exception) -> str:
     text = str(error).strip().splitlines()[0] if str(error).strip() else ""
     return f"{type(error).__name__}: {text}" if text else type(error).__name__
+
+
+def subdivide_midpoint(model: Model) -> Model:
+    """Split every triangle into four at its edge midpoints; the surface does not move.
+
+    New vertices take the average of their edge's attributes, normals renormalised: the per-pixel
+    lighting of the result is that of the original (interpolated normals), while per-vertex
+    lighting gets four times the samples. UVs stay valid (midpoints of a chart stay in it).
+    """
+    faces = model.faces.astype(np.int64)
+    edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    unique_edges, edge_of = np.unique(edges, axis=0, return_inverse=True)
+    midpoint = len(model.positions) + edge_of.reshape(3, -1).T  # (F, 3): mid of 01, 12, 20
+
+    def extend(values: np.ndarray) -> np.ndarray:
+        return np.concatenate([values, (values[unique_edges[:, 0]] + values[unique_edges[:, 1]]) / 2]).astype(np.float32)
+
+    normals = extend(model.normals)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    a, b, c = faces.T
+    ab, bc, ca = midpoint.T
+    new_faces = np.concatenate([np.stack(t, 1) for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
+    return replace(model, positions=extend(model.positions), normals=normals, faces=new_faces.astype(np.uint32),
+                   uvs=None if model.uvs is None else extend(model.uvs))

@@ -34,6 +34,10 @@ class ModeName(enum.Enum):
         return {"vertex": "per-vertex (Gouraud)", "oim": "OIM multipass", "reference": "per-pixel reference"}[self.value]
 
 
+# Not one of the three modes compared side by side: a diagnostic for the benchmark.
+MAPS_DOT = "maps-dot"
+
+
 @dataclass(frozen=True)
 class Frame:
     """Everything a mode needs to draw one frame; built once a frame and shared by all modes."""
@@ -71,12 +75,16 @@ class _LitMode(RenderMode):
         target.use_and_clear()
         self.ctx.enable_only(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "<"
+        self.bind_extra()
         self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
         self.program["light_direction_object"].value = tuple(float(c) for c in frame.light_object)
         self.program["light_colour"].value = tuple(frame.light_colour)
         self.program["material_colour"].value = tuple(frame.material_colour)
         self.program["ambient_colour"].value = tuple(frame.ambient)
         self.vao.render(moderngl.TRIANGLES)
+
+    def bind_extra(self) -> None:
+        """Anything else the program reads (textures)."""
 
     def release(self) -> None:
         self.program.release()
@@ -148,6 +156,22 @@ BLEND_FUNCTIONS = {
     Blend.REVERSE_SUBTRACT: (moderngl.ONE, moderngl.ONE),
     Blend.SCALE_UP: (moderngl.DST_COLOR, moderngl.ONE),  # framebuffer * fragment + framebuffer
 }
+
+
+class MapsDotMode(ReferenceMode):
+    """One float pass that rebuilds N from the six maps and lights it: the maps' error alone."""
+
+    name = MAPS_DOT
+    program_file = "maps_dot.glsl"
+
+    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, maps: IlluminationTextures, resolve: FloatResolve):
+        super().__init__(ctx, mesh, resolve)
+        self.maps = maps
+
+    def bind_extra(self) -> None:
+        for unit, texture in enumerate(self.maps.textures):
+            texture.use(unit)
+        self.program["illumination_maps"].value = tuple(range(6))
 
 
 class OimMode(RenderMode):

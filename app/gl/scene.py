@@ -15,7 +15,7 @@ from app.core.model import Model
 from app.core.passes import PassOrder, plan_passes
 from app.core.precision import PrecisionModel, TargetFormat
 from app.gl.bake import Filtering, IlluminationTextures, OimMaps
-from app.gl.modes import FloatResolve, Frame, ModeName, OimMode, PerVertexMode, ReferenceMode, RenderMode
+from app.gl.modes import MAPS_DOT, FloatResolve, Frame, MapsDotMode, ModeName, OimMode, PerVertexMode, ReferenceMode, RenderMode
 from app.gl.programs import load_program
 from app.gl.resources import GpuMesh, RenderTarget
 
@@ -46,12 +46,20 @@ class SceneRenderer:
         self.mesh = GpuMesh(ctx, model)
         self.textures = IlluminationTextures(ctx, maps, precision.map_dtype, filtering)
         self.resolve = FloatResolve(ctx)
-        self.modes: dict[ModeName, RenderMode] = {
+        self.modes: dict[ModeName | str, RenderMode] = {
             ModeName.VERTEX: PerVertexMode(ctx, self.mesh),
             ModeName.OIM: OimMode(ctx, self.mesh, self.textures, self.resolve),
             ModeName.REFERENCE: ReferenceMode(ctx, self.mesh, self.resolve),
+            MAPS_DOT: MapsDotMode(ctx, self.mesh, self.textures, self.resolve),
         }
-        self.targets = {name: RenderTarget(ctx, size, TargetFormat.RGBA8) for name in ModeName}
+        self.targets = {name: RenderTarget(ctx, size, TargetFormat.RGBA8) for name in self.modes}
+
+    def set_maps(self, maps: OimMaps, precision: PrecisionModel, filtering: str) -> None:
+        """Swap in other maps, storage or filtering without re-uploading the mesh."""
+        textures = IlluminationTextures(self.ctx, maps, precision.map_dtype, filtering)
+        self.textures.release()
+        self.maps, self.precision, self.textures = maps, precision, textures
+        self.modes[ModeName.OIM].maps = self.modes[MAPS_DOT].maps = textures
 
     def frame(self, camera: OrbitCamera, lighting: Lighting) -> Frame:
         """Bring the light into object space once, plan the passes once; every mode shares the result."""

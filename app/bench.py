@@ -1,0 +1,234 @@
+"""`oim bench`: run time against error for every way of lighting a model, and the Pareto front.
+
+Series (one point each):
+- per-vertex on the model subdivided 0..4 times at its edge midpoints: time grows, error falls;
+- OIM over map size x precision x filtering;
+- maps-dot: one float pass reading the same maps (separates map error from blending error);
+- the per-pixel reference itself.
+Every error is against the reference of the unsubdivided model, over covered pixels.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from app.core.camera import OrbitCamera
+from app.core.light import DEFAULT_LIGHT_WORLD, DEFAULT_MATERIAL_COLOUR, unit_light_direction
+from app.core.metrics import error_metrics
+from app.core.model import subdivide_midpoint
+from app.core.passes import drawn_passes
+from app.core.precision import PRECISIONS
+from app.gl.bake import Filtering, bake_oim_maps
+from app.gl.context import create_headless_context, renderer_name
+from app.gl.modes import MAPS_DOT, ModeName
+from app.gl.scene import Lighting, SceneRenderer
+from app.pipeline import prepare_model
+
+
+@dataclass(frozen=True)
+class BenchPoint:
+    model: str
+    method: str  # "per-vertex", "OIM 8bit", "OIM 16f", "OIM 32f", "maps-dot", "reference"
+    setting: str  # what varies along the series, in words
+    faces: int
+    map_size: int | None
+    precision: str | None
+    filtering: str | None
+    frame_ms: float
+    frame_ms_spread: float
+    bake_s: float | None
+    passes_drawn: int | None
+    passes_skipped: int | None
+    max_lsb: float
+    rmse_lsb: float
+    p99_lsb: float
+    psnr_db: float | None
+
+
+@dataclass(frozen=True)
+class BenchPlan:
+    subdivisions: tuple[int, ...]
+    map_sizes: tuple[int, ...]
+    precisions: tuple[str, ...]
+    filterings: tuple[str, ...]
+    size: tuple[int, int]
+    frames: int
+
+    @staticmethod
+    def full() -> BenchPlan:
+        return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), ("8bit", "16f", "32f"), Filtering.ALL, (800, 800), 15)
+
+    @staticmethod
+    def quick() -> BenchPlan:
+        return BenchPlan((0, 1, 2), (256, 1024), ("8bit", "32f"), (Filtering.BILINEAR,), (400, 400), 5)
+
+    def count(self, models: int) -> int:
+        per_model = len(self.subdivisions) + len(self.map_sizes) * (len(self.precisions) * len(self.filterings) + 1) + 2
+        return models * per_model
+
+
+def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lambda description: None) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    camera = OrbitCamera()
+    lighting = Lighting(tuple(unit_light_direction(DEFAULT_LIGHT_WORLD)), material=DEFAULT_MATERIAL_COLOUR)
+    points: list[BenchPoint] = []
+    ratios: list[dict] = []
+    ctx = create_headless_context()
+    try:
+        gl_renderer = renderer_name(ctx)
+        for path in models:
+            prepared = prepare_model(path)
+            model, name = prepared.model, prepared.model.name
+            bake_times, baked = {}, {}
+            for map_size in plan.map_sizes:  # each map size is baked once and reused by every series
+                start = time.perf_counter()
+                baked[map_size] = bake_oim_maps(ctx, model, map_size, prepared.atlas.gutter_uv)
+                bake_times[map_size] = time.perf_counter() - start
+            scene = SceneRenderer(ctx, model, baked[plan.map_sizes[-1]], PRECISIONS["8bit"], Filtering.BILINEAR, plan.size)
+            try:
+                frame = scene.frame(camera, lighting)
+                reference, mask = scene.reference_float(frame)
+
+                def measure(mode, frame, method, setting, faces, **extra) -> BenchPoint:
+                    timing = scene.frame_ms(mode, frame, frames=plan.frames, warmup=2)
+                    error = error_metrics(scene.image(mode, frame), reference, mask)
+                    point = BenchPoint(name, method, setting, faces, frame_ms=timing.median_ms, frame_ms_spread=timing.spread_ms,
+                                       max_lsb=error.max_lsb, rmse_lsb=error.rmse_lsb, p99_lsb=error.p99_lsb,
+                                       psnr_db=error.as_json()["psnr_db"], **{key: extra.get(key) for key in (
+                                           "map_size", "precision", "filtering", "bake_s", "passes_drawn", "passes_skipped")})
+                    points.append(point)
+                    progress(f"{name}: {method} {setting}")
+                    return point
+
+                measure(ModeName.REFERENCE, frame, "reference", "per-pixel float", len(model.faces))
+                for map_size in plan.map_sizes:
+                    for precision in plan.precisions:
+                        for filtering in plan.filterings:
+                            scene.set_maps(baked[map_size], PRECISIONS[precision], filtering)
+                            oim_frame = scene.frame(camera, lighting)
+                            drawn = len(drawn_passes(oim_frame.plan))
+                            measure(ModeName.OIM, oim_frame, f"OIM {precision}", f"{map_size}² {filtering}", len(model.faces),
+                                    map_size=map_size, precision=precision, filtering=filtering, bake_s=bake_times[map_size],
+                                    passes_drawn=drawn, passes_skipped=len(oim_frame.plan) - drawn)
+                    scene.set_maps(baked[map_size], PRECISIONS["32f"], Filtering.BILINEAR)
+                    measure(MAPS_DOT, scene.frame(camera, lighting), "maps-dot", f"{map_size}² bilinear", len(model.faces),
+                            map_size=map_size, precision="32f", filtering=Filtering.BILINEAR, bake_s=bake_times[map_size])
+                ratios.append(_oim_pass_ratio(scene, baked[1024 if 1024 in baked else plan.map_sizes[-1]], camera, lighting, plan, name))
+                progress(f"{name}: OIM frame against one textured pass")
+            finally:
+                scene.release()
+            points.extend(_per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask, baked, progress))
+    finally:
+        ctx.release()
+
+    results = {"gl_renderer": gl_renderer, "plan": asdict(plan), "points": [asdict(p) for p in points], "oim_pass_ratio": ratios}
+    _write_results(out, points, results)
+    return results
+
+
+def _oim_pass_ratio(scene: SceneRenderer, maps, camera, lighting, plan: BenchPlan, name: str) -> dict:
+    """OIM frame time against (passes drawn x one textured pass), measured interleaved in one run."""
+    scene.set_maps(maps, PRECISIONS["8bit"], Filtering.BILINEAR)
+    frame = scene.frame(camera, lighting)
+    drawn = drawn_passes(frame.plan)
+    one_pass = replace(frame, plan=(drawn[0],))
+    whole, single = [], []
+    for _ in range(5):  # alternate, so that the machine's noise falls on both alike
+        whole.append(scene.frame_ms(ModeName.OIM, frame, frames=plan.frames, warmup=1).median_ms)
+        single.append(scene.frame_ms(ModeName.OIM, one_pass, frames=plan.frames, warmup=1).median_ms)
+    whole_ms, single_ms = float(np.median(whole)), float(np.median(single))
+    return {"model": name, "passes": len(drawn), "oim_frame_ms": whole_ms, "one_textured_pass_ms": single_ms,
+            "ratio": whole_ms / (len(drawn) * single_ms)}
+
+
+def _per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask, baked, progress) -> list[BenchPoint]:
+    points = []
+    mesh = model
+    for level in range(max(plan.subdivisions) + 1):
+        if level in plan.subdivisions:
+            scene = SceneRenderer(ctx, mesh, baked[plan.map_sizes[0]], PRECISIONS["8bit"], Filtering.BILINEAR, plan.size)
+            try:
+                frame = scene.frame(camera, lighting)
+                timing = scene.frame_ms(ModeName.VERTEX, frame, frames=plan.frames, warmup=2)
+                error = error_metrics(scene.image(ModeName.VERTEX, frame), reference, mask)
+            finally:
+                scene.release()
+            points.append(BenchPoint(name, "per-vertex", f"subdivided {level}x", len(mesh.faces), None, None, None,
+                                     timing.median_ms, timing.spread_ms, None, None, None, error.max_lsb, error.rmse_lsb,
+                                     error.p99_lsb, error.as_json()["psnr_db"]))
+            progress(f"{name}: per-vertex, {len(mesh.faces):,} faces")
+        mesh = subdivide_midpoint(mesh)
+    return points
+
+
+def pareto_front(points: list[BenchPoint]) -> list[BenchPoint]:
+    """The points no other point beats on both frame time and RMSE, fastest first."""
+    front, best = [], float("inf")
+    for point in sorted(points, key=lambda p: (p.frame_ms, p.rmse_lsb)):
+        if point.rmse_lsb < best:
+            front.append(point)
+            best = point.rmse_lsb
+    return front
+
+
+def _write_results(out: Path, points: list[BenchPoint], results: dict) -> None:
+    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    with (out / "results.csv").open("w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=list(asdict(points[0]).keys()))
+        writer.writeheader()
+        writer.writerows(asdict(p) for p in points)
+    models = sorted({p.model for p in points})
+    _plot(out / "pareto.png", points, models)
+    lines = [f"# oim bench\n\nGL renderer: {results['gl_renderer']}. Errors in LSB against the per-pixel float reference; "
+             "frame time is the median wall clock of the draw calls plus glFinish.\n"]
+    for model in models:
+        mine = [p for p in points if p.model == model]
+        front = {id(p) for p in pareto_front(mine)}
+        lines += [f"\n## {model}\n", "| method | setting | faces | passes (skipped) | frame ms (spread) | bake s | max | RMSE | p99 | PSNR dB | Pareto |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for p in sorted(mine, key=lambda p: p.frame_ms):
+            passes = "" if p.passes_drawn is None else f"{p.passes_drawn} ({p.passes_skipped})"
+            bake = "" if p.bake_s is None else f"{p.bake_s:.3f}"
+            psnr = "inf" if p.psnr_db is None else f"{p.psnr_db:.1f}"
+            lines.append(f"| {p.method} | {p.setting} | {p.faces:,} | {passes} | {p.frame_ms:.2f} ({p.frame_ms_spread:.2f}) | {bake} | "
+                         f"{p.max_lsb:.2f} | {p.rmse_lsb:.3f} | {p.p99_lsb:.2f} | {psnr} | {'yes' if id(p) in front else ''} |")
+    lines.append("\n## OIM frame against passes x one textured pass\n")
+    lines += ["| model | passes | OIM frame ms | one textured pass ms | ratio |", "| --- | --- | --- | --- | --- |"]
+    for r in results["oim_pass_ratio"]:
+        lines.append(f"| {r['model']} | {r['passes']} | {r['oim_frame_ms']:.2f} | {r['one_textured_pass_ms']:.2f} | {r['ratio']:.3f} |")
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+
+
+def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot
+
+    figure, axes = pyplot.subplots(1, len(models), figsize=(7 * len(models), 5.5), squeeze=False)
+    markers = {"per-vertex": "o", "OIM 8bit": "s", "OIM 16f": "D", "OIM 32f": "^", "maps-dot": "v", "reference": "*"}
+    for axis, model in zip(axes[0], models):
+        mine = [p for p in points if p.model == model]
+        for method, marker in markers.items():
+            series = sorted((p for p in mine if p.method == method), key=lambda p: p.frame_ms)
+            if series:
+                axis.scatter([p.frame_ms for p in series], [p.rmse_lsb for p in series], marker=marker, label=method, s=36, alpha=0.8)
+        front = pareto_front(mine)
+        axis.step([p.frame_ms for p in front], [p.rmse_lsb for p in front], where="post", color="black", linewidth=1, label="Pareto front")
+        axis.scatter([p.frame_ms for p in front], [p.rmse_lsb for p in front], facecolors="none", edgecolors="black", s=110)
+        axis.set_xscale("log")
+        axis.set_yscale("log")
+        axis.set_xlabel("frame time, ms (median)")
+        axis.set_ylabel("RMSE against the float reference, LSB")
+        axis.set_title(model)
+        axis.grid(True, which="both", alpha=0.3)
+        axis.legend(fontsize=8)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    pyplot.close(figure)

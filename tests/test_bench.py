@@ -1,0 +1,40 @@
+"""oim bench: a tiny sweep end to end, and the Pareto front as a pure function."""
+
+import csv
+import json
+
+from app.bench import BenchPlan, BenchPoint, pareto_front, run_bench
+
+
+def point(ms, rmse, method="m"):
+    return BenchPoint("x", method, "", 1, None, None, None, ms, 0, None, None, None, 0, rmse, 0, None)
+
+
+def test_pareto_front_keeps_exactly_the_undominated_points():
+    points = [point(1, 5), point(2, 3), point(3, 4), point(4, 1), point(5, 1), point(0.5, 9)]
+    front = pareto_front(points)
+    assert [(p.frame_ms, p.rmse_lsb) for p in front] == [(0.5, 9), (1, 5), (2, 3), (4, 1)]
+
+    def dominates(q, p):
+        return q.frame_ms <= p.frame_ms and q.rmse_lsb <= p.rmse_lsb and (q.frame_ms, q.rmse_lsb) != (p.frame_ms, p.rmse_lsb)
+
+    for p in points:
+        assert (p in front) == (not any(dominates(q, p) for q in points))
+
+
+def test_tiny_sweep_writes_every_output_and_per_vertex_improves_with_subdivision(gl_ctx, tmp_path):
+    plan = BenchPlan((0, 1, 2), (128,), ("8bit", "32f"), ("bilinear",), (160, 160), 2)
+    results = run_bench([None], tmp_path, plan)
+    for name in ("results.csv", "results.json", "pareto.png", "summary.md"):
+        assert (tmp_path / name).stat().st_size > 100, name
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert len(rows) == plan.count(1) - 1  # the pass-ratio measurement is not a point
+    vertex = [r for r in rows if r["method"] == "per-vertex"]
+    rmse = [float(r["rmse_lsb"]) for r in sorted(vertex, key=lambda r: int(r["faces"]))]
+    assert rmse[0] > rmse[1] > rmse[2]
+    assert {r["method"] for r in rows} == {"per-vertex", "OIM 8bit", "OIM 32f", "maps-dot", "reference"}
+    oim = [r for r in rows if r["method"].startswith("OIM")]
+    assert all(int(r["passes_drawn"]) == 6 for r in oim)
+    ratio = json.loads((tmp_path / "results.json").read_text())["oim_pass_ratio"][0]
+    assert ratio["passes"] == 6 and ratio["ratio"] > 0
+    assert results["gl_renderer"]
