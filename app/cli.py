@@ -116,6 +116,8 @@ def main(argv: list[str] | None = None) -> int:
             return _bake(args)
         if args.command == "bench":
             return _bench(args)
+        if args.command == "stress":
+            return _stress(args)
         raise OimError(f"`oim {args.command}` is not built yet")
     except OimError as error:
         if args.debug:
@@ -138,7 +140,7 @@ def _shot(args: argparse.Namespace) -> int:
     light = unit_light_direction(args.light)
     console = Console(stderr=True)
     length = sum(c * c for c in args.light) ** 0.5
-    if abs(length - 1.0) > 1e-6:
+    if abs(length - 1.0) > 1e-6 and tuple(args.light) != DEFAULT_LIGHT_WORLD:  # the default is documented as normalised
         console.print(f"note: light direction normalised (its length was {length:.6g})", highlight=False)
     light_colour = tuple(c * args.intensity for c in args.light_colour)
     options = ShotOptions(
@@ -170,6 +172,30 @@ def _bake(args: argparse.Namespace) -> int:
     run_bake(args.model, args.out, map_size=args.map_size, storage=args.format,
              max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout)
     return 0
+
+
+def _stress(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    from app.stress import PRECISION_NAMES, run_stress
+
+    console = Console(width=max(Console().width, 150))
+    with console.status("oim stress"):
+        results = run_stress(args.quick)
+    table = Table(title="oim stress: worst error / its bound, in LSB")
+    for column in ("group", "case", *PRECISION_NAMES, "result", "note"):
+        table.add_column(column, overflow="fold")
+    for result in results:
+        cells = [f"{result.worst_lsb[p]:.2f} / {result.bound_lsb[p]:.2f}" if p in result.bound_lsb else "" for p in PRECISION_NAMES]
+        table.add_row(result.group, result.name, *cells, "ok" if result.passed else "[red]FAIL[/red]", result.note)
+    console.print(table)
+    failed = [r for r in results if not r.passed]
+    for result in failed:
+        for failure in result.failures[:5]:
+            console.print(f"FAIL {result.group} / {result.name}: {failure}", highlight=False)
+    console.print(f"{len(results) - len(failed)} passed, {len(failed)} failed", highlight=False)
+    return 1 if failed else 0
 
 
 def _bench(args: argparse.Namespace) -> int:

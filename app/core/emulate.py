@@ -45,12 +45,18 @@ def accumulate_passes(
                 fragment = np.round(fragment * 255.0).astype(np.int64)
                 if step.blend is Blend.SCALE_UP:  # DST_COLOR, ONE: d + round(s d)
                     fragment = np.round(fragment * framebuffer / 255.0).astype(np.int64)
-                framebuffer = np.clip(framebuffer + step.blend.sign * fragment, 0, 255)
+                if step.blend is Blend.CLAMP:
+                    framebuffer = np.maximum(framebuffer, fragment)
+                else:
+                    framebuffer = np.clip(framebuffer + step.blend.sign * fragment, 0, 255)
             else:
                 fragment = fragment.astype(storage)
                 if step.blend is Blend.SCALE_UP:
                     fragment = (fragment.astype(np.float64) * framebuffer).astype(storage)
-                framebuffer = (framebuffer.astype(np.float64) + step.blend.sign * fragment).astype(storage)
+                if step.blend is Blend.CLAMP:
+                    framebuffer = np.maximum(framebuffer, fragment)
+                else:
+                    framebuffer = (framebuffer.astype(np.float64) + step.blend.sign * fragment).astype(storage)
         yield framebuffer / 255.0 if fixed_point else framebuffer.astype(np.float64)
 
 

@@ -36,6 +36,7 @@ class Model:
     uvs: np.ndarray | None
     normals_source: str  # "file" or "computed (angle-weighted)"
     degenerate_faces_removed: int = 0
+    duplicate_faces_removed: int = 0
 
     @property
     def name(self) -> str:
@@ -85,6 +86,12 @@ def build_model(
     if not keep.any():
         raise OimError(f"{path}: all {len(faces):,} faces are degenerate (zero area)")
     faces = faces[keep]
+    # The same triangle twice (either winding) would pass LEQUAL in every later OIM pass and be
+    # blended twice: keep one.
+    weld = np.unique(positions, axis=0, return_inverse=True)[1].reshape(-1)
+    _, first = np.unique(np.sort(weld[faces], axis=1), axis=0, return_index=True)
+    duplicates = len(faces) - len(first)
+    faces = faces[np.sort(first)]
 
     source = "file"
     computed = angle_weighted_normals(positions, faces)
@@ -104,6 +111,7 @@ def build_model(
         uvs=None if uvs is None else np.ascontiguousarray(uvs, dtype=np.float32),
         normals_source=source,
         degenerate_faces_removed=int((~keep).sum()),
+        duplicate_faces_removed=duplicates,
     )
 
 

@@ -27,6 +27,7 @@ class Blend(enum.Enum):
     ADD = "add"  # ONE, ONE, FUNC_ADD: framebuffer + fragment
     REVERSE_SUBTRACT = "reverse-subtract"  # ONE, ONE, FUNC_REVERSE_SUBTRACT: framebuffer - fragment
     SCALE_UP = "scale-up"  # DST_COLOR, ONE, FUNC_ADD: framebuffer * (1 + fragment)
+    CLAMP = "clamp-at-zero"  # FUNC_MAX with a black fragment: max(0, framebuffer)
 
     @property
     def sign(self) -> int:
@@ -59,7 +60,7 @@ class PassStep:
     def map_name(self) -> str:
         if self.map_index is not None:
             return MAP_NAMES[self.map_index]
-        return "scale" if self.blend is Blend.SCALE_UP else "ambient"
+        return {Blend.SCALE_UP: "scale", Blend.CLAMP: "clamp"}.get(self.blend, "ambient")
 
     @property
     def drawn(self) -> bool:
@@ -120,6 +121,9 @@ def plan_passes(
     diffuse = additive + subtractive if order is PassOrder.ADDITIVE_FIRST else subtractive + additive
     ambient_colour = tuple(float(a) * float(cd) for a, cd in zip(ambient, material_colour))
     if any(c > 0 for c in ambient_colour):
+        if not target_clamps:  # a float target still holds L.N < 0 where the light is behind
+            tail.append(PassStep(None, (0.0, 0.0, 0.0), Blend.CLAMP, "max(0, framebuffer): a float target does not clamp, "
+                                 "and the ambient must not be added to a negative diffuse term"))
         tail.append(PassStep(None, ambient_colour, Blend.ADD, "ambient Ca Cd, after the subtractive passes so they cannot eat into it"))
     return diffuse + tail
 

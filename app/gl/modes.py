@@ -155,7 +155,9 @@ BLEND_FUNCTIONS = {
     Blend.ADD: (moderngl.ONE, moderngl.ONE),
     Blend.REVERSE_SUBTRACT: (moderngl.ONE, moderngl.ONE),
     Blend.SCALE_UP: (moderngl.DST_COLOR, moderngl.ONE),  # framebuffer * fragment + framebuffer
+    Blend.CLAMP: (moderngl.ONE, moderngl.ONE),  # FUNC_MAX ignores the factors
 }
+BLEND_EQUATIONS = {Blend.REVERSE_SUBTRACT: moderngl.FUNC_REVERSE_SUBTRACT, Blend.CLAMP: moderngl.MAX}
 
 
 class MapsDotMode(ReferenceMode):
@@ -223,7 +225,7 @@ class OimMode(RenderMode):
             else:
                 ctx.enable(moderngl.BLEND)
                 ctx.blend_func = BLEND_FUNCTIONS[step.blend]
-                ctx.blend_equation = moderngl.FUNC_REVERSE_SUBTRACT if step.blend is Blend.REVERSE_SUBTRACT else moderngl.FUNC_ADD
+                ctx.blend_equation = BLEND_EQUATIONS.get(step.blend, moderngl.FUNC_ADD)
             self.program["pass_colour"].value = tuple(pass_colour(step, frame.precision))
             # A pass without a map (ambient, scale-up) reads a white texel: still texture x colour.
             (self.maps.white if step.map_index is None else self.maps.textures[step.map_index]).use(0)

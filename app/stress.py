@@ -1,0 +1,297 @@
+"""`oim stress`: numerical stability of every precision model, light and geometry we can think of.
+
+Each case checks invariants and reports its worst error; the command exits 1 when one fails.
+
+- Light cases run the CPU emulator on many unit normals (GL-free), against the exact
+  max(0, L.N) Cl Cd + Ca Cd clamped to [0, 1], within the bound of each precision model
+  (docs/precision.md).
+- Geometry cases run the GPU: no NaN or infinity in any mode; OIM within the arithmetic bound of
+  maps-dot (the same maps, lit in one float pass); per-vertex and reference equal at the vertices.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from app.core.emulate import emulate_oim, texels_from_normals
+from app.core.light import unit_light_direction
+from app.core.passes import Blend, plan_passes
+from app.core.precision import PRECISIONS
+from app.errors import OimError
+
+PRECISION_NAMES = ("8bit", "16f", "32f")
+
+
+@dataclass
+class CaseResult:
+    group: str
+    name: str
+    worst_lsb: dict[str, float] = field(default_factory=dict)  # precision -> worst error
+    bound_lsb: dict[str, float] = field(default_factory=dict)
+    failures: list[str] = field(default_factory=list)
+    note: str = ""
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+
+def arithmetic_bound_lsb(precision: str, plan) -> float:
+    """The worst error of OIM's arithmetic for this plan, in LSB, over any unit normal.
+
+    8bit: three non-zero diffuse passes, each 0.5 (fragment) + 0.5 n_i (colour) + 0.5 k_i (map),
+    with sum n_i <= sqrt 3; every scale-up pass multiplies what came before by its factor and
+    rounds once more (0.5); an ambient pass rounds once (0.5).
+    16f: the 8-bit maps' 0.5 k_i per axis, twelve half-float roundings of values up to the
+    largest colour, the final 0.5.  32f: the final rounding.  (docs/precision.md)
+    """
+    diffuse = [s for s in plan if s.drawn and s.map_index is not None and s.blend is Blend.ADD]
+    k_sum = sum(max(s.colour) for s in diffuse)
+    ambient = sum(1 for s in plan if s.map_index is None and s.blend is Blend.ADD)
+    if precision == "8bit":
+        bound = 1.5 + 0.5 * math.sqrt(3) + 0.5 * k_sum + 0.01
+        for step in plan:
+            if step.blend is Blend.SCALE_UP:
+                bound = bound * (1.0 + step.colour[0]) + 0.5
+        return bound + 0.5 * ambient
+    if precision == "16f":
+        return 0.5 + 0.5 * k_sum + 12 * 0.0625 * max(1.0, k_sum)
+    return 0.5 + 1e-3
+
+
+def unit_normals(count: int, seed: int = 11) -> np.ndarray:
+    """Random unit normals plus the six axes and the eight octant diagonals."""
+    rng = np.random.default_rng(seed)
+    random = rng.normal(size=(count, 3))
+    fixed = np.concatenate([np.eye(3), -np.eye(3), np.array(np.meshgrid(*[[-1, 1]] * 3)).reshape(3, -1).T / math.sqrt(3)])
+    normals = np.concatenate([random, fixed])
+    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
+
+
+def light_cases(quick: bool) -> list[tuple[str, str, np.ndarray]]:
+    rng = np.random.default_rng(5)
+    random = rng.normal(size=(1000 if quick else 10_000, 3))
+    octants = np.array(np.meshgrid(*[[-1, 1]] * 3)).reshape(3, -1).T
+    tiny = np.array([[1, 1e-8, 0], [1e-8, -1, 1e-8], [-1e-8, 1e-8, 1], [1, -1e-8, -1e-8]])
+    cases = [("random on the sphere", f"{len(random):,} random directions", random),
+             ("every octant", "(+-1, +-1, +-1)", octants.astype(float)),
+             ("exactly on each axis", "+-x, +-y, +-z", np.concatenate([np.eye(3), -np.eye(3)])),
+             ("1e-8 next to 1", "components of 1e-8 beside 1", tiny),
+             ("not normalised", "(3, 4, 0), (0, 0, 1e-5), (1e6, 2e6, -3e6): normalised first", np.array([[3, 4, 0], [0, 0, 1e-5], [1e6, 2e6, -3e6]]))]
+    return cases
+
+
+def run_light_cases(quick: bool) -> list[CaseResult]:
+    normals = unit_normals(300 if quick else 2000)
+    results = []
+    colour = np.array([1.0, 1.0, 1.0])
+    for name, note, lights in light_cases(quick):
+        result = CaseResult("light", name, note=note)
+        for light in lights:
+            _check_light(result, unit_light_direction(light), normals, colour, colour)
+        results.append(result)
+
+    for intensity in (1.5, 2.0, 4.0):
+        result = CaseResult("intensity", f"light colour {intensity:g}", note="8bit scales the passes down and the framebuffer back up")
+        for light in np.random.default_rng(int(intensity * 10)).normal(size=(60 if quick else 400, 3)):
+            _check_light(result, unit_light_direction(light), normals, colour * intensity, colour)
+        results.append(result)
+
+    result = CaseResult("ambient", "ambient 0.25 after the subtractive passes", note="unlit side keeps Ca Cd")
+    for light in np.random.default_rng(3).normal(size=(60 if quick else 400, 3)):
+        _check_light(result, unit_light_direction(light), normals, colour, colour, ambient=np.full(3, 0.25))
+    results.append(result)
+
+    result = CaseResult("light", "zero length, NaN, infinity", note="must be refused with a clear error")
+    for bad in ((0, 0, 0), (math.nan, 0, 1), (0, math.inf, 0)):
+        try:
+            unit_light_direction(bad)
+            result.failures.append(f"{bad} was accepted")
+        except OimError as error:
+            if "\n" in str(error) or not str(error):
+                result.failures.append(f"{bad}: unclear message {error!r}")
+    results.append(result)
+    return results
+
+
+def _check_light(result: CaseResult, light, normals, light_colour, material, ambient=np.zeros(3)) -> None:
+    exact = np.clip(np.maximum(normals @ light, 0.0)[:, None] * light_colour * material + ambient * material, 0.0, 1.0)
+    for name in PRECISION_NAMES:
+        precision = PRECISIONS[name]
+        plan = plan_passes(light, light_colour, material, ambient=ambient, target_clamps=precision.target.clamps)
+        texels = texels_from_normals(normals, precision.map_dtype).reshape(6, -1)
+        with np.errstate(all="ignore"):
+            image = emulate_oim(plan, texels, precision)
+        if not np.isfinite(image).all():
+            result.failures.append(f"{name}: NaN or infinity for L={light}")
+            continue
+        error = float(np.abs(image - exact).max() * 255)
+        bound = arithmetic_bound_lsb(name, plan)
+        result.worst_lsb[name] = max(result.worst_lsb.get(name, 0.0), error)
+        result.bound_lsb[name] = max(result.bound_lsb.get(name, 0.0), bound)
+        if error > bound:
+            result.failures.append(f"{name}: {error:.2f} LSB > bound {bound:.2f} for L={np.round(light, 4).tolist()}")
+
+
+def run_geometry_cases(quick: bool) -> list[CaseResult]:
+    """GPU cases; an empty list and a note when no GL context can be made."""
+    from app.core.atlas import prepare_atlas
+    from app.core.model import build_model
+    from app.gl.context import create_headless_context
+
+    try:
+        ctx = create_headless_context()
+    except OimError as error:
+        return [CaseResult("geometry", "GPU cases", failures=[str(error)])]
+    try:
+        import trimesh
+
+        base = trimesh.creation.icosphere(subdivisions=3 if quick else 4)
+        vertices, faces = np.asarray(base.vertices), np.asarray(base.faces)
+        rng = np.random.default_rng(9)
+        bumpy = vertices * (1 + 0.05 * np.sin(5 * vertices[:, :1]) * np.cos(4 * vertices[:, 1:2]))
+        cases = {
+            "sphere": (vertices, faces, vertices),
+            "scaled to 1e-6": (vertices * 1e-6, faces, vertices),
+            "scaled to 1e6": (vertices * 1e6, faces, vertices),
+            "offset by 1e6": (vertices + 1e6, faces, vertices),
+            "zero-area faces": (vertices, np.concatenate([faces, np.repeat(faces[:40, :1], 3, axis=1), faces[:20, [0, 1, 1]]]), vertices),
+            "flipped normals": (vertices, faces, -vertices),
+            "non-manifold edges": _non_manifold(vertices, faces),
+            "duplicate vertices": (vertices[faces].reshape(-1, 3), np.arange(faces.size).reshape(-1, 3), None),
+            "every face twice": (vertices, np.concatenate([faces, faces[:, ::-1]]), vertices),
+            "bumpy, computed normals": (bumpy, faces, None),
+        }
+        results = []
+        for name, (positions, case_faces, normals) in cases.items():
+            result = CaseResult("geometry", name)
+            try:
+                model, atlas = prepare_atlas(build_model(name, positions, case_faces, normals), timeout_s=30)
+                result.note = f"{len(model.faces):,} faces, {atlas.source} UVs"
+                for precision in PRECISION_NAMES:
+                    _check_geometry(ctx, result, model, atlas.gutter_uv, precision, rng)
+            except OimError as error:
+                result.failures.append(f"refused: {error}")
+            results.append(result)
+        results.append(_mipmap_case(ctx, cases["bumpy, computed normals"]))
+        return results
+    finally:
+        ctx.release()
+
+
+def _non_manifold(vertices, faces):
+    """Three fins sharing one edge of the sphere with its two own faces: five faces on one edge.
+
+    The fins point out at different angles (coplanar ones would z-fight, a different case)."""
+    a, b = faces[0, 0], faces[0, 1]
+    middle, along = vertices[[a, b]].mean(axis=0), vertices[b] - vertices[a]
+    across = np.cross(middle, along)
+    across /= np.linalg.norm(across)
+    extra_points = np.array([middle * 1.4 + across * t for t in (-0.3, 0.0, 0.3)])
+    positions = np.concatenate([vertices, extra_points])
+    first = len(vertices)
+    extra = np.array([[a, b, first], [b, a, first + 1], [a, b, first + 2]])
+    normals = positions / np.linalg.norm(positions, axis=1, keepdims=True)
+    return positions, np.concatenate([faces, extra]), normals
+
+
+def _check_geometry(ctx, result: CaseResult, model, gutter_uv: float, precision: str, rng) -> None:
+    from app.core.camera import OrbitCamera
+    from app.gl.bake import bake_oim_maps
+    from app.gl.modes import MAPS_DOT, ModeName
+    from app.gl.scene import Lighting, SceneRenderer
+
+    maps = bake_oim_maps(ctx, model, 512, gutter_uv)
+    scene = SceneRenderer(ctx, model, maps, PRECISIONS[precision], "bilinear", (192, 192))
+    try:
+        worst, bound = 0.0, 0.0
+        for light in [rng.normal(size=3) for _ in range(3)] + [np.array([0.3, 0.5, 0.8])]:
+            lighting = Lighting(tuple(unit_light_direction(light)))
+            frame = scene.frame(OrbitCamera(), lighting)
+            reference, mask = scene.reference_float(frame)
+            images = {name: scene.image(name, frame) for name in (*ModeName, MAPS_DOT)}
+            raw = scene.modes[ModeName.REFERENCE].float_target.read()
+            if not all(np.isfinite(image).all() for image in images.values()) or not np.isfinite(raw).all():
+                result.failures.append(f"{precision}: NaN or infinity in a render")
+            if not mask.any():
+                result.failures.append(f"{precision}: nothing covered")
+                continue
+            maps_dot = images[MAPS_DOT]
+            error = float(np.abs(images[ModeName.OIM] - maps_dot)[mask].max() * 255)
+            # maps-dot reads the same maps in float; its own output rounds once (0.5 LSB).
+            limit = arithmetic_bound_lsb(precision, frame.plan) + 0.5
+            worst, bound = max(worst, error), max(bound, limit)
+            if error > limit:
+                result.failures.append(f"{precision}: OIM differs from maps-dot by {error:.2f} LSB > {limit:.2f}")
+            if precision == "32f":
+                _check_vertices(ctx, scene, frame, result)
+        result.worst_lsb[precision], result.bound_lsb[precision] = worst, bound
+    finally:
+        scene.release()
+
+
+def _check_vertices(ctx, scene, frame, result: CaseResult) -> None:
+    """Per-vertex and reference lighting evaluated exactly at the vertices (drawn as points) agree."""
+    import moderngl
+
+    from app.core.precision import TargetFormat
+    from app.gl.modes import ModeName
+    from app.gl.resources import RenderTarget
+
+    values = []
+    for name in (ModeName.VERTEX, ModeName.REFERENCE):
+        mode = scene.modes[name]
+        target = RenderTarget(ctx, scene.size, TargetFormat.RGBA32F)
+        try:
+            target.use_and_clear()
+            ctx.enable_only(moderngl.NOTHING)
+            mode.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
+            for uniform, value in (("light_direction_object", frame.light_object), ("light_colour", frame.light_colour),
+                                   ("material_colour", frame.material_colour), ("ambient_colour", frame.ambient)):
+                mode.program[uniform].value = tuple(float(c) for c in value)
+            mode.vao.render(moderngl.POINTS)
+            values.append(target.read())
+        finally:
+            target.release()
+    drawn = values[0][..., 3] > 0
+    difference = float(np.abs(values[0] - values[1])[drawn].max()) if drawn.any() else 0.0
+    if difference > 1e-5:
+        result.failures.append(f"per-vertex and reference differ by {difference:.2e} at the vertices")
+
+
+def _mipmap_case(ctx, case) -> CaseResult:
+    """Mip-mapped maps: OIM then computes L.avg(N), not L.normalise(avg N). Measured, not bounded."""
+    from app.core.atlas import prepare_atlas
+    from app.core.camera import OrbitCamera
+    from app.core.metrics import error_metrics
+    from app.core.model import build_model
+    from app.gl.bake import bake_oim_maps
+    from app.gl.modes import ModeName
+    from app.gl.scene import Lighting, SceneRenderer
+
+    positions, faces, normals = case
+    model, atlas = prepare_atlas(build_model("bumpy sphere", positions, faces, normals))
+    maps = bake_oim_maps(ctx, model, 1024, atlas.gutter_uv)
+    result = CaseResult("filtering", "mip-mapped maps, far away", note="")
+    measured = {}
+    for filtering in ("bilinear", "mipmap"):
+        scene = SceneRenderer(ctx, model, maps, PRECISIONS["32f"], filtering, (96, 96))  # small: coarse mip levels
+        try:
+            frame = scene.frame(OrbitCamera(), Lighting((0.3, 0.5, 0.8)))
+            reference, mask = scene.reference_float(frame)
+            image = scene.image(ModeName.OIM, frame)
+            measured[filtering] = error_metrics(image, reference, mask)
+            if not np.isfinite(image).all():
+                result.failures.append(f"{filtering}: NaN or infinity")
+        finally:
+            scene.release()
+    result.note = (f"32f against the reference: max {measured['bilinear'].max_lsb:.2f} / RMSE {measured['bilinear'].rmse_lsb:.2f} LSB "
+                   f"bilinear, {measured['mipmap'].max_lsb:.2f} / {measured['mipmap'].rmse_lsb:.2f} mip-mapped (L.avg(N): shorter, darker)")
+    return result
+
+
+def run_stress(quick: bool) -> list[CaseResult]:
+    return run_light_cases(quick) + run_geometry_cases(quick)
