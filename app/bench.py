@@ -88,7 +88,7 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
             bake_times, baked = {}, {}
             for map_size in plan.map_sizes:  # each map size is baked once and reused by every series
                 start = time.perf_counter()
-                baked[map_size] = bake_oim_maps(ctx, model, map_size, prepared.atlas.gutter_uv)
+                baked[map_size] = bake_oim_maps(ctx, model, map_size, prepared.atlas.gutter_uv, use_cache=False)
                 bake_times[map_size] = time.perf_counter() - start
             scene = SceneRenderer(ctx, model, baked[plan.map_sizes[-1]], PRECISIONS["8bit"], Filtering.BILINEAR, plan.size)
             try:

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
-from app.core.camera import OrbitCamera
-from app.core.light import DEFAULT_LIGHT_COLOUR, DEFAULT_LIGHT_WORLD, DEFAULT_MATERIAL_COLOUR
+from app import defaults
 from app.errors import OimError
 
 MODES = ("vertex", "oim", "reference", "all")
@@ -36,9 +36,10 @@ def _image_size(text: str) -> tuple[int, int]:
     return width, height
 
 
-def _map_size(text: str) -> int:
-    from app.gl.bake import MAP_SIZES
+MAP_SIZES = tuple(2**k for k in range(6, 13))  # 64 ... 4096
 
+
+def _map_size(text: str) -> int:
     try:
         size = int(text)
     except ValueError:
@@ -50,10 +51,11 @@ def _map_size(text: str) -> int:
 
 def _add_model_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("model", nargs="?", help="model file (OBJ, PLY, STL, OFF, GLB/glTF, ...); default: the bundled Stanford bunny")
-    parser.add_argument("--max-faces", type=int, default=4_000_000, help="refuse models with more faces (default 4,000,000)")
-    parser.add_argument("--map-size", type=_map_size, default=1024, help="illumination map size, a power of two from 64 to 4096 (default 1024)")
-    parser.add_argument("--unwrap-timeout", type=float, default=60.0, metavar="SECONDS",
-                        help="give xatlas this long before falling back to a grid atlas (default 60)")
+    parser.add_argument("--max-faces", type=int, default=defaults.MAX_FACES, help="refuse models with more faces (default %(default)s)")
+    parser.add_argument("--map-size", type=_map_size, default=defaults.MAP_SIZE,
+                        help="illumination map size, a power of two from 64 to 4096 (default %(default)s)")
+    parser.add_argument("--unwrap-timeout", type=float, default=defaults.UNWRAP_TIMEOUT_S, metavar="SECONDS",
+                        help="give xatlas this long before falling back to a grid atlas (default %(default)s)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -66,10 +68,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     shot = commands.add_parser("shot", help="render headless (EGL) to PNG, with error metrics")
     _add_model_options(shot)
-    shot.add_argument("--light", type=_floats(3, "--light"), default=DEFAULT_LIGHT_WORLD, metavar="X,Y,Z",
+    shot.add_argument("--light", type=_floats(3, "--light"), default=defaults.LIGHT_WORLD, metavar="X,Y,Z",
                       help="direction towards the light in world space, normalised (default %(default)s)")
-    shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=DEFAULT_LIGHT_COLOUR, metavar="R,G,B")
-    shot.add_argument("--material-colour", type=_floats(3, "--material-colour"), default=DEFAULT_MATERIAL_COLOUR, metavar="R,G,B")
+    shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=defaults.LIGHT_COLOUR, metavar="R,G,B")
+    shot.add_argument("--material-colour", type=_floats(3, "--material-colour"), default=defaults.MATERIAL_COLOUR, metavar="R,G,B")
     shot.add_argument("--intensity", type=float, default=1.0, help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation")
     shot.add_argument("--ambient", type=_floats(3, "--ambient"), default=(0.0, 0.0, 0.0), metavar="R,G,B",
                       help="ambient light Ca, added as Ca Cd after the subtractive passes (default 0,0,0)")
@@ -84,8 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--filtering", choices=("nearest", "bilinear", "mipmap"), default="bilinear", help="map filtering (default bilinear)")
     shot.add_argument("--order", choices=("additive-first", "subtractive-first"), default="additive-first",
                       help="OIM pass order; subtractive-first shows what the clamp does to a naive order")
-    shot.add_argument("--yaw", type=float, default=OrbitCamera.yaw_deg, help="camera yaw in degrees around +Y (default %(default)s)")
-    shot.add_argument("--pitch", type=float, default=OrbitCamera.pitch_deg, help="camera pitch in degrees (default %(default)s)")
+    shot.add_argument("--yaw", type=float, default=defaults.CAMERA_YAW_DEG, help="camera yaw in degrees around +Y (default %(default)s)")
+    shot.add_argument("--pitch", type=float, default=defaults.CAMERA_PITCH_DEG, help="camera pitch in degrees (default %(default)s)")
 
     bake = commands.add_parser("bake", help="bake the six maps to PNGs plus an atlas preview")
     _add_model_options(bake)
@@ -130,18 +132,16 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _shot(args: argparse.Namespace) -> int:
-    from rich.console import Console
-
+    from app.core.camera import OrbitCamera
     from app.core.light import unit_light_direction
     from app.core.passes import PassOrder
     from app.gl.scene import Lighting
     from app.shot import ShotOptions, run_shot
 
     light = unit_light_direction(args.light)
-    console = Console(stderr=True)
     length = sum(c * c for c in args.light) ** 0.5
-    if abs(length - 1.0) > 1e-6 and tuple(args.light) != DEFAULT_LIGHT_WORLD:  # the default is documented as normalised
-        console.print(f"note: light direction normalised (its length was {length:.6g})", highlight=False)
+    if abs(length - 1.0) > 1e-6 and tuple(args.light) != defaults.LIGHT_WORLD:  # the default is documented as normalised
+        print(f"note: light direction normalised (its length was {length:.6g})", file=sys.stderr)
     light_colour = tuple(c * args.intensity for c in args.light_colour)
     options = ShotOptions(
         model=args.model,
@@ -152,18 +152,30 @@ def _shot(args: argparse.Namespace) -> int:
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=args.pitch), max_faces=args.max_faces,
         unwrap_timeout_s=args.unwrap_timeout,
     )
-    with console.status("oim shot") as status:
-        metrics = run_shot(options, status=lambda message: status.update(f"oim shot: {message}"))
+    with _spinner("oim shot") as status:
+        metrics = run_shot(options, status=status)
     written = [str(p) for p in ([options.out or Path("oim-shot.png")] if options.out or not options.out_dir else [])]
     if options.out_dir:
         written.append(f"{options.out_dir}/")
-    for name, values in metrics["modes"].items():
-        console.print(f"{name:>9}: max {values['max_lsb']:6.2f}  RMSE {values['rmse_lsb']:5.2f}  "
-                      f"p99 {values['p99_lsb']:5.2f} LSB  {values['frame_ms']:6.2f} ms", highlight=False)
+    for name, values in metrics["modes"].items():  # empty for a plain screenshot
+        print(f"{name:>9}: max {values['max_lsb']:6.2f}  RMSE {values['rmse_lsb']:5.2f}  "
+              f"p99 {values['p99_lsb']:5.2f} LSB  {values['frame_ms']:6.2f} ms", file=sys.stderr)
     skipped = metrics["oim"]["skipped"]
-    console.print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
-                  f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", highlight=False)
+    print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
+          f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", file=sys.stderr)
     return 0
+
+
+@contextlib.contextmanager
+def _spinner(title: str):
+    """rich's status line on a terminal; nothing (and no 0.1 s import of rich) elsewhere."""
+    if not sys.stderr.isatty():
+        yield lambda message: None
+        return
+    from rich.console import Console
+
+    with Console(stderr=True).status(title) as status:
+        yield lambda message: status.update(f"{title}: {message}")
 
 
 def _bake(args: argparse.Namespace) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from PIL import Image, ImageDraw, ImageFont
+from PIL import Image
 
 
 def to_uint8(image: np.ndarray) -> np.ndarray:
@@ -17,11 +17,15 @@ def save_png(path: Path, pixels: np.ndarray) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     if pixels.dtype.kind == "f":
         pixels = to_uint8(pixels)
-    Image.fromarray(pixels).save(path)  # uint8 (H, W[, 3]) or uint16 (H, W), which PNG stores as 16-bit
+    # uint8 (H, W[, 3]) or uint16 (H, W), which PNG stores as 16-bit. Level 1: a third of the
+    # encoding time of the default for files about a fifth larger.
+    Image.fromarray(pixels).save(path, compress_level=1)
     return path
 
 
-def _font(size: int) -> ImageFont.ImageFont:
+def _font(size: int):
+    from PIL import ImageFont
+
     return ImageFont.load_default(size=size)
 
 
@@ -35,6 +39,8 @@ def labelled_row(tiles: list[tuple[np.ndarray, list[str]]], columns: int | None 
     rows = (len(tiles) + columns - 1) // columns
     gap = 4
     sheet = Image.new("RGB", (columns * width + (columns - 1) * gap, rows * (height + caption) + (rows - 1) * gap), (24, 24, 24))
+    from PIL import ImageDraw  # only for captions: a plain screenshot does not pay for it
+
     draw = ImageDraw.Draw(sheet)
     font = _font(font_size)
     for index, (pixels, lines) in enumerate(tiles):

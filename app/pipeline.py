@@ -6,7 +6,10 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from app.core.atlas import DEFAULT_UNWRAP_TIMEOUT_S, AtlasInfo, prepare_atlas
+from app.core.cache import entry_path, read_entry, write_entry
 from app.core.model import DEFAULT_MAX_FACES, Model, load_model
 from app.resources import DEFAULT_MODEL, bundled_model
 
@@ -27,10 +30,52 @@ def resolve_model_path(path: str | None) -> Path:
     return Path(path) if path else bundled_model(DEFAULT_MODEL)
 
 
+PREPARED_FORMAT = 1  # bump when loading or unwrapping changes what a cached model holds
+
+
 def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
                   unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S) -> PreparedModel:
+    """Load and unwrap, or take both from the cache when the file has not changed since.
+
+    The cache is keyed by the file's path, size and modification time, so a second `oim shot` of
+    the same file skips trimesh and xatlas altogether.
+    """
     start = time.perf_counter()
-    model = load_model(resolve_model_path(path), max_faces=max_faces)
+    file = resolve_model_path(path)
+    key = _prepared_key(file, max_faces)
+    cached = read_entry(key, _valid_prepared) if key is not None else None
+    if cached is not None:
+        return _prepared_from_entry(cached, time.perf_counter() - start)
+    model = load_model(file, max_faces=max_faces)
     load_s = time.perf_counter() - start
     model, atlas = prepare_atlas(model, timeout_s=unwrap_timeout_s)
+    if key is not None and atlas.final:
+        write_entry(key, positions=model.positions, normals=model.normals, faces=model.faces, uvs=model.uvs,
+                    source_path=np.str_(model.path), normals_source=np.str_(model.normals_source),
+                    removed=np.array([model.degenerate_faces_removed, model.duplicate_faces_removed]),
+                    atlas_source=np.str_(atlas.source), atlas_note=np.str_(atlas.note), gutter_uv=np.float64(atlas.gutter_uv))
     return PreparedModel(model, atlas, load_s)
+
+
+def _prepared_key(file: Path, max_faces: int):
+    try:
+        stat = file.stat()
+    except OSError:
+        return None  # load_model reports the problem
+    if not file.is_file():
+        return None
+    return entry_path("model", [str(file.resolve()), stat.st_size, stat.st_mtime_ns, max_faces, PREPARED_FORMAT])
+
+
+def _valid_prepared(entry) -> bool:
+    faces, count = entry["faces"], len(entry["positions"])
+    return (entry["positions"].shape == entry["normals"].shape == (count, 3) and entry["uvs"].shape == (count, 2)
+            and faces.ndim == 2 and faces.shape[1] == 3 and len(faces) > 0 and int(faces.max()) < count)
+
+
+def _prepared_from_entry(entry, seconds: float) -> PreparedModel:
+    degenerate, duplicate = (int(n) for n in entry["removed"])
+    model = Model(str(entry["source_path"]), entry["positions"], entry["normals"], entry["faces"], entry["uvs"],
+                  str(entry["normals_source"]), degenerate, duplicate)
+    atlas = AtlasInfo(str(entry["atlas_source"]), str(entry["atlas_note"]), 0.0, True, float(entry["gutter_uv"]))
+    return PreparedModel(model, atlas, seconds)

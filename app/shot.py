@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from app import defaults
 from app.compose import labelled_row, save_png, to_uint8
 from app.core.camera import OrbitCamera
 from app.core.passes import Blend, drawn_passes
@@ -32,12 +33,17 @@ class ShotOptions:
     out: Path | None = None
     out_dir: Path | None = None
     passes: bool = False
-    map_size: int = 1024
+    map_size: int = defaults.MAP_SIZE
     precision: str = "8bit"
     filtering: str = "bilinear"
     camera: OrbitCamera = OrbitCamera()
-    max_faces: int = 4_000_000
-    unwrap_timeout_s: float = 60.0
+    max_faces: int = defaults.MAX_FACES
+    unwrap_timeout_s: float = defaults.UNWRAP_TIMEOUT_S
+
+
+def analysis_wanted(options: ShotOptions) -> bool:
+    """A single mode to a single PNG is a screenshot: no reference, metrics or timing runs."""
+    return options.mode == "all" or options.out_dir is not None or options.passes
 
 
 def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
@@ -54,6 +60,10 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
         scene = SceneRenderer(ctx, prepared.model, maps, PRECISIONS[options.precision], options.filtering, options.size)
         try:
             frame = scene.frame(options.camera, options.lighting)
+            if not analysis_wanted(options):
+                out = options.out or Path("oim-shot.png")
+                save_png(out, scene.image_uint8(ModeName(options.mode), frame))
+                return _metrics(options, prepared, frame, bake_s, renderer_name(ctx))
             reference, mask = scene.reference_float(frame)
             images = {name: scene.image(name, frame) for name in ModeName}
             errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
@@ -66,23 +76,31 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     finally:
         ctx.release()
 
-    metrics = {
-        "modes": {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms,
-                             "frame_ms_spread": times[name].spread_ms, "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName},
-        "oim": {"passes": [{"map": s.map_name, "colour": list(s.colour), "blend": s.blend.value, "reason": s.reason} for s in drawn],
+    metrics = _metrics(options, prepared, frame, bake_s, gl_renderer)
+    metrics["modes"] = {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms, "frame_ms_spread": times[name].spread_ms,
+                                     "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName}
+    metrics["image"]["covered_pixels"] = int(mask.sum())
+    _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics)
+    return metrics
+
+
+def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_renderer: str) -> dict:
+    model, atlas = prepared.model, prepared.atlas
+    return {
+        "modes": {},
+        "oim": {"passes": [{"map": s.map_name, "colour": list(s.colour), "blend": s.blend.value, "reason": s.reason} for s in drawn_passes(frame.plan)],
                 "skipped": [{"map": s.map_name, "why": s.skipped} for s in frame.plan if not s.drawn],
                 "precision": options.precision, "filtering": options.filtering, "map_size": options.map_size},
         "light": {"world": list(options.lighting.direction_world), "object": frame.light_object.tolist(),
-                  "colour": list(options.lighting.colour), "material": list(options.lighting.material)},
+                  "colour": list(options.lighting.colour), "material": list(options.lighting.material),
+                  "ambient": list(options.lighting.ambient)},
         "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},
-        "model": {"path": prepared.model.path, "faces": int(len(prepared.model.faces)), "vertices": int(len(prepared.model.positions)),
-                  "uv_source": prepared.atlas.source, "uv_note": prepared.atlas.note, "uv_cached": prepared.atlas.cached,
-                  "normals": prepared.model.normals_source, "degenerate_faces_removed": prepared.model.degenerate_faces_removed},
-        "image": {"width": options.size[0], "height": options.size[1], "covered_pixels": int(mask.sum())},
+        "model": {"path": model.path, "faces": int(len(model.faces)), "vertices": int(len(model.positions)),
+                  "uv_source": atlas.source, "uv_note": atlas.note, "uv_cached": atlas.cached, "normals": model.normals_source,
+                  "degenerate_faces_removed": model.degenerate_faces_removed, "duplicate_faces_removed": model.duplicate_faces_removed},
+        "image": {"width": options.size[0], "height": options.size[1]},
         "gl_renderer": gl_renderer,
     }
-    _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics)
-    return metrics
 
 
 def _prefix(frame: Frame, passes: int) -> Frame:

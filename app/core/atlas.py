@@ -7,9 +7,6 @@ parametrization that always succeeds. Results are cached on disk as `.npz` witho
 
 from __future__ import annotations
 
-import hashlib
-import json
-import os
 import subprocess
 import sys
 import tempfile
@@ -19,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from app import defaults
+from app.core.cache import entry_path, read_entry, write_entry
 from app.core.model import Model
 
 ATLAS_FORMAT = 1  # bump when the cached arrays or their meaning change
@@ -26,7 +25,7 @@ XATLAS_RESOLUTION = 1024  # xatlas packs charts for this many texels...
 XATLAS_PADDING = 8  # ...with this many texels between charts (mip level 2 stays inside its chart)
 GRID_GAP = 0.08  # grid_atlas: gap around each triangle, as a fraction of its cell
 OWN_UV_GUTTER = 4 / 1024  # assumed for a model's own atlas: what bakers' presets leave at 1024
-DEFAULT_UNWRAP_TIMEOUT_S = 60.0
+DEFAULT_UNWRAP_TIMEOUT_S = defaults.UNWRAP_TIMEOUT_S
 OVERLAP_CHECK_SIZE = 512
 OVERLAP_TOLERANCE = 0.001  # fraction of covered texels that may be covered twice (rounding at shared edges)
 
@@ -38,6 +37,7 @@ class AtlasInfo:
     seconds: float
     cached: bool
     gutter_uv: float  # the narrowest gap between charts, in UV units: bounds the usable mip levels
+    final: bool = True  # False for a fallback after a timeout: a longer timeout may do better
 
 
 def prepare_atlas(
@@ -70,7 +70,8 @@ def prepare_atlas(
     if cacheable:
         _write_cache(cache_file, vertex_map, faces, uvs, source, note)
     seconds = time.perf_counter() - start
-    return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, seconds, False, _gutter(source, len(faces)))
+    info = AtlasInfo(source, note, seconds, False, _gutter(source, len(faces)), final=cacheable)
+    return model.with_vertices(vertex_map, faces, uvs), info
 
 
 def _gutter(source: str, face_count: int) -> float:
@@ -195,48 +196,26 @@ def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def cache_directory() -> Path:
-    """`$OIM_CACHE_DIR`, else `$XDG_CACHE_HOME/oim-viewer`, else `~/.cache/oim-viewer`."""
-    if os.environ.get("OIM_CACHE_DIR"):
-        return Path(os.environ["OIM_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "oim-viewer"
-
-
 def _cache_path(model: Model, cache_dir: Path | None) -> Path:
-    digest = hashlib.sha256()
-    for array in (model.positions, model.normals, model.faces):
-        digest.update(np.ascontiguousarray(array).tobytes())
-    settings = {"format": ATLAS_FORMAT, "xatlas_resolution": XATLAS_RESOLUTION, "xatlas_padding": XATLAS_PADDING}
-    digest.update(json.dumps(settings, sort_keys=True).encode())
-    return (cache_dir or cache_directory()) / f"atlas-{digest.hexdigest()[:32]}.npz"
+    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING)
+    return entry_path("atlas", [model.positions, model.normals, model.faces, settings], cache_dir)
 
 
 def _read_cache(path: Path, model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, str, str] | None:
     """The cached atlas, or None when absent or corrupt (a corrupt entry is deleted and rebuilt)."""
-    if not path.exists():
+
+    def valid(entry) -> bool:
+        problem = _atlas_arrays_problem(entry["vertex_map"], entry["faces"], entry["uvs"], len(model.positions))
+        return problem is None and len(entry["faces"]) == len(model.faces)
+
+    entry = read_entry(path, valid)
+    if entry is None:
         return None
-    try:
-        with np.load(path, allow_pickle=False) as entry:
-            vertex_map, faces, uvs = entry["vertex_map"], entry["faces"], entry["uvs"]
-            source, note = str(entry["source"]), str(entry["note"])
-        problem = _atlas_arrays_problem(vertex_map, faces, uvs, len(model.positions))
-        if problem is None and len(faces) == len(model.faces):
-            return vertex_map, faces, uvs, source, note
-    except Exception:  # a truncated or foreign file can fail in zipfile, numpy or the checks alike
-        pass
-    path.unlink(missing_ok=True)
-    return None
+    return entry["vertex_map"], entry["faces"], entry["uvs"], str(entry["source"]), str(entry["note"])
 
 
 def _write_cache(path: Path, vertex_map, faces, uvs, source: str, note: str) -> None:
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".tmp", delete=False) as stream:
-            np.savez(stream, vertex_map=vertex_map, faces=faces, uvs=uvs, source=np.str_(source), note=np.str_(note))
-        os.replace(stream.name, path)  # atomic: a reader never sees half an entry
-    except OSError:
-        pass  # a read-only cache only costs time
+    write_entry(path, vertex_map=vertex_map, faces=faces, uvs=uvs, source=np.str_(source), note=np.str_(note))
 
 
 def _atlas_arrays_problem(vertex_map, faces, uvs, vertex_count: int) -> str | None:

@@ -7,11 +7,13 @@ from dataclasses import dataclass, replace
 
 from pyglm import glm
 
+from app.defaults import CAMERA_PITCH_DEG, CAMERA_YAW_DEG
+
 
 @dataclass(frozen=True)
 class OrbitCamera:
-    yaw_deg: float = 30.0  # around +Y; 0 looks from +Z down -Z
-    pitch_deg: float = 15.0  # above the horizon
+    yaw_deg: float = CAMERA_YAW_DEG  # around +Y; 0 looks from +Z down -Z
+    pitch_deg: float = CAMERA_PITCH_DEG  # above the horizon
     distance_scale: float = 1.0  # 1 frames the unit sphere with a small margin
     fov_deg: float = 30.0
     target: tuple[float, float, float] = (0.0, 0.0, 0.0)

@@ -15,10 +15,14 @@ from app.core.passes import Blend, PassStep, drawn_passes
 from app.core.precision import PrecisionModel, TargetFormat, quantise_unorm8
 
 
-def pass_colour(step: PassStep, precision: PrecisionModel) -> np.ndarray:
-    """The colour the GPU is given for this pass: rounded to 8 bits where the precision model says so."""
-    colour = np.asarray(step.colour, dtype=np.float64)
-    return quantise_unorm8(colour) if precision.quantised_colour else colour.astype(np.float32).astype(np.float64)
+def pass_colour(step: PassStep, precision: PrecisionModel) -> tuple[float, float, float]:
+    """The colour the GPU is given for this pass: rounded to 8 bits where the precision model says so.
+
+    Plain Python (round() rounds half to even, as numpy does): the render loop calls it per pass.
+    """
+    if precision.quantised_colour:
+        return tuple(round(min(max(c, 0.0), 1.0) * 255.0) / 255.0 for c in step.colour)
+    return tuple(float(c) for c in step.colour)
 
 
 def accumulate_passes(
@@ -39,7 +43,7 @@ def accumulate_passes(
     framebuffer = np.zeros(shape, dtype=storage)
     for step in drawn_passes(plan):
         texel = 1.0 if step.map_index is None else texels[step.map_index][..., None]
-        fragment = texel * pass_colour(step, precision)
+        fragment = texel * np.asarray(pass_colour(step, precision), dtype=np.float32)  # a float uniform
         with np.errstate(under="ignore"):  # tiny values become half-float subnormals, on the GPU too
             if fixed_point:
                 fragment = np.round(fragment * 255.0).astype(np.int64)

@@ -6,9 +6,9 @@ import numpy as np
 
 from app.errors import OimError
 
-DEFAULT_LIGHT_WORLD = (0.3, 0.5, 0.8)  # normalised before use
-DEFAULT_LIGHT_COLOUR = (1.0, 1.0, 1.0)
-DEFAULT_MATERIAL_COLOUR = (0.9, 0.85, 0.75)  # a light clay, so the renders are not pure grey
+from app.defaults import LIGHT_COLOUR as DEFAULT_LIGHT_COLOUR  # noqa: F401  (re-exported)
+from app.defaults import LIGHT_WORLD as DEFAULT_LIGHT_WORLD
+from app.defaults import MATERIAL_COLOUR as DEFAULT_MATERIAL_COLOUR  # noqa: F401
 
 
 def unit_light_direction(direction) -> np.ndarray:

@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
+from app import defaults
 from app.errors import OimError
 
-DEFAULT_MAX_FACES = 4_000_000
+DEFAULT_MAX_FACES = defaults.MAX_FACES
 
 # A face is degenerate when its area, on the model scaled to a unit bounding sphere, is below this.
 # Relative to the scale, so a model 1e-5 across keeps its faces.

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Callable
 
 import moderngl
 import numpy as np
-from scipy import ndimage
 
+from app import defaults
 from app.core.atlas import OWN_UV_GUTTER
+from app.core.cache import entry_path, read_entry, write_entry
 from app.core.model import Model
 from app.core.passes import MAP_NAMES
 from app.core.precision import TargetFormat
@@ -16,7 +19,7 @@ from app.gl.programs import load_program
 from app.gl.resources import RenderTarget
 
 MAP_SIZES = tuple(2**k for k in range(6, 13))  # 64 ... 4096
-DEFAULT_MAP_SIZE = 1024
+DEFAULT_MAP_SIZE = defaults.MAP_SIZE
 MAP_FORMATS = {"8": "f1", "16f": "f2", "32f": "f4"}  # name on the command line -> moderngl dtype
 
 
@@ -36,33 +39,51 @@ class MapStatistics:
 
 @dataclass(frozen=True)
 class OimMaps:
-    """The six maps as float values before storage: (6, S, S) float32 in [0, 1], row 0 at v = 0.
+    """The baked surface, row 0 at v = 0: `normals` (S, S, 3) float32, unit, after dilation;
+    `covered` (S, S) bool, the texels the rasteriser reached before dilation.
 
-    normals: (S, S, 3) float32 unit normals after dilation; covered: (S, S) bool, the texels the
-    rasteriser reached before dilation.
+    `values` are the six maps of Equation 3 in float, (6, S, S); `stored(dtype)` what the GPU holds.
+    From the cache, the 8-bit maps come ready and the normals are read only when asked for.
     """
 
-    values: np.ndarray
-    normals: np.ndarray
     covered: np.ndarray
     max_mip_level: int  # coarser levels would average texels of neighbouring charts
+    load_normals: Callable[[], np.ndarray] = field(repr=False, compare=False)
+    _stored: dict = field(default_factory=dict, repr=False, compare=False)  # dtype -> stored maps, made once
 
     @property
     def size(self) -> int:
-        return self.values.shape[-1]
+        return self.covered.shape[0]
+
+    @cached_property
+    def normals(self) -> np.ndarray:
+        return self.load_normals()
+
+    @cached_property
+    def values(self) -> np.ndarray:
+        return np.stack([np.clip(sign * self.normals[..., axis], 0.0, 1.0) for axis in range(3) for sign in (1.0, -1.0)])
 
     def stored(self, dtype: str) -> np.ndarray:
         """The maps as the GPU stores them: uint8 for "f1", float16 for "f2", float32 for "f4"."""
-        if dtype == "f1":
-            return np.round(self.values * 255.0).astype(np.uint8)
-        return self.values.astype(np.float16 if dtype == "f2" else np.float32)
+        if dtype not in self._stored:
+            if dtype == "f1":
+                self._stored[dtype] = np.round(self.values * 255.0).astype(np.uint8)
+            else:
+                self._stored[dtype] = self.values.astype(np.float16 if dtype == "f2" else np.float32)
+        return self._stored[dtype]
 
-    def statistics(self, dtype: str = "f1") -> list[MapStatistics]:
-        stored = self.stored(dtype).astype(np.float64) / (255.0 if dtype == "f1" else 1.0)
-        return [MapStatistics(name, float(m.max()), float(m.mean())) for name, m in zip(MAP_NAMES, stored)]
+    def statistics(self, dtype: str = "f1", stored: np.ndarray | None = None) -> list[MapStatistics]:
+        """Per-map maximum and mean of the values as stored (`stored`, if given, is `self.stored(dtype)`)."""
+        stored = self.stored(dtype) if stored is None else stored
+        scale = 255.0 if dtype == "f1" else 1.0
+        return [MapStatistics(name, float(m.max()) / scale, float(m.mean(dtype=np.float64)) / scale) for name, m in zip(MAP_NAMES, stored)]
 
 
-def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_SIZE, gutter_uv: float = OWN_UV_GUTTER) -> OimMaps:
+BAKE_FORMAT = 1  # bump when the bake changes what a cached entry holds
+
+
+def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_SIZE, gutter_uv: float = OWN_UV_GUTTER,
+                  use_cache: bool = True) -> OimMaps:
     """Rasterise `model` (which must carry its atlas UVs) into size x size maps.
 
     Each texel gets the interpolated normal, renormalised (Equation 3 then splits it).
@@ -76,6 +97,28 @@ def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_S
     """
     if size not in MAP_SIZES:
         raise ValueError(f"map size must be a power of two from {MAP_SIZES[0]} to {MAP_SIZES[-1]}, got {size}")
+    key_parts = [model.positions, model.normals, model.faces, model.uvs, size, gutter_uv, BAKE_FORMAT]
+    maps8_file, normals_file = entry_path("bake", key_parts), entry_path("bake-normals", key_parts)
+    cached = read_entry(maps8_file, lambda e: e["maps8"].shape == (6, size, size) and e["covered"].size * 8 >= size * size) if use_cache else None
+    if cached is not None and normals_file.exists():
+        def load_normals() -> np.ndarray:
+            entry = read_entry(normals_file, lambda e: e["normals"].shape == (size, size, 3))
+            return entry["normals"] if entry is not None else _rasterise_and_dilate(ctx, model, size, gutter_uv).normals
+
+        covered = np.unpackbits(cached["covered"])[: size * size].reshape(size, size).astype(bool)
+        maps = OimMaps(covered, _max_mip_level(size, gutter_uv), load_normals)
+        maps._stored["f1"] = cached["maps8"]  # the default storage, ready to upload
+        return maps
+    maps = _rasterise_and_dilate(ctx, model, size, gutter_uv)
+    if use_cache:
+        write_entry(normals_file, normals=maps.normals)
+        write_entry(maps8_file, covered=np.packbits(maps.covered), maps8=maps.stored("f1"))
+    return maps
+
+
+def _rasterise_and_dilate(ctx: moderngl.Context, model: Model, size: int, gutter_uv: float) -> OimMaps:
+    from scipy import ndimage  # 0.2 s to import: only when a bake is not in the cache
+
     triangle = model.positions[model.faces].astype(np.float64)
     face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
     face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
@@ -107,10 +150,12 @@ def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_S
         raise ValueError("the atlas covers no texel")
     nearest = ndimage.distance_transform_edt(~covered, return_distances=False, return_indices=True)
     normals = texels[..., :3][nearest[0], nearest[1]]
-    normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
-    values = np.stack([np.clip(sign * normals[..., axis], 0.0, 1.0) for axis in range(3) for sign in (1.0, -1.0)])
-    max_mip_level = max(0, int(np.floor(np.log2(max(gutter_uv * size / 2, 1.0)))))
-    return OimMaps(values.astype(np.float32), normals.astype(np.float32), covered, max_mip_level)
+    normals = (normals / np.linalg.norm(normals, axis=-1, keepdims=True)).astype(np.float32)
+    return OimMaps(covered, _max_mip_level(size, gutter_uv), lambda: normals)
+
+
+def _max_mip_level(size: int, gutter_uv: float) -> int:
+    return max(0, int(np.floor(np.log2(max(gutter_uv * size / 2, 1.0)))))
 
 
 def grow_triangles(uv: np.ndarray, values: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
@@ -148,7 +193,7 @@ class IlluminationTextures:
     def __init__(self, ctx: moderngl.Context, maps: OimMaps, dtype: str = "f1", filtering: str = Filtering.BILINEAR):
         stored = maps.stored(dtype)
         self.dtype, self.filtering = dtype, filtering
-        self.statistics = maps.statistics(dtype)
+        self.statistics = maps.statistics(dtype, stored)
         self.textures = []
         for plane in stored:
             texture = ctx.texture((maps.size, maps.size), 1, np.ascontiguousarray(plane).tobytes(), dtype=dtype)

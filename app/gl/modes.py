@@ -226,7 +226,7 @@ class OimMode(RenderMode):
                 ctx.enable(moderngl.BLEND)
                 ctx.blend_func = BLEND_FUNCTIONS[step.blend]
                 ctx.blend_equation = BLEND_EQUATIONS.get(step.blend, moderngl.FUNC_ADD)
-            self.program["pass_colour"].value = tuple(pass_colour(step, frame.precision))
+            self.program["pass_colour"].value = pass_colour(step, frame.precision)
             # A pass without a map (ambient, scale-up) reads a white texel: still texture x colour.
             (self.maps.white if step.map_index is None else self.maps.textures[step.map_index]).use(0)
             self.vao.render(moderngl.TRIANGLES)

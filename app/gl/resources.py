@@ -67,6 +67,12 @@ class RenderTarget:
             pixels = raw.reshape(height, width, 4)
         return pixels[::-1].copy()
 
+    def read_uint8(self) -> np.ndarray:
+        """(H, W, 3) uint8 of an RGBA8 target, top row first."""
+        width, height = self.size
+        raw = np.frombuffer(self.framebuffer.read(components=3, alignment=1), np.uint8)
+        return raw.reshape(height, width, 3)[::-1]
+
     def read_coverage(self) -> np.ndarray:
         """(H, W) bool: where something was drawn (depth below the cleared 1.0)."""
         width, height = self.size

@@ -37,6 +37,18 @@ class Lighting:
     skip_passes: bool = True  # drop passes that cannot change an 8-bit pixel
 
 
+class _LazyModes:
+    """A mapping whose values are made on first use: a screenshot of one mode compiles one program."""
+
+    def __init__(self, factories: dict):
+        self.factories, self.made = factories, {}
+
+    def __getitem__(self, name):
+        if name not in self.made:
+            self.made[name] = self.factories[name]()
+        return self.made[name]
+
+
 class SceneRenderer:
     """The mesh, the maps and one instance of each render mode, drawing at one image size."""
 
@@ -46,20 +58,22 @@ class SceneRenderer:
         self.mesh = GpuMesh(ctx, model)
         self.textures = IlluminationTextures(ctx, maps, precision.map_dtype, filtering)
         self.resolve = FloatResolve(ctx)
-        self.modes: dict[ModeName | str, RenderMode] = {
-            ModeName.VERTEX: PerVertexMode(ctx, self.mesh),
-            ModeName.OIM: OimMode(ctx, self.mesh, self.textures, self.resolve),
-            ModeName.REFERENCE: ReferenceMode(ctx, self.mesh, self.resolve),
-            MAPS_DOT: MapsDotMode(ctx, self.mesh, self.textures, self.resolve),
-        }
-        self.targets = {name: RenderTarget(ctx, size, TargetFormat.RGBA8) for name in self.modes}
+        self.modes = _LazyModes({
+            ModeName.VERTEX: lambda: PerVertexMode(ctx, self.mesh),
+            ModeName.OIM: lambda: OimMode(ctx, self.mesh, self.textures, self.resolve),
+            ModeName.REFERENCE: lambda: ReferenceMode(ctx, self.mesh, self.resolve),
+            MAPS_DOT: lambda: MapsDotMode(ctx, self.mesh, self.textures, self.resolve),
+        })
+        self.targets = _LazyModes({name: (lambda: RenderTarget(ctx, size, TargetFormat.RGBA8)) for name in self.modes.factories})
 
     def set_maps(self, maps: OimMaps, precision: PrecisionModel, filtering: str) -> None:
         """Swap in other maps, storage or filtering without re-uploading the mesh."""
         textures = IlluminationTextures(self.ctx, maps, precision.map_dtype, filtering)
         self.textures.release()
         self.maps, self.precision, self.textures = maps, precision, textures
-        self.modes[ModeName.OIM].maps = self.modes[MAPS_DOT].maps = textures
+        for name in (ModeName.OIM, MAPS_DOT):
+            if name in self.modes.made:
+                self.modes[name].maps = textures
 
     def frame(self, camera: OrbitCamera, lighting: Lighting) -> Frame:
         """Bring the light into object space once, plan the passes once; every mode shares the result."""
@@ -80,6 +94,10 @@ class SceneRenderer:
     def image(self, name: ModeName, frame: Frame) -> np.ndarray:
         """(H, W, 3) float32 8-bit values k/255, top row first."""
         return self.render(name, frame).read()[..., :3]
+
+    def image_uint8(self, name: ModeName, frame: Frame) -> np.ndarray:
+        """(H, W, 3) uint8, top row first: the screenshot, without a float round trip."""
+        return self.render(name, frame).read_uint8()
 
     def reference_float(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
         """The unquantised reference (H, W, 3) float32, clamped to what a display shows, and the
@@ -131,9 +149,9 @@ class SceneRenderer:
         return np.concatenate([first.transpose(2, 0, 1), second.transpose(2, 0, 1)[:2]])
 
     def release(self) -> None:
-        for target in self.targets.values():
+        for target in self.targets.made.values():
             target.release()
-        for mode in self.modes.values():
+        for mode in self.modes.made.values():
             mode.release()
         self.resolve.release()
         self.textures.release()

@@ -1,0 +1,10 @@
+"""Defaults shared by the CLI, the core and the viewer: plain Python, so `oim --help` imports nothing heavy."""
+
+LIGHT_WORLD = (0.3, 0.5, 0.8)  # towards the light, world space; normalised before use
+LIGHT_COLOUR = (1.0, 1.0, 1.0)
+MATERIAL_COLOUR = (0.9, 0.85, 0.75)  # a light clay, so the renders are not pure grey
+CAMERA_YAW_DEG = 30.0  # around +Y; 0 looks from +Z down -Z
+CAMERA_PITCH_DEG = 15.0  # above the horizon
+MAP_SIZE = 1024
+MAX_FACES = 4_000_000
+UNWRAP_TIMEOUT_S = 60.0
