@@ -62,7 +62,7 @@ class BenchPlan:
 
     @staticmethod
     def full() -> BenchPlan:
-        return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), ("8bit", "16f", "32f"), Filtering.ALL, (800, 800), 15)
+        return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), ("8bit", "16f", "32f"), Filtering.ALL, (800, 800), 31)
 
     @staticmethod
     def quick() -> BenchPlan:

@@ -13,7 +13,8 @@ in vec3 in_normal;
 out vec3 vertex_colour;
 void main() {
     gl_Position = model_view_projection * vec4(in_position, 1.0);
-    vertex_colour = lit_colour(in_normal, light_direction_object, light_colour, material_colour, ambient_colour);
+    // Normalised as GL_NORMALIZE did: a subdivided mesh carries interpolated, shorter normals.
+    vertex_colour = lit_colour(normalize(in_normal), light_direction_object, light_colour, material_colour, ambient_colour);
 }
 
 #elif defined FRAGMENT_SHADER

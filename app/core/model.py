@@ -246,9 +246,12 @@ def _describe(error: Exception) -> str:
 def subdivide_midpoint(model: Model) -> Model:
     """Split every triangle into four at its edge midpoints; the surface does not move.
 
-    New vertices take the average of their edge's attributes, normals renormalised: the per-pixel
-    lighting of the result is that of the original (interpolated normals), while per-vertex
-    lighting gets four times the samples. UVs stay valid (midpoints of a chart stay in it).
+    New vertices take the average of their edge's attributes. Normals are deliberately not
+    renormalised: then every vertex, at any depth, carries exactly the linear interpolation of the
+    original triangle's normals, so the per-pixel lighting (which renormalises per fragment) is that
+    of the original mesh, and per-vertex lighting (which renormalises per vertex, like GL_NORMALIZE)
+    converges to it. Renormalising each level would converge to a different, slerp-like field.
+    UVs stay valid (midpoints of a chart stay in it).
     """
     faces = model.faces.astype(np.int64)
     edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
@@ -259,7 +262,6 @@ def subdivide_midpoint(model: Model) -> Model:
         return np.concatenate([values, (values[unique_edges[:, 0]] + values[unique_edges[:, 1]]) / 2]).astype(np.float32)
 
     normals = extend(model.normals)
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     a, b, c = faces.T
     ab, bc, ca = midpoint.T
     new_faces = np.concatenate([np.stack(t, 1) for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
