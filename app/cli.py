@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import sys
 from pathlib import Path
 
@@ -65,6 +66,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     view = commands.add_parser("view", help="interactive viewer (the default command)")
     _add_model_options(view)
+    view.add_argument("--size", type=_image_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
+    view.add_argument("--benchmark", type=int, default=0, metavar="FRAMES",
+                      help="draw FRAMES frames with the light sweeping, print the frame time and exit")
 
     shot = commands.add_parser("shot", help="render headless (EGL) to PNG, with error metrics")
     _add_model_options(shot)
@@ -110,8 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.command in (None, "view"):
-            raise OimError("the interactive viewer is not built yet; render headless with `oim shot` "
-                           "(for example `oim shot --mode all --out bunny.png`)")
+            return _view(args)
         if args.command == "shot":
             return _shot(args)
         if args.command == "bake":
@@ -129,6 +132,18 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("oim: interrupted", file=sys.stderr)
         return 130
+
+
+def _view(args: argparse.Namespace) -> int:
+    from app.viewer.app import check_display, run_viewer
+
+    check_display()  # before importing the window stack: say so in one line
+    model = getattr(args, "model", None)
+    result = run_viewer(model, map_size=getattr(args, "map_size", None), benchmark_frames=getattr(args, "benchmark", 0),
+                        size=getattr(args, "size", (1280, 720)))
+    if result:
+        print(json.dumps(result))
+    return 0
 
 
 def _shot(args: argparse.Namespace) -> int:

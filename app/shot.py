@@ -12,7 +12,7 @@ import numpy as np
 from app import defaults
 from app.compose import labelled_row, save_png, to_uint8
 from app.core.camera import OrbitCamera
-from app.core.passes import Blend, drawn_passes
+from app.core.passes import Blend, apply_user_choices, drawn_passes
 from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics
 from app.core.precision import PRECISIONS
 from app.gl.bake import bake_oim_maps
@@ -105,8 +105,7 @@ def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_ren
 
 def _prefix(frame: Frame, passes: int) -> Frame:
     """The frame with only the first `passes` drawn passes (skipped ones do not count)."""
-    drawn_indices = [i for i, step in enumerate(frame.plan) if step.drawn]
-    return replace(frame, plan=frame.plan[: drawn_indices[passes - 1] + 1])
+    return replace(frame, plan=tuple(apply_user_choices(frame.plan, shown=passes)))
 
 
 def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame, options: ShotOptions) -> list[str]:

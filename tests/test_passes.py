@@ -68,3 +68,16 @@ def test_each_map_used_at_most_once_and_records_are_frozen():
 def test_non_finite_light_is_refused(bad):
     with pytest.raises(ValueError):
         plan_passes(bad)
+
+
+def test_user_choices_turn_passes_off_and_cut_after_pass_k():
+    from app.core.passes import apply_user_choices, drawn_passes
+
+    plan = plan_passes((0.3, -0.5, 0.8))
+    off = apply_user_choices(plan, turned_off={1})
+    assert len(drawn_passes(off)) == 5 and off[1].skipped == "turned off" and len(off) == 6
+    after_two = apply_user_choices(plan, shown=2)
+    assert [s.map_name for s in drawn_passes(after_two)] == [plan[0].map_name, plan[1].map_name]
+    both = apply_user_choices(plan, turned_off={0}, shown=2)
+    assert [s.map_name for s in drawn_passes(both)] == [plan[1].map_name, plan[2].map_name]
+    assert drawn_passes(apply_user_choices(plan, shown=0)) == []

@@ -31,9 +31,12 @@ class OrbitCamera:
         return glm.lookAt(self.eye(), glm.vec3(self.target), glm.vec3(0, 1, 0))
 
     def projection(self, aspect: float) -> glm.mat4:
+        """fov_deg is the field of view across the narrower side, so the model fits a tall pane too."""
         # Near and far hug the unit sphere, so depth precision is spent on the model.
         near = max(self.distance - 1.5, 0.01)
-        return glm.perspective(math.radians(self.fov_deg), aspect, near, self.distance + 1.5)
+        half = math.radians(self.fov_deg) / 2
+        vertical = 2 * math.atan(math.tan(half) / aspect) if aspect < 1 else 2 * half
+        return glm.perspective(vertical, aspect, near, self.distance + 1.5)
 
     def model_view_projection(self, aspect: float) -> glm.mat4:
         return self.projection(aspect) * self.view()

@@ -40,7 +40,10 @@ def error_metrics(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) ->
 
 
 # A perceptually ordered ramp (black, purple, red, orange, yellow, white), like matplotlib's inferno.
-_RAMP = np.array([[0, 0, 4], [87, 16, 110], [188, 55, 84], [249, 142, 9], [252, 255, 164], [255, 255, 255]], float)
+HEAT_RAMP = np.array([[0, 0, 4], [87, 16, 110], [188, 55, 84], [249, 142, 9], [252, 255, 164], [255, 255, 255]], float)
+
+
+HEAT_BACKGROUND = 96  # grey, so a region without error is not mistaken for background
 
 
 def error_heatmap(image: np.ndarray, reference: np.ndarray, mask: np.ndarray, full_scale_lsb: float) -> np.ndarray:
@@ -48,9 +51,9 @@ def error_heatmap(image: np.ndarray, reference: np.ndarray, mask: np.ndarray, fu
 
     Pixels the model does not cover are mid grey, so a zero-error region is not mistaken for background.
     """
-    scaled = np.clip(error_lsb(image, reference) / full_scale_lsb, 0.0, 1.0) * (len(_RAMP) - 1)
-    low = np.minimum(scaled.astype(int), len(_RAMP) - 2)
+    scaled = np.clip(error_lsb(image, reference) / full_scale_lsb, 0.0, 1.0) * (len(HEAT_RAMP) - 1)
+    low = np.minimum(scaled.astype(int), len(HEAT_RAMP) - 2)
     fraction = (scaled - low)[..., None]
-    colours = _RAMP[low] * (1 - fraction) + _RAMP[low + 1] * fraction
-    colours[~mask] = 96
+    colours = HEAT_RAMP[low] * (1 - fraction) + HEAT_RAMP[low + 1] * fraction
+    colours[~mask] = HEAT_BACKGROUND
     return np.round(colours).astype(np.uint8)

@@ -168,3 +168,22 @@ def _scale_up_passes(factor: float) -> list[PassStep]:
                               f"scale the framebuffer by {step_factor:.3f} (the additive sum peaked at {factor:.3f} > 1)"))
         remaining /= step_factor
     return steps
+
+
+def apply_user_choices(plan: Sequence[PassStep], turned_off: set[int] = frozenset(), shown: int | None = None) -> list[PassStep]:
+    """The plan with the passes the user turned off marked skipped, cut after `shown` drawn passes.
+
+    `turned_off` holds indices into the plan; `shown` counts drawn passes ("after pass k of n").
+    """
+    from dataclasses import replace
+
+    steps = [replace(step, skipped="turned off") if index in turned_off and step.drawn else step for index, step in enumerate(plan)]
+    if shown is None:
+        return steps
+    drawn = [index for index, step in enumerate(steps) if step.drawn]
+    if shown <= 0:
+        return [replace(step, skipped=step.skipped or "after the pass shown") for step in steps]
+    if shown >= len(drawn):
+        return steps
+    last = drawn[shown - 1]
+    return steps[: last + 1] + [replace(step, skipped=step.skipped or "after the pass shown") for step in steps[last + 1:]]

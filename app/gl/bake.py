@@ -95,30 +95,40 @@ def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_S
     at least 8 texels at 1024. Mip level k averages 2^k texels, so levels stop where that would
     reach across half the gutter (`gutter_uv`, the narrowest gap between charts).
     """
-    if size not in MAP_SIZES:
-        raise ValueError(f"map size must be a power of two from {MAP_SIZES[0]} to {MAP_SIZES[-1]}, got {size}")
-    key_parts = [model.positions, model.normals, model.faces, model.uvs, size, gutter_uv, BAKE_FORMAT]
-    maps8_file, normals_file = entry_path("bake", key_parts), entry_path("bake-normals", key_parts)
-    cached = read_entry(maps8_file, lambda e: e["maps8"].shape == (6, size, size) and e["covered"].size * 8 >= size * size) if use_cache else None
-    if cached is not None and normals_file.exists():
-        def load_normals() -> np.ndarray:
-            entry = read_entry(normals_file, lambda e: e["normals"].shape == (size, size, 3))
-            return entry["normals"] if entry is not None else _rasterise_and_dilate(ctx, model, size, gutter_uv).normals
+    cached = read_cached_bake(model, size, gutter_uv) if use_cache else None
+    if cached is not None:
+        return cached
+    return finish_bake(rasterise_normals(ctx, model, size), model, gutter_uv, use_cache)
 
-        covered = np.unpackbits(cached["covered"])[: size * size].reshape(size, size).astype(bool)
-        maps = OimMaps(covered, _max_mip_level(size, gutter_uv), load_normals)
-        maps._stored["f1"] = cached["maps8"]  # the default storage, ready to upload
-        return maps
-    maps = _rasterise_and_dilate(ctx, model, size, gutter_uv)
-    if use_cache:
-        write_entry(normals_file, normals=maps.normals)
-        write_entry(maps8_file, covered=np.packbits(maps.covered), maps8=maps.stored("f1"))
+
+def _bake_files(model: Model, size: int, gutter_uv: float):
+    key_parts = [model.positions, model.normals, model.faces, model.uvs, size, gutter_uv, BAKE_FORMAT]
+    return entry_path("bake", key_parts), entry_path("bake-normals", key_parts)
+
+
+def read_cached_bake(model: Model, size: int, gutter_uv: float) -> OimMaps | None:
+    """The maps from the cache, or None. The 8-bit maps come ready; the normals load when asked for."""
+    maps8_file, normals_file = _bake_files(model, size, gutter_uv)
+    cached = read_entry(maps8_file, lambda e: e["maps8"].shape == (6, size, size) and e["covered"].size * 8 >= size * size)
+    if cached is None or not normals_file.exists():
+        return None
+
+    def load_normals() -> np.ndarray:
+        entry = read_entry(normals_file, lambda e: e["normals"].shape == (size, size, 3))
+        if entry is None:
+            raise ValueError(f"the bake cache lost {normals_file}")  # only if deleted between the two reads
+        return entry["normals"]
+
+    covered = np.unpackbits(cached["covered"])[: size * size].reshape(size, size).astype(bool)
+    maps = OimMaps(covered, _max_mip_level(size, gutter_uv), load_normals)
+    maps._stored["f1"] = cached["maps8"]  # the default storage, ready to upload
     return maps
 
 
-def _rasterise_and_dilate(ctx: moderngl.Context, model: Model, size: int, gutter_uv: float) -> OimMaps:
-    from scipy import ndimage  # 0.2 s to import: only when a bake is not in the cache
-
+def rasterise_normals(ctx: moderngl.Context, model: Model, size: int) -> np.ndarray:
+    """The GPU half of the bake: (S, S, 4) float32, normal and coverage, row 0 at v = 0."""
+    if size not in MAP_SIZES:
+        raise ValueError(f"map size must be a power of two from {MAP_SIZES[0]} to {MAP_SIZES[-1]}, got {size}")
     triangle = model.positions[model.faces].astype(np.float64)
     face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
     face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
@@ -140,18 +150,29 @@ def _rasterise_and_dilate(ctx: moderngl.Context, model: Model, size: int, gutter
         ctx.viewport = (0, 0, size, size)
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
         vao.render(moderngl.TRIANGLES)
-        texels = target.read()[::-1]  # back to row 0 at v = 0, as the textures are addressed
+        return target.read()[::-1]  # back to row 0 at v = 0, as the textures are addressed
     finally:
         for resource in (vao, buffer, program, target):
             resource.release()
 
+
+def finish_bake(texels: np.ndarray, model: Model, gutter_uv: float, use_cache: bool = True) -> OimMaps:
+    """The CPU half (no GL, so it may run on a worker thread): dilate, renormalise, cache."""
+    from scipy import ndimage  # 0.2 s to import: only when a bake is not in the cache
+
+    size = texels.shape[0]
     covered = texels[..., 3] > 0.5
     if not covered.any():
         raise ValueError("the atlas covers no texel")
     nearest = ndimage.distance_transform_edt(~covered, return_distances=False, return_indices=True)
     normals = texels[..., :3][nearest[0], nearest[1]]
     normals = (normals / np.linalg.norm(normals, axis=-1, keepdims=True)).astype(np.float32)
-    return OimMaps(covered, _max_mip_level(size, gutter_uv), lambda: normals)
+    maps = OimMaps(covered, _max_mip_level(size, gutter_uv), lambda: normals)
+    if use_cache:
+        maps8_file, normals_file = _bake_files(model, size, gutter_uv)
+        write_entry(normals_file, normals=normals)
+        write_entry(maps8_file, covered=np.packbits(covered), maps8=maps.stored("f1"))
+    return maps
 
 
 def _max_mip_level(size: int, gutter_uv: float) -> int:
@@ -198,6 +219,7 @@ class IlluminationTextures:
         for plane in stored:
             texture = ctx.texture((maps.size, maps.size), 1, np.ascontiguousarray(plane).tobytes(), dtype=dtype)
             texture.repeat_x = texture.repeat_y = False
+            texture.swizzle = "RRR1"  # grey when the UI shows it; the passes read .r either way
             if filtering == Filtering.MIPMAP:
                 texture.build_mipmaps(max_level=maps.max_mip_level)
                 texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)

@@ -64,7 +64,16 @@ class SceneRenderer:
             ModeName.REFERENCE: lambda: ReferenceMode(ctx, self.mesh, self.resolve),
             MAPS_DOT: lambda: MapsDotMode(ctx, self.mesh, self.textures, self.resolve),
         })
-        self.targets = _LazyModes({name: (lambda: RenderTarget(ctx, size, TargetFormat.RGBA8)) for name in self.modes.factories})
+        self.targets = _LazyModes({name: (lambda: RenderTarget(ctx, self.size, TargetFormat.RGBA8)) for name in self.modes.factories})
+
+    def resize(self, size: tuple[int, int]) -> None:
+        """Draw at another size from now on (the window was resized); targets are made anew."""
+        if size == self.size:
+            return
+        for target in self.targets.made.values():
+            target.release()
+        self.targets.made.clear()
+        self.size = size
 
     def set_maps(self, maps: OimMaps, precision: PrecisionModel, filtering: str) -> None:
         """Swap in other maps, storage or filtering without re-uploading the mesh."""

@@ -1,0 +1,656 @@
+"""`oim view`: the interactive viewer (moderngl-window's glfw window, an imgui-bundle interface).
+
+The loop draws only when something changed (input, an animation, a load or bake finishing) and
+otherwise sleeps in glfw.wait_events_timeout, so an idle viewer uses almost no CPU.
+Loading and unwrapping run on a worker thread (xatlas in its own child process, as always); the
+GPU half of a bake runs on this thread (GL contexts are per thread), its CPU half on the worker.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from app.errors import OimError
+
+KEY_BINDINGS = [
+    ("left drag", "orbit the camera"),
+    ("Shift + left drag, middle drag", "pan"),
+    ("wheel", "zoom"),
+    ("right drag, Ctrl + Shift + left drag", "turn the light (virtual trackball)"),
+    ("drag the yellow divider", "move the wipe"),
+    ("R, Enter", "reset the view"),
+    ("1 / 3 / 7 (Ctrl: back / left / bottom)", "front / right / top view"),
+    ("0", "three-quarter view"),
+    ("L", "light sweep on / off"),
+    ("[ and ]", "previous / next OIM pass (\"after pass k of n\")"),
+    ("W", "wipe on / off"),
+    ("O", "open a model"),
+    ("F12", "save a screenshot of the panes"),
+    ("H, F1", "this help"),
+    ("Esc", "quit"),
+]
+
+RECENT_FILE = Path(os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config") / "oim-viewer" / "recent.json"
+
+
+def check_display() -> None:
+    """A window needs a display; say how to do without one (exit code 2 via OimError)."""
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise OimError("no display (neither DISPLAY nor WAYLAND_DISPLAY is set): render headless with `oim shot`, "
+                       "or run the viewer on a virtual screen with `xvfb-run -a oim view`")
+
+
+class Viewer:
+    def __init__(self, model: str | None = None, size: tuple[int, int] = (1280, 720), visible: bool = True,
+                 map_size: int | None = None):
+        check_display()
+        import glfw
+        import moderngl
+        from imgui_bundle import imgui
+        from moderngl_window.context.glfw.window import Window
+
+        from app.core.metrics import HEAT_BACKGROUND, HEAT_RAMP
+        from app.gl.programs import load_program
+        from app.viewer.imgui_renderer import ImguiRenderer
+        from app.viewer.state import ViewerState
+
+        self.glfw, self.imgui, self.moderngl = glfw, imgui, moderngl
+        try:
+            self.window = Window(title="OIM viewer", size=size, gl_version=(3, 3), vsync=False, resizable=True,
+                                 visible=visible, samples=0)
+        except Exception as error:
+            raise OimError(f"cannot open a window ({error}); try `oim shot`, or `xvfb-run -a oim view`") from None
+        self.ctx = self.window.ctx
+        self.window.exit_key = None  # Esc is ours (it also closes dialogs)
+        self.state = ViewerState()
+        if map_size:
+            self.state.map_size = map_size
+        self.imgui_context = imgui.create_context()
+        io = imgui.get_io()
+        io.set_ini_filename("")  # no imgui.ini next to wherever the user started us
+        self.ui_renderer = ImguiRenderer(self.ctx)
+        self._scale_ui_for_dpi()
+        self.pane_program = load_program(self.ctx, "pane.glsl", {"RAMP_SIZE": len(HEAT_RAMP)})
+        self.pane_program["ramp"].write((HEAT_RAMP / 255.0).astype("f4").tobytes())
+        self.pane_program["background"].value = (HEAT_BACKGROUND / 255.0,) * 3
+        self.pane_vao = self.ctx.vertex_array(self.pane_program, [])
+        self.worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-load")
+        self.scene = None  # SceneRenderer of the current model
+        self.thumbnails = None  # SceneRenderer at thumbnail size, for the pass strip
+        self.prepared = None
+        self.maps = None
+        self.loading: Future | None = None
+        self.loading_path: str | None = None
+        self.baking: Future | None = None
+        self.error_message = ""
+        self.status_message = ""
+        self.show_help = False
+        self.include_ui_in_screenshots = False
+        self.pane_errors: dict[str, tuple[float, float]] = {}
+        self.pane_times: dict[str, float] = {}
+        self._errors_version = -1
+        self._errors_time = 0.0
+        self._last_change = time.perf_counter()
+        self._seen_version = -1
+        self._drawn_version = -1
+        self._redraw_frames = 2
+        self._drag = None  # what the current mouse drag does: "orbit", "pan", "light", "wipe", "ui"
+        self._last_time = time.perf_counter()
+        self.frame_ms = 0.0
+        self.map_view: int | None = None  # index of the map shown full size, 6 = the atlas
+        self._thumb_targets: list = []
+        self._thumb_version = -1
+        self._thumb_time = 0.0
+        self._map_images: list = []
+        self.recent = self._read_recent()
+        self._connect_events()
+        self.open_model(model)
+
+    # --- model loading -----------------------------------------------------------------------
+
+    def open_model(self, path: str | None) -> None:
+        """Load in the background; the current model stays on screen until the new one is ready."""
+        from app.pipeline import prepare_model
+
+        if self.loading is not None and not self.loading.done():
+            self.status_message = "a model is already loading"
+            return
+        self.loading_path = path or "the bundled bunny"
+        self.status_message = f"loading {self.loading_path}..."
+        self.loading = self.worker.submit(prepare_model, path)
+        self.request_redraw()
+
+    def _poll_background_work(self) -> None:
+        from app.gl.bake import finish_bake, rasterise_normals, read_cached_bake
+
+        if self.loading is not None and self.loading.done():
+            future, self.loading = self.loading, None
+            try:
+                prepared = future.result()
+            except OimError as error:
+                self.error_message = str(error)  # the previous model stays loaded
+                self.status_message = ""
+            except Exception as error:  # a bug, not the user's mistake: still no crash, and it is shown
+                self.error_message = f"{self.loading_path}: unexpected {type(error).__name__}: {error}"
+                self.status_message = ""
+            else:
+                self.error_message = ""
+                self._pending_model = prepared
+                self._remember(prepared.model.path)
+                self._start_bake(prepared)
+            self.request_redraw()
+        if self.baking is not None and self.baking.done():
+            future, self.baking = self.baking, None
+            try:
+                maps = future.result()
+            except Exception as error:
+                self.error_message = f"bake failed: {error}"
+            else:
+                self._use_maps(self._pending_model, maps)
+            self.status_message = ""
+            self.request_redraw()
+
+    def _start_bake(self, prepared) -> None:
+        from app.gl.bake import finish_bake, rasterise_normals, read_cached_bake
+
+        self._pending_model = prepared
+        cached = read_cached_bake(prepared.model, self.state.map_size, prepared.atlas.gutter_uv)
+        if cached is not None:
+            self._use_maps(prepared, cached)
+            return
+        self.status_message = f"baking {self.state.map_size}x{self.state.map_size} maps..."
+        texels = rasterise_normals(self.ctx, prepared.model, self.state.map_size)  # GPU: this thread
+        self.baking = self.worker.submit(finish_bake, texels, prepared.model, prepared.atlas.gutter_uv)
+
+    def _use_maps(self, prepared, maps) -> None:
+        from app.core.precision import PRECISIONS
+        from app.gl.scene import SceneRenderer
+
+        for old in (self.scene, self.thumbnails):
+            if old is not None:
+                old.release()
+        self.prepared, self.maps = prepared, maps
+        precision = PRECISIONS[self.state.precision]
+        self.scene = SceneRenderer(self.ctx, prepared.model, maps, precision, self.state.filtering, self._pane_size())
+        self.thumbnails = SceneRenderer(self.ctx, prepared.model, maps, precision, self.state.filtering, (112, 112))
+        self._release_map_images()
+        self.status_message = f"{prepared.model.name}: {len(prepared.model.faces):,} faces, {prepared.atlas.source} UVs"
+        self.state.changed()
+
+    def rebake(self) -> None:
+        if self.prepared is not None and self.baking is None:
+            self._start_bake(self.prepared)
+
+    def apply_precision_and_filtering(self) -> None:
+        from app.core.precision import PRECISIONS
+
+        if self.scene is not None:
+            for scene in (self.scene, self.thumbnails):
+                scene.set_maps(self.maps, PRECISIONS[self.state.precision], self.state.filtering)
+            self._release_map_images()
+        self.state.changed()
+
+    def _read_recent(self) -> list[str]:
+        try:
+            return [p for p in json.loads(RECENT_FILE.read_text()) if isinstance(p, str)][:10]
+        except (OSError, ValueError):
+            return []
+
+    def _remember(self, path: str) -> None:
+        if "assets" in Path(path).parts and Path(path).name == "bunny.ply":
+            return
+        self.recent = [path] + [p for p in self.recent if p != path][:9]
+        try:
+            RECENT_FILE.parent.mkdir(parents=True, exist_ok=True)
+            RECENT_FILE.write_text(json.dumps(self.recent))
+        except OSError:
+            pass
+
+    # --- frames ------------------------------------------------------------------------------
+
+    def request_redraw(self, frames: int = 2) -> None:
+        # ImGui settles a frame after the input that changed it, so draw a couple.
+        self._redraw_frames = max(self._redraw_frames, frames)
+
+    def needs_redraw(self) -> bool:
+        return (self._redraw_frames > 0 or self.state.version != self._drawn_version or self.state.sweep
+                or self.loading is not None or self.baking is not None)
+
+    def run(self) -> None:
+        while not self.window.is_closing:
+            self.step()
+        self.close()
+
+    def step(self, wait: bool = True) -> bool:
+        """Handle events, and draw a frame if anything changed. Returns whether it drew."""
+        glfw = self.glfw
+        if wait and not self.needs_redraw():
+            glfw.wait_events_timeout(0.5)  # sleeps: no busy loop while idle
+        else:
+            glfw.poll_events()
+        self._poll_background_work()
+        now = time.perf_counter()
+        if self.state.version != self._seen_version:
+            self._seen_version, self._last_change = self.state.version, now
+        elapsed, self._last_time = now - self._last_time, now
+        if self.state.sweep:
+            self.state.advance_sweep(min(elapsed, 0.1))
+        if not self.needs_redraw():
+            return False
+        self.draw_frame(elapsed)
+        self.window.swap_buffers()  # also polls events again
+        return True
+
+    def draw_frame(self, elapsed: float = 1 / 60, include_ui: bool = True) -> None:
+        start = time.perf_counter()
+        imgui = self.imgui
+        io = imgui.get_io()
+        width, height = self.window.size
+        fb_width, fb_height = self.window.buffer_size
+        io.display_size = (width, height)
+        io.display_framebuffer_scale = (fb_width / max(width, 1), fb_height / max(height, 1))
+        io.delta_time = max(elapsed, 1e-4)
+        self.ctx.screen.use()
+        self.ctx.viewport = (0, 0, fb_width, fb_height)
+        self.ctx.clear(0.11, 0.11, 0.12)
+        frame = None
+        if self.scene is not None:
+            frame = self._render_panes()
+        imgui.new_frame()
+        from app.viewer import ui
+
+        ui.draw(self, frame)
+        imgui.render()
+        if include_ui:
+            self.ui_renderer.render(imgui.get_draw_data())
+        self._drawn_version = self.state.version
+        self._redraw_frames = max(self._redraw_frames - 1, 0)
+        self.frame_ms = (time.perf_counter() - start) * 1e3
+
+    PANEL_WIDTH = 380  # logical pixels, times the UI scale
+    STRIP_HEIGHT = 200
+
+    def _pane_size(self) -> tuple[int, int]:
+        rects = self.pane_rects()
+        return rects[0][2], rects[0][3]
+
+    def _pixels(self, logical: float) -> int:
+        return int(round(logical * self.ui_scale * self.window.buffer_size[1] / max(self.window.size[1], 1)))
+
+    def pane_rects(self):
+        """The panes, beside the panel and above the pass strip (neither covers a pane)."""
+        from app.viewer.state import pane_rects
+
+        state = self.state
+        return pane_rects(self.window.buffer_size, state.pane_count, self._pixels(22),
+                          self._pixels(self.PANEL_WIDTH) if state.show_panel else 0,
+                          self._pixels(self.STRIP_HEIGHT) if state.show_pass_strip and self.scene is not None else 0)
+
+    def current_frame(self):
+        """The Frame every pane draws this time: the camera, the light, the user's pass choices."""
+        from app.core.passes import apply_user_choices
+        from app.gl.scene import Lighting
+
+        state = self.state
+        lighting = Lighting(state.light_world, state.light_colour_scaled, state.material_colour, state.order,
+                            ambient=state.ambient, skip_passes=state.skip_passes)
+        frame = self.scene.frame(state.camera, lighting)
+        plan = apply_user_choices(frame.plan, state.passes_off, state.passes_shown)
+        return replace(frame, plan=tuple(plan)), frame.plan
+
+    def _render_panes(self):
+        from app.gl.modes import ModeName
+
+        moderngl = self.moderngl
+        self.scene.resize(self._pane_size())
+        frame, full_plan = self.current_frame()
+        needed = set(self.state.visible_modes())
+        if "heatmap" in needed:
+            needed |= {"oim", "reference"}
+        rendered = {}
+        query = self.ctx.query(time=True)
+        for mode in ("vertex", "oim", "reference"):
+            if mode in needed:  # hidden panes are not rendered
+                with query:
+                    target = self.scene.render(ModeName(mode), frame)
+                self.pane_times[mode] = query.elapsed / 1e6
+                rendered[mode] = target
+        self.ctx.screen.use()
+        reference_float = self.scene.modes[ModeName.REFERENCE].float_target if "reference" in rendered else None
+        for index, (x, y, w, h) in enumerate(self.pane_rects()):
+            self.ctx.viewport = (x, y, w, h)
+            self.ctx.enable_only(moderngl.NOTHING)
+            mode = self.state.pane_modes[index]
+            program = self.pane_program
+            if index == 0 and self.state.wipe:
+                left, right = self.state.wipe_modes
+                rendered[left].colour[0].use(0)
+                rendered[right].colour[0].use(1)
+                program["show"].value, program["divider"].value = 1, self.state.wipe_position
+            elif mode == "heatmap":
+                rendered["oim"].colour[0].use(0)
+                reference_float.colour[0].use(1)
+                program["show"].value, program["full_scale_lsb"].value = 2, self.state.heat_full_scale_lsb
+            else:
+                rendered[mode].colour[0].use(0)
+                program["show"].value = 0
+            program["left_image"].value, program["right_image"].value = 0, 1
+            self.pane_vao.render(moderngl.TRIANGLES, vertices=3)
+        self._measure_errors(frame, rendered, reference_float)
+        self._render_thumbnails(frame, full_plan)
+        return frame
+
+    def _measure_errors(self, frame, rendered, reference_float) -> None:
+        """Max and RMSE of each shown mode against the reference: when the picture settles, and
+        at most twice a second while it keeps changing (it costs a read back)."""
+        from app.core.metrics import error_metrics
+
+        now = time.perf_counter()
+        if self.state.version == self._errors_version or reference_float is None:
+            return
+        if now - self._last_change < 0.15 and now - self._errors_time < 0.5:
+            self.request_redraw(1)  # come back to measure once the picture settles
+            return
+        reference = np.clip(reference_float.read()[..., :3], 0, 1)
+        mask = reference_float.read_coverage()
+        if mask.any():
+            self.pane_errors = {}
+            for mode, target in rendered.items():
+                metrics = error_metrics(target.read()[..., :3], reference, mask)
+                self.pane_errors[mode] = (metrics.max_lsb, metrics.rmse_lsb)
+        self._errors_version, self._errors_time = self.state.version, now
+
+    def _render_thumbnails(self, frame, full_plan) -> None:
+        """The pass strip: each pass's own contribution and the framebuffer after it."""
+        from app.core.passes import Blend
+        from app.core.precision import TargetFormat
+        from app.gl.modes import ModeName
+        from app.gl.resources import RenderTarget
+
+        key = (self.state.version, len(full_plan))
+        if self._thumb_version == key or not self.state.show_pass_strip:
+            return
+        now = time.perf_counter()
+        if self._thumb_targets and now - self._last_change < 0.15 and now - self._thumb_time < 0.25:
+            self.request_redraw(1)  # during a drag or a sweep, four times a second is enough
+            return
+        self._thumb_version, self._thumb_time = key, now
+        thumbs = self.thumbnails
+        plan = frame.plan
+        while len(self._thumb_targets) < 2 * len(plan):
+            target = RenderTarget(self.ctx, thumbs.size, TargetFormat.RGBA8)
+            target.colour[0].swizzle = "RGB1"  # OIM writes alpha 0; ImGui would draw it transparent
+            self._thumb_targets.append(target)
+        base = thumbs.frame(self.state.camera, self.current_lighting())
+        oim = thumbs.modes[ModeName.OIM]
+        for index, step in enumerate(plan):
+            alone = replace(step, blend=Blend.ADD, skipped="") if step.map_index is not None else step
+            oim.render(replace(base, plan=(alone,)), self._thumb_targets[2 * index])
+            oim.render(replace(base, plan=tuple(plan[: index + 1])), self._thumb_targets[2 * index + 1])
+        self.ctx.screen.use()
+
+    def current_lighting(self):
+        from app.gl.scene import Lighting
+
+        state = self.state
+        return Lighting(state.light_world, state.light_colour_scaled, state.material_colour, state.order,
+                        ambient=state.ambient, skip_passes=state.skip_passes)
+
+    def map_images(self) -> list[int]:
+        """ImTextureIDs of the six maps and the atlas preview (made once per bake and storage)."""
+        if not self._map_images and self.scene is not None:
+            from app.gl.bake import atlas_preview
+
+            ids = [self.ui_renderer.register(texture) for texture in self.scene.textures.textures]
+            preview = atlas_preview(self.maps)[::-1]  # GL rows go bottom up
+            atlas = self.ctx.texture((preview.shape[1], preview.shape[0]), 3, np.ascontiguousarray(preview).tobytes())
+            self._atlas_texture = atlas
+            self._map_images = ids + [self.ui_renderer.register(atlas)]
+        return self._map_images
+
+    def _release_map_images(self) -> None:
+        if self._map_images:
+            self.ui_renderer.unregister(self._atlas_texture)
+            self._atlas_texture.release()
+        self._map_images = []
+
+    # --- screenshots -------------------------------------------------------------------------
+
+    def screenshot_pixels(self, include_ui: bool = False) -> np.ndarray:
+        """(H, W, 3) uint8 of the window, top row first: the panes, with or without the UI."""
+        self.draw_frame(include_ui=include_ui)
+        width, height = self.window.buffer_size
+        raw = self.ctx.screen.read(viewport=(0, 0, width, height), components=3, alignment=1)
+        return np.frombuffer(raw, np.uint8).reshape(height, width, 3)[::-1].copy()
+
+    def save_screenshot(self) -> Path:
+        from app.compose import save_png
+
+        path = Path(f"oim-screenshot-{time.strftime('%Y%m%d-%H%M%S')}.png").resolve()
+        save_png(path, self.screenshot_pixels(self.include_ui_in_screenshots))
+        print(f"saved {path}", flush=True)
+        self.status_message = f"saved {path}"
+        self.request_redraw()
+        return path
+
+    # --- input -------------------------------------------------------------------------------
+
+    def _connect_events(self) -> None:
+        window = self.window
+        window.key_event_func = self.on_key
+        window.mouse_position_event_func = self.on_mouse_move
+        window.mouse_drag_event_func = self.on_mouse_drag
+        window.mouse_press_event_func = self.on_mouse_press
+        window.mouse_release_event_func = self.on_mouse_release
+        window.mouse_scroll_event_func = self.on_scroll
+        window.unicode_char_entered_func = self.on_char
+        window.resize_func = lambda width, height: (self.state.changed(), self.request_redraw())
+        self.glfw.set_drop_callback(window._window, lambda _window, paths: self.on_files_dropped(list(paths)))
+
+    def _pixel(self, x: float, y: float) -> tuple[float, float]:
+        """Window coordinates (top-left origin) to framebuffer pixels (bottom-left origin, as GL)."""
+        scale = self.window.buffer_size[0] / max(self.window.size[0], 1)
+        return x * scale, self.window.buffer_size[1] - y * scale
+
+    def pane_at(self, x: float, y: float) -> int | None:
+        px, py = self._pixel(x, y)
+        for index, (rx, ry, rw, rh) in enumerate(self.pane_rects()):
+            if rx <= px < rx + rw and ry <= py < ry + rh:
+                return index
+        return None
+
+    def on_mouse_move(self, x, y, dx, dy) -> None:
+        self.imgui.get_io().add_mouse_pos_event(x, y)
+        self.request_redraw()
+
+    def on_mouse_press(self, x, y, button) -> None:
+        io = self.imgui.get_io()
+        io.add_mouse_pos_event(x, y)
+        io.add_mouse_button_event({1: 0, 2: 1, 3: 2}.get(button, 0), True)
+        self.request_redraw()
+        if io.want_capture_mouse:
+            self._drag = "ui"
+            return
+        keys = self.window.modifiers
+        pane = self.pane_at(x, y)
+        if pane == 0 and self.state.wipe and self._near_divider(x):
+            self._drag = "wipe"
+        elif button == 2 or (button == 1 and keys.ctrl and keys.shift):
+            self._drag = "light"  # MeshLab's Ctrl+Shift+left; F3D and most viewers' right drag
+        elif button == 3 or (button == 1 and keys.shift):
+            self._drag = "pan"
+        elif button == 1:
+            self._drag = "orbit"
+
+    def on_mouse_release(self, x, y, button) -> None:
+        self.imgui.get_io().add_mouse_button_event({1: 0, 2: 1, 3: 2}.get(button, 0), False)
+        self._drag = None
+        self.request_redraw()
+
+    def on_mouse_drag(self, x, y, dx, dy) -> None:
+        self.imgui.get_io().add_mouse_pos_event(x, y)
+        self.request_redraw()
+        scale = self.window.buffer_size[0] / max(self.window.size[0], 1)
+        pane_size = self._pane_size()
+        if self._drag == "orbit":
+            self.state.orbit(dx, dy)
+        elif self._drag == "pan":
+            self.state.pan(dx * scale, dy * scale, pane_size[1])
+        elif self._drag == "light":
+            self.state.drag_light(dx * scale, dy * scale, pane_size)
+        elif self._drag == "wipe":
+            rx, _, rw, _ = self.pane_rects()[0]
+            self.state.wipe_position = min(max((self._pixel(x, y)[0] - rx) / rw, 0.02), 0.98)
+            self.state.changed()
+
+    def _near_divider(self, x: float) -> bool:
+        rx, _, rw, _ = self.pane_rects()[0]
+        return abs(self._pixel(x, 0)[0] - (rx + self.state.wipe_position * rw)) < 8 * self.ui_scale
+
+    def on_scroll(self, x_offset, y_offset) -> None:
+        io = self.imgui.get_io()
+        io.add_mouse_wheel_event(x_offset, y_offset)
+        self.request_redraw()
+        if not io.want_capture_mouse:
+            self.state.zoom(y_offset)
+
+    def on_char(self, char: str) -> None:
+        self.imgui.get_io().add_input_character(ord(char))
+        self.request_redraw()
+
+    def on_key(self, key, action, modifiers) -> None:
+        imgui, keys = self.imgui, self.window.keys
+        io = imgui.get_io()
+        pressed = action == keys.ACTION_PRESS
+        imgui_key = _imgui_key(imgui, keys, key)
+        if imgui_key is not None and action in (keys.ACTION_PRESS, keys.ACTION_RELEASE):
+            io.add_key_event(imgui_key, pressed)
+        io.add_key_event(imgui.Key.mod_ctrl, modifiers.ctrl)
+        io.add_key_event(imgui.Key.mod_shift, modifiers.shift)
+        io.add_key_event(imgui.Key.mod_alt, modifiers.alt)
+        self.request_redraw()
+        if not pressed or io.want_text_input:
+            return
+        state = self.state
+        if key == keys.ESCAPE:
+            if self.show_help or self.map_view is not None:
+                self.show_help, self.map_view = False, None
+            else:
+                self.window.close()
+        elif key in (keys.R, keys.ENTER):
+            state.reset_view()
+        elif key == keys.NUMBER_1:
+            state.view_preset("back" if modifiers.ctrl else "front")
+        elif key == keys.NUMBER_3:
+            state.view_preset("left" if modifiers.ctrl else "right")
+        elif key == keys.NUMBER_7:
+            state.view_preset("bottom" if modifiers.ctrl else "top")
+        elif key == keys.NUMBER_0:
+            state.view_preset("three-quarter")
+        elif key == keys.L:
+            state.sweep = not state.sweep
+            state.changed()
+        elif key == keys.W:
+            state.wipe = not state.wipe
+            state.changed()
+        elif key in (keys.H, keys.F1):
+            self.show_help = not self.show_help
+        elif key == keys.F12:
+            self.save_screenshot()
+        elif key == keys.O:
+            self.open_file_dialog()
+        elif key in (keys.LEFT_BRACKET, keys.RIGHT_BRACKET) and self.scene is not None:
+            total = len([s for s in self.current_frame()[1] if s.drawn])
+            shown = total if state.passes_shown is None else state.passes_shown
+            shown = max(0, min(total, shown + (1 if key == keys.RIGHT_BRACKET else -1)))
+            state.passes_shown = None if shown == total else shown
+            state.changed()
+
+    def on_files_dropped(self, paths: list[str]) -> None:
+        if paths:
+            self.open_model(str(paths[0]))
+
+    def open_file_dialog(self) -> None:
+        """imgui-bundle's portable file dialog (zenity, kdialog or the platform's own)."""
+        try:
+            from imgui_bundle import portable_file_dialogs as pfd
+
+            chosen = pfd.open_file("Open a model", str(Path.cwd()), ["Models", "*.obj *.ply *.stl *.off *.glb *.gltf", "All files", "*"]).result()
+        except Exception as error:
+            self.error_message = f"no file dialog available ({error}); drop a file on the window instead"
+            return
+        if chosen:
+            self.open_model(chosen[0])
+
+    @property
+    def ui_scale(self) -> float:
+        return getattr(self, "_ui_scale", 1.0)
+
+    def _scale_ui_for_dpi(self) -> None:
+        """HiDPI: scale ImGui's sizes and fonts by the monitor's content scale."""
+        try:
+            scale = max(self.glfw.get_window_content_scale(self.window._window))
+        except Exception:
+            scale = 1.0
+        self._ui_scale = scale if scale > 0 else 1.0
+        style = self.imgui.get_style()
+        if self._ui_scale != 1.0:
+            style.scale_all_sizes(self._ui_scale)
+            style.font_scale_dpi = self._ui_scale
+
+    def close(self) -> None:
+        self.worker.shutdown(wait=False, cancel_futures=True)
+        for scene in (self.scene, self.thumbnails):
+            if scene is not None:
+                scene.release()
+        for target in self._thumb_targets:
+            target.release()
+        self.ui_renderer.release()
+        self.imgui.destroy_context(self.imgui_context)
+        self.window.destroy()
+
+
+def _imgui_key(imgui, keys, key):
+    table = {keys.TAB: imgui.Key.tab, keys.LEFT: imgui.Key.left_arrow, keys.RIGHT: imgui.Key.right_arrow,
+             keys.UP: imgui.Key.up_arrow, keys.DOWN: imgui.Key.down_arrow, keys.ENTER: imgui.Key.enter,
+             keys.BACKSPACE: imgui.Key.backspace, keys.DELETE: imgui.Key.delete, keys.ESCAPE: imgui.Key.escape,
+             keys.HOME: imgui.Key.home, keys.END: imgui.Key.end, keys.A: imgui.Key.a, keys.C: imgui.Key.c,
+             keys.V: imgui.Key.v, keys.X: imgui.Key.x, keys.Z: imgui.Key.z}
+    return table.get(key)
+
+
+def run_viewer(model: str | None, map_size: int | None = None, benchmark_frames: int = 0, size=(1280, 720)) -> dict | None:
+    viewer = Viewer(model, size=size, map_size=map_size)
+    if not benchmark_frames:
+        viewer.run()
+        return None
+    return benchmark(viewer, benchmark_frames)
+
+
+def benchmark(viewer: Viewer, frames: int) -> dict:
+    """Frame times with the light sweeping (so every frame really draws), after the model is in."""
+    deadline = time.perf_counter() + 120
+    while viewer.scene is None and time.perf_counter() < deadline:
+        viewer.step(wait=False)
+    viewer.state.sweep = True
+    times = []
+    for _ in range(frames + 5):
+        start = time.perf_counter()
+        viewer.step(wait=False)
+        viewer.ctx.finish()
+        times.append((time.perf_counter() - start) * 1e3)
+    times = sorted(times[5:])
+    median = times[len(times) // 2]
+    result = {"frames": frames, "median_ms": median, "fps": 1e3 / median, "size": viewer.window.buffer_size,
+              "panes": viewer.state.pane_count, "pane_gl_timer_ms": viewer.pane_times,
+              "gl_renderer": viewer.ctx.info["GL_RENDERER"]}
+    viewer.close()
+    return result

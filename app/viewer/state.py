@@ -1,0 +1,150 @@
+"""What the viewer shows, as plain data, and the interactions that change it (GL-free, testable).
+
+The window turns input into calls here; the renderer reads the state to draw. Every change
+bumps `version`, which is how the loop knows that a frame must be drawn again.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from app import defaults
+from app.core.camera import OrbitCamera
+from app.core.light import unit_light_direction
+from app.core.passes import PassOrder
+
+PANE_MODES = ("vertex", "oim", "reference", "heatmap")
+PANE_LABELS = {"vertex": "per-vertex", "oim": "OIM multipass", "reference": "per-pixel reference", "heatmap": "error of OIM (heatmap)"}
+DEFAULT_PANES = ["vertex", "oim", "reference", "heatmap"]
+
+# Preset views on the number keys, as in Blender's numpad (and F3D's view keys).
+VIEW_PRESETS = {"front": (0.0, 0.0), "back": (180.0, 0.0), "right": (90.0, 0.0), "left": (-90.0, 0.0),
+                "top": (0.0, 89.0), "bottom": (0.0, -89.0), "three-quarter": (defaults.CAMERA_YAW_DEG, defaults.CAMERA_PITCH_DEG)}
+
+LIGHT_PRESETS = {
+    "+X": (1, 0, 0), "-X": (-1, 0, 0), "+Y": (0, 1, 0), "-Y": (0, -1, 0), "+Z": (0, 0, 1), "-Z": (0, 0, -1),
+    **{f"octant {'+' if x > 0 else '-'}{'+' if y > 0 else '-'}{'+' if z > 0 else '-'}": (x, y, z)
+       for x in (1, -1) for y in (1, -1) for z in (1, -1)},
+}
+
+
+@dataclass
+class ViewerState:
+    camera: OrbitCamera = field(default_factory=OrbitCamera)
+    light_world: tuple[float, float, float] = tuple(unit_light_direction(defaults.LIGHT_WORLD))
+    light_colour: tuple[float, float, float] = defaults.LIGHT_COLOUR
+    intensity: float = 1.0
+    material_colour: tuple[float, float, float] = defaults.MATERIAL_COLOUR
+    ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    pane_count: int = 3
+    pane_modes: list[str] = field(default_factory=lambda: list(DEFAULT_PANES))
+    wipe: bool = False  # pane 0 split between wipe_modes by a draggable divider
+    wipe_modes: tuple[str, str] = ("vertex", "oim")
+    wipe_position: float = 0.5  # fraction of the pane's width
+    passes_shown: int | None = None  # "after pass k of n" (None: all of them)
+    passes_off: set[int] = field(default_factory=set)  # indices into the plan the user turned off
+    order: PassOrder = PassOrder.ADDITIVE_FIRST
+    precision: str = "8bit"
+    filtering: str = "bilinear"
+    map_size: int = defaults.MAP_SIZE
+    skip_passes: bool = True
+    sweep: bool = False  # turn the light around the model
+    show_panel: bool = True
+    show_pass_strip: bool = True
+    heat_full_scale_lsb: float = 8.0
+    version: int = 0
+
+    def changed(self) -> None:
+        self.version += 1
+
+    # --- camera ------------------------------------------------------------------------------
+
+    def orbit(self, dx_pixels: float, dy_pixels: float) -> None:
+        self.camera = self.camera.orbited(-dx_pixels * 0.4, dy_pixels * 0.4)
+        self.changed()
+
+    def pan(self, dx_pixels: float, dy_pixels: float, pane_height: int) -> None:
+        """Move the target in the view plane so the model follows the pointer."""
+        camera = self.camera
+        view = np.array(camera.view(), dtype=np.float64).reshape(4, 4)  # column-major: rows are columns
+        right, up = view[:3, 0], view[:3, 1]
+        world_per_pixel = 2 * camera.distance * math.tan(math.radians(camera.fov_deg) / 2) / max(pane_height, 1)
+        target = np.asarray(camera.target) - (dx_pixels * right - dy_pixels * up) * world_per_pixel
+        self.camera = replace(camera, target=tuple(float(t) for t in target))
+        self.changed()
+
+    def zoom(self, wheel_steps: float) -> None:
+        scale = min(max(self.camera.distance_scale * 0.9 ** wheel_steps, 0.1), 10.0)
+        self.camera = replace(self.camera, distance_scale=scale)
+        self.changed()
+
+    def view_preset(self, name: str) -> None:
+        yaw, pitch = VIEW_PRESETS[name]
+        self.camera = replace(self.camera, yaw_deg=yaw, pitch_deg=pitch)
+        self.changed()
+
+    def reset_view(self) -> None:
+        self.camera = OrbitCamera()
+        self.changed()
+
+    # --- light -------------------------------------------------------------------------------
+
+    def set_light(self, direction) -> None:
+        self.light_world = tuple(float(c) for c in unit_light_direction(direction))
+        self.changed()
+
+    def drag_light(self, dx_pixels: float, dy_pixels: float, pane_size: tuple[int, int]) -> None:
+        """Virtual trackball: the light turns about the view's up and right axes with the drag.
+
+        Dragging right turns the light towards the camera's right, so the lit side follows the pointer.
+        """
+        view = np.array(self.camera.view(), dtype=np.float64).reshape(4, 4)
+        right, up = view[:3, 0], view[:3, 1]
+        scale = math.pi / max(min(pane_size), 1)  # a drag across the pane turns the light by about 180 degrees
+        light = _rotate(np.asarray(self.light_world), up, dx_pixels * scale)
+        light = _rotate(light, right, dy_pixels * scale)
+        self.set_light(light)
+
+    def light_azimuth_elevation(self) -> tuple[float, float]:
+        x, y, z = self.light_world
+        return math.degrees(math.atan2(x, z)), math.degrees(math.asin(max(-1.0, min(1.0, y))))
+
+    def set_light_azimuth_elevation(self, azimuth_deg: float, elevation_deg: float) -> None:
+        a, e = math.radians(azimuth_deg), math.radians(elevation_deg)
+        self.set_light((math.sin(a) * math.cos(e), math.sin(e), math.cos(a) * math.cos(e)))
+
+    def advance_sweep(self, seconds: float) -> None:
+        azimuth, elevation = self.light_azimuth_elevation()
+        self.set_light_azimuth_elevation(azimuth + 60.0 * seconds, elevation)  # a turn in six seconds
+
+    @property
+    def light_colour_scaled(self) -> tuple[float, float, float]:
+        return tuple(c * self.intensity for c in self.light_colour)
+
+    # --- panes -------------------------------------------------------------------------------
+
+    def visible_modes(self) -> list[str]:
+        """The modes some visible pane shows: only these are rendered."""
+        modes = list(self.pane_modes[: self.pane_count])
+        if self.wipe:
+            modes[0:1] = list(self.wipe_modes)
+        return modes
+
+
+def pane_rects(framebuffer_size: tuple[int, int], count: int, top: int = 0, right: int = 0, bottom: int = 0) -> list[tuple[int, int, int, int]]:
+    """Side-by-side panes (x, y, width, height) in framebuffer pixels, y from the bottom as GL counts,
+    inside the window less `top` (menu), `right` (panel) and `bottom` (pass strip) pixels."""
+    width, height = framebuffer_size
+    width, height = max(width - right, count), max(height - top - bottom, 1)
+    pane_width = width // count
+    return [(i * pane_width, bottom, pane_width if i < count - 1 else width - i * pane_width, height) for i in range(count)]
+
+
+def _rotate(vector: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues' rotation of `vector` about the unit `axis`."""
+    axis = axis / np.linalg.norm(axis)
+    return (vector * math.cos(angle) + np.cross(axis, vector) * math.sin(angle)
+            + axis * np.dot(axis, vector) * (1 - math.cos(angle)))

@@ -1,0 +1,374 @@
+"""The viewer's interface, immediate mode: menu, pane labels, light gizmo, panel, pass strip, help."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from imgui_bundle import imgui
+
+from app.core.passes import Blend, PassOrder
+from app.viewer.state import LIGHT_PRESETS, PANE_LABELS, PANE_MODES
+
+ADD_COLOUR = (0.35, 0.85, 0.45, 1.0)
+SUBTRACT_COLOUR = (0.95, 0.4, 0.35, 1.0)
+OTHER_COLOUR = (0.6, 0.7, 0.95, 1.0)
+GIZMO_COLOUR = imgui.IM_COL32(255, 214, 64, 255)
+
+
+def draw(viewer, frame) -> None:
+    _menu(viewer)
+    if frame is not None:
+        _pane_labels(viewer, frame)
+    _panel(viewer, frame)
+    if frame is not None:
+        _pass_strip(viewer, frame)
+    _map_window(viewer)
+    if viewer.show_help:
+        _help(viewer)
+    _messages(viewer)
+
+
+def _to_window(viewer, x_pixels: float, y_pixels_from_bottom: float) -> tuple[float, float]:
+    scale = viewer.window.buffer_size[0] / max(viewer.window.size[0], 1)
+    return x_pixels / scale, (viewer.window.buffer_size[1] - y_pixels_from_bottom) / scale
+
+
+def _menu(viewer) -> None:
+    state = viewer.state
+    if not imgui.begin_main_menu_bar():
+        return
+    if imgui.begin_menu("File"):
+        if imgui.menu_item("Open...", "O", False)[0]:
+            viewer.open_file_dialog()
+        if imgui.begin_menu("Recent", bool(viewer.recent)):
+            for path in viewer.recent:
+                if imgui.menu_item(path, "", False)[0]:
+                    viewer.open_model(path)
+            imgui.end_menu()
+        if imgui.menu_item("Bundled bunny", "", False)[0]:
+            viewer.open_model(None)
+        if imgui.menu_item("Screenshot", "F12", False)[0]:
+            viewer.save_screenshot()
+        _, viewer.include_ui_in_screenshots = imgui.menu_item("Screenshots include the UI", "", viewer.include_ui_in_screenshots)
+        if imgui.menu_item("Quit", "Esc", False)[0]:
+            viewer.window.close()
+        imgui.end_menu()
+    if imgui.begin_menu("View"):
+        for count in (1, 2, 3, 4):
+            if imgui.menu_item(f"{count} pane{'s' if count > 1 else ''}", "", state.pane_count == count)[0]:
+                state.pane_count = count
+                state.changed()
+        toggled_panel, state.show_panel = imgui.menu_item("Panel", "", state.show_panel)
+        toggled_strip, state.show_pass_strip = imgui.menu_item("Pass strip", "", state.show_pass_strip)
+        changed, state.wipe = imgui.menu_item("Wipe in pane 1", "W", state.wipe)
+        changed |= toggled_panel or toggled_strip
+        if imgui.menu_item("Reset view", "R", False)[0]:
+            state.reset_view()
+        if changed:
+            state.changed()
+        imgui.end_menu()
+    if imgui.begin_menu("Help"):
+        if imgui.menu_item("Keys and mouse", "H", viewer.show_help)[0]:
+            viewer.show_help = not viewer.show_help
+        imgui.end_menu()
+    if viewer.status_message:
+        imgui.text_disabled(f"   {viewer.status_message}")
+    imgui.end_main_menu_bar()
+
+
+def _pane_labels(viewer, frame) -> None:
+    """Each pane: its mode and live error against the reference; the light gizmo in every pane."""
+    draw_list = imgui.get_background_draw_list()
+    state = viewer.state
+    for index, (x, y, w, h) in enumerate(viewer.pane_rects()):
+        left, top = _to_window(viewer, x, y + h)
+        if index == 0 and state.wipe:
+            names = [PANE_LABELS[m] for m in state.wipe_modes]
+            label = f"{names[0]}  |  {names[1]}"
+            modes = list(state.wipe_modes)
+        else:
+            label = PANE_LABELS[state.pane_modes[index]]
+            modes = [state.pane_modes[index]]
+        lines = [label]
+        for mode in modes:
+            key = "oim" if mode == "heatmap" else mode
+            if key in viewer.pane_errors and key != "reference":
+                worst, rmse = viewer.pane_errors[key]
+                lines.append(f"{key}: max {worst:.2f}  RMSE {rmse:.2f} LSB")
+        if "heatmap" in modes:
+            lines.append(f"black 0, white >= {state.heat_full_scale_lsb:g} LSB")
+        if "oim" in modes or (index == 0 and state.wipe):
+            drawn = [s for s in frame.plan if s.drawn]
+            lines.append(f"{len(drawn)} passes drawn, {len(frame.plan) - len(drawn)} skipped")
+        for row, text in enumerate(lines):
+            draw_list.add_text((left + 8, top + 6 + row * imgui.get_text_line_height_with_spacing()),
+                               imgui.IM_COL32(235, 235, 235, 255), text)
+        _light_gizmo(viewer, frame, draw_list, (x, y, w, h))
+
+
+def _light_gizmo(viewer, frame, draw_list, rect) -> None:
+    """A sun on a stick from the model's centre towards the light, projected into the pane."""
+    x, y, w, h = rect
+    mvp = np.array(frame.model_view_projection, dtype=np.float64).reshape(4, 4).T  # glm is column-major
+
+    def project(point):
+        clip = mvp @ np.append(point, 1.0)
+        ndc = clip[:3] / clip[3]
+        return _to_window(viewer, x + (ndc[0] * 0.5 + 0.5) * w, y + (ndc[1] * 0.5 + 0.5) * h)
+
+    centre = np.asarray(viewer.state.camera.target)
+    light = np.asarray(viewer.state.light_world)
+    start, tip = project(centre), project(centre + 1.25 * light)
+    eye = np.asarray(viewer.state.camera.eye())
+    facing_camera = float(np.dot(light, eye - centre)) > 0
+    thickness = 2.5 * viewer.ui_scale
+    colour = GIZMO_COLOUR if facing_camera else imgui.IM_COL32(255, 214, 64, 120)
+    draw_list.add_line(start, tip, colour, thickness)
+    radius = 7 * viewer.ui_scale
+    draw_list.add_circle_filled(tip, radius, colour)
+    for ray in range(8):
+        angle = ray * math.pi / 4
+        inner = (tip[0] + math.cos(angle) * radius * 1.4, tip[1] + math.sin(angle) * radius * 1.4)
+        outer = (tip[0] + math.cos(angle) * radius * 2.0, tip[1] + math.sin(angle) * radius * 2.0)
+        draw_list.add_line(inner, outer, colour, thickness * 0.6)
+
+
+def _panel(viewer, frame) -> None:
+    state = viewer.state
+    if not state.show_panel:
+        return
+    width, top = viewer.PANEL_WIDTH * viewer.ui_scale, 22 * viewer.ui_scale
+    imgui.set_next_window_pos((viewer.window.size[0] - width, top))
+    imgui.set_next_window_size((width, viewer.window.size[1] - top))
+    imgui.begin("OIM", flags=imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse)
+    changed = False
+    if imgui.collapsing_header("Panes", imgui.TreeNodeFlags_.default_open):
+        value = imgui.slider_int("panes", state.pane_count, 1, 4)
+        if value[0]:
+            state.pane_count = value[1]
+            changed = True
+        for index in range(state.pane_count):
+            current = PANE_MODES.index(state.pane_modes[index])
+            picked = imgui.combo(f"pane {index + 1}", current, [PANE_LABELS[m] for m in PANE_MODES])
+            if picked[0]:
+                state.pane_modes[index] = PANE_MODES[picked[1]]
+                changed = True
+        flag = imgui.checkbox("wipe pane 1 between", state.wipe)
+        if flag[0]:
+            state.wipe, changed = flag[1], True
+        if state.wipe:
+            for side in (0, 1):
+                modes = ("vertex", "oim", "reference")
+                picked = imgui.combo(("left", "right")[side], modes.index(state.wipe_modes[side]), [PANE_LABELS[m] for m in modes])
+                if picked[0]:
+                    wipe = list(state.wipe_modes)
+                    wipe[side] = modes[picked[1]]
+                    state.wipe_modes, changed = tuple(wipe), True
+        scale = imgui.slider_float("heatmap white at (LSB)", state.heat_full_scale_lsb, 1.0, 64.0, "%.0f")
+        if scale[0]:
+            state.heat_full_scale_lsb, changed = scale[1], True
+
+    if imgui.collapsing_header("Light", imgui.TreeNodeFlags_.default_open):
+        azimuth, elevation = state.light_azimuth_elevation()
+        moved = imgui.slider_float2("azimuth, elevation", [azimuth, elevation], -180.0, 180.0, "%.1f")
+        if moved[0]:
+            state.set_light_azimuth_elevation(moved[1][0], max(-90.0, min(90.0, moved[1][1])))
+        typed = imgui.input_float3("x, y, z", list(state.light_world), "%.3f", imgui.InputTextFlags_.enter_returns_true)
+        if typed[0] and any(typed[1]):
+            state.set_light(typed[1])
+        colour = imgui.color_edit3("light colour", list(state.light_colour))
+        if colour[0]:
+            state.light_colour, changed = tuple(colour[1]), True
+        intensity = imgui.slider_float("intensity", state.intensity, 0.0, 4.0, "%.2f")
+        if intensity[0]:
+            state.intensity, changed = intensity[1], True
+        material = imgui.color_edit3("material colour", list(state.material_colour))
+        if material[0]:
+            state.material_colour, changed = tuple(material[1]), True
+        ambient = imgui.color_edit3("ambient", list(state.ambient))
+        if ambient[0]:
+            state.ambient, changed = tuple(ambient[1]), True
+        sweep = imgui.checkbox("sweep around the model (L)", state.sweep)
+        if sweep[0]:
+            state.sweep, changed = sweep[1], True
+        for index, (name, direction) in enumerate(LIGHT_PRESETS.items()):
+            if index % 6:
+                imgui.same_line()
+            if imgui.small_button(name.replace("octant ", "")):
+                state.set_light(direction)
+
+    if frame is not None and imgui.collapsing_header("OIM passes", imgui.TreeNodeFlags_.default_open):
+        changed |= _pass_controls(viewer, frame)
+
+    if imgui.collapsing_header("Maps and precision", imgui.TreeNodeFlags_.default_open):
+        precisions = ["8bit", "16f", "32f"]
+        picked = imgui.combo("precision", precisions.index(state.precision), precisions)
+        if picked[0]:
+            state.precision = precisions[picked[1]]
+            viewer.apply_precision_and_filtering()
+        filterings = ["nearest", "bilinear", "mipmap"]
+        picked = imgui.combo("filtering", filterings.index(state.filtering), filterings)
+        if picked[0]:
+            state.filtering = filterings[picked[1]]
+            viewer.apply_precision_and_filtering()
+        sizes = [str(2**k) for k in range(6, 13)]
+        picked = imgui.combo("map size", sizes.index(str(state.map_size)), sizes)
+        if picked[0]:
+            state.map_size = int(sizes[picked[1]])
+            viewer.rebake()
+        if viewer.baking is not None:
+            imgui.progress_bar(-1.0 * imgui.get_time(), (-1, 0), "baking...")
+        images = viewer.map_images()
+        if images:
+            size = 48 * viewer.ui_scale
+            for index, (image, name) in enumerate(zip(images, ["Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas"])):
+                if index:
+                    imgui.same_line()
+                imgui.begin_group()
+                if imgui.image_button(f"map{index}", imgui.ImTextureRef(image), (size, size), (0, 1), (1, 0)):
+                    viewer.map_view = index
+                imgui.text(name)
+                imgui.end_group()
+
+    if imgui.collapsing_header("Stats"):
+        info = viewer.ctx.info
+        imgui.text_wrapped(f"GL: {info['GL_RENDERER']}")
+        if viewer.prepared is not None:
+            model = viewer.prepared.model
+            imgui.text(f"{model.name}: {len(model.faces):,} triangles, {len(model.positions):,} vertices")
+            imgui.text(f"UVs: {viewer.prepared.atlas.source}")
+        imgui.text(f"frame: {viewer.frame_ms:.1f} ms (CPU side)")
+        for mode, ms in viewer.pane_times.items():
+            imgui.text(f"{mode}: {ms:.2f} ms (GL timer query)")
+        if frame is not None:
+            drawn = len([s for s in frame.plan if s.drawn])
+            imgui.text(f"passes drawn {drawn}, skipped {len(frame.plan) - drawn}")
+    imgui.end()
+    if changed:
+        state.changed()
+
+
+def _pass_controls(viewer, frame) -> bool:
+    """"After pass k of n", the pass order, and the pass table with a switch per pass."""
+    state = viewer.state
+    changed = False
+    full_plan = viewer.current_frame()[1]
+    drawable = len([s for s in full_plan if s.drawn and full_plan.index(s) not in state.passes_off])
+    shown = drawable if state.passes_shown is None else min(state.passes_shown, drawable)
+    slider = imgui.slider_int("after pass k of n", shown, 0, drawable, f"%d of {drawable}")
+    if slider[0]:
+        state.passes_shown = None if slider[1] >= drawable else slider[1]
+        changed = True
+    naive = imgui.checkbox("naive order: subtractive first", state.order is PassOrder.NAIVE)
+    if naive[0]:
+        state.order, changed = (PassOrder.NAIVE if naive[1] else PassOrder.ADDITIVE_FIRST), True
+    skip = imgui.checkbox("skip passes that cannot change a pixel", state.skip_passes)
+    if skip[0]:
+        state.skip_passes, changed = skip[1], True
+    flags = imgui.TableFlags_.borders | imgui.TableFlags_.row_bg | imgui.TableFlags_.sizing_fixed_fit
+    if imgui.begin_table("passes", 5, flags):
+        for heading in ("on", "map", "colour", "blend", "why"):
+            imgui.table_setup_column(heading)
+        imgui.table_headers_row()
+        for index, step in enumerate(full_plan):
+            imgui.table_next_row()
+            imgui.table_next_column()
+            toggle = imgui.checkbox(f"##pass{index}", index not in state.passes_off)
+            if toggle[0]:
+                (state.passes_off.discard if toggle[1] else state.passes_off.add)(index)
+                changed = True
+            imgui.table_next_column()
+            imgui.text_colored(_blend_colour(step.blend), step.map_name)
+            imgui.table_next_column()
+            imgui.text(" ".join(f"{c:.3f}" for c in step.colour))
+            imgui.table_next_column()
+            imgui.text(step.blend.value)
+            imgui.table_next_column()
+            imgui.text(f"skipped: {step.skipped}" if step.skipped else step.reason)
+        imgui.end_table()
+    return changed
+
+
+def _blend_colour(blend: Blend):
+    return {Blend.ADD: ADD_COLOUR, Blend.REVERSE_SUBTRACT: SUBTRACT_COLOUR}.get(blend, OTHER_COLOUR)
+
+
+def _pass_strip(viewer, frame) -> None:
+    """Thumbnails: each pass's contribution (border: green adds, red subtracts) and the sum after it."""
+    targets = viewer._thumb_targets
+    if not targets or not viewer.state.show_pass_strip:
+        return
+    height = viewer.STRIP_HEIGHT * viewer.ui_scale
+    size = (height - 3.2 * imgui.get_text_line_height_with_spacing()) / 2
+    panel = viewer.PANEL_WIDTH * viewer.ui_scale if viewer.state.show_panel else 0
+    imgui.set_next_window_pos((0, viewer.window.size[1] - height))
+    imgui.set_next_window_size((viewer.window.size[0] - panel, height))
+    flags = imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse | imgui.WindowFlags_.horizontal_scrollbar
+    imgui.begin("Passes: each one's contribution (green adds, red subtracts) and the framebuffer after it", flags=flags)
+    for index, step in enumerate(frame.plan):
+        if index:
+            imgui.same_line()
+        imgui.begin_group()
+        for row in (0, 1):
+            texture = targets[2 * index + row].colour[0]
+            texture_id = viewer.ui_renderer.register(texture)
+            border = _blend_colour(step.blend) if row == 0 else (0.5, 0.5, 0.5, 1.0)
+            cursor = imgui.get_cursor_screen_pos()
+            imgui.image(imgui.ImTextureRef(texture_id), (size, size), (0, 1), (1, 0))
+            imgui.get_window_draw_list().add_rect(cursor, (cursor[0] + size, cursor[1] + size), imgui.color_convert_float4_to_u32(border), 0.0, 2.0)
+            if not step.drawn:
+                imgui.get_window_draw_list().add_rect_filled(cursor, (cursor[0] + size, cursor[1] + size), imgui.IM_COL32(0, 0, 0, 160))
+        sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max"}[step.blend]
+        imgui.text(f"{index + 1}: {sign}{step.map_name}" + ("" if step.drawn else " (off)"))
+        imgui.end_group()
+    imgui.end()
+
+
+def _map_window(viewer) -> None:
+    if viewer.map_view is None:
+        return
+    images = viewer.map_images()
+    if not images:
+        return
+    name = ["Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas (normals as colour, dilated texels dimmed)"][viewer.map_view]
+    size = min(viewer.window.size[1] - 120, 720)
+    imgui.set_next_window_size((size + 20, size + 60), imgui.Cond_.appearing)
+    opened, keep = imgui.begin(f"{name}###map", True)
+    if opened:
+        imgui.image(imgui.ImTextureRef(images[viewer.map_view]), (size, size), (0, 1), (1, 0))
+    imgui.end()
+    if not keep:
+        viewer.map_view = None
+
+
+def _help(viewer) -> None:
+    from app.viewer.app import KEY_BINDINGS
+
+    imgui.set_next_window_pos((viewer.window.size[0] / 2, viewer.window.size[1] / 2), imgui.Cond_.appearing, (0.5, 0.5))
+    opened, keep = imgui.begin("Keys and mouse###help", True, imgui.WindowFlags_.always_auto_resize)
+    if opened and imgui.begin_table("bindings", 2, imgui.TableFlags_.row_bg):
+        for binding, action in KEY_BINDINGS:
+            imgui.table_next_row()
+            imgui.table_next_column()
+            imgui.text(binding)
+            imgui.table_next_column()
+            imgui.text(action)
+        imgui.end_table()
+    imgui.end()
+    if not keep:
+        viewer.show_help = False
+
+
+def _messages(viewer) -> None:
+    """An error (a bad file: the previous model stays loaded) in a red bar under the menu."""
+    if not viewer.error_message:
+        return
+    draw_list = imgui.get_foreground_draw_list()
+    y = 26 * viewer.ui_scale
+    text = f"error: {viewer.error_message}   (click to dismiss)"
+    size = imgui.calc_text_size(text)
+    draw_list.add_rect_filled((4, y - 4), (12 + size[0], y + size[1] + 4), imgui.IM_COL32(140, 24, 24, 235))
+    draw_list.add_text((8, y), imgui.IM_COL32(255, 255, 255, 255), text)
+    if imgui.is_mouse_clicked(0) and imgui.get_mouse_pos()[1] < y + size[1] + 4 and imgui.get_mouse_pos()[1] > y - 4:
+        viewer.error_message = ""
