@@ -41,3 +41,11 @@ def test_wheel_carries_shaders_and_assets_and_finds_them_installed(tmp_path):
     found = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=tmp_path,
                            env={**os.environ, "PYTHONPATH": str(target)}, check=True).stdout.split()
     assert all(Path(p).resolve().is_relative_to(target.resolve()) and Path(p).exists() for p in found), found
+
+
+def test_readme_documents_every_key_and_mouse_binding():
+    from app.viewer.app import KEY_BINDINGS
+
+    text = (ROOT / "README.md").read_text()
+    for binding, action in KEY_BINDINGS:
+        assert f"| {binding} | {action} |" in text, binding

@@ -93,7 +93,9 @@ def _pane_labels(viewer, frame) -> None:
         lines = [label]
         for mode in modes:
             key = "oim" if mode == "heatmap" else mode
-            if key in viewer.pane_errors and key != "reference":
+            if key == "reference":
+                lines.append("(float, the reference; shown at 8 bits)")
+            elif key in viewer.pane_errors:
                 worst, rmse = viewer.pane_errors[key]
                 lines.append(f"{key}: max {worst:.2f}  RMSE {rmse:.2f} LSB")
         if "heatmap" in modes:
@@ -101,9 +103,12 @@ def _pane_labels(viewer, frame) -> None:
         if "oim" in modes or (index == 0 and state.wipe):
             drawn = [s for s in frame.plan if s.drawn]
             lines.append(f"{len(drawn)} passes drawn, {len(frame.plan) - len(drawn)} skipped")
+        right, bottom = _to_window(viewer, x + w, y)
+        draw_list.push_clip_rect((left, top), (right - 4, bottom), True)  # a narrow pane cuts its own label
         for row, text in enumerate(lines):
             draw_list.add_text((left + 8, top + 6 + row * imgui.get_text_line_height_with_spacing()),
                                imgui.IM_COL32(235, 235, 235, 255), text)
+        draw_list.pop_clip_rect()
         _light_gizmo(viewer, frame, draw_list, (x, y, w, h))
 
 
