@@ -649,8 +649,22 @@ def benchmark(viewer: Viewer, frames: int) -> dict:
         times.append((time.perf_counter() - start) * 1e3)
     times = sorted(times[5:])
     median = times[len(times) // 2]
+    # Each pane's own cost, wall clock to glFinish (llvmpipe's timer query misses its deferred work).
+    from app.gl.modes import ModeName
+
+    frame, _ = viewer.current_frame()
+    per_pane = {}
+    for mode in viewer.state.visible_modes():
+        if mode in ("vertex", "oim", "reference"):
+            samples = []
+            for _ in range(21):
+                start = time.perf_counter()
+                viewer.scene.render(ModeName(mode), frame)
+                viewer.ctx.finish()
+                samples.append((time.perf_counter() - start) * 1e3)
+            per_pane[mode] = sorted(samples)[10]
     result = {"frames": frames, "median_ms": median, "fps": 1e3 / median, "size": viewer.window.buffer_size,
-              "panes": viewer.state.pane_count, "pane_gl_timer_ms": viewer.pane_times,
-              "gl_renderer": viewer.ctx.info["GL_RENDERER"]}
+              "panes": viewer.state.pane_count, "pane_size": viewer.scene.size, "pane_ms": per_pane,
+              "pane_gl_timer_ms": viewer.pane_times, "gl_renderer": viewer.ctx.info["GL_RENDERER"]}
     viewer.close()
     return result
