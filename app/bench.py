@@ -42,6 +42,7 @@ class BenchPoint:
     filtering: str | None
     frame_ms: float
     frame_ms_spread: float
+    gl_timer_ms: float  # GL_TIME_ELAPSED median (llvmpipe leaves its deferred work out of it)
     bake_s: float | None
     passes_drawn: int | None
     passes_skipped: int | None
@@ -99,6 +100,7 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
                     timing = scene.frame_ms(mode, frame, frames=plan.frames, warmup=2)
                     error = error_metrics(scene.image(mode, frame), reference, mask)
                     point = BenchPoint(name, method, setting, faces, frame_ms=timing.median_ms, frame_ms_spread=timing.spread_ms,
+                                       gl_timer_ms=timing.gl_timer_ms,
                                        max_lsb=error.max_lsb, rmse_lsb=error.rmse_lsb, p99_lsb=error.p99_lsb,
                                        psnr_db=error.as_json()["psnr_db"], **{key: extra.get(key) for key in (
                                            "map_size", "precision", "filtering", "bake_s", "passes_drawn", "passes_skipped")})
@@ -160,7 +162,7 @@ def _per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask
             finally:
                 scene.release()
             points.append(BenchPoint(name, "per-vertex", f"subdivided {level}x", len(mesh.faces), None, None, None,
-                                     timing.median_ms, timing.spread_ms, None, None, None, error.max_lsb, error.rmse_lsb,
+                                     timing.median_ms, timing.spread_ms, timing.gl_timer_ms, None, None, None, error.max_lsb, error.rmse_lsb,
                                      error.p99_lsb, error.as_json()["psnr_db"]))
             progress(f"{name}: per-vertex, {len(mesh.faces):,} faces")
         mesh = subdivide_midpoint(mesh)

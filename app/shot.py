@@ -91,7 +91,7 @@ def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_ren
         "oim": {"passes": [{"map": s.map_name, "colour": list(s.colour), "blend": s.blend.value, "reason": s.reason} for s in drawn_passes(frame.plan)],
                 "skipped": [{"map": s.map_name, "why": s.skipped} for s in frame.plan if not s.drawn],
                 "precision": options.precision, "filtering": options.filtering, "map_size": options.map_size},
-        "light": {"world": list(options.lighting.direction_world), "object": frame.light_object.tolist(),
+        "light": {"world": list(options.lighting.direction_world), "object": list(frame.light_object),
                   "colour": list(options.lighting.colour), "material": list(options.lighting.material),
                   "ambient": list(options.lighting.ambient)},
         "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},

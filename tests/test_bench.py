@@ -7,7 +7,7 @@ from app.bench import BenchPlan, BenchPoint, pareto_front, run_bench
 
 
 def point(ms, rmse, method="m"):
-    return BenchPoint("x", method, "", 1, None, None, None, ms, 0, None, None, None, 0, rmse, 0, None)
+    return BenchPoint("x", method, "", 1, None, None, None, ms, 0, 0, None, None, None, 0, rmse, 0, None)
 
 
 def test_pareto_front_keeps_exactly_the_undominated_points():

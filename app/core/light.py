@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from app.errors import OimError
@@ -22,14 +24,18 @@ def unit_light_direction(direction) -> np.ndarray:
     return vector / length
 
 
-def light_to_object(direction_world, model_matrix: np.ndarray | None = None) -> np.ndarray:
-    """Bring a world-space light direction into the object space of the maps.
+def light_to_object(direction_world, model_matrix: np.ndarray | None = None) -> tuple[float, float, float]:
+    """Bring a world-space light direction into the object space of the maps, once a frame.
 
     Normals go to world space with the inverse transpose of M, so L_w . N_w = (M^-1 L_w) . N_o: the
-    object-space light is M^-1 L_w, renormalised (M may scale).
+    object-space light is M^-1 L_w, renormalised (M may scale). Plain floats, as the uniforms want:
+    the render loop allocates no numpy arrays.
     """
-    light = unit_light_direction(direction_world)
-    if model_matrix is None:
-        return light
-    linear = np.asarray(model_matrix, dtype=np.float64)[:3, :3]
-    return unit_light_direction(np.linalg.solve(linear, light))
+    if model_matrix is not None:
+        linear = np.asarray(model_matrix, dtype=np.float64)[:3, :3]
+        direction_world = np.linalg.solve(linear, unit_light_direction(direction_world))
+    x, y, z = (float(c) for c in direction_world)
+    length = math.sqrt(x * x + y * y + z * z)
+    if not (math.isfinite(length) and length > 0):
+        unit_light_direction(direction_world)  # raises the user-facing error
+    return x / length, y / length, z / length

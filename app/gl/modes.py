@@ -43,7 +43,7 @@ class Frame:
     """Everything a mode needs to draw one frame; built once a frame and shared by all modes."""
 
     model_view_projection: glm.mat4
-    light_object: np.ndarray  # unit, object space
+    light_object: tuple[float, float, float]  # unit, object space
     light_colour: tuple[float, float, float]
     material_colour: tuple[float, float, float]
     plan: tuple[PassStep, ...] = ()  # the OIM passes (a prefix of the plan shows pass k of n)
@@ -77,7 +77,7 @@ class _LitMode(RenderMode):
         self.ctx.depth_func = "<"
         self.bind_extra()
         self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
-        self.program["light_direction_object"].value = tuple(float(c) for c in frame.light_object)
+        self.program["light_direction_object"].value = frame.light_object
         self.program["light_colour"].value = tuple(frame.light_colour)
         self.program["material_colour"].value = tuple(frame.material_colour)
         self.program["ambient_colour"].value = tuple(frame.ambient)

@@ -82,6 +82,7 @@ class Viewer:
         self.pane_program["ramp"].write((HEAT_RAMP / 255.0).astype("f4").tobytes())
         self.pane_program["background"].value = (HEAT_BACKGROUND / 255.0,) * 3
         self.pane_vao = self.ctx.vertex_array(self.pane_program, [])
+        self._timer_query = self.ctx.query(time=True)  # made once: no GL object is created per frame
         self.worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-load")
         self.scene = None  # SceneRenderer of the current model
         self.thumbnails = None  # SceneRenderer at thumbnail size, for the pass strip
@@ -316,7 +317,7 @@ class Viewer:
         if "heatmap" in needed:
             needed |= {"oim", "reference"}
         rendered = {}
-        query = self.ctx.query(time=True)
+        query = self._timer_query
         for mode in ("vertex", "oim", "reference"):
             if mode in needed:  # hidden panes are not rendered
                 with query:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from imgui_bundle import imgui
+from pyglm import glm
 
 from app.core.passes import Blend, PassOrder
 from app.viewer.state import LIGHT_PRESETS, PANE_LABELS, PANE_MODES
@@ -115,18 +115,16 @@ def _pane_labels(viewer, frame) -> None:
 def _light_gizmo(viewer, frame, draw_list, rect) -> None:
     """A sun on a stick from the model's centre towards the light, projected into the pane."""
     x, y, w, h = rect
-    mvp = np.array(frame.model_view_projection, dtype=np.float64).reshape(4, 4).T  # glm is column-major
+    mvp = frame.model_view_projection
 
-    def project(point):
-        clip = mvp @ np.append(point, 1.0)
-        ndc = clip[:3] / clip[3]
-        return _to_window(viewer, x + (ndc[0] * 0.5 + 0.5) * w, y + (ndc[1] * 0.5 + 0.5) * h)
+    def project(point: glm.vec3):
+        clip = mvp * glm.vec4(point, 1.0)
+        return _to_window(viewer, x + (clip.x / clip.w * 0.5 + 0.5) * w, y + (clip.y / clip.w * 0.5 + 0.5) * h)
 
-    centre = np.asarray(viewer.state.camera.target)
-    light = np.asarray(viewer.state.light_world)
+    centre = glm.vec3(viewer.state.camera.target)
+    light = glm.vec3(viewer.state.light_world)
     start, tip = project(centre), project(centre + 1.25 * light)
-    eye = np.asarray(viewer.state.camera.eye())
-    facing_camera = float(np.dot(light, eye - centre)) > 0
+    facing_camera = glm.dot(light, viewer.state.camera.eye() - centre) > 0
     thickness = 2.5 * viewer.ui_scale
     colour = GIZMO_COLOUR if facing_camera else imgui.IM_COL32(255, 214, 64, 120)
     draw_list.add_line(start, tip, colour, thickness)
