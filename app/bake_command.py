@@ -18,17 +18,18 @@ from app.pipeline import prepare_model
 MAP_FILE_NAMES = tuple(name.replace("+", "pos").replace("-", "neg") for name in MAP_NAMES)  # Nxpos.png, ...
 
 
-def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_faces: int, unwrap_timeout_s: float) -> dict:
+def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_faces: int, unwrap_timeout_s: float,
+             simplify: int | None = None) -> dict:
     dtype = MAP_FORMATS[storage]
     columns = (TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn())
     with Progress(*columns, transient=False) as progress:
         task = progress.add_task("loading and unwrapping", total=4)
-        prepared = prepare_model(model, max_faces=max_faces, unwrap_timeout_s=unwrap_timeout_s)
+        prepared = prepare_model(model, max_faces=max_faces, unwrap_timeout_s=unwrap_timeout_s, simplify=simplify)
         progress.update(task, advance=1, description=f"baking {map_size}x{map_size}")
         ctx = create_headless_context()
         try:
             start = time.perf_counter()
-            maps = bake_oim_maps(ctx, prepared.model, map_size, prepared.atlas.gutter_uv)
+            maps = bake_oim_maps(ctx, prepared.model, map_size, prepared.atlas.gutter_uv, source=prepared.source)
             bake_s = time.perf_counter() - start
         finally:
             ctx.release()
@@ -48,6 +49,8 @@ def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_f
             "uv_source": prepared.atlas.source, "uv_note": prepared.atlas.note,
             "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},
             "texels_covered": float(maps.covered.mean()),
+            "source_faces": None if prepared.source is None else int(len(prepared.source.faces)),
+            "transfer_misses": maps.notes.get("transfer_misses"),
             "maps": {stat.name: {"max": stat.max_value, "mean": stat.mean_value} for stat in maps.statistics(dtype)},
         }
         (out / "maps.json").write_text(json.dumps(report, indent=2) + "\n")

@@ -16,9 +16,10 @@ from app.resources import DEFAULT_MODEL, bundled_model
 
 @dataclass(frozen=True)
 class PreparedModel:
-    model: Model  # with the atlas UVs
+    model: Model  # with the atlas UVs (the low-poly one when simplified)
     atlas: AtlasInfo
     load_s: float
+    source: Model | None = None  # the original, when `model` is its simplification: the maps are baked from it
 
     @property
     def unwrap_s(self) -> float:
@@ -34,7 +35,7 @@ PREPARED_FORMAT = 1  # bump when loading or unwrapping changes what a cached mod
 
 
 def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
-                  unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S) -> PreparedModel:
+                  unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, simplify: int | None = None) -> PreparedModel:
     """Load and unwrap, or take both from the cache when the file has not changed since.
 
     The cache is keyed by the file's path, size and modification time, so a second `oim shot` of
@@ -42,29 +43,35 @@ def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
     """
     start = time.perf_counter()
     file = resolve_model_path(path)
-    key = _prepared_key(file, max_faces)
+    key = _prepared_key(file, max_faces, simplify)
     cached = read_entry(key, _valid_prepared) if key is not None else None
     if cached is not None:
         return _prepared_from_entry(cached, time.perf_counter() - start)
     model = load_model(file, max_faces=max_faces)
+    source = None
+    if simplify is not None and simplify < len(model.faces):
+        from app.core.transfer import simplify as decimate
+
+        source, model = model, decimate(model, simplify)
     load_s = time.perf_counter() - start
     model, atlas = prepare_atlas(model, timeout_s=unwrap_timeout_s)
     if key is not None and atlas.final:
+        high = {} if source is None else {"high_positions": source.positions, "high_normals": source.normals, "high_faces": source.faces}
         write_entry(key, positions=model.positions, normals=model.normals, faces=model.faces, uvs=model.uvs,
                     source_path=np.str_(model.path), normals_source=np.str_(model.normals_source),
                     removed=np.array([model.degenerate_faces_removed, model.duplicate_faces_removed]),
-                    atlas_source=np.str_(atlas.source), atlas_note=np.str_(atlas.note), gutter_uv=np.float64(atlas.gutter_uv))
-    return PreparedModel(model, atlas, load_s)
+                    atlas_source=np.str_(atlas.source), atlas_note=np.str_(atlas.note), gutter_uv=np.float64(atlas.gutter_uv), **high)
+    return PreparedModel(model, atlas, load_s, source)
 
 
-def _prepared_key(file: Path, max_faces: int):
+def _prepared_key(file: Path, max_faces: int, simplify: int | None):
     try:
         stat = file.stat()
     except OSError:
         return None  # load_model reports the problem
     if not file.is_file():
         return None
-    return entry_path("model", [str(file.resolve()), stat.st_size, stat.st_mtime_ns, max_faces, PREPARED_FORMAT])
+    return entry_path("model", [str(file.resolve()), stat.st_size, stat.st_mtime_ns, max_faces, simplify, PREPARED_FORMAT])
 
 
 def _valid_prepared(entry) -> bool:
@@ -78,4 +85,7 @@ def _prepared_from_entry(entry, seconds: float) -> PreparedModel:
     model = Model(str(entry["source_path"]), entry["positions"], entry["normals"], entry["faces"], entry["uvs"],
                   str(entry["normals_source"]), degenerate, duplicate)
     atlas = AtlasInfo(str(entry["atlas_source"]), str(entry["atlas_note"]), 0.0, True, float(entry["gutter_uv"]))
-    return PreparedModel(model, atlas, seconds)
+    source = None
+    if "high_positions" in entry:
+        source = Model(model.path, entry["high_positions"], entry["high_normals"], entry["high_faces"], None, "file")
+    return PreparedModel(model, atlas, seconds, source)

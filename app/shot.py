@@ -39,6 +39,7 @@ class ShotOptions:
     camera: OrbitCamera = OrbitCamera()
     max_faces: int = defaults.MAX_FACES
     unwrap_timeout_s: float = defaults.UNWRAP_TIMEOUT_S
+    simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
 
 
 def analysis_wanted(options: ShotOptions) -> bool:
@@ -49,34 +50,44 @@ def analysis_wanted(options: ShotOptions) -> bool:
 def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     """Do the whole shot; returns the metrics that metrics.json holds. `status` hears each step."""
     status("loading and unwrapping")
-    prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s)
+    prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
+                             simplify=options.simplify)
     ctx = create_headless_context()
     try:
         status("baking the six maps")
         start = time.perf_counter()
-        maps = bake_oim_maps(ctx, prepared.model, options.map_size, prepared.atlas.gutter_uv)
+        maps = bake_oim_maps(ctx, prepared.model, options.map_size, prepared.atlas.gutter_uv, source=prepared.source)
         bake_s = time.perf_counter() - start
         status("rendering")
-        scene = SceneRenderer(ctx, prepared.model, maps, PRECISIONS[options.precision], options.filtering, options.size)
+        precision = PRECISIONS[options.precision]
+        scene = SceneRenderer(ctx, prepared.model, maps, precision, options.filtering, options.size)
+        # High-to-low: the reference is the original surface, lit per pixel; the other modes draw the low-poly.
+        reference_scene = scene if prepared.source is None else SceneRenderer(
+            ctx, prepared.source.with_placeholder_uvs(), maps, precision, options.filtering, options.size)
+        scenes = {ModeName.VERTEX: scene, ModeName.OIM: scene, ModeName.REFERENCE: reference_scene}
         try:
             frame = scene.frame(options.camera, options.lighting)
             if not analysis_wanted(options):
                 out = options.out or Path("oim-shot.png")
-                save_png(out, scene.image_uint8(ModeName(options.mode), frame))
-                return _metrics(options, prepared, frame, bake_s, renderer_name(ctx))
-            reference, mask = scene.reference_float(frame)
-            images = {name: scene.image(name, frame) for name in ModeName}
+                save_png(out, scenes[ModeName(options.mode)].image_uint8(ModeName(options.mode), frame))
+                return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps)
+            reference, mask = reference_scene.reference_float(frame)
+            if reference_scene is not scene:  # compare where both surfaces cover the pixel
+                mask &= scene.reference_float(frame)[1]
+            images = {name: scenes[name].image(name, frame) for name in ModeName}
             errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
-            times = {name: scene.frame_ms(name, frame) for name in ModeName}
+            times = {name: scenes[name].frame_ms(name, frame) for name in ModeName}
             drawn = drawn_passes(frame.plan)
             pass_images = [scene.image(ModeName.OIM, _prefix(frame, k)) for k in range(1, len(drawn) + 1)] if options.passes else []
         finally:
             scene.release()
+            if reference_scene is not scene:
+                reference_scene.release()
         gl_renderer = renderer_name(ctx)
     finally:
         ctx.release()
 
-    metrics = _metrics(options, prepared, frame, bake_s, gl_renderer)
+    metrics = _metrics(options, prepared, frame, bake_s, gl_renderer, maps)
     metrics["modes"] = {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms, "frame_ms_spread": times[name].spread_ms,
                                      "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName}
     metrics["image"]["covered_pixels"] = int(mask.sum())
@@ -84,8 +95,11 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     return metrics
 
 
-def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_renderer: str) -> dict:
+def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_renderer: str, maps) -> dict:
     model, atlas = prepared.model, prepared.atlas
+    high = prepared.source
+    source = {} if high is None else {"source_faces": int(len(high.faces)), "source_vertices": int(len(high.positions)),
+                                      "transfer_misses": maps.notes.get("transfer_misses")}
     return {
         "modes": {},
         "oim": {"passes": [{"map": s.map_name, "colour": list(s.colour), "blend": s.blend.value, "reason": s.reason} for s in drawn_passes(frame.plan)],
@@ -97,7 +111,8 @@ def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_ren
         "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},
         "model": {"path": model.path, "faces": int(len(model.faces)), "vertices": int(len(model.positions)),
                   "uv_source": atlas.source, "uv_note": atlas.note, "uv_cached": atlas.cached, "normals": model.normals_source,
-                  "degenerate_faces_removed": model.degenerate_faces_removed, "duplicate_faces_removed": model.duplicate_faces_removed},
+                  "degenerate_faces_removed": model.degenerate_faces_removed, "duplicate_faces_removed": model.duplicate_faces_removed,
+                  **source},
         "image": {"width": options.size[0], "height": options.size[1]},
         "gl_renderer": gl_renderer,
     }

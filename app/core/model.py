@@ -43,6 +43,10 @@ class Model:
     def name(self) -> str:
         return Path(self.path).name
 
+    def with_placeholder_uvs(self) -> Model:
+        """For drawing with programs that read no map (the reference of a high-to-low bake)."""
+        return self if self.uvs is not None else replace(self, uvs=np.zeros((len(self.positions), 2), np.float32))
+
     def with_vertices(self, vertex_map: np.ndarray, faces: np.ndarray, uvs: np.ndarray) -> Model:
         """The same surface re-indexed (for example by an unwrap), vertex i taken from vertex_map[i]."""
         return replace(
@@ -65,9 +69,13 @@ def load_model(path: str | os.PathLike, max_faces: int = DEFAULT_MAX_FACES) -> M
 
 
 def build_model(
-    path: str, positions: np.ndarray, faces: np.ndarray, normals: np.ndarray | None = None, uvs: np.ndarray | None = None
+    path: str, positions: np.ndarray, faces: np.ndarray, normals: np.ndarray | None = None, uvs: np.ndarray | None = None,
+    normalise: bool = True,
 ) -> Model:
-    """Validate raw arrays (as read from a file or made in code) and turn them into a `Model`."""
+    """Validate raw arrays (as read from a file or made in code) and turn them into a `Model`.
+
+    normalise=False keeps the coordinates (a decimated copy must stay where its original is).
+    """
     positions = np.asarray(positions, dtype=np.float64)
     faces = np.asarray(faces)
     if len(faces) == 0:
@@ -82,7 +90,8 @@ def build_model(
     if not positions.any():
         raise OimError(f"{path}: every vertex is at (0, 0, 0); {_zero_geometry_hint(path)}")
 
-    positions = _to_unit_sphere(positions, path)
+    if normalise:
+        positions = _to_unit_sphere(positions, path)
     keep = _non_degenerate(positions, faces)
     if not keep.any():
         raise OimError(f"{path}: all {len(faces):,} faces are degenerate (zero area)")

@@ -13,6 +13,7 @@ from app import defaults
 from app.core.atlas import OWN_UV_GUTTER
 from app.core.cache import entry_path, read_entry, write_entry
 from app.core.model import Model
+from app.core.transfer import DEFAULT_MAX_DISTANCE
 from app.core.passes import MAP_NAMES
 from app.core.precision import TargetFormat
 from app.gl.programs import load_program
@@ -50,6 +51,7 @@ class OimMaps:
     max_mip_level: int  # coarser levels would average texels of neighbouring charts
     load_normals: Callable[[], np.ndarray] = field(repr=False, compare=False)
     _stored: dict = field(default_factory=dict, repr=False, compare=False)  # dtype -> stored maps, made once
+    notes: dict = field(default_factory=dict, compare=False)  # e.g. transfer_misses of a high-to-low bake
 
     @property
     def size(self) -> int:
@@ -83,7 +85,7 @@ BAKE_FORMAT = 1  # bump when the bake changes what a cached entry holds
 
 
 def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_SIZE, gutter_uv: float = OWN_UV_GUTTER,
-                  use_cache: bool = True) -> OimMaps:
+                  use_cache: bool = True, source: Model | None = None, max_distance: float = DEFAULT_MAX_DISTANCE) -> OimMaps:
     """Rasterise `model` (which must carry its atlas UVs) into size x size maps.
 
     Each texel gets the interpolated normal, renormalised (Equation 3 then splits it).
@@ -94,21 +96,43 @@ def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_S
     so filtering and every mip level read chart values only: the margin is the whole empty space,
     at least 8 texels at 1024. Mip level k averages 2^k texels, so levels stop where that would
     reach across half the gutter (`gutter_uv`, the narrowest gap between charts).
+
+    With a `source` (high-to-low), each covered texel takes instead the normal of the source
+    surface found by a ray along the model's normal (app/core/transfer.py), up to `max_distance`
+    times the model's bounding-box diagonal.
     """
-    cached = read_cached_bake(model, size, gutter_uv) if use_cache else None
+    cached = read_cached_bake(model, size, gutter_uv, source, max_distance) if use_cache else None
     if cached is not None:
         return cached
-    return finish_bake(rasterise_normals(ctx, model, size), model, gutter_uv, use_cache)
+    if source is None:
+        return finish_bake(rasterise_normals(ctx, model, size), model, gutter_uv, use_cache)
+    texels, misses = transfer_texels(ctx, model, size, source, max_distance)
+    return finish_bake(texels, model, gutter_uv, use_cache, source, max_distance, misses)
 
 
-def _bake_files(model: Model, size: int, gutter_uv: float):
+def transfer_texels(ctx: moderngl.Context, model: Model, size: int, source: Model, max_distance: float) -> tuple[np.ndarray, int]:
+    """Rasterise the low-poly `model`, then replace each covered texel's normal by the source's."""
+    from app.core.transfer import HighPolySurface
+
+    texels, positions = rasterise_surface(ctx, model, size)
+    covered = texels[..., 3] > 0.5
+    diagonal = float(np.linalg.norm(model.positions.max(axis=0) - model.positions.min(axis=0)))
+    result = HighPolySurface(source).transfer(positions[covered][:, :3], texels[covered][:, :3], max_distance * diagonal)
+    texels[covered, :3] = result.normals
+    return texels, int((~result.hit).sum())
+
+
+def _bake_files(model: Model, size: int, gutter_uv: float, source: Model | None = None, max_distance: float = DEFAULT_MAX_DISTANCE):
     key_parts = [model.positions, model.normals, model.faces, model.uvs, size, gutter_uv, BAKE_FORMAT]
+    if source is not None:
+        key_parts += [source.positions, source.normals, source.faces, max_distance]
     return entry_path("bake", key_parts), entry_path("bake-normals", key_parts)
 
 
-def read_cached_bake(model: Model, size: int, gutter_uv: float) -> OimMaps | None:
+def read_cached_bake(model: Model, size: int, gutter_uv: float, source: Model | None = None,
+                     max_distance: float = DEFAULT_MAX_DISTANCE) -> OimMaps | None:
     """The maps from the cache, or None. The 8-bit maps come ready; the normals load when asked for."""
-    maps8_file, normals_file = _bake_files(model, size, gutter_uv)
+    maps8_file, normals_file = _bake_files(model, size, gutter_uv, source, max_distance)
     cached = read_entry(maps8_file, lambda e: e["maps8"].shape == (6, size, size) and e["covered"].size * 8 >= size * size)
     if cached is None or not normals_file.exists():
         return None
@@ -122,41 +146,51 @@ def read_cached_bake(model: Model, size: int, gutter_uv: float) -> OimMaps | Non
     covered = np.unpackbits(cached["covered"])[: size * size].reshape(size, size).astype(bool)
     maps = OimMaps(covered, _max_mip_level(size, gutter_uv), load_normals)
     maps._stored["f1"] = cached["maps8"]  # the default storage, ready to upload
+    if "transfer_misses" in cached:
+        maps.notes["transfer_misses"] = int(cached["transfer_misses"])
     return maps
 
 
 def rasterise_normals(ctx: moderngl.Context, model: Model, size: int) -> np.ndarray:
     """The GPU half of the bake: (S, S, 4) float32, normal and coverage, row 0 at v = 0."""
+    return rasterise_surface(ctx, model, size)[0]
+
+
+def rasterise_surface(ctx: moderngl.Context, model: Model, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """Normal and coverage (S, S, 4), and surface position (S, S, 4), float32, row 0 at v = 0."""
     if size not in MAP_SIZES:
         raise ValueError(f"map size must be a power of two from {MAP_SIZES[0]} to {MAP_SIZES[-1]}, got {size}")
     triangle = model.positions[model.faces].astype(np.float64)
     face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
     face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
-    uv, normal = model.uvs[model.faces].astype(np.float64), model.normals[model.faces].astype(np.float64)
-    grown_uv, grown_normal = grow_triangles(uv, normal, 1.5 / size)
+    uv = model.uvs[model.faces].astype(np.float64)
+    attributes = np.concatenate([model.normals[model.faces], model.positions[model.faces]], axis=2).astype(np.float64)
+    grown_uv, grown_attributes = grow_triangles(uv, attributes, 1.5 / size)
+    flat = np.repeat(face_normal[:, None], 3, axis=1)
     # Unindexed, so each corner can carry its face's normal as a flat attribute; grown ones first,
     # since GL writes the primitives of one draw in order.
     corners = np.concatenate([
-        np.concatenate([grown_uv, grown_normal, np.repeat(face_normal[:, None], 3, axis=1)], axis=2),
-        np.concatenate([uv, normal, np.repeat(face_normal[:, None], 3, axis=1)], axis=2),
-    ]).reshape(-1, 8).astype("f4")
+        np.concatenate([grown_uv, grown_attributes[..., :3], flat, grown_attributes[..., 3:]], axis=2),
+        np.concatenate([uv, attributes[..., :3], flat, attributes[..., 3:]], axis=2),
+    ]).reshape(-1, 11).astype("f4")
 
     program = load_program(ctx, "bake_normals.glsl")
     buffer = ctx.buffer(corners.tobytes())
-    vao = ctx.vertex_array(program, [(buffer, "2f 3f 3f", "in_uv", "in_normal", "in_face_normal")])
-    target = RenderTarget(ctx, (size, size), TargetFormat.RGBA32F)
+    vao = ctx.vertex_array(program, [(buffer, "2f 3f 3f 3f", "in_uv", "in_normal", "in_face_normal", "in_position")])
+    target = RenderTarget(ctx, (size, size), TargetFormat.RGBA32F, attachments=2)
     try:
         target.use_and_clear()
         ctx.viewport = (0, 0, size, size)
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
         vao.render(moderngl.TRIANGLES)
-        return target.read()[::-1]  # back to row 0 at v = 0, as the textures are addressed
+        return target.read(0)[::-1], target.read(1)[::-1]  # back to row 0 at v = 0, as the textures are addressed
     finally:
         for resource in (vao, buffer, program, target):
             resource.release()
 
 
-def finish_bake(texels: np.ndarray, model: Model, gutter_uv: float, use_cache: bool = True) -> OimMaps:
+def finish_bake(texels: np.ndarray, model: Model, gutter_uv: float, use_cache: bool = True, source: Model | None = None,
+                max_distance: float = DEFAULT_MAX_DISTANCE, transfer_misses: int | None = None) -> OimMaps:
     """The CPU half (no GL, so it may run on a worker thread): dilate, renormalise, cache."""
     from scipy import ndimage  # 0.2 s to import: only when a bake is not in the cache
 
@@ -168,10 +202,13 @@ def finish_bake(texels: np.ndarray, model: Model, gutter_uv: float, use_cache: b
     normals = texels[..., :3][nearest[0], nearest[1]]
     normals = (normals / np.linalg.norm(normals, axis=-1, keepdims=True)).astype(np.float32)
     maps = OimMaps(covered, _max_mip_level(size, gutter_uv), lambda: normals)
+    extra = {} if transfer_misses is None else {"transfer_misses": np.int64(transfer_misses)}
+    if transfer_misses is not None:
+        maps.notes["transfer_misses"] = transfer_misses
     if use_cache:
-        maps8_file, normals_file = _bake_files(model, size, gutter_uv)
+        maps8_file, normals_file = _bake_files(model, size, gutter_uv, source, max_distance)
         write_entry(normals_file, normals=normals)
-        write_entry(maps8_file, covered=np.packbits(covered), maps8=maps.stored("f1"))
+        write_entry(maps8_file, covered=np.packbits(covered), maps8=maps.stored("f1"), **extra)
     return maps
 
 

@@ -1,0 +1,79 @@
+"""High-to-low transfer: the normal of a detailed surface, found from each texel of a simple one.
+
+As xNormal, Blender and ATI's NormalMapper do: from the texel's point on the low-poly surface,
+cast a ray along its interpolated normal, forwards and backwards, up to a maximum distance, and
+take the nearest hit on the high-poly; its interpolated normal is the texel's. Texels with no hit
+keep the low-poly normal (and are counted). Embree (embreex) casts the rays: about 3 million a
+second on two cores.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.core.model import Model
+
+DEFAULT_MAX_DISTANCE = 0.05  # of the bounding box's diagonal
+
+
+@dataclass(frozen=True)
+class TransferResult:
+    normals: np.ndarray  # (N, 3) float32 unit
+    hit: np.ndarray  # (N,) bool
+
+
+class HighPolySurface:
+    """The high-poly mesh in an Embree scene, ready for rays."""
+
+    def __init__(self, model: Model):
+        from embreex import rtcore_scene
+        from embreex.mesh_construction import TriangleMesh
+
+        self.model = model
+        self.scene = rtcore_scene.EmbreeScene()
+        TriangleMesh(self.scene, np.ascontiguousarray(model.positions, np.float32), np.ascontiguousarray(model.faces, np.int32))
+
+    def nearest_hits(self, origins: np.ndarray, directions: np.ndarray, max_distance: float):
+        """Triangle, barycentrics (u, v) and signed distance of the nearest hit along +-direction."""
+        origins = np.ascontiguousarray(origins, np.float32)
+        results = []
+        for sign in (1.0, -1.0):
+            rays = np.ascontiguousarray(directions * sign, np.float32)
+            result = self.scene.run(origins, rays, dists=np.full(len(origins), max_distance, np.float32), output=1)
+            distance = np.where(result["primID"] >= 0, result["tfar"], np.inf)
+            results.append((result["primID"], result["u"], result["v"], distance))
+        (tri_f, u_f, v_f, d_f), (tri_b, u_b, v_b, d_b) = results
+        forward = d_f <= d_b
+        return (np.where(forward, tri_f, tri_b), np.where(forward, u_f, u_b), np.where(forward, v_f, v_b),
+                np.where(forward, d_f, -d_b))
+
+    def transfer(self, points: np.ndarray, normals: np.ndarray, max_distance: float) -> TransferResult:
+        directions = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+        triangle, u, v, distance = self.nearest_hits(points, directions, max_distance)
+        hit = np.isfinite(distance)
+        corners = self.model.normals[self.model.faces[np.where(hit, triangle, 0)]].astype(np.float64)  # (N, 3, 3)
+        # Embree's u, v weigh the triangle's second and third vertices.
+        interpolated = (1 - u - v)[:, None] * corners[:, 0] + u[:, None] * corners[:, 1] + v[:, None] * corners[:, 2]
+        length = np.linalg.norm(interpolated, axis=1, keepdims=True)
+        good = hit & (length[:, 0] > 1e-8)
+        result = np.where(good[:, None], interpolated / np.maximum(length, 1e-12), directions)
+        return TransferResult(result.astype(np.float32), good)
+
+
+def simplify(model: Model, faces: int) -> Model:
+    """Quadric decimation to about `faces` triangles (fast-simplification through trimesh).
+
+    trimesh's `percent` is the fraction to remove; `face_count` is the count to keep, used here.
+    The result gets fresh angle-weighted normals and no UVs (it will be unwrapped on its own).
+    """
+    import trimesh
+
+    from app.core.model import build_model
+
+    if faces >= len(model.faces):
+        return model
+    mesh = trimesh.Trimesh(model.positions, model.faces, process=False)
+    low = mesh.simplify_quadric_decimation(face_count=max(int(faces), 4))
+    return build_model(model.path, np.asarray(low.vertices), np.asarray(low.faces), normalise=False)
