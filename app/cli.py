@@ -75,6 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     shot = commands.add_parser("shot", help="render headless (EGL) to PNG, with error metrics")
     _add_model_options(shot)
+    shot.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL: terrain is the original demo's "
+                      "(a fractal heightfield, full-resolution maps over geometry subsampled by 16)")
     shot.add_argument("--light", type=_floats(3, "--light"), default=defaults.LIGHT_WORLD, metavar="X,Y,Z",
                       help="direction towards the light in world space, normalised (default %(default)s)")
     shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=defaults.LIGHT_COLOUR, metavar="R,G,B")
@@ -94,7 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--order", choices=("additive-first", "subtractive-first"), default="additive-first",
                       help="OIM pass order; subtractive-first shows what the clamp does to a naive order")
     shot.add_argument("--yaw", type=float, default=defaults.CAMERA_YAW_DEG, help="camera yaw in degrees around +Y (default %(default)s)")
-    shot.add_argument("--pitch", type=float, default=defaults.CAMERA_PITCH_DEG, help="camera pitch in degrees (default %(default)s)")
+    shot.add_argument("--pitch", type=float, help=f"camera pitch in degrees (default {defaults.CAMERA_PITCH_DEG}; "
+                      f"{defaults.TERRAIN_PITCH_DEG} for the terrain, looking across it)")
 
     bake = commands.add_parser("bake", help="bake the six maps to PNGs plus an atlas preview")
     _add_model_options(bake)
@@ -167,8 +170,8 @@ def _shot(args: argparse.Namespace) -> int:
                           ambient=args.ambient, skip_passes=not args.no_skip),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size, precision=args.precision, filtering=args.filtering,
-        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=args.pitch), max_faces=args.max_faces,
-        unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify,
+        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
+        unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene,
     )
     with _spinner("oim shot") as status:
         metrics = run_shot(options, status=status)
@@ -182,6 +185,12 @@ def _shot(args: argparse.Namespace) -> int:
     print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
           f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", file=sys.stderr)
     return 0
+
+
+def _pitch(args: argparse.Namespace) -> float:
+    if args.pitch is not None:
+        return args.pitch
+    return defaults.TERRAIN_PITCH_DEG if args.scene == "terrain" else defaults.CAMERA_PITCH_DEG
 
 
 @contextlib.contextmanager

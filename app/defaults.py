@@ -8,3 +8,4 @@ CAMERA_PITCH_DEG = 15.0  # above the horizon
 MAP_SIZE = 1024
 MAX_FACES = 4_000_000
 UNWRAP_TIMEOUT_S = 60.0
+TERRAIN_PITCH_DEG = 30.0  # the terrain is seen from above its edge, looking across it

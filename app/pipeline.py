@@ -11,6 +11,7 @@ import numpy as np
 from app.core.atlas import DEFAULT_UNWRAP_TIMEOUT_S, AtlasInfo, prepare_atlas
 from app.core.cache import entry_path, read_entry, write_entry
 from app.core.model import DEFAULT_MAX_FACES, Model, load_model
+from app.errors import OimError
 from app.resources import DEFAULT_MODEL, bundled_model
 
 
@@ -20,6 +21,7 @@ class PreparedModel:
     atlas: AtlasInfo
     load_s: float
     source: Model | None = None  # the original, when `model` is its simplification: the maps are baked from it
+    model_matrix: np.ndarray | None = None  # object to world (the terrain is z-up); None: the identity
 
     @property
     def unwrap_s(self) -> float:
@@ -62,6 +64,22 @@ def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
                     removed=np.array([model.degenerate_faces_removed, model.duplicate_faces_removed]),
                     atlas_source=np.str_(atlas.source), atlas_note=np.str_(atlas.note), gutter_uv=np.float64(atlas.gutter_uv), **high)
     return PreparedModel(model, atlas, load_s, source)
+
+
+SCENES = ("terrain",)
+
+
+def prepare_scene(name: str) -> PreparedModel:
+    """A built-in scene: `terrain`, the original demo's (full-resolution maps over geometry subsampled by 16)."""
+    from app.core.atlas import OWN_UV_GUTTER
+    from app.core.terrain import Z_UP_TO_Y_UP, terrain_models
+
+    if name not in SCENES:
+        raise OimError(f"unknown scene '{name}' (there is: {', '.join(SCENES)})")
+    start = time.perf_counter()
+    high, low = terrain_models()
+    atlas = AtlasInfo("model", "the heightfield's own (x, y)", 0.0, False, OWN_UV_GUTTER)
+    return PreparedModel(low, atlas, time.perf_counter() - start, high, Z_UP_TO_Y_UP)
 
 
 def _prepared_key(file: Path, max_faces: int, simplify: int | None):

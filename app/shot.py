@@ -19,7 +19,7 @@ from app.gl.bake import bake_oim_maps
 from app.gl.context import create_headless_context, renderer_name
 from app.gl.modes import Frame, ModeName
 from app.gl.scene import Lighting, SceneRenderer
-from app.pipeline import prepare_model
+from app.pipeline import prepare_model, prepare_scene
 
 HEAT_FULL_SCALE_LSB = 8.0  # white in every heatmap, so heatmaps of different modes compare by eye
 
@@ -40,6 +40,7 @@ class ShotOptions:
     max_faces: int = defaults.MAX_FACES
     unwrap_timeout_s: float = defaults.UNWRAP_TIMEOUT_S
     simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
+    scene: str | None = None  # a built-in scene instead of a model file ("terrain")
 
 
 def analysis_wanted(options: ShotOptions) -> bool:
@@ -50,8 +51,11 @@ def analysis_wanted(options: ShotOptions) -> bool:
 def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     """Do the whole shot; returns the metrics that metrics.json holds. `status` hears each step."""
     status("loading and unwrapping")
-    prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
-                             simplify=options.simplify)
+    if options.scene:
+        prepared = prepare_scene(options.scene)
+    else:
+        prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
+                                 simplify=options.simplify)
     ctx = create_headless_context()
     try:
         status("baking the six maps")
@@ -60,10 +64,10 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
         bake_s = time.perf_counter() - start
         status("rendering")
         precision = PRECISIONS[options.precision]
-        scene = SceneRenderer(ctx, prepared.model, maps, precision, options.filtering, options.size)
+        scene = SceneRenderer(ctx, prepared.model, maps, precision, options.filtering, options.size, prepared.model_matrix)
         # High-to-low: the reference is the original surface, lit per pixel; the other modes draw the low-poly.
         reference_scene = scene if prepared.source is None else SceneRenderer(
-            ctx, prepared.source.with_placeholder_uvs(), maps, precision, options.filtering, options.size)
+            ctx, prepared.source.with_placeholder_uvs(), maps, precision, options.filtering, options.size, prepared.model_matrix)
         scenes = {ModeName.VERTEX: scene, ModeName.OIM: scene, ModeName.REFERENCE: reference_scene}
         try:
             frame = scene.frame(options.camera, options.lighting)

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import moderngl
 import numpy as np
+from pyglm import glm
 
 from app.core.camera import OrbitCamera
 from app.core.light import light_to_object
@@ -53,7 +54,10 @@ class SceneRenderer:
     """The mesh, the maps and one instance of each render mode, drawing at one image size."""
 
     def __init__(self, ctx: moderngl.Context, model: Model, maps: OimMaps, precision: PrecisionModel,
-                 filtering: str = Filtering.BILINEAR, size: tuple[int, int] = (800, 800)):
+                 filtering: str = Filtering.BILINEAR, size: tuple[int, int] = (800, 800), model_matrix=None):
+        # Object to world; its inverse brings the light into object space, once a frame.
+        self.model_matrix = glm.mat4() if model_matrix is None else glm.mat4(*np.asarray(model_matrix, np.float64).T.ravel())
+        self._world_to_object = glm.inverse(glm.mat3(self.model_matrix))
         self.ctx, self.model, self.maps, self.precision, self.size = ctx, model, maps, precision, size
         self.mesh = GpuMesh(ctx, model)
         self.textures = IlluminationTextures(ctx, maps, precision.map_dtype, filtering)
@@ -86,12 +90,12 @@ class SceneRenderer:
 
     def frame(self, camera: OrbitCamera, lighting: Lighting) -> Frame:
         """Bring the light into object space once, plan the passes once; every mode shares the result."""
-        light_object = light_to_object(lighting.direction_world)  # the model matrix is the identity
+        light_object = tuple(glm.normalize(self._world_to_object * glm.vec3(light_to_object(lighting.direction_world))))
         plan = plan_passes(light_object, lighting.colour, lighting.material, order=lighting.order,
                            map_max=self.textures.map_max if lighting.skip_passes else None,
                            ambient=lighting.ambient, target_clamps=self.precision.target.clamps)
         width, height = self.size
-        return Frame(camera.model_view_projection(width / height), light_object, lighting.colour,
+        return Frame(camera.model_view_projection(width / height) * self.model_matrix, light_object, lighting.colour,
                      lighting.material, tuple(plan), self.precision, lighting.ambient)
 
     def render(self, name: ModeName, frame: Frame) -> RenderTarget:
