@@ -27,6 +27,11 @@ def _floats(count: int, what: str):
     return parse
 
 
+def _light(text: str) -> tuple[tuple[float, ...], tuple[float, ...] | None]:
+    direction, _, colour = text.partition("@")
+    return _floats(3, "--light")(direction), (_floats(3, "the light colour after @")(colour) if colour else None)
+
+
 def _image_size(text: str) -> tuple[int, int]:
     try:
         width, height = (int(part) for part in text.lower().split("x"))
@@ -77,8 +82,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_options(shot)
     shot.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL: terrain is the original demo's "
                       "(a fractal heightfield, full-resolution maps over geometry subsampled by 16)")
-    shot.add_argument("--light", type=_floats(3, "--light"), default=defaults.LIGHT_WORLD, metavar="X,Y,Z",
-                      help="direction towards the light in world space, normalised (default %(default)s)")
+    shot.add_argument("--light", type=_light, action="append", metavar="X,Y,Z[@R,G,B]",
+                      help=f"direction towards a light in world space, normalised, with its colour after @ (default "
+                           f"{','.join(map(str, defaults.LIGHT_WORLD))}, coloured by --light-colour); repeat for up to 4 lights")
     shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=defaults.LIGHT_COLOUR, metavar="R,G,B")
     shot.add_argument("--material-colour", type=_floats(3, "--material-colour"), default=defaults.MATERIAL_COLOUR, metavar="R,G,B")
     shot.add_argument("--intensity", type=float, default=1.0, help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation")
@@ -159,15 +165,22 @@ def _shot(args: argparse.Namespace) -> int:
     from app.gl.scene import Lighting
     from app.shot import ShotOptions, run_shot
 
-    light = unit_light_direction(args.light)
-    length = sum(c * c for c in args.light) ** 0.5
-    if abs(length - 1.0) > 1e-6 and tuple(args.light) != defaults.LIGHT_WORLD:  # the default is documented as normalised
-        print(f"note: light direction normalised (its length was {length:.6g})", file=sys.stderr)
-    light_colour = tuple(c * args.intensity for c in args.light_colour)
+    from app.core.passes import MAX_LIGHTS
+
+    given = args.light or [(defaults.LIGHT_WORLD, None)]
+    if len(given) > MAX_LIGHTS:
+        raise OimError(f"at most {MAX_LIGHTS} lights, got {len(given)} --light options")
+    lights = []
+    for direction, colour in given:
+        length = sum(c * c for c in direction) ** 0.5
+        unit = tuple(unit_light_direction(direction))
+        if abs(length - 1.0) > 1e-6 and tuple(direction) != defaults.LIGHT_WORLD:  # the default is documented as normalised
+            print(f"note: light direction {direction} normalised (its length was {length:.6g})", file=sys.stderr)
+        lights.append((unit, tuple(c * args.intensity for c in (colour or args.light_colour))))
     options = ShotOptions(
         model=args.model,
-        lighting=Lighting(tuple(light), light_colour, args.material_colour, PassOrder(args.order),
-                          ambient=args.ambient, skip_passes=not args.no_skip),
+        lighting=Lighting(lights[0][0], lights[0][1], args.material_colour, PassOrder(args.order),
+                          ambient=args.ambient, skip_passes=not args.no_skip, extra_lights=tuple(lights[1:])),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,

@@ -238,7 +238,7 @@ def _check_vertices(ctx, scene, frame, result: CaseResult) -> None:
     import moderngl
 
     from app.core.precision import TargetFormat
-    from app.gl.modes import ModeName
+    from app.gl.modes import ModeName, set_light_uniforms
     from app.gl.resources import RenderTarget
 
     values = []
@@ -249,9 +249,7 @@ def _check_vertices(ctx, scene, frame, result: CaseResult) -> None:
             target.use_and_clear()
             ctx.enable_only(moderngl.NOTHING)
             mode.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
-            for uniform, value in (("light_direction_object", frame.light_object), ("light_colour", frame.light_colour),
-                                   ("material_colour", frame.material_colour), ("ambient_colour", frame.ambient)):
-                mode.program[uniform].value = tuple(float(c) for c in value)
+            set_light_uniforms(mode.program, frame)
             mode.vao.render(moderngl.POINTS)
             values.append(target.read())
         finally:

@@ -1,11 +1,20 @@
-// Diffuse light from one directional source: C = max(0, N.L) Cl Cd  (Equation 1 of the OIM draft),
-// plus an ambient term Ca Cd. Included by the per-vertex and the per-pixel reference programs, so
-// they differ only in where this is evaluated. The OIM programs never include it: they have no
-// dot product at all.
+// Diffuse light from directional sources: C = sum_i max(0, N.L_i) Cl_i Cd  (Equation 1 of the OIM
+// draft, one term per light, each clamped on its own), plus an ambient term Ca Cd. Included by the
+// per-vertex, the per-pixel reference and the maps-dot programs, so they differ only in where
+// this is evaluated. The OIM programs never include it: they have no dot product at all.
+// MAX_LIGHTS comes from Python (app/core/passes.py).
+uniform vec3 light_directions[MAX_LIGHTS];  // unit, in object space
+uniform vec3 light_colours[MAX_LIGHTS];
+uniform int light_count;
+
 vec3 diffuse_directional(vec3 normal, vec3 light_direction, vec3 light_colour, vec3 material_colour) {
     return max(dot(normal, light_direction), 0.0) * light_colour * material_colour;
 }
 
-vec3 lit_colour(vec3 normal, vec3 light_direction, vec3 light_colour, vec3 material_colour, vec3 ambient_colour) {
-    return ambient_colour * material_colour + diffuse_directional(normal, light_direction, light_colour, material_colour);
+vec3 lit_colour(vec3 normal, vec3 material_colour, vec3 ambient_colour) {
+    vec3 colour = ambient_colour * material_colour;
+    for (int i = 0; i < light_count; ++i) {
+        colour += diffuse_directional(normal, light_directions[i], light_colours[i], material_colour);
+    }
+    return colour;
 }

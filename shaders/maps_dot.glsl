@@ -16,8 +16,6 @@ void main() {
 
 #elif defined FRAGMENT_SHADER
 uniform sampler2D illumination_maps[6];
-uniform vec3 light_direction_object;
-uniform vec3 light_colour;
 uniform vec3 material_colour;
 uniform vec3 ambient_colour;
 in vec2 map_uv;
@@ -26,6 +24,6 @@ void main() {
     vec3 normal = vec3(texture(illumination_maps[0], map_uv).r - texture(illumination_maps[1], map_uv).r,
                        texture(illumination_maps[2], map_uv).r - texture(illumination_maps[3], map_uv).r,
                        texture(illumination_maps[4], map_uv).r - texture(illumination_maps[5], map_uv).r);
-    frag_colour = vec4(lit_colour(normal, light_direction_object, light_colour, material_colour, ambient_colour), 1.0);
+    frag_colour = vec4(lit_colour(normal, material_colour, ambient_colour), 1.0);
 }
 #endif

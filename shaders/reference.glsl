@@ -13,14 +13,12 @@ void main() {
 }
 
 #elif defined FRAGMENT_SHADER
-uniform vec3 light_direction_object;
-uniform vec3 light_colour;
 uniform vec3 material_colour;
 uniform vec3 ambient_colour;
 in vec3 surface_normal;
 out vec4 frag_colour;
 void main() {
     vec3 normal = normalize(surface_normal);
-    frag_colour = vec4(lit_colour(normal, light_direction_object, light_colour, material_colour, ambient_colour), 1.0);
+    frag_colour = vec4(lit_colour(normal, material_colour, ambient_colour), 1.0);
 }
 #endif

@@ -4,8 +4,6 @@
 
 #if defined VERTEX_SHADER
 uniform mat4 model_view_projection;
-uniform vec3 light_direction_object;  // unit, already in object space
-uniform vec3 light_colour;
 uniform vec3 material_colour;
 uniform vec3 ambient_colour;
 in vec3 in_position;
@@ -14,7 +12,7 @@ out vec3 vertex_colour;
 void main() {
     gl_Position = model_view_projection * vec4(in_position, 1.0);
     // Normalised as GL_NORMALIZE did: a subdivided mesh carries interpolated, shorter normals.
-    vertex_colour = lit_colour(normalize(in_normal), light_direction_object, light_colour, material_colour, ambient_colour);
+    vertex_colour = lit_colour(normalize(in_normal), material_colour, ambient_colour);
 }
 
 #elif defined FRAGMENT_SHADER

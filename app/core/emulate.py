@@ -11,7 +11,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from app.core.passes import Blend, PassStep, drawn_passes
+from app.core.passes import Blend, PassStep, drawn_passes, light_groups
 from app.core.precision import PrecisionModel, TargetFormat, quantise_unorm8
 
 
@@ -26,7 +26,7 @@ def pass_colour(step: PassStep, precision: PrecisionModel) -> tuple[float, float
 
 
 def accumulate_passes(
-    plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel
+    plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel, initial: np.ndarray | None = None
 ) -> Iterator[np.ndarray]:
     """Yield the framebuffer (..., 3) after each pass, before any final resolve.
 
@@ -40,7 +40,10 @@ def accumulate_passes(
     shape = texels.shape[1:] + (3,)
     fixed_point = precision.target is TargetFormat.RGBA8
     storage = np.int64 if fixed_point else np.float16 if precision.target is TargetFormat.RGBA16F else np.float32
-    framebuffer = np.zeros(shape, dtype=storage)
+    if initial is None:
+        framebuffer = np.zeros(shape, dtype=storage)
+    else:  # continue from a framebuffer (values as yielded: k/255 for fixed point)
+        framebuffer = np.round(initial * 255).astype(np.int64) if fixed_point else np.asarray(initial).astype(storage)
     for step in drawn_passes(plan):
         texel = 1.0 if step.map_index is None else texels[step.map_index][..., None]
         fragment = texel * np.asarray(pass_colour(step, precision), dtype=np.float32)  # a float uniform
@@ -70,11 +73,29 @@ def resolve(framebuffer: np.ndarray) -> np.ndarray:
 
 
 def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel) -> np.ndarray:
-    """The 8-bit OIM image (..., 3), as floats k/255, that the GPU should produce from these texels."""
-    framebuffer = np.zeros(np.shape(texels)[1:] + (3,))
-    for framebuffer in accumulate_passes(plan, texels, precision):
+    """The 8-bit OIM image (..., 3), as floats k/255, that the GPU should produce from these texels.
+
+    Several lights: each light's passes accumulate in a framebuffer of their own, clamped at 0 on
+    its own, and the results are added (at the target's precision) before the ambient passes.
+    """
+    groups, tail = light_groups(plan)
+    if len(groups) <= 1:
+        return resolve(_last(accumulate_passes(plan, texels, precision), np.zeros(np.shape(texels)[1:] + (3,))))
+    fixed_point = precision.target is TargetFormat.RGBA8
+    total = np.zeros(np.shape(texels)[1:] + (3,))
+    for group in groups:
+        light = np.maximum(_last(accumulate_passes(group, texels, precision), total * 0), 0.0)
+        total = np.clip(total + light, 0.0, 1.0) if fixed_point else (total + light).astype(
+            np.float16 if precision.target is TargetFormat.RGBA16F else np.float32).astype(np.float64)
+    return resolve(_last(accumulate_passes(tail, texels, precision, initial=total), total))
+
+
+def _last(states: Iterator[np.ndarray], empty: np.ndarray) -> np.ndarray:
+    """The framebuffer after the last pass (`empty` when there is none)."""
+    framebuffer = empty
+    for framebuffer in states:
         pass
-    return resolve(framebuffer)
+    return framebuffer
 
 
 def texels_from_normals(normals: np.ndarray, map_dtype: str = "f1") -> np.ndarray:

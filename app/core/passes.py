@@ -40,6 +40,8 @@ class PassOrder(enum.Enum):
 
 
 HALF_LSB = 0.5 / 255  # a pass that cannot add this much to any pixel changes no 8-bit pixel
+MAX_LIGHTS = 4  # shaders get it as a define
+GLOBAL = -1  # PassStep.light of a pass that belongs to no one light (the ambient)
 
 
 @dataclass(frozen=True)
@@ -55,6 +57,7 @@ class PassStep:
     blend: Blend
     reason: str
     skipped: str = ""
+    light: int = 0  # which light's passes this belongs to (each light is clamped on its own); GLOBAL for the ambient
 
     @property
     def map_name(self) -> str:
@@ -80,6 +83,7 @@ def plan_passes(
     map_max: Sequence[float] | None = None,
     ambient: Sequence[float] = (0.0, 0.0, 0.0),
     target_clamps: bool = True,
+    light_index: int = 0,
 ) -> list[PassStep]:
     """The ordered passes that light a surface from `light_dir_object` (object space, unit length).
 
@@ -110,22 +114,53 @@ def plan_passes(
             reason = f"{name}: {verb} {weight:.3f} {MAP_NAMES[index]}"
             if blend is Blend.REVERSE_SUBTRACT and order is PassOrder.ADDITIVE_FIRST:
                 reason += " after the additive passes"
-            group.append(PassStep(index, colour, blend, reason, _skip_reason(colour, index, maxima, map_max is not None)))
+            group.append(PassStep(index, colour, blend, reason, _skip_reason(colour, index, maxima, map_max is not None), light_index))
 
     peak = _additive_peak([step for step in additive if step.drawn], maxima)
     tail: list[PassStep] = []
     if target_clamps and peak > 1.0:
         scale = 1.0 / peak
         additive, subtractive = ([_scaled(step, scale) for step in group] for group in (additive, subtractive))
-        tail = _scale_up_passes(peak)
+        tail = _scale_up_passes(peak, light_index)
     diffuse = additive + subtractive if order is PassOrder.ADDITIVE_FIRST else subtractive + additive
+    return diffuse + tail + ambient_passes(ambient, material_colour, target_clamps)
+
+
+def plan_lights(
+    lights: Sequence[tuple[Sequence[float], Sequence[float]]],
+    material_colour: Sequence[float] = (1.0, 1.0, 1.0),
+    order: PassOrder = PassOrder.ADDITIVE_FIRST,
+    *,
+    map_max: Sequence[float] | None = None,
+    ambient: Sequence[float] = (0.0, 0.0, 0.0),
+    target_clamps: bool = True,
+) -> list[PassStep]:
+    """The passes of several lights, (direction in object space, colour) each, then the ambient.
+
+    Each light's diffuse term must be clamped on its own (max(0, L1.N) + max(0, L2.N) is not
+    max(0, L1.N + L2.N)); a single fixed-point framebuffer cannot clamp between lights, so the
+    executors accumulate each light's passes (marked by PassStep.light) apart and add the results.
+    """
+    if not 1 <= len(lights) <= MAX_LIGHTS:
+        raise ValueError(f"from 1 to {MAX_LIGHTS} lights, got {len(lights)}")
+    steps: list[PassStep] = []
+    for index, (direction, colour) in enumerate(lights):
+        steps += plan_passes(direction, colour, material_colour, order, map_max=map_max, target_clamps=target_clamps, light_index=index)
+    return steps + ambient_passes(ambient, material_colour, target_clamps)
+
+
+def ambient_passes(ambient: Sequence[float], material_colour: Sequence[float], target_clamps: bool) -> list[PassStep]:
+    """Ca Cd, after every diffuse pass; on a float target behind a clamp of the diffuse sum at 0."""
     ambient_colour = tuple(float(a) * float(cd) for a, cd in zip(ambient, material_colour))
-    if any(c > 0 for c in ambient_colour):
-        if not target_clamps:  # a float target still holds L.N < 0 where the light is behind
-            tail.append(PassStep(None, (0.0, 0.0, 0.0), Blend.CLAMP, "max(0, framebuffer): a float target does not clamp, "
-                                 "and the ambient must not be added to a negative diffuse term"))
-        tail.append(PassStep(None, ambient_colour, Blend.ADD, "ambient Ca Cd, after the subtractive passes so they cannot eat into it"))
-    return diffuse + tail
+    if not any(c > 0 for c in ambient_colour):
+        return []
+    steps = []
+    if not target_clamps:  # a float target still holds L.N < 0 where the light is behind
+        steps.append(PassStep(None, (0.0, 0.0, 0.0), Blend.CLAMP, "max(0, framebuffer): a float target does not clamp, "
+                              "and the ambient must not be added to a negative diffuse term", light=GLOBAL))
+    steps.append(PassStep(None, ambient_colour, Blend.ADD, "ambient Ca Cd, after the subtractive passes so they cannot eat into it",
+                          light=GLOBAL))
+    return steps
 
 
 def _additive_peak(additive: list[PassStep], maxima: Sequence[float]) -> float:
@@ -155,17 +190,17 @@ def _skip_reason(colour: RGB, map_index: int, maxima: Sequence[float], known: bo
 
 def _scaled(step: PassStep, scale: float) -> PassStep:
     colour: RGB = tuple(c * scale for c in step.colour)  # type: ignore[assignment]
-    return PassStep(step.map_index, colour, step.blend, step.reason + f", scaled by {scale:.3f} against saturation", step.skipped)
+    return PassStep(step.map_index, colour, step.blend, step.reason + f", scaled by {scale:.3f} against saturation", step.skipped, step.light)
 
 
-def _scale_up_passes(factor: float) -> list[PassStep]:
+def _scale_up_passes(factor: float, light_index: int = 0) -> list[PassStep]:
     """Passes multiplying the framebuffer by `factor` in total, each by (1 + c) with c <= 1."""
     steps = []
     remaining = factor
     while remaining > 1.0 + 1e-9:
         step_factor = min(2.0, remaining)
         steps.append(PassStep(None, (step_factor - 1.0,) * 3, Blend.SCALE_UP,
-                              f"scale the framebuffer by {step_factor:.3f} (the additive sum peaked at {factor:.3f} > 1)"))
+                              f"scale the framebuffer by {step_factor:.3f} (the additive sum peaked at {factor:.3f} > 1)", light=light_index))
         remaining /= step_factor
     return steps
 
@@ -187,3 +222,10 @@ def apply_user_choices(plan: Sequence[PassStep], turned_off: set[int] = frozense
         return steps
     last = drawn[shown - 1]
     return steps[: last + 1] + [replace(step, skipped=step.skipped or "after the pass shown") for step in steps[last + 1:]]
+
+
+def light_groups(plan: Sequence[PassStep]) -> tuple[list[list[PassStep]], list[PassStep]]:
+    """The drawn passes of each light, in order of light, and the global ones (ambient) after them."""
+    lights = sorted({step.light for step in plan if step.drawn and step.light != GLOBAL})
+    groups = [[step for step in plan if step.drawn and step.light == light] for light in lights]
+    return groups, [step for step in plan if step.drawn and step.light == GLOBAL]

@@ -10,14 +10,14 @@ contains no dot product.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from pyglm import glm
 import moderngl
 import numpy as np
 
 from app.core.emulate import pass_colour
-from app.core.passes import Blend, PassStep, drawn_passes
+from app.core.passes import MAX_LIGHTS, Blend, PassStep, drawn_passes, light_groups
 from app.core.precision import PRECISIONS, PrecisionModel, TargetFormat
 from app.gl.bake import IlluminationTextures
 from app.gl.programs import load_program
@@ -49,6 +49,11 @@ class Frame:
     plan: tuple[PassStep, ...] = ()  # the OIM passes (a prefix of the plan shows pass k of n)
     precision: PrecisionModel = field(default_factory=lambda: PRECISIONS["8bit"])
     ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    lights: tuple = ()  # every light as (direction in object space, colour); empty: just the one above
+
+    @property
+    def all_lights(self) -> tuple:
+        return self.lights or ((self.light_object, self.light_colour),)
 
 
 class RenderMode:
@@ -77,10 +82,7 @@ class _LitMode(RenderMode):
         self.ctx.depth_func = "<"
         self.bind_extra()
         self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
-        self.program["light_direction_object"].value = frame.light_object
-        self.program["light_colour"].value = tuple(frame.light_colour)
-        self.program["material_colour"].value = tuple(frame.material_colour)
-        self.program["ambient_colour"].value = tuple(frame.ambient)
+        set_light_uniforms(self.program, frame)
         self.vao.render(moderngl.TRIANGLES)
 
     def bind_extra(self) -> None:
@@ -88,6 +90,17 @@ class _LitMode(RenderMode):
 
     def release(self) -> None:
         self.program.release()
+
+
+def set_light_uniforms(program: moderngl.Program, frame: Frame) -> None:
+    """The lights (padded to MAX_LIGHTS: GL wants the whole array), material and ambient of a lit program."""
+    lights = frame.all_lights
+    padding = [(0.0, 0.0, 0.0)] * (MAX_LIGHTS - len(lights))
+    program["light_directions"].value = [tuple(direction) for direction, _ in lights] + padding
+    program["light_colours"].value = [tuple(colour) for _, colour in lights] + padding
+    program["light_count"].value = len(lights)
+    program["material_colour"].value = tuple(frame.material_colour)
+    program["ambient_colour"].value = tuple(frame.ambient)
 
 
 class PerVertexMode(_LitMode):
@@ -111,8 +124,20 @@ class FloatResolve:
     def __call__(self, source: RenderTarget, target: RenderTarget) -> None:
         target.use_and_clear()
         self.ctx.enable_only(moderngl.NOTHING)
+        self._draw(source, 1.0)
+
+    def add_clamped_at_zero(self, source: RenderTarget, target: RenderTarget) -> None:
+        """target += max(0, source): one light's result into the sum of the lights."""
+        target.framebuffer.use()
+        self.ctx.enable_only(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.ONE, moderngl.ONE
+        self.ctx.blend_equation = moderngl.FUNC_ADD
+        self._draw(source, 65504.0)  # the largest half float: no ceiling
+
+    def _draw(self, source: RenderTarget, ceiling: float) -> None:
         source.colour[0].use(0)
         self.program["source"].value = 0
+        self.program["ceiling"].value = ceiling
         self.vao.render(moderngl.TRIANGLES, vertices=3)
 
     def release(self) -> None:
@@ -189,14 +214,38 @@ class OimMode(RenderMode):
 
     def render(self, frame: Frame, target: RenderTarget) -> None:
         fmt = frame.precision.target
-        if fmt is TargetFormat.RGBA8:  # fixed point: the framebuffer itself clamps, nothing to resolve
-            self.draw_passes(frame, target)
-            return
-        self.float_target = matching_target(self.ctx, self.float_target, fmt, target.size)
-        self.draw_passes(frame, self.float_target)
-        self.resolve(self.float_target, target)
+        accumulation = target
+        if fmt is not TargetFormat.RGBA8:  # fixed point clamps by itself; a float target is resolved
+            accumulation = self.float_target = matching_target(self.ctx, self.float_target, fmt, target.size)
+        groups, tail = light_groups(frame.plan)
+        if len(groups) <= 1:
+            self.draw_passes(frame, accumulation)
+        else:
+            self._draw_lights_apart(frame, groups, tail, accumulation)
+        if accumulation is not target:
+            self.resolve(accumulation, target)
 
-    def draw_passes(self, frame: Frame, target: RenderTarget) -> None:
+    def _draw_lights_apart(self, frame: Frame, groups, tail, accumulation: RenderTarget) -> None:
+        """Each light's passes into a target of their own, each added clamped at 0, then the ambient."""
+        self.light_target = matching_target(self.ctx, getattr(self, "light_target", None), accumulation.format, accumulation.size)
+        accumulation.use_and_clear()
+        self._lay_depth(frame, accumulation)
+        for group in groups:
+            self.draw_passes(replace(frame, plan=tuple(group)), self.light_target)
+            self.resolve.add_clamped_at_zero(self.light_target, accumulation)
+        if tail:
+            self.draw_passes(replace(frame, plan=tuple(tail)), accumulation, clear=False)
+
+    def _lay_depth(self, frame: Frame, target: RenderTarget) -> None:
+        ctx = self.ctx
+        ctx.enable_only(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
+        target.framebuffer.color_mask = (False, False, False, False)
+        self.vao.render(moderngl.TRIANGLES)
+        target.framebuffer.color_mask = (True, True, True, True)
+
+    def draw_passes(self, frame: Frame, target: RenderTarget, clear: bool = True) -> None:
         """The multipass loop. The first pass lays depth with LESS; the rest use LEQUAL, depth writes off.
 
         A first additive pass is drawn with blending off: on the cleared (zero) framebuffer that
@@ -205,19 +254,23 @@ class OimMode(RenderMode):
         depth-only pass lays depth first.
         """
         ctx = self.ctx
-        target.use_and_clear()
+        if clear:
+            target.use_and_clear()
+        else:  # adding to a framebuffer whose depth is laid: every pass blends, with LEQUAL
+            target.framebuffer.use()
+            target.framebuffer.depth_mask = False
         ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
         self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
         self.program["illumination_map"].value = 0
         passes = drawn_passes(frame.plan)
-        if passes and passes[0].blend is not Blend.ADD:
+        if clear and passes and passes[0].blend is not Blend.ADD:
             ctx.depth_func = "<"
             target.framebuffer.color_mask = (False, False, False, False)
             self.vao.render(moderngl.TRIANGLES)
             target.framebuffer.color_mask = (True, True, True, True)
             target.framebuffer.depth_mask = False
         for index, step in enumerate(passes):
-            lays_depth = index == 0 and step.blend is Blend.ADD
+            lays_depth = clear and index == 0 and step.blend is Blend.ADD
             ctx.depth_func = "<" if lays_depth else "<="
             target.framebuffer.depth_mask = lays_depth
             if lays_depth:
@@ -236,5 +289,6 @@ class OimMode(RenderMode):
 
     def release(self) -> None:
         self.program.release()
-        if self.float_target is not None:
-            self.float_target.release()
+        for target in (self.float_target, getattr(self, "light_target", None)):
+            if target is not None:
+                target.release()

@@ -25,8 +25,11 @@ def shader_source(name: str) -> str:
 
 
 def stage_source(name: str, stage: str, defines: dict[str, object] | None = None) -> str:
+    from app.core.passes import MAX_LIGHTS
+
     version, _, body = shader_source(name).partition("\n")
-    lines = [version, f"#define {stage}"] + [f"#define {key} {value}" for key, value in (defines or {}).items()]
+    every = {"MAX_LIGHTS": MAX_LIGHTS, **(defines or {})}  # constants Python and every shader share
+    lines = [version, f"#define {stage}"] + [f"#define {key} {value}" for key, value in every.items()]
     return "\n".join(lines) + "\n" + body
 
 

@@ -13,7 +13,7 @@ from pyglm import glm
 from app.core.camera import OrbitCamera
 from app.core.light import light_to_object
 from app.core.model import Model
-from app.core.passes import PassOrder, plan_passes
+from app.core.passes import PassOrder, plan_lights
 from app.core.precision import PrecisionModel, TargetFormat
 from app.gl.bake import Filtering, IlluminationTextures, OimMaps
 from app.gl.modes import MAPS_DOT, FloatResolve, Frame, MapsDotMode, ModeName, OimMode, PerVertexMode, ReferenceMode, RenderMode
@@ -36,6 +36,11 @@ class Lighting:
     order: PassOrder = PassOrder.ADDITIVE_FIRST
     ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
     skip_passes: bool = True  # drop passes that cannot change an 8-bit pixel
+    extra_lights: tuple = ()  # more lights, (direction in world space, colour) each: up to MAX_LIGHTS in all
+
+    @property
+    def lights(self) -> tuple:
+        return ((self.direction_world, self.colour),) + tuple(self.extra_lights)
 
 
 class _LazyModes:
@@ -90,13 +95,13 @@ class SceneRenderer:
 
     def frame(self, camera: OrbitCamera, lighting: Lighting) -> Frame:
         """Bring the light into object space once, plan the passes once; every mode shares the result."""
-        light_object = tuple(glm.normalize(self._world_to_object * glm.vec3(light_to_object(lighting.direction_world))))
-        plan = plan_passes(light_object, lighting.colour, lighting.material, order=lighting.order,
-                           map_max=self.textures.map_max if lighting.skip_passes else None,
+        lights = tuple((tuple(glm.normalize(self._world_to_object * glm.vec3(light_to_object(direction)))), tuple(colour))
+                       for direction, colour in lighting.lights)
+        plan = plan_lights(lights, lighting.material, lighting.order, map_max=self.textures.map_max if lighting.skip_passes else None,
                            ambient=lighting.ambient, target_clamps=self.precision.target.clamps)
         width, height = self.size
-        return Frame(camera.model_view_projection(width / height) * self.model_matrix, light_object, lighting.colour,
-                     lighting.material, tuple(plan), self.precision, lighting.ambient)
+        return Frame(camera.model_view_projection(width / height) * self.model_matrix, lights[0][0], lights[0][1],
+                     lighting.material, tuple(plan), self.precision, lighting.ambient, lights)
 
     def render(self, name: ModeName, frame: Frame) -> RenderTarget:
         self.ctx.viewport = (0, 0, *self.size)
