@@ -90,6 +90,10 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--intensity", type=float, default=1.0, help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation")
     shot.add_argument("--ambient", type=_floats(3, "--ambient"), default=(0.0, 0.0, 0.0), metavar="R,G,B",
                       help="ambient light Ca, added as Ca Cd after the subtractive passes (default 0,0,0)")
+    shot.add_argument("--colour-texture", action="store_true",
+                      help="the original's eighth pass: multiply by the model's base-colour texture (a procedural one if it has none)")
+    shot.add_argument("--ambient-first", action="store_true",
+                      help="the original's pass order, ambient first: shows how the subtractive passes eat into it")
     shot.add_argument("--no-skip", action="store_true", help="draw every pass, even those that cannot change an 8-bit pixel")
     shot.add_argument("--mode", choices=MODES, default="all", help="which render to write to --out (default all, side by side)")
     shot.add_argument("--size", type=_image_size, default=(800, 800), metavar="WxH", help="image size (default 800x800)")
@@ -180,7 +184,8 @@ def _shot(args: argparse.Namespace) -> int:
     options = ShotOptions(
         model=args.model,
         lighting=Lighting(lights[0][0], lights[0][1], args.material_colour, PassOrder(args.order),
-                          ambient=args.ambient, skip_passes=not args.no_skip, extra_lights=tuple(lights[1:])),
+                          ambient=args.ambient, skip_passes=not args.no_skip, extra_lights=tuple(lights[1:]),
+                          colour_texture=args.colour_texture, ambient_first=args.ambient_first),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,

@@ -33,7 +33,7 @@ def resolve_model_path(path: str | None) -> Path:
     return Path(path) if path else bundled_model(DEFAULT_MODEL)
 
 
-PREPARED_FORMAT = 1  # bump when loading or unwrapping changes what a cached model holds
+PREPARED_FORMAT = 2  # bump when loading or unwrapping changes what a cached model holds
 
 
 def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
@@ -59,6 +59,8 @@ def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
     model, atlas = prepare_atlas(model, timeout_s=unwrap_timeout_s)
     if key is not None and atlas.final:
         high = {} if source is None else {"high_positions": source.positions, "high_normals": source.normals, "high_faces": source.faces}
+        if model.base_colour is not None:
+            high |= {"base_colour": model.base_colour, "texture_uvs": model.texture_uvs}
         write_entry(key, positions=model.positions, normals=model.normals, faces=model.faces, uvs=model.uvs,
                     source_path=np.str_(model.path), normals_source=np.str_(model.normals_source),
                     removed=np.array([model.degenerate_faces_removed, model.duplicate_faces_removed]),
@@ -101,7 +103,7 @@ def _valid_prepared(entry) -> bool:
 def _prepared_from_entry(entry, seconds: float) -> PreparedModel:
     degenerate, duplicate = (int(n) for n in entry["removed"])
     model = Model(str(entry["source_path"]), entry["positions"], entry["normals"], entry["faces"], entry["uvs"],
-                  str(entry["normals_source"]), degenerate, duplicate)
+                  str(entry["normals_source"]), degenerate, duplicate, entry.get("base_colour"), entry.get("texture_uvs"))
     atlas = AtlasInfo(str(entry["atlas_source"]), str(entry["atlas_note"]), 0.0, True, float(entry["gutter_uv"]))
     source = None
     if "high_positions" in entry:

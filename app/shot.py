@@ -183,7 +183,7 @@ def _contact_sheet(frame: Frame, pass_images: list[np.ndarray]) -> np.ndarray:
     tiles = []
     drawn = drawn_passes(frame.plan)
     for index, (step, image) in enumerate(zip(drawn, pass_images), start=1):
-        sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max 0,"}[step.blend]
+        sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max 0,", Blend.MODULATE: "x"}[step.blend]
         colour = ", ".join(f"{c:.3f}" for c in step.colour)
         tiles.append((to_uint8(image), [f"after pass {index} of {len(drawn)}: {sign} {step.map_name}",
                                         f"colour ({colour})", f"blend {step.blend.value}"]))

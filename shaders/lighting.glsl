@@ -18,3 +18,11 @@ vec3 lit_colour(vec3 normal, vec3 material_colour, vec3 ambient_colour) {
     }
     return colour;
 }
+
+// The material's base-colour texture, multiplied in last (the original's eighth pass), or white.
+uniform sampler2D base_colour;
+uniform bool use_base_colour;
+
+vec3 base_colour_at(vec2 texture_uv) {
+    return use_base_colour ? texture(base_colour, texture_uv).rgb : vec3(1.0);
+}

@@ -24,6 +24,6 @@ void main() {
     vec3 normal = vec3(texture(illumination_maps[0], map_uv).r - texture(illumination_maps[1], map_uv).r,
                        texture(illumination_maps[2], map_uv).r - texture(illumination_maps[3], map_uv).r,
                        texture(illumination_maps[4], map_uv).r - texture(illumination_maps[5], map_uv).r);
-    frag_colour = vec4(lit_colour(normal, material_colour, ambient_colour), 1.0);
+    frag_colour = vec4(lit_colour(normal, material_colour, ambient_colour), 1.0);  // no base colour: the maps alone
 }
 #endif

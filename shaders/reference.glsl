@@ -6,19 +6,23 @@
 uniform mat4 model_view_projection;
 in vec3 in_position;
 in vec3 in_normal;
+in vec2 in_texture_uv;
 out vec3 surface_normal;
+out vec2 texture_uv;
 void main() {
     gl_Position = model_view_projection * vec4(in_position, 1.0);
     surface_normal = in_normal;
+    texture_uv = in_texture_uv;
 }
 
 #elif defined FRAGMENT_SHADER
 uniform vec3 material_colour;
 uniform vec3 ambient_colour;
 in vec3 surface_normal;
+in vec2 texture_uv;
 out vec4 frag_colour;
 void main() {
     vec3 normal = normalize(surface_normal);
-    frag_colour = vec4(lit_colour(normal, material_colour, ambient_colour), 1.0);
+    frag_colour = vec4(lit_colour(normal, material_colour, ambient_colour) * base_colour_at(texture_uv), 1.0);
 }
 #endif

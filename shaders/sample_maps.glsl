@@ -6,18 +6,25 @@
 uniform mat4 model_view_projection;
 in vec3 in_position;
 in vec2 in_uv;
+in vec2 in_texture_uv;
 out vec2 map_uv;
+out vec2 texture_uv;
 void main() {
     gl_Position = model_view_projection * vec4(in_position, 1.0);
     map_uv = in_uv;
+    texture_uv = in_texture_uv;
 }
 
 #elif defined FRAGMENT_SHADER
 uniform sampler2D illumination_maps[6];
+uniform sampler2D base_colour;
 in vec2 map_uv;
+in vec2 texture_uv;
 layout(location = 0) out vec4 maps_0123;
 layout(location = 1) out vec4 maps_45;
+layout(location = 2) out vec4 base_colour_texel;
 void main() {
+    base_colour_texel = texture(base_colour, texture_uv);
     maps_0123 = vec4(texture(illumination_maps[0], map_uv).r, texture(illumination_maps[1], map_uv).r,
                      texture(illumination_maps[2], map_uv).r, texture(illumination_maps[3], map_uv).r);
     maps_45 = vec4(texture(illumination_maps[4], map_uv).r, texture(illumination_maps[5], map_uv).r, 0.0, 1.0);

@@ -8,17 +8,22 @@ uniform vec3 material_colour;
 uniform vec3 ambient_colour;
 in vec3 in_position;
 in vec3 in_normal;
+in vec2 in_texture_uv;
 out vec3 vertex_colour;
+out vec2 texture_uv;
 void main() {
     gl_Position = model_view_projection * vec4(in_position, 1.0);
+    texture_uv = in_texture_uv;
     // Normalised as GL_NORMALIZE did: a subdivided mesh carries interpolated, shorter normals.
     vertex_colour = lit_colour(normalize(in_normal), material_colour, ambient_colour);
 }
 
 #elif defined FRAGMENT_SHADER
 in vec3 vertex_colour;
+in vec2 texture_uv;
 out vec4 frag_colour;
 void main() {
-    frag_colour = vec4(vertex_colour, 1.0);
+    // GL_MODULATE: the interpolated colour times the base-colour texture, when there is one.
+    frag_colour = vec4(vertex_colour * base_colour_at(texture_uv), 1.0);
 }
 #endif

@@ -30,7 +30,8 @@ def accumulate_passes(
 ) -> Iterator[np.ndarray]:
     """Yield the framebuffer (..., 3) after each pass, before any final resolve.
 
-    texels: (6, ...) float, the value each pixel samples from Nx+, Nx-, Ny+, Ny-, Nz+, Nz-.
+    texels: (6, ...) float, the value each pixel samples from Nx+, Nx-, Ny+, Ny-, Nz+, Nz-, and
+    optionally (9, ...) with the base-colour texture's R, G, B after them (for the MODULATE pass).
     Skipped steps are not drawn; a step without a map reads 1 (a constant colour).
     RGBA8: the fragment is rounded to 8 bits and the blend result clamped to [0, 1] (kept in integer
     LSB, so no float drift). Float targets: the fragment and the blend result are rounded to the
@@ -45,14 +46,19 @@ def accumulate_passes(
     else:  # continue from a framebuffer (values as yielded: k/255 for fixed point)
         framebuffer = np.round(initial * 255).astype(np.int64) if fixed_point else np.asarray(initial).astype(storage)
     for step in drawn_passes(plan):
-        texel = 1.0 if step.map_index is None else texels[step.map_index][..., None]
+        if step.blend is Blend.MODULATE:
+            texel = np.moveaxis(texels[6:9], 0, -1) if len(texels) >= 9 else 1.0
+        else:
+            texel = 1.0 if step.map_index is None else texels[step.map_index][..., None]
         fragment = texel * np.asarray(pass_colour(step, precision), dtype=np.float32)  # a float uniform
         with np.errstate(under="ignore"):  # tiny values become half-float subnormals, on the GPU too
             if fixed_point:
                 fragment = np.round(fragment * 255.0).astype(np.int64)
                 if step.blend is Blend.SCALE_UP:  # DST_COLOR, ONE: d + round(s d)
                     fragment = np.round(fragment * framebuffer / 255.0).astype(np.int64)
-                if step.blend is Blend.CLAMP:
+                if step.blend is Blend.MODULATE:  # DST_COLOR, ZERO: round(s d)
+                    framebuffer = np.round(fragment * framebuffer / 255.0).astype(np.int64)
+                elif step.blend is Blend.CLAMP:
                     framebuffer = np.maximum(framebuffer, fragment)
                 else:
                     framebuffer = np.clip(framebuffer + step.blend.sign * fragment, 0, 255)
@@ -60,7 +66,9 @@ def accumulate_passes(
                 fragment = fragment.astype(storage)
                 if step.blend is Blend.SCALE_UP:
                     fragment = (fragment.astype(np.float64) * framebuffer).astype(storage)
-                if step.blend is Blend.CLAMP:
+                if step.blend is Blend.MODULATE:
+                    framebuffer = (fragment.astype(np.float64) * framebuffer).astype(storage)
+                elif step.blend is Blend.CLAMP:
                     framebuffer = np.maximum(framebuffer, fragment)
                 else:
                     framebuffer = (framebuffer.astype(np.float64) + step.blend.sign * fragment).astype(storage)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import logging
 import os
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +38,10 @@ class Model:
     normals_source: str  # "file" or "computed (angle-weighted)"
     degenerate_faces_removed: int = 0
     duplicate_faces_removed: int = 0
+    # The material's base colour: an (H, W, 3) uint8 image, top row first, read with texture_uvs
+    # (V, 2), which stay the file's UVs when the atlas for the maps is a new unwrap.
+    base_colour: np.ndarray | None = field(default=None, repr=False, compare=False)
+    texture_uvs: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     @property
     def name(self) -> str:
@@ -55,6 +59,7 @@ class Model:
             normals=self.normals[vertex_map],
             faces=np.ascontiguousarray(faces, dtype=np.uint32),
             uvs=np.ascontiguousarray(uvs, dtype=np.float32),
+            texture_uvs=None if self.texture_uvs is None else self.texture_uvs[vertex_map],
         )
 
 
@@ -62,10 +67,13 @@ def load_model(path: str | os.PathLike, max_faces: int = DEFAULT_MAX_FACES) -> M
     """Read any format trimesh reads, flatten its scene, validate, compute missing normals, normalise."""
     path = Path(path)
     _check_readable(path)
-    positions, faces, normals, uvs = _read_scene(path)
+    positions, faces, normals, uvs, base_colour = _read_scene(path)
     if len(faces) > max_faces:
         raise OimError(f"{path}: {len(faces):,} faces is more than the limit of {max_faces:,} (raise it with --max-faces)")
-    return build_model(str(path), positions, faces, normals, uvs)
+    model = build_model(str(path), positions, faces, normals, uvs)
+    if base_colour is not None and model.uvs is not None:
+        model = replace(model, base_colour=base_colour, texture_uvs=model.uvs)
+    return model
 
 
 def build_model(
@@ -165,7 +173,7 @@ def _check_readable(path: Path) -> None:
         raise OimError(f"{path}: the file is empty")
 
 
-def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
     """Flatten every mesh of the file's scene graph into one set of arrays, transforms applied."""
     import trimesh  # heavy: only when a file is actually loaded
 
@@ -184,6 +192,7 @@ def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, 
         raise OimError(f"{path}: not a valid .{file_type} file ({_describe(error)})") from None
 
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]] = []
+    images = []
     points = 0
     for node in scene.graph.nodes_geometry:
         transform, geometry_name = scene.graph[node]
@@ -200,6 +209,11 @@ def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, 
         uv = getattr(geometry.visual, "uv", None)
         uv = None if uv is None or len(uv) != len(vertices) else np.asarray(uv, dtype=np.float64)
         parts.append((positions, np.asarray(faces, dtype=np.int64), normals, uv))
+        material = getattr(geometry.visual, "material", None)
+        image = getattr(material, "baseColorTexture", None) or getattr(material, "image", None)
+        images.append(None if image is None else id(image))
+        if image is not None and len(images) == 1:
+            first_image = image
     if not parts:
         raise OimError(f"{path}: no faces (a point cloud of {points:,} points cannot be lit)")
 
@@ -210,7 +224,11 @@ def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, 
     uvs = np.concatenate([p[3] for p in parts]) if all(p[3] is not None for p in parts) else None
     if not positions.any() and _mentions_draco(path):
         raise OimError(f"{path}: {_zero_geometry_hint(path)}")
-    return positions, faces, normals, uvs
+    # One base-colour texture for the whole model (several different ones are not combined).
+    base_colour = None
+    if uvs is not None and images and images[0] is not None and len(set(images)) == 1:
+        base_colour = np.asarray(first_image.convert("RGB"), dtype=np.uint8)
+    return positions, faces, normals, uvs, base_colour
 
 
 def _to_unit_sphere(positions: np.ndarray, path: str) -> np.ndarray:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 AXES = "xyz"
@@ -28,6 +28,7 @@ class Blend(enum.Enum):
     REVERSE_SUBTRACT = "reverse-subtract"  # ONE, ONE, FUNC_REVERSE_SUBTRACT: framebuffer - fragment
     SCALE_UP = "scale-up"  # DST_COLOR, ONE, FUNC_ADD: framebuffer * (1 + fragment)
     CLAMP = "clamp-at-zero"  # FUNC_MAX with a black fragment: max(0, framebuffer)
+    MODULATE = "multiply"  # DST_COLOR, ZERO: framebuffer * fragment (the base-colour texture)
 
     @property
     def sign(self) -> int:
@@ -63,7 +64,7 @@ class PassStep:
     def map_name(self) -> str:
         if self.map_index is not None:
             return MAP_NAMES[self.map_index]
-        return {Blend.SCALE_UP: "scale", Blend.CLAMP: "clamp"}.get(self.blend, "ambient")
+        return {Blend.SCALE_UP: "scale", Blend.CLAMP: "clamp", Blend.MODULATE: "base colour"}.get(self.blend, "ambient")
 
     @property
     def drawn(self) -> bool:
@@ -134,8 +135,15 @@ def plan_lights(
     map_max: Sequence[float] | None = None,
     ambient: Sequence[float] = (0.0, 0.0, 0.0),
     target_clamps: bool = True,
+    colour_texture: bool = False,
+    ambient_first: bool = False,
 ) -> list[PassStep]:
     """The passes of several lights, (direction in object space, colour) each, then the ambient.
+
+    colour_texture: end with the original's eighth pass, the framebuffer times the base-colour
+    texture (DST_COLOR, ZERO). ambient_first: the original's order, ambient before the diffuse passes
+    (it laid depth); the subtractive passes then eat into it, max(0, A + L.N) instead of
+    A + max(0, L.N): kept to show what that costs.
 
     Each light's diffuse term must be clamped on its own (max(0, L1.N) + max(0, L2.N) is not
     max(0, L1.N + L2.N)); a single fixed-point framebuffer cannot clamp between lights, so the
@@ -146,7 +154,17 @@ def plan_lights(
     steps: list[PassStep] = []
     for index, (direction, colour) in enumerate(lights):
         steps += plan_passes(direction, colour, material_colour, order, map_max=map_max, target_clamps=target_clamps, light_index=index)
-    return steps + ambient_passes(ambient, material_colour, target_clamps)
+    ambient_steps = ambient_passes(ambient, material_colour, target_clamps)
+    if ambient_first:
+        ambient_steps = [replace(step, reason="ambient Ca Cd first, as the original did (it laid depth)")
+                         for step in ambient_steps if step.blend is Blend.ADD]
+        steps = ambient_steps + steps
+    else:
+        steps += ambient_steps
+    if colour_texture:
+        steps.append(PassStep(None, (1.0, 1.0, 1.0), Blend.MODULATE, "times the base-colour texture (the original's eighth pass)",
+                              light=GLOBAL))
+    return steps
 
 
 def ambient_passes(ambient: Sequence[float], material_colour: Sequence[float], target_clamps: bool) -> list[PassStep]:
@@ -210,8 +228,6 @@ def apply_user_choices(plan: Sequence[PassStep], turned_off: set[int] = frozense
 
     `turned_off` holds indices into the plan; `shown` counts drawn passes ("after pass k of n").
     """
-    from dataclasses import replace
-
     steps = [replace(step, skipped="turned off") if index in turned_off and step.drawn else step for index, step in enumerate(plan)]
     if shown is None:
         return steps
@@ -225,7 +241,7 @@ def apply_user_choices(plan: Sequence[PassStep], turned_off: set[int] = frozense
 
 
 def light_groups(plan: Sequence[PassStep]) -> tuple[list[list[PassStep]], list[PassStep]]:
-    """The drawn passes of each light, in order of light, and the global ones (ambient) after them."""
+    """The drawn passes of each light, in order of light, and the global ones (ambient, base colour)."""
     lights = sorted({step.light for step in plan if step.drawn and step.light != GLOBAL})
     groups = [[step for step in plan if step.drawn and step.light == light] for light in lights]
     return groups, [step for step in plan if step.drawn and step.light == GLOBAL]

@@ -266,6 +266,7 @@ class IlluminationTextures:
                 texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
             self.textures.append(texture)
         self.white = ctx.texture((1, 1), 1, b"\xff", dtype="f1")
+        self.white.swizzle = "RRR1"  # the pass shader reads .rgb
 
     @property
     def map_max(self) -> tuple[float, ...]:

@@ -50,6 +50,7 @@ class Frame:
     precision: PrecisionModel = field(default_factory=lambda: PRECISIONS["8bit"])
     ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
     lights: tuple = ()  # every light as (direction in object space, colour); empty: just the one above
+    base_colour: bool = False  # multiply by the base-colour texture (the original's eighth pass)
 
     @property
     def all_lights(self) -> tuple:
@@ -71,16 +72,19 @@ class _LitMode(RenderMode):
 
     program_file: str
 
-    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh):
+    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, base_colour: moderngl.Texture | None = None):
         self.ctx = ctx
         self.program = load_program(ctx, self.program_file)
         self.vao = mesh.vertex_array(self.program)
+        self.base_colour = base_colour
 
     def draw(self, frame: Frame, target: RenderTarget) -> None:
         target.use_and_clear()
         self.ctx.enable_only(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "<"
         self.bind_extra()
+        if self.base_colour is not None:
+            self.base_colour.use(BASE_COLOUR_UNIT)
         self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
         set_light_uniforms(self.program, frame)
         self.vao.render(moderngl.TRIANGLES)
@@ -101,6 +105,12 @@ def set_light_uniforms(program: moderngl.Program, frame: Frame) -> None:
     program["light_count"].value = len(lights)
     program["material_colour"].value = tuple(frame.material_colour)
     program["ambient_colour"].value = tuple(frame.ambient)
+    if "use_base_colour" in program:
+        program["use_base_colour"].value = frame.base_colour
+        program["base_colour"].value = BASE_COLOUR_UNIT
+
+
+BASE_COLOUR_UNIT = 7  # the texture unit of the base colour in the lit programs
 
 
 class PerVertexMode(_LitMode):
@@ -160,8 +170,8 @@ class ReferenceMode(_LitMode):
     name = ModeName.REFERENCE
     program_file = "reference.glsl"
 
-    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, resolve: FloatResolve):
-        super().__init__(ctx, mesh)
+    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, resolve: FloatResolve, base_colour: moderngl.Texture | None = None):
+        super().__init__(ctx, mesh, base_colour)
         self.resolve = resolve
         self.float_target: RenderTarget | None = None
 
@@ -181,6 +191,7 @@ BLEND_FUNCTIONS = {
     Blend.REVERSE_SUBTRACT: (moderngl.ONE, moderngl.ONE),
     Blend.SCALE_UP: (moderngl.DST_COLOR, moderngl.ONE),  # framebuffer * fragment + framebuffer
     Blend.CLAMP: (moderngl.ONE, moderngl.ONE),  # FUNC_MAX ignores the factors
+    Blend.MODULATE: (moderngl.DST_COLOR, moderngl.ZERO),  # framebuffer * fragment
 }
 BLEND_EQUATIONS = {Blend.REVERSE_SUBTRACT: moderngl.FUNC_REVERSE_SUBTRACT, Blend.CLAMP: moderngl.MAX}
 
@@ -206,8 +217,9 @@ class OimMode(RenderMode):
 
     name = ModeName.OIM
 
-    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, maps: IlluminationTextures, resolve: FloatResolve):
-        self.ctx, self.maps, self.resolve = ctx, maps, resolve
+    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, maps: IlluminationTextures, resolve: FloatResolve,
+                 base_colour: moderngl.Texture | None = None):
+        self.ctx, self.maps, self.resolve, self.base_colour = ctx, maps, resolve, base_colour
         self.program = load_program(ctx, "oim_pass.glsl")
         self.vao = mesh.vertex_array(self.program)
         self.float_target: RenderTarget | None = None
@@ -281,7 +293,12 @@ class OimMode(RenderMode):
                 ctx.blend_equation = BLEND_EQUATIONS.get(step.blend, moderngl.FUNC_ADD)
             self.program["pass_colour"].value = pass_colour(step, frame.precision)
             # A pass without a map (ambient, scale-up) reads a white texel: still texture x colour.
-            (self.maps.white if step.map_index is None else self.maps.textures[step.map_index]).use(0)
+            if step.blend is Blend.MODULATE:
+                texture = self.base_colour or self.maps.white
+            else:
+                texture = self.maps.white if step.map_index is None else self.maps.textures[step.map_index]
+            texture.use(0)
+            self.program["use_texture_uv"].value = step.blend is Blend.MODULATE
             self.vao.render(moderngl.TRIANGLES)
         target.framebuffer.depth_mask = True
         ctx.blend_func = moderngl.ONE, moderngl.ONE

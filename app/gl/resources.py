@@ -9,7 +9,7 @@ from app.core.model import Model
 from app.core.precision import TargetFormat
 
 # (attribute name in the shaders, float components), interleaved in this order.
-VERTEX_LAYOUT = (("in_position", 3), ("in_normal", 3), ("in_uv", 2))
+VERTEX_LAYOUT = (("in_position", 3), ("in_normal", 3), ("in_uv", 2), ("in_texture_uv", 2))
 
 
 class GpuMesh:
@@ -20,7 +20,8 @@ class GpuMesh:
             raise ValueError("the mesh needs its atlas UVs before it goes to the GPU")
         self.ctx = ctx
         self.triangles = len(model.faces)
-        interleaved = np.hstack([model.positions, model.normals, model.uvs]).astype("f4")
+        texture_uvs = model.uvs if model.texture_uvs is None else model.texture_uvs  # the base colour's UVs
+        interleaved = np.hstack([model.positions, model.normals, model.uvs, texture_uvs]).astype("f4")
         self.vertex_buffer = ctx.buffer(interleaved.tobytes())
         self.index_buffer = ctx.buffer(np.ascontiguousarray(model.faces, dtype="u4").tobytes())
         self._vertex_arrays: list[moderngl.VertexArray] = []

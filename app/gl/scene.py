@@ -37,10 +37,32 @@ class Lighting:
     ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
     skip_passes: bool = True  # drop passes that cannot change an 8-bit pixel
     extra_lights: tuple = ()  # more lights, (direction in world space, colour) each: up to MAX_LIGHTS in all
+    colour_texture: bool = False  # the original's eighth pass: times the base-colour texture
+    ambient_first: bool = False  # the original's order (the subtractive passes then eat into the ambient)
 
     @property
     def lights(self) -> tuple:
         return ((self.direction_world, self.colour),) + tuple(self.extra_lights)
+
+
+def base_colour_texture(ctx: moderngl.Context, model: Model) -> moderngl.Texture:
+    """The model's base-colour texture, or one made for it (the procedural models have none)."""
+    image = model.base_colour if model.base_colour is not None else procedural_base_colour()
+    rows = np.ascontiguousarray(image[::-1])  # images come top row first; GL textures bottom row first
+    texture = ctx.texture((rows.shape[1], rows.shape[0]), 3, rows.tobytes())
+    texture.build_mipmaps()
+    texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+    return texture
+
+
+def procedural_base_colour(size: int = 256) -> np.ndarray:
+    """(size, size, 3) uint8: two clay tones in a soft checker with a thin grid, in atlas UV space."""
+    u, v = np.meshgrid(np.linspace(0, 1, size, endpoint=False), np.linspace(0, 1, size, endpoint=False))
+    checker = ((np.floor(u * 8) + np.floor(v * 8)) % 2)[..., None]
+    light, dark = np.array([1.0, 0.93, 0.82]), np.array([0.78, 0.55, 0.42])
+    colour = light * (1 - checker) + dark * checker
+    grid = (np.minimum((u * 32) % 1, (v * 32) % 1) < 0.06)[..., None]
+    return np.round(np.where(grid, colour * 0.8, colour) * 255).astype(np.uint8)
 
 
 class _LazyModes:
@@ -65,12 +87,13 @@ class SceneRenderer:
         self._world_to_object = glm.inverse(glm.mat3(self.model_matrix))
         self.ctx, self.model, self.maps, self.precision, self.size = ctx, model, maps, precision, size
         self.mesh = GpuMesh(ctx, model)
+        self.base_colour = base_colour_texture(ctx, model)
         self.textures = IlluminationTextures(ctx, maps, precision.map_dtype, filtering)
         self.resolve = FloatResolve(ctx)
         self.modes = _LazyModes({
-            ModeName.VERTEX: lambda: PerVertexMode(ctx, self.mesh),
-            ModeName.OIM: lambda: OimMode(ctx, self.mesh, self.textures, self.resolve),
-            ModeName.REFERENCE: lambda: ReferenceMode(ctx, self.mesh, self.resolve),
+            ModeName.VERTEX: lambda: PerVertexMode(ctx, self.mesh, self.base_colour),
+            ModeName.OIM: lambda: OimMode(ctx, self.mesh, self.textures, self.resolve, self.base_colour),
+            ModeName.REFERENCE: lambda: ReferenceMode(ctx, self.mesh, self.resolve, self.base_colour),
             MAPS_DOT: lambda: MapsDotMode(ctx, self.mesh, self.textures, self.resolve),
         })
         self.targets = _LazyModes({name: (lambda: RenderTarget(ctx, self.size, TargetFormat.RGBA8)) for name in self.modes.factories})
@@ -98,10 +121,11 @@ class SceneRenderer:
         lights = tuple((tuple(glm.normalize(self._world_to_object * glm.vec3(light_to_object(direction)))), tuple(colour))
                        for direction, colour in lighting.lights)
         plan = plan_lights(lights, lighting.material, lighting.order, map_max=self.textures.map_max if lighting.skip_passes else None,
-                           ambient=lighting.ambient, target_clamps=self.precision.target.clamps)
+                           ambient=lighting.ambient, target_clamps=self.precision.target.clamps,
+                           colour_texture=lighting.colour_texture, ambient_first=lighting.ambient_first)
         width, height = self.size
         return Frame(camera.model_view_projection(width / height) * self.model_matrix, lights[0][0], lights[0][1],
-                     lighting.material, tuple(plan), self.precision, lighting.ambient, lights)
+                     lighting.material, tuple(plan), self.precision, lighting.ambient, lights, lighting.colour_texture)
 
     def render(self, name: ModeName, frame: Frame) -> RenderTarget:
         self.ctx.viewport = (0, 0, *self.size)
@@ -149,7 +173,7 @@ class SceneRenderer:
         """
         program = load_program(self.ctx, "sample_maps.glsl")
         vao = self.mesh.vertex_array(program)
-        target = RenderTarget(self.ctx, self.size, TargetFormat.RGBA32F, attachments=2)
+        target = RenderTarget(self.ctx, self.size, TargetFormat.RGBA32F, attachments=3)
         try:
             target.use_and_clear()
             self.ctx.viewport = (0, 0, *self.size)
@@ -158,13 +182,15 @@ class SceneRenderer:
             program["model_view_projection"].write(frame.model_view_projection.to_bytes())
             for unit, texture in enumerate(self.textures.textures):
                 texture.use(unit)
+            self.base_colour.use(6)
             program["illumination_maps"].value = tuple(range(6))
+            program["base_colour"].value = 6
             vao.render(moderngl.TRIANGLES)
-            first, second = target.read(0), target.read(1)
+            first, second, third = target.read(0), target.read(1), target.read(2)
         finally:
             target.release()
             program.release()
-        return np.concatenate([first.transpose(2, 0, 1), second.transpose(2, 0, 1)[:2]])
+        return np.concatenate([first.transpose(2, 0, 1), second.transpose(2, 0, 1)[:2], third.transpose(2, 0, 1)[:3]])
 
     def release(self) -> None:
         for target in self.targets.made.values():
@@ -173,4 +199,5 @@ class SceneRenderer:
             mode.release()
         self.resolve.release()
         self.textures.release()
+        self.base_colour.release()
         self.mesh.release()
