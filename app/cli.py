@@ -75,6 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     view = commands.add_parser("view", help="interactive viewer (the default command)")
     _add_model_options(view)
     view.add_argument("--size", type=_image_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
+    view.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL (the original demo's terrain)")
     view.add_argument("--benchmark", type=int, default=0, metavar="FRAMES",
                       help="draw FRAMES frames with the light sweeping, print the frame time and exit")
 
@@ -156,7 +157,8 @@ def _view(args: argparse.Namespace) -> int:
     check_display()  # before importing the window stack: say so in one line
     model = getattr(args, "model", None)
     result = run_viewer(model, map_size=getattr(args, "map_size", None), benchmark_frames=getattr(args, "benchmark", 0),
-                        size=getattr(args, "size", (1280, 720)))
+                        size=getattr(args, "size", (1280, 720)), simplify=getattr(args, "simplify", None),
+                        scene=getattr(args, "scene", None))
     if result:
         print(json.dumps(result))
     return 0

@@ -61,3 +61,32 @@ def test_gpu_several_lights_equal_the_emulator_and_the_reference(gl_ctx, precisi
     assert np.abs(oim - emulate_oim(frame.plan, texels, PRECISIONS[precision]))[mask].max() * 255 <= 1.0 + 1e-3
     error = error_metrics(oim, reference, mask)
     assert error.max_lsb <= 3 * 3.24 + 1 and error.rmse_lsb < 1.2, error
+
+
+def test_two_renderers_drawing_several_lights_in_turn_stay_right(gl_ctx):
+    """The viewer draws its panes and then the pass strip with a second renderer; an earlier depth
+    pass that used a colour mask went wrong on llvmpipe after such an interleaving."""
+    from app.core.atlas import prepare_atlas
+    from app.core.camera import OrbitCamera
+    from app.core.precision import PRECISIONS
+    from app.gl.bake import bake_oim_maps
+    from app.gl.modes import ModeName
+    from app.gl.scene import Lighting, SceneRenderer
+    from scenes import uv_sphere
+
+    model, _ = prepare_atlas(uv_sphere(64, 32))
+    maps = bake_oim_maps(gl_ctx, model, 256)
+    lighting = Lighting(LIGHTS[0][0], LIGHTS[0][1], extra_lights=tuple(LIGHTS[1:]), ambient=(0.1, 0.1, 0.1))
+    panes = SceneRenderer(gl_ctx, model, maps, PRECISIONS["8bit"], "bilinear", (160, 120))
+    strip = SceneRenderer(gl_ctx, model, maps, PRECISIONS["8bit"], "bilinear", (48, 48))
+    try:
+        frame = panes.frame(OrbitCamera(), lighting)
+        texels = panes.sample_map_texels(frame)
+        _, mask = panes.reference_float(frame)
+        expected = emulate_oim(frame.plan, texels, PRECISIONS["8bit"])
+        for _ in range(3):
+            strip.image(ModeName.OIM, strip.frame(OrbitCamera(), lighting))
+            assert np.abs(panes.image(ModeName.OIM, frame) - expected)[mask].max() * 255 <= 1.0 + 1e-3
+    finally:
+        panes.release()
+        strip.release()

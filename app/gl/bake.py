@@ -112,9 +112,15 @@ def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_S
 
 def transfer_texels(ctx: moderngl.Context, model: Model, size: int, source: Model, max_distance: float) -> tuple[np.ndarray, int]:
     """Rasterise the low-poly `model`, then replace each covered texel's normal by the source's."""
+    texels, positions = rasterise_surface(ctx, model, size)
+    return transfer_rasterised(texels, positions, model, source, max_distance)
+
+
+def transfer_rasterised(texels: np.ndarray, positions: np.ndarray, model: Model, source: Model,
+                        max_distance: float = DEFAULT_MAX_DISTANCE) -> tuple[np.ndarray, int]:
+    """The CPU part of `transfer_texels` (no GL: a worker thread may run it)."""
     from app.core.transfer import HighPolySurface
 
-    texels, positions = rasterise_surface(ctx, model, size)
     covered = texels[..., 3] > 0.5
     diagonal = float(np.linalg.norm(model.positions.max(axis=0) - model.positions.min(axis=0)))
     result = HighPolySurface(source).transfer(positions[covered][:, :3], texels[covered][:, :3], max_distance * diagonal)
@@ -180,7 +186,6 @@ def rasterise_surface(ctx: moderngl.Context, model: Model, size: int) -> tuple[n
     target = RenderTarget(ctx, (size, size), TargetFormat.RGBA32F, attachments=2)
     try:
         target.use_and_clear()
-        ctx.viewport = (0, 0, size, size)
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
         vao.render(moderngl.TRIANGLES)
         return target.read(0)[::-1], target.read(1)[::-1]  # back to row 0 at v = 0, as the textures are addressed

@@ -138,7 +138,7 @@ class FloatResolve:
 
     def add_clamped_at_zero(self, source: RenderTarget, target: RenderTarget) -> None:
         """target += max(0, source): one light's result into the sum of the lights."""
-        target.framebuffer.use()
+        target.use()
         self.ctx.enable_only(moderngl.BLEND)
         self.ctx.blend_func = moderngl.ONE, moderngl.ONE
         self.ctx.blend_equation = moderngl.FUNC_ADD
@@ -249,13 +249,18 @@ class OimMode(RenderMode):
             self.draw_passes(replace(frame, plan=tuple(tail)), accumulation, clear=False)
 
     def _lay_depth(self, frame: Frame, target: RenderTarget) -> None:
+        """Depth only: the mesh drawn adding black, so no colour mask state is left behind."""
         ctx = self.ctx
-        ctx.enable_only(moderngl.DEPTH_TEST)
+        target.use()
+        ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
         ctx.depth_func = "<"
+        ctx.blend_func = moderngl.ONE, moderngl.ONE
+        ctx.blend_equation = moderngl.FUNC_ADD
         self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
-        target.framebuffer.color_mask = (False, False, False, False)
+        self.program["pass_colour"].value = (0.0, 0.0, 0.0)
+        self.program["use_texture_uv"].value = False
+        self.maps.white.use(0)
         self.vao.render(moderngl.TRIANGLES)
-        target.framebuffer.color_mask = (True, True, True, True)
 
     def draw_passes(self, frame: Frame, target: RenderTarget, clear: bool = True) -> None:
         """The multipass loop. The first pass lays depth with LESS; the rest use LEQUAL, depth writes off.
@@ -269,18 +274,15 @@ class OimMode(RenderMode):
         if clear:
             target.use_and_clear()
         else:  # adding to a framebuffer whose depth is laid: every pass blends, with LEQUAL
-            target.framebuffer.use()
+            target.use()
             target.framebuffer.depth_mask = False
         ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
         self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
         self.program["illumination_map"].value = 0
         passes = drawn_passes(frame.plan)
         if clear and passes and passes[0].blend is not Blend.ADD:
-            ctx.depth_func = "<"
-            target.framebuffer.color_mask = (False, False, False, False)
-            self.vao.render(moderngl.TRIANGLES)
-            target.framebuffer.color_mask = (True, True, True, True)
-            target.framebuffer.depth_mask = False
+            self._lay_depth(frame, target)
+            ctx.enable(moderngl.BLEND)
         for index, step in enumerate(passes):
             lays_depth = clear and index == 0 and step.blend is Blend.ADD
             ctx.depth_func = "<" if lays_depth else "<="

@@ -53,9 +53,18 @@ class RenderTarget:
         self.framebuffer = ctx.framebuffer(self.colour, self.depth)
 
     def use_and_clear(self) -> None:
+        # moderngl keeps a viewport per framebuffer and `ctx.viewport = ...` writes it into whichever
+        # framebuffer is bound: restore ours, or a renderer of another size leaves its size here.
+        self.framebuffer.viewport = (0, 0, *self.size)
+        self.framebuffer.scissor = None
         self.framebuffer.use()
         self.framebuffer.depth_mask = True
         self.framebuffer.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+
+    def use(self) -> None:
+        """Bind without clearing (to add to what is there), at our own full size."""
+        self.framebuffer.viewport = (0, 0, *self.size)
+        self.framebuffer.use()
 
     def read(self, attachment: int = 0) -> np.ndarray:
         """(H, W, 4) float32; 8-bit targets come back as k/255."""

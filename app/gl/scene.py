@@ -128,7 +128,6 @@ class SceneRenderer:
                      lighting.material, tuple(plan), self.precision, lighting.ambient, lights, lighting.colour_texture)
 
     def render(self, name: ModeName, frame: Frame) -> RenderTarget:
-        self.ctx.viewport = (0, 0, *self.size)
         target = self.targets[name]
         self.modes[name].render(frame, target)
         return target
@@ -176,7 +175,6 @@ class SceneRenderer:
         target = RenderTarget(self.ctx, self.size, TargetFormat.RGBA32F, attachments=3)
         try:
             target.use_and_clear()
-            self.ctx.viewport = (0, 0, *self.size)
             self.ctx.enable_only(moderngl.DEPTH_TEST)
             self.ctx.depth_func = "<"
             program["model_view_projection"].write(frame.model_view_projection.to_bytes())

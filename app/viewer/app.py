@@ -50,7 +50,7 @@ def check_display() -> None:
 
 class Viewer:
     def __init__(self, model: str | None = None, size: tuple[int, int] = (1280, 720), visible: bool = True,
-                 map_size: int | None = None):
+                 map_size: int | None = None, simplify: int | None = None, scene: str | None = None):
         check_display()
         import glfw
         import moderngl
@@ -112,8 +112,13 @@ class Viewer:
         self._thumb_time = 0.0
         self._map_images: list = []
         self.recent = self._read_recent()
+        self.simplify = simplify
+        self.reference_scene = None  # the original surface, when the maps are baked high-to-low
         self._connect_events()
-        self.open_model(model)
+        if scene:
+            self.open_scene(scene)
+        else:
+            self.open_model(model)
 
     # --- model loading -----------------------------------------------------------------------
 
@@ -126,7 +131,20 @@ class Viewer:
             return
         self.loading_path = path or "the bundled bunny"
         self.status_message = f"loading {self.loading_path}..."
-        self.loading = self.worker.submit(prepare_model, path)
+        self.loading = self.worker.submit(prepare_model, path, simplify=self.simplify)
+        self.request_redraw()
+
+    def open_scene(self, name: str) -> None:
+        from dataclasses import replace as with_fields
+
+        from app import defaults
+        from app.pipeline import prepare_scene
+
+        self.loading_path = f"the {name} scene"
+        self.status_message = f"making {self.loading_path}..."
+        self.loading = self.worker.submit(prepare_scene, name)
+        if name == "terrain":  # looking across it, as the original demo did
+            self.state.camera = with_fields(self.state.camera, pitch_deg=defaults.TERRAIN_PITCH_DEG)
         self.request_redraw()
 
     def _poll_background_work(self) -> None:
@@ -160,28 +178,31 @@ class Viewer:
             self.request_redraw()
 
     def _start_bake(self, prepared) -> None:
-        from app.gl.bake import finish_bake, rasterise_normals, read_cached_bake
+        from app.gl.bake import rasterise_surface, read_cached_bake
 
         self._pending_model = prepared
-        cached = read_cached_bake(prepared.model, self.state.map_size, prepared.atlas.gutter_uv)
+        size, gutter, source = self.state.map_size, prepared.atlas.gutter_uv, prepared.source
+        cached = read_cached_bake(prepared.model, size, gutter, source)
         if cached is not None:
             self._use_maps(prepared, cached)
             return
-        self.status_message = f"baking {self.state.map_size}x{self.state.map_size} maps..."
-        texels = rasterise_normals(self.ctx, prepared.model, self.state.map_size)  # GPU: this thread
-        self.baking = self.worker.submit(finish_bake, texels, prepared.model, prepared.atlas.gutter_uv)
+        self.status_message = f"baking {size}x{size} maps" + (" from the original surface..." if source is not None else "...")
+        texels, positions = rasterise_surface(self.ctx, prepared.model, size)  # GPU: this thread
+        self.baking = self.worker.submit(_finish_bake_off_thread, texels, positions, prepared.model, gutter, source)
 
     def _use_maps(self, prepared, maps) -> None:
         from app.core.precision import PRECISIONS
         from app.gl.scene import SceneRenderer
 
-        for old in (self.scene, self.thumbnails):
+        for old in (self.scene, self.thumbnails, self.reference_scene):
             if old is not None:
                 old.release()
         self.prepared, self.maps = prepared, maps
-        precision = PRECISIONS[self.state.precision]
-        self.scene = SceneRenderer(self.ctx, prepared.model, maps, precision, self.state.filtering, self._pane_size())
-        self.thumbnails = SceneRenderer(self.ctx, prepared.model, maps, precision, self.state.filtering, (112, 112))
+        precision, filtering, matrix = PRECISIONS[self.state.precision], self.state.filtering, prepared.model_matrix
+        self.scene = SceneRenderer(self.ctx, prepared.model, maps, precision, filtering, self._pane_size(), matrix)
+        self.thumbnails = SceneRenderer(self.ctx, prepared.model, maps, precision, filtering, (112, 112), matrix)
+        self.reference_scene = None if prepared.source is None else SceneRenderer(
+            self.ctx, prepared.source.with_placeholder_uvs(), maps, precision, filtering, self._pane_size(), matrix)
         self._release_map_images()
         self.status_message = f"{prepared.model.name}: {len(prepared.model.faces):,} faces, {prepared.atlas.source} UVs"
         self.state.changed()
@@ -298,12 +319,9 @@ class Viewer:
     def current_frame(self):
         """The Frame every pane draws this time: the camera, the light, the user's pass choices."""
         from app.core.passes import apply_user_choices
-        from app.gl.scene import Lighting
 
         state = self.state
-        lighting = Lighting(state.light_world, state.light_colour_scaled, state.material_colour, state.order,
-                            ambient=state.ambient, skip_passes=state.skip_passes)
-        frame = self.scene.frame(state.camera, lighting)
+        frame = self.scene.frame(state.camera, state.lighting())
         plan = apply_user_choices(frame.plan, state.passes_off, state.passes_shown)
         return replace(frame, plan=tuple(plan)), frame.plan
 
@@ -312,6 +330,8 @@ class Viewer:
 
         moderngl = self.moderngl
         self.scene.resize(self._pane_size())
+        reference_scene = self.reference_scene or self.scene  # high-to-low: the original surface is the reference
+        reference_scene.resize(self._pane_size())
         frame, full_plan = self.current_frame()
         needed = set(self.state.visible_modes())
         if "heatmap" in needed:
@@ -321,11 +341,11 @@ class Viewer:
         for mode in ("vertex", "oim", "reference"):
             if mode in needed:  # hidden panes are not rendered
                 with query:
-                    target = self.scene.render(ModeName(mode), frame)
+                    target = (reference_scene if mode == "reference" else self.scene).render(ModeName(mode), frame)
                 self.pane_times[mode] = query.elapsed / 1e6
                 rendered[mode] = target
         self.ctx.screen.use()
-        reference_float = self.scene.modes[ModeName.REFERENCE].float_target if "reference" in rendered else None
+        reference_float = reference_scene.modes[ModeName.REFERENCE].float_target if "reference" in rendered else None
         for index, (x, y, w, h) in enumerate(self.pane_rects()):
             self.ctx.viewport = (x, y, w, h)
             self.ctx.enable_only(moderngl.NOTHING)
@@ -399,11 +419,7 @@ class Viewer:
         self.ctx.screen.use()
 
     def current_lighting(self):
-        from app.gl.scene import Lighting
-
-        state = self.state
-        return Lighting(state.light_world, state.light_colour_scaled, state.material_colour, state.order,
-                        ambient=state.ambient, skip_passes=state.skip_passes)
+        return self.state.lighting()
 
     def map_images(self) -> list[int]:
         """ImTextureIDs of the six maps and the atlas preview (made once per bake and storage)."""
@@ -609,7 +625,7 @@ class Viewer:
 
     def close(self) -> None:
         self.worker.shutdown(wait=False, cancel_futures=True)
-        for scene in (self.scene, self.thumbnails):
+        for scene in (self.scene, self.thumbnails, self.reference_scene):
             if scene is not None:
                 scene.release()
         for target in self._thumb_targets:
@@ -617,6 +633,16 @@ class Viewer:
         self.ui_renderer.release()
         self.imgui.destroy_context(self.imgui_context)
         self.window.destroy()
+
+
+def _finish_bake_off_thread(texels, positions, model, gutter_uv, source):
+    """The CPU half of a bake, on the worker: the rays of a high-to-low transfer, dilation, cache."""
+    from app.gl.bake import finish_bake, transfer_rasterised
+
+    misses = None
+    if source is not None:
+        texels, misses = transfer_rasterised(texels, positions, model, source)
+    return finish_bake(texels, model, gutter_uv, True, source, transfer_misses=misses)
 
 
 def _imgui_key(imgui, keys, key):
@@ -628,8 +654,9 @@ def _imgui_key(imgui, keys, key):
     return table.get(key)
 
 
-def run_viewer(model: str | None, map_size: int | None = None, benchmark_frames: int = 0, size=(1280, 720)) -> dict | None:
-    viewer = Viewer(model, size=size, map_size=map_size)
+def run_viewer(model: str | None, map_size: int | None = None, benchmark_frames: int = 0, size=(1280, 720),
+               simplify: int | None = None, scene: str | None = None) -> dict | None:
+    viewer = Viewer(model, size=size, map_size=map_size, simplify=simplify, scene=scene)
     if not benchmark_frames:
         viewer.run()
         return None

@@ -34,9 +34,12 @@ LIGHT_PRESETS = {
 @dataclass
 class ViewerState:
     camera: OrbitCamera = field(default_factory=OrbitCamera)
-    light_world: tuple[float, float, float] = tuple(unit_light_direction(defaults.LIGHT_WORLD))
-    light_colour: tuple[float, float, float] = defaults.LIGHT_COLOUR
+    # Up to MAX_LIGHTS lights, [direction in world space, colour] each; the panel and the drag act on `selected`.
+    lights: list = field(default_factory=lambda: [[tuple(unit_light_direction(defaults.LIGHT_WORLD)), defaults.LIGHT_COLOUR]])
+    selected: int = 0
     intensity: float = 1.0
+    colour_texture: bool = False  # the original's eighth pass
+    ambient_first: bool = False  # the original's order
     material_colour: tuple[float, float, float] = defaults.MATERIAL_COLOUR
     ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
     pane_count: int = 3
@@ -92,9 +95,36 @@ class ViewerState:
 
     # --- light -------------------------------------------------------------------------------
 
+    @property
+    def light_world(self) -> tuple[float, float, float]:
+        return self.lights[self.selected][0]
+
+    @property
+    def light_colour(self) -> tuple[float, float, float]:
+        return self.lights[self.selected][1]
+
+    @light_colour.setter
+    def light_colour(self, colour) -> None:
+        self.lights[self.selected][1] = tuple(colour)
+
     def set_light(self, direction) -> None:
-        self.light_world = tuple(float(c) for c in unit_light_direction(direction))
+        self.lights[self.selected][0] = tuple(float(c) for c in unit_light_direction(direction))
         self.changed()
+
+    def add_light(self) -> None:
+        from app.core.passes import MAX_LIGHTS
+
+        if len(self.lights) < MAX_LIGHTS:
+            x, y, z = self.light_world
+            self.lights.append([tuple(unit_light_direction((-x, y, -z + 0.3))), (0.6, 0.7, 1.0)])
+            self.selected = len(self.lights) - 1
+            self.changed()
+
+    def remove_light(self) -> None:
+        if len(self.lights) > 1:
+            del self.lights[self.selected]
+            self.selected = min(self.selected, len(self.lights) - 1)
+            self.changed()
 
     def drag_light(self, dx_pixels: float, dy_pixels: float, pane_size: tuple[int, int]) -> None:
         """Virtual trackball: the light turns about the view's up and right axes with the drag.
@@ -120,9 +150,14 @@ class ViewerState:
         azimuth, elevation = self.light_azimuth_elevation()
         self.set_light_azimuth_elevation(azimuth + 60.0 * seconds, elevation)  # a turn in six seconds
 
-    @property
-    def light_colour_scaled(self) -> tuple[float, float, float]:
-        return tuple(c * self.intensity for c in self.light_colour)
+    def lighting(self):
+        """The Lighting every pane draws with: every light (times the intensity), the material, the passes."""
+        from app.gl.scene import Lighting
+
+        lights = [(tuple(direction), tuple(c * self.intensity for c in colour)) for direction, colour in self.lights]
+        return Lighting(lights[0][0], lights[0][1], self.material_colour, self.order, ambient=self.ambient,
+                        skip_passes=self.skip_passes, extra_lights=tuple(lights[1:]),
+                        colour_texture=self.colour_texture, ambient_first=self.ambient_first)
 
     # --- panes -------------------------------------------------------------------------------
 

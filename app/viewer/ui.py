@@ -122,19 +122,23 @@ def _light_gizmo(viewer, frame, draw_list, rect) -> None:
         return _to_window(viewer, x + (clip.x / clip.w * 0.5 + 0.5) * w, y + (clip.y / clip.w * 0.5 + 0.5) * h)
 
     centre = glm.vec3(viewer.state.camera.target)
-    light = glm.vec3(viewer.state.light_world)
-    start, tip = project(centre), project(centre + 1.25 * light)
-    facing_camera = glm.dot(light, viewer.state.camera.eye() - centre) > 0
-    thickness = 2.5 * viewer.ui_scale
-    colour = GIZMO_COLOUR if facing_camera else imgui.IM_COL32(255, 214, 64, 120)
-    draw_list.add_line(start, tip, colour, thickness)
-    radius = 7 * viewer.ui_scale
-    draw_list.add_circle_filled(tip, radius, colour)
-    for ray in range(8):
-        angle = ray * math.pi / 4
-        inner = (tip[0] + math.cos(angle) * radius * 1.4, tip[1] + math.sin(angle) * radius * 1.4)
-        outer = (tip[0] + math.cos(angle) * radius * 2.0, tip[1] + math.sin(angle) * radius * 2.0)
-        draw_list.add_line(inner, outer, colour, thickness * 0.6)
+    for index, (direction, light_colour) in enumerate(viewer.state.lights):
+        light = glm.vec3(direction)
+        start, tip = project(centre), project(centre + 1.25 * light)
+        facing_camera = glm.dot(light, viewer.state.camera.eye() - centre) > 0
+        selected = index == viewer.state.selected
+        thickness = (2.5 if selected else 1.5) * viewer.ui_scale
+        # The sun takes its light's colour (the first light, white by default, is drawn gold).
+        tint = (1.0, 0.84, 0.25) if index == 0 and min(light_colour) > 0.95 else tuple(light_colour)
+        colour = imgui.color_convert_float4_to_u32((*tint, 1.0 if facing_camera else 0.45))
+        draw_list.add_line(start, tip, colour, thickness)
+        radius = (7 if selected else 5) * viewer.ui_scale
+        draw_list.add_circle_filled(tip, radius, colour)
+        for ray in range(8):
+            angle = ray * math.pi / 4
+            inner = (tip[0] + math.cos(angle) * radius * 1.4, tip[1] + math.sin(angle) * radius * 1.4)
+            outer = (tip[0] + math.cos(angle) * radius * 2.0, tip[1] + math.sin(angle) * radius * 2.0)
+            draw_list.add_line(inner, outer, colour, thickness * 0.6)
 
 
 def _panel(viewer, frame) -> None:
@@ -173,6 +177,17 @@ def _panel(viewer, frame) -> None:
             state.heat_full_scale_lsb, changed = scale[1], True
 
     if imgui.collapsing_header("Light", imgui.TreeNodeFlags_.default_open):
+        for index in range(len(state.lights)):
+            if index:
+                imgui.same_line()
+            if imgui.radio_button(f"light {index + 1}", state.selected == index):
+                state.selected = index
+        imgui.same_line()
+        if imgui.small_button("+") :
+            state.add_light()
+        imgui.same_line()
+        if imgui.small_button("-"):
+            state.remove_light()
         azimuth, elevation = state.light_azimuth_elevation()
         moved = imgui.slider_float2("azimuth, elevation", [azimuth, elevation], -180.0, 180.0, "%.1f")
         if moved[0]:
@@ -269,6 +284,12 @@ def _pass_controls(viewer, frame) -> bool:
     skip = imgui.checkbox("skip passes that cannot change a pixel", state.skip_passes)
     if skip[0]:
         state.skip_passes, changed = skip[1], True
+    texture = imgui.checkbox("times the base-colour texture (8th pass)", state.colour_texture)
+    if texture[0]:
+        state.colour_texture, changed = texture[1], True
+    first = imgui.checkbox("ambient first, as the original", state.ambient_first)
+    if first[0]:
+        state.ambient_first, changed = first[1], True
     flags = imgui.TableFlags_.borders | imgui.TableFlags_.row_bg | imgui.TableFlags_.sizing_fixed_fit
     if imgui.begin_table("passes", 5, flags):
         for heading in ("on", "map", "colour", "blend", "why"):
@@ -282,7 +303,8 @@ def _pass_controls(viewer, frame) -> bool:
                 (state.passes_off.discard if toggle[1] else state.passes_off.add)(index)
                 changed = True
             imgui.table_next_column()
-            imgui.text_colored(_blend_colour(step.blend), step.map_name)
+            light = f" (light {step.light + 1})" if len(viewer.state.lights) > 1 and step.light >= 0 else ""
+            imgui.text_colored(_blend_colour(step.blend), step.map_name + light)
             imgui.table_next_column()
             imgui.text(" ".join(f"{c:.3f}" for c in step.colour))
             imgui.table_next_column()
