@@ -19,7 +19,7 @@ MAP_FILE_NAMES = tuple(name.replace("+", "pos").replace("-", "neg") for name in 
 
 
 def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_faces: int, unwrap_timeout_s: float,
-             simplify: int | None = None) -> dict:
+             simplify: int | None = None, supersample: bool = False) -> dict:
     dtype = MAP_FORMATS[storage]
     columns = (TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn())
     with Progress(*columns, transient=False) as progress:
@@ -29,7 +29,8 @@ def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_f
         ctx = create_headless_context()
         try:
             start = time.perf_counter()
-            maps = bake_oim_maps(ctx, prepared.model, map_size, prepared.atlas.gutter_uv, source=prepared.source)
+            maps = bake_oim_maps(ctx, prepared.model, map_size, prepared.atlas.gutter_uv, source=prepared.source,
+                                 supersample=supersample)
             bake_s = time.perf_counter() - start
         finally:
             ctx.release()

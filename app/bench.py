@@ -60,17 +60,21 @@ class BenchPlan:
     filterings: tuple[str, ...]
     size: tuple[int, int]
     frames: int
+    simplified: tuple[float, ...] = ()  # "OIM on simplified meshes": fractions of the model's faces to keep
+    simplified_map_sizes: tuple[int, ...] = (1024,)
 
     @staticmethod
     def full() -> BenchPlan:
-        return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), ("8bit", "16f", "32f"), Filtering.ALL, (800, 800), 31)
+        return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), ("8bit", "16f", "32f"), Filtering.ALL, (800, 800), 31,
+                         (1 / 32, 1 / 8, 1 / 2), (256, 1024))
 
     @staticmethod
     def quick() -> BenchPlan:
-        return BenchPlan((0, 1, 2), (256, 1024), ("8bit", "32f"), (Filtering.BILINEAR,), (400, 400), 5)
+        return BenchPlan((0, 1, 2), (256, 1024), ("8bit", "32f"), (Filtering.BILINEAR,), (400, 400), 5, (1 / 8,), (1024,))
 
     def count(self, models: int) -> int:
         per_model = len(self.subdivisions) + len(self.map_sizes) * (len(self.precisions) * len(self.filterings) + 1) + 2
+        per_model += len(self.simplified) * (len(self.simplified_map_sizes) + 1)
         return models * per_model
 
 
@@ -126,6 +130,7 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
             finally:
                 scene.release()
             points.extend(_per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask, baked, progress))
+            points.extend(_simplified_series(ctx, model, name, plan, camera, lighting, reference, mask, progress))
     finally:
         ctx.release()
 
@@ -166,6 +171,42 @@ def _per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask
                                      error.p99_lsb, error.as_json()["psnr_db"]))
             progress(f"{name}: per-vertex, {len(mesh.faces):,} faces")
         mesh = subdivide_midpoint(mesh)
+    return points
+
+
+def _simplified_series(ctx, model, name, plan, camera, lighting, reference, mask, progress) -> list[BenchPoint]:
+    """Per-vertex and OIM on decimated copies, the maps baked from the full model (high-to-low),
+    against the full model's reference: how far geometry can drop before the error rises."""
+    from app.core.atlas import prepare_atlas
+    from app.core.transfer import simplify
+
+    points = []
+    for fraction in plan.simplified:
+        faces = max(int(len(model.faces) * fraction), 64)
+        low, atlas = prepare_atlas(simplify(model, faces))
+        for index, map_size in enumerate(plan.simplified_map_sizes):
+            start = time.perf_counter()
+            maps = bake_oim_maps(ctx, low, map_size, atlas.gutter_uv, use_cache=False, source=model)
+            bake_s = time.perf_counter() - start
+            scene = SceneRenderer(ctx, low, maps, PRECISIONS["8bit"], Filtering.BILINEAR, plan.size)
+            try:
+                frame = scene.frame(camera, lighting)
+                covered = mask & scene.reference_float(frame)[1]
+                modes = [(ModeName.OIM, "OIM simplified", f"{len(low.faces):,} faces, {map_size}²")]
+                if index == 0:
+                    modes.append((ModeName.VERTEX, "per-vertex simplified", f"{len(low.faces):,} faces"))
+                for mode, method, setting in modes:
+                    timing = scene.frame_ms(mode, frame, frames=plan.frames, warmup=2)
+                    error = error_metrics(scene.image(mode, frame), reference, covered)
+                    oim = mode is ModeName.OIM
+                    drawn = len(drawn_passes(frame.plan))
+                    points.append(BenchPoint(name, method, setting, len(low.faces), map_size if oim else None, "8bit" if oim else None,
+                                             Filtering.BILINEAR if oim else None, timing.median_ms, timing.spread_ms, timing.gl_timer_ms,
+                                             bake_s if oim else None, drawn if oim else None, len(frame.plan) - drawn if oim else None,
+                                             error.max_lsb, error.rmse_lsb, error.p99_lsb, error.as_json()["psnr_db"]))
+                    progress(f"{name}: {method} {setting}")
+            finally:
+                scene.release()
     return points
 
 
@@ -214,7 +255,8 @@ def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
     from matplotlib import pyplot
 
     figure, axes = pyplot.subplots(1, len(models), figsize=(7 * len(models), 5.5), squeeze=False)
-    markers = {"per-vertex": "o", "OIM 8bit": "s", "OIM 16f": "D", "OIM 32f": "^", "maps-dot": "v", "reference": "*"}
+    markers = {"per-vertex": "o", "OIM 8bit": "s", "OIM 16f": "D", "OIM 32f": "^", "maps-dot": "v", "reference": "*",
+               "per-vertex simplified": "x", "OIM simplified": "P"}
     for axis, model in zip(axes[0], models):
         mine = [p for p in points if p.model == model]
         for method, marker in markers.items():

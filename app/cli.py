@@ -62,6 +62,7 @@ def _add_model_options(parser: argparse.ArgumentParser) -> None:
                         help="illumination map size, a power of two from 64 to 4096 (default %(default)s)")
     parser.add_argument("--unwrap-timeout", type=float, default=defaults.UNWRAP_TIMEOUT_S, metavar="SECONDS",
                         help="give xatlas this long before falling back to a grid atlas (default %(default)s)")
+    parser.add_argument("--supersample", action="store_true", help="bake at twice the map size and average 2 x 2 texels into each")
     parser.add_argument("--simplify", type=int, metavar="FACES",
                         help="decimate the model to about FACES triangles, unwrap that, and bake the maps from the original "
                              "surface (high-to-low); the reference is then the original, lit per pixel")
@@ -191,7 +192,7 @@ def _shot(args: argparse.Namespace) -> int:
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
-        unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene,
+        unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
     )
     with _spinner("oim shot") as status:
         metrics = run_shot(options, status=status)
@@ -229,7 +230,7 @@ def _bake(args: argparse.Namespace) -> int:
     from app.bake_command import run_bake
 
     run_bake(args.model, args.out, map_size=args.map_size, storage=args.format,
-             max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify)
+             max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample)
     return 0
 
 

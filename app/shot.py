@@ -41,6 +41,7 @@ class ShotOptions:
     unwrap_timeout_s: float = defaults.UNWRAP_TIMEOUT_S
     simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
     scene: str | None = None  # a built-in scene instead of a model file ("terrain")
+    supersample: bool = False
 
 
 def analysis_wanted(options: ShotOptions) -> bool:
@@ -60,7 +61,8 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     try:
         status("baking the six maps")
         start = time.perf_counter()
-        maps = bake_oim_maps(ctx, prepared.model, options.map_size, prepared.atlas.gutter_uv, source=prepared.source)
+        maps = bake_oim_maps(ctx, prepared.model, options.map_size, prepared.atlas.gutter_uv, source=prepared.source,
+                             supersample=options.supersample)
         bake_s = time.perf_counter() - start
         status("rendering")
         precision = PRECISIONS[options.precision]

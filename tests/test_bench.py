@@ -23,7 +23,7 @@ def test_pareto_front_keeps_exactly_the_undominated_points():
 
 
 def test_tiny_sweep_writes_every_output_and_per_vertex_improves_with_subdivision(gl_ctx, tmp_path):
-    plan = BenchPlan((0, 1, 2), (128,), ("8bit", "32f"), ("bilinear",), (160, 160), 2)
+    plan = BenchPlan((0, 1, 2), (128,), ("8bit", "32f"), ("bilinear",), (160, 160), 2, (1 / 8,), (256,))
     results = run_bench([None], tmp_path, plan)
     for name in ("results.csv", "results.json", "pareto.png", "summary.md"):
         assert (tmp_path / name).stat().st_size > 100, name
@@ -32,8 +32,11 @@ def test_tiny_sweep_writes_every_output_and_per_vertex_improves_with_subdivision
     vertex = [r for r in rows if r["method"] == "per-vertex"]
     rmse = [float(r["rmse_lsb"]) for r in sorted(vertex, key=lambda r: int(r["faces"]))]
     assert rmse[0] > rmse[1] > rmse[2]
-    assert {r["method"] for r in rows} == {"per-vertex", "OIM 8bit", "OIM 32f", "maps-dot", "reference"}
-    oim = [r for r in rows if r["method"].startswith("OIM")]
+    assert {r["method"] for r in rows} == {"per-vertex", "OIM 8bit", "OIM 32f", "maps-dot", "reference",
+                                           "OIM simplified", "per-vertex simplified"}
+    simplified = {r["method"]: float(r["rmse_lsb"]) for r in rows if "simplified" in r["method"]}
+    assert simplified["OIM simplified"] < simplified["per-vertex simplified"]
+    oim = [r for r in rows if r["method"] in ("OIM 8bit", "OIM 32f")]
     assert all(int(r["passes_drawn"]) == 6 for r in oim)
     ratio = json.loads((tmp_path / "results.json").read_text())["oim_pass_ratio"][0]
     assert ratio["passes"] == 6 and ratio["ratio"] > 0

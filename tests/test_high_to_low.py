@@ -77,3 +77,17 @@ def test_oim_on_a_simplified_bumpy_model_beats_per_vertex(gl_ctx, tmp_path):
         scene.release()
         reference_scene.release()
     assert oim.rmse_lsb < 0.6 * vertex.rmse_lsb, (oim, vertex)
+
+
+def test_supersampling_averages_the_four_texels_of_a_bake_twice_the_size(gl_ctx):
+    from app.gl.bake import bake_oim_maps
+
+    model, atlas = prepare_atlas(sphere(3))
+    fine = bake_oim_maps(gl_ctx, model, 256, atlas.gutter_uv, use_cache=False)
+    coarse = bake_oim_maps(gl_ctx, model, 128, atlas.gutter_uv, use_cache=False, supersample=True)
+    children = fine.covered.reshape(128, 2, 128, 2)
+    full = children.all(axis=(1, 3))  # texels whose four children are all covered
+    average = fine.normals.reshape(128, 2, 128, 2, 3).sum(axis=(1, 3))
+    average /= np.linalg.norm(average, axis=-1, keepdims=True)
+    assert full.mean() > 0.5
+    assert np.abs(coarse.normals[full] - average[full]).max() < 1e-4

@@ -74,6 +74,9 @@ def simplify(model: Model, faces: int) -> Model:
 
     if faces >= len(model.faces):
         return model
-    mesh = trimesh.Trimesh(model.positions, model.faces, process=False)
+    # Weld first: an unwrapped model repeats its seam vertices, and decimating each side of a seam
+    # on its own would open cracks along it.
+    positions, weld = np.unique(model.positions, axis=0, return_inverse=True)
+    mesh = trimesh.Trimesh(positions, weld.reshape(-1)[model.faces], process=False)
     low = mesh.simplify_quadric_decimation(face_count=max(int(faces), 4))
     return build_model(model.path, np.asarray(low.vertices), np.asarray(low.faces), normalise=False)

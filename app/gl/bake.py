@@ -85,7 +85,8 @@ BAKE_FORMAT = 1  # bump when the bake changes what a cached entry holds
 
 
 def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_SIZE, gutter_uv: float = OWN_UV_GUTTER,
-                  use_cache: bool = True, source: Model | None = None, max_distance: float = DEFAULT_MAX_DISTANCE) -> OimMaps:
+                  use_cache: bool = True, source: Model | None = None, max_distance: float = DEFAULT_MAX_DISTANCE,
+                  supersample: bool = False) -> OimMaps:
     """Rasterise `model` (which must carry its atlas UVs) into size x size maps.
 
     Each texel gets the interpolated normal, renormalised (Equation 3 then splits it).
@@ -99,15 +100,32 @@ def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_S
 
     With a `source` (high-to-low), each covered texel takes instead the normal of the source
     surface found by a ray along the model's normal (app/core/transfer.py), up to `max_distance`
-    times the model's bounding-box diagonal.
+    times the model's bounding-box diagonal. supersample: bake at twice the size and average 2 x 2
+    texels (their covered ones) into each, against aliasing of detail finer than a texel.
     """
-    cached = read_cached_bake(model, size, gutter_uv, source, max_distance) if use_cache else None
+    key = (source, max_distance, supersample)
+    cached = read_cached_bake(model, size, gutter_uv, *key) if use_cache else None
     if cached is not None:
         return cached
+    scale = 2 if supersample else 1
     if source is None:
-        return finish_bake(rasterise_normals(ctx, model, size), model, gutter_uv, use_cache)
-    texels, misses = transfer_texels(ctx, model, size, source, max_distance)
-    return finish_bake(texels, model, gutter_uv, use_cache, source, max_distance, misses)
+        texels, misses = rasterise_normals(ctx, model, size * scale), None
+    else:
+        texels, misses = transfer_texels(ctx, model, size * scale, source, max_distance)
+    if supersample:
+        texels = _average_2x2(texels)
+    return finish_bake(texels, model, gutter_uv, use_cache, source, max_distance, misses, supersample)
+
+
+def _average_2x2(texels: np.ndarray) -> np.ndarray:
+    """(2S, 2S, 4) -> (S, S, 4): each texel the sum of its four children's covered normals."""
+    half = texels.shape[0] // 2
+    covered = texels[..., 3:4] > 0.5
+    normals = (texels[..., :3] * covered).reshape(half, 2, half, 2, 3).sum(axis=(1, 3))
+    result = np.zeros((half, half, 4), np.float32)
+    result[..., :3] = normals
+    result[..., 3] = covered.reshape(half, 2, half, 2).any(axis=(1, 3))
+    return result
 
 
 def transfer_texels(ctx: moderngl.Context, model: Model, size: int, source: Model, max_distance: float) -> tuple[np.ndarray, int]:
@@ -128,17 +146,18 @@ def transfer_rasterised(texels: np.ndarray, positions: np.ndarray, model: Model,
     return texels, int((~result.hit).sum())
 
 
-def _bake_files(model: Model, size: int, gutter_uv: float, source: Model | None = None, max_distance: float = DEFAULT_MAX_DISTANCE):
-    key_parts = [model.positions, model.normals, model.faces, model.uvs, size, gutter_uv, BAKE_FORMAT]
+def _bake_files(model: Model, size: int, gutter_uv: float, source: Model | None = None, max_distance: float = DEFAULT_MAX_DISTANCE,
+                supersample: bool = False):
+    key_parts = [model.positions, model.normals, model.faces, model.uvs, size, gutter_uv, BAKE_FORMAT, supersample]
     if source is not None:
         key_parts += [source.positions, source.normals, source.faces, max_distance]
     return entry_path("bake", key_parts), entry_path("bake-normals", key_parts)
 
 
 def read_cached_bake(model: Model, size: int, gutter_uv: float, source: Model | None = None,
-                     max_distance: float = DEFAULT_MAX_DISTANCE) -> OimMaps | None:
+                     max_distance: float = DEFAULT_MAX_DISTANCE, supersample: bool = False) -> OimMaps | None:
     """The maps from the cache, or None. The 8-bit maps come ready; the normals load when asked for."""
-    maps8_file, normals_file = _bake_files(model, size, gutter_uv, source, max_distance)
+    maps8_file, normals_file = _bake_files(model, size, gutter_uv, source, max_distance, supersample)
     cached = read_entry(maps8_file, lambda e: e["maps8"].shape == (6, size, size) and e["covered"].size * 8 >= size * size)
     if cached is None or not normals_file.exists():
         return None
@@ -164,7 +183,7 @@ def rasterise_normals(ctx: moderngl.Context, model: Model, size: int) -> np.ndar
 
 def rasterise_surface(ctx: moderngl.Context, model: Model, size: int) -> tuple[np.ndarray, np.ndarray]:
     """Normal and coverage (S, S, 4), and surface position (S, S, 4), float32, row 0 at v = 0."""
-    if size not in MAP_SIZES:
+    if size not in MAP_SIZES and size // 2 not in MAP_SIZES:  # twice the largest: supersampling
         raise ValueError(f"map size must be a power of two from {MAP_SIZES[0]} to {MAP_SIZES[-1]}, got {size}")
     triangle = model.positions[model.faces].astype(np.float64)
     face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
@@ -195,7 +214,7 @@ def rasterise_surface(ctx: moderngl.Context, model: Model, size: int) -> tuple[n
 
 
 def finish_bake(texels: np.ndarray, model: Model, gutter_uv: float, use_cache: bool = True, source: Model | None = None,
-                max_distance: float = DEFAULT_MAX_DISTANCE, transfer_misses: int | None = None) -> OimMaps:
+                max_distance: float = DEFAULT_MAX_DISTANCE, transfer_misses: int | None = None, supersample: bool = False) -> OimMaps:
     """The CPU half (no GL, so it may run on a worker thread): dilate, renormalise, cache."""
     from scipy import ndimage  # 0.2 s to import: only when a bake is not in the cache
 
@@ -211,7 +230,7 @@ def finish_bake(texels: np.ndarray, model: Model, gutter_uv: float, use_cache: b
     if transfer_misses is not None:
         maps.notes["transfer_misses"] = transfer_misses
     if use_cache:
-        maps8_file, normals_file = _bake_files(model, size, gutter_uv, source, max_distance)
+        maps8_file, normals_file = _bake_files(model, size, gutter_uv, source, max_distance, supersample)
         write_entry(normals_file, normals=normals)
         write_entry(maps8_file, covered=np.packbits(covered), maps8=maps.stored("f1"), **extra)
     return maps
