@@ -30,3 +30,25 @@ def heightfield(cells: int = 48, seed: int = 3) -> Model:
     faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
     uvs = np.stack([(x.ravel() + 1) / 2, (y.ravel() + 1) / 2], -1)
     return build_model(f"heightfield-{cells}", positions, faces, None, uvs)
+
+
+def low_against_high(ctx, low: Model, high: Model, maps, camera, lighting, size, model_matrix=None):
+    """Per-vertex and OIM on `low` against the per-pixel reference of `high` (the same camera and
+    light), over the pixels both cover: (vertex metrics, OIM metrics, mask, frame of `low`)."""
+    from app.core.metrics import error_metrics
+    from app.core.precision import PRECISIONS
+    from app.gl.modes import ModeName
+    from app.gl.scene import SceneRenderer
+
+    scene = SceneRenderer(ctx, low, maps, PRECISIONS["8bit"], "bilinear", size, model_matrix)
+    reference_scene = SceneRenderer(ctx, high.with_placeholder_uvs(), maps, PRECISIONS["8bit"], "bilinear", size, model_matrix)
+    try:
+        frame = scene.frame(camera, lighting)
+        reference, mask = reference_scene.reference_float(frame)
+        mask &= scene.reference_float(frame)[1]
+        vertex = error_metrics(scene.image(ModeName.VERTEX, frame), reference, mask)
+        oim = error_metrics(scene.image(ModeName.OIM, frame), reference, mask)
+    finally:
+        scene.release()
+        reference_scene.release()
+    return vertex, oim, mask, frame

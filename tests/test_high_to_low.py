@@ -56,26 +56,14 @@ def test_baked_low_poly_maps_carry_the_high_poly_normals(gl_ctx):
 
 def test_oim_on_a_simplified_bumpy_model_beats_per_vertex(gl_ctx, tmp_path):
     from app.core.camera import OrbitCamera
-    from app.core.metrics import error_metrics
-    from app.core.precision import PRECISIONS
     from app.gl.bake import bake_oim_maps
-    from app.gl.modes import ModeName
-    from app.gl.scene import Lighting, SceneRenderer
+    from app.gl.scene import Lighting
+    from scenes import low_against_high
 
     high = sphere(6, bumps=0.015)
     low, atlas = prepare_atlas(simplify(high, 3000))
     maps = bake_oim_maps(gl_ctx, low, 1024, atlas.gutter_uv, source=high, use_cache=False)
-    scene = SceneRenderer(gl_ctx, low, maps, PRECISIONS["8bit"], "bilinear", (320, 320))
-    reference_scene = SceneRenderer(gl_ctx, high.with_placeholder_uvs(), maps, PRECISIONS["8bit"], "bilinear", (320, 320))
-    try:
-        frame = scene.frame(OrbitCamera(), Lighting((0.3, 0.5, 0.8)))
-        reference, mask = reference_scene.reference_float(frame)
-        mask &= scene.reference_float(frame)[1]
-        vertex = error_metrics(scene.image(ModeName.VERTEX, frame), reference, mask)
-        oim = error_metrics(scene.image(ModeName.OIM, frame), reference, mask)
-    finally:
-        scene.release()
-        reference_scene.release()
+    vertex, oim, _, _ = low_against_high(gl_ctx, low, high, maps, OrbitCamera(), Lighting((0.3, 0.5, 0.8)), (320, 320))
     assert oim.rmse_lsb < 0.6 * vertex.rmse_lsb, (oim, vertex)
 
 

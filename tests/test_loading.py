@@ -172,3 +172,22 @@ def test_binary_stl_with_nan_is_refused(tmp_path):
     (tmp_path / "nan.stl").write_bytes(header + triangle)
     with pytest.raises(OimError, match="non-finite"):
         load_model(tmp_path / "nan.stl")
+
+
+def test_a_textured_model_keeps_its_texture_and_uvs_through_unwrap_and_subdivision(tmp_path):
+    from PIL import Image
+
+    from app.core.atlas import prepare_atlas
+    from app.core.model import subdivide_midpoint
+
+    box = trimesh.creation.box()
+    box.visual = trimesh.visual.TextureVisuals(uv=np.random.default_rng(0).random((len(box.vertices), 2)),
+                                               image=Image.fromarray(np.full((8, 8, 3), 200, np.uint8)))
+    path = tmp_path / "textured.glb"
+    path.write_bytes(box.export(file_type="glb"))
+    model = load_model(path)
+    assert model.base_colour.shape == (8, 8, 3) and model.texture_uvs.shape == (len(model.positions), 2)
+    unwrapped, _ = prepare_atlas(model, cache_dir=tmp_path)
+    assert unwrapped.texture_uvs.shape == unwrapped.uvs.shape
+    finer = subdivide_midpoint(unwrapped)
+    assert finer.texture_uvs.shape == finer.uvs.shape == (len(finer.positions), 2)

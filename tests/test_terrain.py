@@ -19,28 +19,16 @@ def test_the_subsampled_terrain_is_the_same_surface_every_sixteenth_sample():
 def test_terrain_skips_nz_minus_and_oim_beats_per_vertex_from_above(gl_ctx):
     from app.core.atlas import OWN_UV_GUTTER
     from app.core.camera import OrbitCamera
-    from app.core.metrics import error_metrics
-    from app.core.precision import PRECISIONS
     from app.gl.bake import bake_oim_maps
-    from app.gl.modes import ModeName
-    from app.gl.scene import Lighting, SceneRenderer
+    from app.gl.scene import Lighting
+    from scenes import low_against_high
 
     high, low = terrain_models(samples=257, subsample=16)
     maps = bake_oim_maps(gl_ctx, low, 512, OWN_UV_GUTTER, source=high, use_cache=False)
     assert maps.statistics()[5].max_value == 0.0  # Nz-
     top = OrbitCamera(yaw_deg=0, pitch_deg=89)
-    scene = SceneRenderer(gl_ctx, low, maps, PRECISIONS["8bit"], "bilinear", (256, 256), Z_UP_TO_Y_UP)
-    reference_scene = SceneRenderer(gl_ctx, high.with_placeholder_uvs(), maps, PRECISIONS["8bit"], "bilinear", (256, 256), Z_UP_TO_Y_UP)
-    try:
-        frame = scene.frame(top, Lighting((0.6, 0.5, 0.3)))
-        assert [s.map_name for s in frame.plan if not s.drawn] == ["Nz-"]
-        reference, mask = reference_scene.reference_float(reference_scene.frame(top, Lighting((0.6, 0.5, 0.3))))
-        mask &= scene.reference_float(frame)[1]
-        vertex = error_metrics(scene.image(ModeName.VERTEX, frame), reference, mask)
-        oim = error_metrics(scene.image(ModeName.OIM, frame), reference, mask)
-    finally:
-        scene.release()
-        reference_scene.release()
+    vertex, oim, mask, frame = low_against_high(gl_ctx, low, high, maps, top, Lighting((0.6, 0.5, 0.3)), (256, 256), Z_UP_TO_Y_UP)
+    assert [s.map_name for s in frame.plan if not s.drawn] == ["Nz-"]
     assert mask.mean() > 0.3
     assert oim.rmse_lsb < 0.5 * vertex.rmse_lsb, (oim, vertex)
 

@@ -211,6 +211,8 @@ def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, 
         parts.append((positions, np.asarray(faces, dtype=np.int64), normals, uv))
         material = getattr(geometry.visual, "material", None)
         image = getattr(material, "baseColorTexture", None) or getattr(material, "image", None)
+        if image is not None and min(image.size) < 4:
+            image = None  # trimesh's placeholder for UVs without a material (2 x 2), not a texture
         images.append(None if image is None else id(image))
         if image is not None and len(images) == 1:
             first_image = image
@@ -293,4 +295,5 @@ def subdivide_midpoint(model: Model) -> Model:
     ab, bc, ca = midpoint.T
     new_faces = np.concatenate([np.stack(t, 1) for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
     return replace(model, positions=extend(model.positions), normals=normals, faces=new_faces.astype(np.uint32),
-                   uvs=None if model.uvs is None else extend(model.uvs))
+                   uvs=None if model.uvs is None else extend(model.uvs),
+                   texture_uvs=None if model.texture_uvs is None else extend(model.texture_uvs))
