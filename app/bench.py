@@ -28,7 +28,7 @@ from app.gl.bake import Filtering, bake_oim_maps
 from app.gl.context import create_headless_context, renderer_name
 from app.gl.modes import MAPS_DOT, ModeName
 from app.gl.scene import Lighting, SceneRenderer
-from app.pipeline import prepare_model
+from app.pipeline import prepare_model, prepare_scene
 
 
 @dataclass(frozen=True)
@@ -74,11 +74,12 @@ class BenchPlan:
 
     def count(self, models: int) -> int:
         per_model = len(self.subdivisions) + len(self.map_sizes) * (len(self.precisions) * len(self.filterings) + 1) + 2
-        per_model += len(self.simplified) * (len(self.simplified_map_sizes) + 1)
+        per_model += len(self.simplified) * (len(self.simplified_map_sizes) + 1) + 2
         return models * per_model
 
 
-def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lambda description: None) -> dict:
+def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lambda description: None,
+              scenes: tuple[str, ...] = ()) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     camera = OrbitCamera()
     lighting = Lighting(tuple(unit_light_direction(DEFAULT_LIGHT_WORLD)), material=DEFAULT_MATERIAL_COLOUR)
@@ -87,22 +88,28 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
     ctx = create_headless_context()
     try:
         gl_renderer = renderer_name(ctx)
-        for path in models:
-            prepared = prepare_model(path)
-            model, name = prepared.model, prepared.model.name
+        for prepared in [prepare_model(path) for path in models] + [prepare_scene(name) for name in scenes]:
+            model, name, source, matrix = prepared.model, prepared.model.name, prepared.source, prepared.model_matrix
             bake_times, baked = {}, {}
             for map_size in plan.map_sizes:  # each map size is baked once and reused by every series
                 start = time.perf_counter()
-                baked[map_size] = bake_oim_maps(ctx, model, map_size, prepared.atlas.gutter_uv, use_cache=False)
+                baked[map_size] = bake_oim_maps(ctx, model, map_size, prepared.atlas.gutter_uv, use_cache=False, source=source)
                 bake_times[map_size] = time.perf_counter() - start
-            scene = SceneRenderer(ctx, model, baked[plan.map_sizes[-1]], PRECISIONS["8bit"], Filtering.BILINEAR, plan.size)
+            scene = SceneRenderer(ctx, model, baked[plan.map_sizes[-1]], PRECISIONS["8bit"], Filtering.BILINEAR, plan.size, matrix)
+            # A scene with a source (the terrain) is measured against the source, lit per pixel.
+            reference_scene = scene if source is None else SceneRenderer(
+                ctx, source.with_placeholder_uvs(), baked[plan.map_sizes[-1]], PRECISIONS["8bit"], Filtering.BILINEAR, plan.size, matrix)
             try:
                 frame = scene.frame(camera, lighting)
-                reference, mask = scene.reference_float(frame)
+                reference, mask = reference_scene.reference_float(frame)
+                if reference_scene is not scene:
+                    mask &= scene.reference_float(frame)[1]
 
-                def measure(mode, frame, method, setting, faces, **extra) -> BenchPoint:
-                    timing = scene.frame_ms(mode, frame, frames=plan.frames, warmup=2)
-                    error = error_metrics(scene.image(mode, frame), reference, mask)
+                def measure(mode, frame, method, setting, faces, against=None, **extra) -> BenchPoint:
+                    drawer = reference_scene if mode is ModeName.REFERENCE else scene
+                    timing = drawer.frame_ms(mode, frame, frames=plan.frames, warmup=2)
+                    truth = (reference, mask) if against is None else against
+                    error = error_metrics(drawer.image(mode, frame), *truth)
                     point = BenchPoint(name, method, setting, faces, frame_ms=timing.median_ms, frame_ms_spread=timing.spread_ms,
                                        gl_timer_ms=timing.gl_timer_ms,
                                        max_lsb=error.max_lsb, rmse_lsb=error.rmse_lsb, p99_lsb=error.p99_lsb,
@@ -112,7 +119,8 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
                     progress(f"{name}: {method} {setting}")
                     return point
 
-                measure(ModeName.REFERENCE, frame, "reference", "per-pixel float", len(model.faces))
+                measure(ModeName.REFERENCE, frame, "reference", "per-pixel float",
+                        len((source or model).faces))
                 for map_size in plan.map_sizes:
                     for precision in plan.precisions:
                         for filtering in plan.filterings:
@@ -125,12 +133,27 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
                     scene.set_maps(baked[map_size], PRECISIONS["32f"], Filtering.BILINEAR)
                     measure(MAPS_DOT, scene.frame(camera, lighting), "maps-dot", f"{map_size}² bilinear", len(model.faces),
                             map_size=map_size, precision="32f", filtering=Filtering.BILINEAR, bake_s=bake_times[map_size])
-                ratios.append(_oim_pass_ratio(scene, baked[1024 if 1024 in baked else plan.map_sizes[-1]], camera, lighting, plan, name))
+                main_maps = baked[1024 if 1024 in baked else plan.map_sizes[-1]]
+                # The original's eight passes, in its order and in the corrected one: what ambient first costs.
+                scene.set_maps(main_maps, PRECISIONS["8bit"], Filtering.BILINEAR)
+                for first in (False, True):
+                    eight = replace(lighting, ambient=(0.2, 0.2, 0.2), colour_texture=True, ambient_first=first)
+                    eight_frame = scene.frame(camera, eight)
+                    truth = reference_scene.reference_float(eight_frame)
+                    truth = (truth[0], truth[1] & mask)
+                    drawn = len(drawn_passes(eight_frame.plan))
+                    measure(ModeName.OIM, eight_frame, "OIM 8 passes", "ambient first (original)" if first else "ambient after (corrected)",
+                            len(model.faces), against=truth, map_size=main_maps.size, precision="8bit", filtering=Filtering.BILINEAR,
+                            passes_drawn=drawn, passes_skipped=len(eight_frame.plan) - drawn)
+                ratios.append(_oim_pass_ratio(scene, main_maps, camera, lighting, plan, name))
                 progress(f"{name}: OIM frame against one textured pass")
             finally:
                 scene.release()
-            points.extend(_per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask, baked, progress))
-            points.extend(_simplified_series(ctx, model, name, plan, camera, lighting, reference, mask, progress))
+                if reference_scene is not scene:
+                    reference_scene.release()
+            points.extend(_per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask, baked, progress, matrix))
+            if source is None:  # a scene is already the simplification of its source
+                points.extend(_simplified_series(ctx, model, name, plan, camera, lighting, reference, mask, progress))
     finally:
         ctx.release()
 
@@ -154,12 +177,12 @@ def _oim_pass_ratio(scene: SceneRenderer, maps, camera, lighting, plan: BenchPla
             "ratio": whole_ms / (len(drawn) * single_ms)}
 
 
-def _per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask, baked, progress) -> list[BenchPoint]:
+def _per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask, baked, progress, matrix=None) -> list[BenchPoint]:
     points = []
     mesh = model
     for level in range(max(plan.subdivisions) + 1):
         if level in plan.subdivisions:
-            scene = SceneRenderer(ctx, mesh, baked[plan.map_sizes[0]], PRECISIONS["8bit"], Filtering.BILINEAR, plan.size)
+            scene = SceneRenderer(ctx, mesh, baked[plan.map_sizes[0]], PRECISIONS["8bit"], Filtering.BILINEAR, plan.size, matrix)
             try:
                 frame = scene.frame(camera, lighting)
                 timing = scene.frame_ms(ModeName.VERTEX, frame, frames=plan.frames, warmup=2)
@@ -182,7 +205,10 @@ def _simplified_series(ctx, model, name, plan, camera, lighting, reference, mask
 
     points = []
     for fraction in plan.simplified:
-        faces = max(int(len(model.faces) * fraction), 64)
+        # Fractions of the model's faces, or (above 1) face counts as --simplify gives them.
+        faces = int(fraction) if fraction > 1 else max(int(len(model.faces) * fraction), 64)
+        if faces >= len(model.faces):
+            continue
         low, atlas = prepare_atlas(simplify(model, faces))
         for index, map_size in enumerate(plan.simplified_map_sizes):
             start = time.perf_counter()
@@ -256,7 +282,7 @@ def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
 
     figure, axes = pyplot.subplots(1, len(models), figsize=(7 * len(models), 5.5), squeeze=False)
     markers = {"per-vertex": "o", "OIM 8bit": "s", "OIM 16f": "D", "OIM 32f": "^", "maps-dot": "v", "reference": "*",
-               "per-vertex simplified": "x", "OIM simplified": "P"}
+               "per-vertex simplified": "x", "OIM simplified": "P", "OIM 8 passes": "h"}
     for axis, model in zip(axes[0], models):
         mine = [p for p in points if p.model == model]
         for method, marker in markers.items():

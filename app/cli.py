@@ -121,6 +121,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("models", nargs="*", help="model files (default: the bundled bunny)")
     bench.add_argument("--out", type=Path, required=True, metavar="DIR")
     bench.add_argument("--quick", action="store_true", help="a small sweep that finishes in under a minute")
+    bench.add_argument("--simplify", type=int, action="append", metavar="FACES",
+                       help="the 'OIM on simplified meshes' series at these face counts (repeat; default: 1/32, 1/8 and 1/2 of the faces)")
+    bench.add_argument("--scene", choices=("terrain",), action="append", help="also bench a built-in scene (the terrain)")
 
     stress = commands.add_parser("stress", help="numerical stress test; exits 1 when an invariant fails")
     stress.add_argument("--quick", action="store_true", help="fewer random lights and cases")
@@ -263,11 +266,16 @@ def _bench(args: argparse.Namespace) -> int:
 
     from app.bench import BenchPlan, run_bench
 
+    from dataclasses import replace
+
     plan = BenchPlan.quick() if args.quick else BenchPlan.full()
-    models = args.models or [None]
+    if args.simplify:
+        plan = replace(plan, simplified=tuple(float(faces) for faces in args.simplify))
+    scenes = tuple(args.scene or ())
+    models = args.models or ([] if scenes else [None])
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as progress:
-        task = progress.add_task("oim bench", total=plan.count(len(models)))
-        results = run_bench(models, args.out, plan, lambda text: progress.update(task, advance=1, description=text))
+        task = progress.add_task("oim bench", total=plan.count(len(models) + len(scenes)))
+        results = run_bench(models, args.out, plan, lambda text: progress.update(task, advance=1, description=text), scenes)
     for ratio in results["oim_pass_ratio"]:
         print(f"{ratio['model']}: OIM frame {ratio['oim_frame_ms']:.2f} ms = {ratio['ratio']:.3f} x "
               f"({ratio['passes']} passes x {ratio['one_textured_pass_ms']:.2f} ms)")

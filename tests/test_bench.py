@@ -33,7 +33,9 @@ def test_tiny_sweep_writes_every_output_and_per_vertex_improves_with_subdivision
     rmse = [float(r["rmse_lsb"]) for r in sorted(vertex, key=lambda r: int(r["faces"]))]
     assert rmse[0] > rmse[1] > rmse[2]
     assert {r["method"] for r in rows} == {"per-vertex", "OIM 8bit", "OIM 32f", "maps-dot", "reference",
-                                           "OIM simplified", "per-vertex simplified"}
+                                           "OIM simplified", "per-vertex simplified", "OIM 8 passes"}
+    eight = {r["setting"]: float(r["rmse_lsb"]) for r in rows if r["method"] == "OIM 8 passes"}
+    assert eight["ambient after (corrected)"] <= eight["ambient first (original)"]
     simplified = {r["method"]: float(r["rmse_lsb"]) for r in rows if "simplified" in r["method"]}
     assert simplified["OIM simplified"] < simplified["per-vertex simplified"]
     oim = [r for r in rows if r["method"] in ("OIM 8bit", "OIM 32f")]
