@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from app.core.camera import OrbitCamera
-from app.core.light import DEFAULT_LIGHT_WORLD, DEFAULT_MATERIAL_COLOUR, unit_light_direction
+from app import defaults
+from app.core.light import unit_light_direction
 from app.core.metrics import error_metrics
 from app.core.model import subdivide_midpoint
 from app.core.passes import drawn_passes
@@ -82,7 +83,7 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
               scenes: tuple[str, ...] = ()) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     camera = OrbitCamera()
-    lighting = Lighting(tuple(unit_light_direction(DEFAULT_LIGHT_WORLD)), material=DEFAULT_MATERIAL_COLOUR)
+    lighting = Lighting(tuple(unit_light_direction(defaults.LIGHT_WORLD)), material=defaults.MATERIAL_COLOUR)
     points: list[BenchPoint] = []
     ratios: list[dict] = []
     ctx = create_headless_context()

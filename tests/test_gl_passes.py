@@ -12,7 +12,6 @@ from app.core.precision import PRECISIONS
 from app.gl.bake import bake_oim_maps
 from app.gl.modes import ModeName
 from app.gl.scene import Lighting, SceneRenderer
-from app.pipeline import prepare_model
 from scenes import heightfield, uv_sphere
 
 TOP = OrbitCamera(yaw_deg=0, pitch_deg=60)

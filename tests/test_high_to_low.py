@@ -1,7 +1,6 @@
 """High-to-low baking: rays from the low-poly find the high-poly's normals."""
 
 import numpy as np
-import pytest
 import trimesh
 
 from app.core.atlas import prepare_atlas

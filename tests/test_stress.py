@@ -1,6 +1,5 @@
 """oim stress: every case passes on this implementation, and a broken one is caught."""
 
-import pytest
 
 from app import stress
 from app.core.passes import PassOrder, plan_passes

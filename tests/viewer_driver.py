@@ -57,7 +57,7 @@ def centre_of(viewer: Viewer, index: int) -> tuple[float, float]:
 def drag(viewer: Viewer, button: int, start: tuple[float, float], delta: tuple[float, float], steps: int = 10) -> None:
     x, y = start
     viewer.on_mouse_press(x, y, button)
-    for i in range(steps):
+    for _ in range(steps):
         dx, dy = delta[0] / steps, delta[1] / steps
         x, y = x + dx, y + dy
         viewer.on_mouse_drag(x, y, dx, dy)

@@ -100,10 +100,10 @@ def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: Precisi
 
 def _last(states: Iterator[np.ndarray], empty: np.ndarray) -> np.ndarray:
     """The framebuffer after the last pass (`empty` when there is none)."""
-    framebuffer = empty
-    for framebuffer in states:
+    last = empty
+    for last in states:  # noqa: B007 - only the final state is wanted
         pass
-    return framebuffer
+    return last
 
 
 def texels_from_normals(normals: np.ndarray, map_dtype: str = "f1") -> np.ndarray:

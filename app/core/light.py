@@ -8,9 +8,6 @@ import numpy as np
 
 from app.errors import OimError
 
-from app.defaults import LIGHT_COLOUR as DEFAULT_LIGHT_COLOUR  # noqa: F401  (re-exported)
-from app.defaults import LIGHT_WORLD as DEFAULT_LIGHT_WORLD
-from app.defaults import MATERIAL_COLOUR as DEFAULT_MATERIAL_COLOUR  # noqa: F401
 
 
 def unit_light_direction(direction) -> np.ndarray:

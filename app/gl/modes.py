@@ -14,7 +14,6 @@ from dataclasses import dataclass, field, replace
 
 from pyglm import glm
 import moderngl
-import numpy as np
 
 from app.core.emulate import pass_colour
 from app.core.passes import MAX_LIGHTS, Blend, PassStep, drawn_passes, light_groups

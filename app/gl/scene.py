@@ -16,7 +16,7 @@ from app.core.model import Model
 from app.core.passes import PassOrder, plan_lights
 from app.core.precision import PrecisionModel, TargetFormat
 from app.gl.bake import Filtering, IlluminationTextures, OimMaps
-from app.gl.modes import MAPS_DOT, FloatResolve, Frame, MapsDotMode, ModeName, OimMode, PerVertexMode, ReferenceMode, RenderMode
+from app.gl.modes import MAPS_DOT, FloatResolve, Frame, MapsDotMode, ModeName, OimMode, PerVertexMode, ReferenceMode
 from app.gl.programs import load_program
 from app.gl.resources import GpuMesh, RenderTarget
 

@@ -148,7 +148,6 @@ class Viewer:
         self.request_redraw()
 
     def _poll_background_work(self) -> None:
-        from app.gl.bake import finish_bake, rasterise_normals, read_cached_bake
 
         if self.loading is not None and self.loading.done():
             future, self.loading = self.loading, None
@@ -162,7 +161,6 @@ class Viewer:
                 self.status_message = ""
             else:
                 self.error_message = ""
-                self._pending_model = prepared
                 self._remember(prepared.model.path)
                 self._start_bake(prepared)
             self.request_redraw()
