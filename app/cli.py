@@ -134,17 +134,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        if args.command in (None, "view"):
-            return _view(args)
-        if args.command == "shot":
-            return _shot(args)
-        if args.command == "bake":
-            return _bake(args)
-        if args.command == "bench":
-            return _bench(args)
-        if args.command == "stress":
-            return _stress(args)
-        raise OimError(f"`oim {args.command}` is not built yet")
+        commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress}
+        return commands[args.command or "view"](args)  # plain `oim` opens the viewer
     except OimError as error:
         if args.debug:
             raise
