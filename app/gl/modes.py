@@ -71,19 +71,19 @@ class _LitMode(RenderMode):
 
     program_file: str
 
-    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, base_colour: moderngl.Texture | None = None):
+    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, base_colour=None):
         self.ctx = ctx
         self.program = load_program(ctx, self.program_file)
         self.vao = mesh.vertex_array(self.program)
-        self.base_colour = base_colour
+        self.base_colour = base_colour  # callable giving the base-colour texture, made when first asked for
 
     def draw(self, frame: Frame, target: RenderTarget) -> None:
         target.use_and_clear()
         self.ctx.enable_only(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "<"
         self.bind_extra()
-        if self.base_colour is not None:
-            self.base_colour.use(BASE_COLOUR_UNIT)
+        if frame.base_colour and self.base_colour is not None:
+            self.base_colour().use(BASE_COLOUR_UNIT)
         self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
         set_light_uniforms(self.program, frame)
         self.vao.render(moderngl.TRIANGLES)
@@ -169,7 +169,7 @@ class ReferenceMode(_LitMode):
     name = ModeName.REFERENCE
     program_file = "reference.glsl"
 
-    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, resolve: FloatResolve, base_colour: moderngl.Texture | None = None):
+    def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, resolve: FloatResolve, base_colour=None):
         super().__init__(ctx, mesh, base_colour)
         self.resolve = resolve
         self.float_target: RenderTarget | None = None
@@ -217,7 +217,7 @@ class OimMode(RenderMode):
     name = ModeName.OIM
 
     def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, maps: IlluminationTextures, resolve: FloatResolve,
-                 base_colour: moderngl.Texture | None = None):
+                 base_colour=None):
         self.ctx, self.maps, self.resolve, self.base_colour = ctx, maps, resolve, base_colour
         self.program = load_program(ctx, "oim_pass.glsl")
         self.vao = mesh.vertex_array(self.program)
@@ -295,7 +295,7 @@ class OimMode(RenderMode):
             self.program["pass_colour"].value = pass_colour(step, frame.precision)
             # A pass without a map (ambient, scale-up) reads a white texel: still texture x colour.
             if step.blend is Blend.MODULATE:
-                texture = self.base_colour or self.maps.white
+                texture = self.base_colour() if self.base_colour is not None else self.maps.white
             else:
                 texture = self.maps.white if step.map_index is None else self.maps.textures[step.map_index]
             texture.use(0)

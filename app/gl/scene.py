@@ -87,7 +87,7 @@ class SceneRenderer:
         self._world_to_object = glm.inverse(glm.mat3(self.model_matrix))
         self.ctx, self.model, self.maps, self.precision, self.size = ctx, model, maps, precision, size
         self.mesh = GpuMesh(ctx, model)
-        self.base_colour = base_colour_texture(ctx, model)
+        self._base_colour = None  # made on first use: its mip-maps cost 60 ms on llvmpipe
         self.textures = IlluminationTextures(ctx, maps, precision.map_dtype, filtering)
         self.resolve = FloatResolve(ctx)
         self.modes = _LazyModes({
@@ -97,6 +97,12 @@ class SceneRenderer:
             MAPS_DOT: lambda: MapsDotMode(ctx, self.mesh, self.textures, self.resolve),
         })
         self.targets = _LazyModes({name: (lambda: RenderTarget(ctx, self.size, TargetFormat.RGBA8)) for name in self.modes.factories})
+
+    def base_colour(self) -> moderngl.Texture:
+        """The model's base-colour texture (the modes call this only when a frame multiplies by it)."""
+        if self._base_colour is None:
+            self._base_colour = base_colour_texture(self.ctx, self.model)
+        return self._base_colour
 
     def resize(self, size: tuple[int, int]) -> None:
         """Draw at another size from now on (the window was resized); targets are made anew."""
@@ -180,7 +186,7 @@ class SceneRenderer:
             program["model_view_projection"].write(frame.model_view_projection.to_bytes())
             for unit, texture in enumerate(self.textures.textures):
                 texture.use(unit)
-            self.base_colour.use(6)
+            self.base_colour().use(6)
             program["illumination_maps"].value = tuple(range(6))
             program["base_colour"].value = 6
             vao.render(moderngl.TRIANGLES)
@@ -197,5 +203,6 @@ class SceneRenderer:
             mode.release()
         self.resolve.release()
         self.textures.release()
-        self.base_colour.release()
+        if self._base_colour is not None:
+            self._base_colour.release()
         self.mesh.release()
