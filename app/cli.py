@@ -133,9 +133,11 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command is None:  # plain `oim` (with global options only) opens the viewer
+        args = parser.parse_args([*(sys.argv[1:] if argv is None else argv), "view"])
     try:
         commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress}
-        return commands[args.command or "view"](args)  # plain `oim` opens the viewer
+        return commands[args.command](args)
     except OimError as error:
         if args.debug:
             raise
@@ -150,10 +152,8 @@ def _view(args: argparse.Namespace) -> int:
     from app.viewer.app import check_display, run_viewer
 
     check_display()  # before importing the window stack: say so in one line
-    model = getattr(args, "model", None)
-    result = run_viewer(model, map_size=getattr(args, "map_size", None), benchmark_frames=getattr(args, "benchmark", 0),
-                        size=getattr(args, "size", (1280, 720)), simplify=getattr(args, "simplify", None),
-                        scene=getattr(args, "scene", None))
+    result = run_viewer(args.model, map_size=args.map_size, benchmark_frames=args.benchmark, size=args.size,
+                        simplify=args.simplify, scene=args.scene)
     if result:
         print(json.dumps(result))
     return 0

@@ -84,10 +84,11 @@ def test_an_idle_viewer_draws_nothing_and_sleeps(display, tmp_path):
     assert result["frames_drawn"] <= 2 and result["cpu_fraction"] < 0.1
 
 
-def test_without_a_display_oim_view_says_so_in_one_line():
+@pytest.mark.parametrize("command", [["view"], []], ids=["oim view", "plain oim"])
+def test_without_a_display_the_viewer_says_so_in_one_line(command):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env["PYTHONPATH"] = str(ROOT)
-    run = subprocess.run([sys.executable, "-m", "app", "view"], capture_output=True, text=True, env=env, timeout=60)
+    run = subprocess.run([sys.executable, "-m", "app", *command], capture_output=True, text=True, env=env, timeout=60)
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "no display" in lines[0] and "oim shot" in lines[0] and "xvfb-run" in lines[0]

@@ -222,6 +222,7 @@ class OimMode(RenderMode):
         self.program = load_program(ctx, "oim_pass.glsl")
         self.vao = mesh.vertex_array(self.program)
         self.float_target: RenderTarget | None = None
+        self.light_target: RenderTarget | None = None  # one light's passes, when there are several
 
     def render(self, frame: Frame, target: RenderTarget) -> None:
         fmt = frame.precision.target
@@ -238,7 +239,7 @@ class OimMode(RenderMode):
 
     def _draw_lights_apart(self, frame: Frame, groups, tail, accumulation: RenderTarget) -> None:
         """Each light's passes into a target of their own, each added clamped at 0, then the ambient."""
-        self.light_target = matching_target(self.ctx, getattr(self, "light_target", None), accumulation.format, accumulation.size)
+        self.light_target = matching_target(self.ctx, self.light_target, accumulation.format, accumulation.size)
         accumulation.use_and_clear()
         self._lay_depth(frame, accumulation)
         for group in groups:
@@ -307,6 +308,6 @@ class OimMode(RenderMode):
 
     def release(self) -> None:
         self.program.release()
-        for target in (self.float_target, getattr(self, "light_target", None)):
+        for target in (self.float_target, self.light_target):
             if target is not None:
                 target.release()

@@ -77,6 +77,7 @@ class Viewer:
         io = imgui.get_io()
         io.set_ini_filename("")  # no imgui.ini next to wherever the user started us
         self.ui_renderer = ImguiRenderer(self.ctx)
+        self._ui_scale = 1.0
         self._scale_ui_for_dpi()
         self.pane_program = load_program(self.ctx, "pane.glsl", {"RAMP_SIZE": len(HEAT_RAMP)})
         self.pane_program["ramp"].write((HEAT_RAMP / 255.0).astype("f4").tobytes())
@@ -607,7 +608,7 @@ class Viewer:
 
     @property
     def ui_scale(self) -> float:
-        return getattr(self, "_ui_scale", 1.0)
+        return self._ui_scale
 
     def _scale_ui_for_dpi(self) -> None:
         """HiDPI: scale ImGui's sizes and fonts by the monitor's content scale."""
