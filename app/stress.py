@@ -45,8 +45,9 @@ def arithmetic_bound_lsb(precision: str, plan) -> float:
     8bit: three non-zero diffuse passes, each 0.5 (fragment) + 0.5 n_i (colour) + 0.5 k_i (map),
     with sum n_i <= sqrt 3; every scale-up pass multiplies what came before by its factor and
     rounds once more (0.5); an ambient pass rounds once (0.5).
-    16f: the 8-bit maps' 0.5 k_i per axis, twelve half-float roundings of values up to the
-    largest colour, the final 0.5.  32f: the final rounding.  (docs/precision.md)
+    16f: the 8-bit maps' 0.5 k_i per axis, twelve half-float roundings toward zero of values up to
+    the largest colour (a whole half-float step each), the final 0.5.  32f: the final rounding.
+    (docs/precision.md)
     """
     diffuse = [s for s in plan if s.drawn and s.map_index is not None and s.blend is Blend.ADD]
     k_sum = sum(max(s.colour) for s in diffuse)
@@ -58,7 +59,7 @@ def arithmetic_bound_lsb(precision: str, plan) -> float:
                 bound = bound * (1.0 + step.colour[0]) + 0.5
         return bound + 0.5 * ambient
     if precision == "16f":
-        return 0.5 + 0.5 * k_sum + 12 * 0.0625 * max(1.0, k_sum)
+        return 0.5 + 0.5 * k_sum + 12 * 0.125 * max(1.0, k_sum)
     return 0.5 + 1e-3
 
 

@@ -39,8 +39,8 @@ def test_8bit_emulation_stays_within_the_rounding_bound(normal, light, light_col
 def test_float_precisions_stay_within_their_bounds(normal, light):
     exact = max(0.0, float(normal @ light))
     # 32f: only the final rounding. 16f: plus 8-bit maps (0.5 k_i LSB per axis) and up to twelve
-    # half-float roundings of values below 1 (at most 2^-12 = 0.0625 LSB each); docs/precision.md.
-    sixteen = 0.5 + 0.5 * np.abs(light).sum() + 12 * 0.0625
+    # half-float roundings toward zero of values below 1 (at most 2^-11 = 0.125 LSB each); docs/precision.md.
+    sixteen = 0.5 + 0.5 * np.abs(light).sum() + 12 * 0.125
     for name, allowed in (("32f", 0.5 + 1e-3), ("16f", sixteen)):
         texels = texels_from_normals(normal[None], PRECISIONS[name].map_dtype)
         result = emulate_oim(plan_passes(light), texels, PRECISIONS[name])[0]

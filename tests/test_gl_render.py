@@ -58,8 +58,8 @@ def test_gpu_oim_equals_the_cpu_emulator(gl_ctx, bunny, precision, filtering):
         emulated = emulate_oim(frame.plan, texels, PRECISIONS[precision])
         difference = np.abs(images[ModeName.OIM] - emulated)[mask] * 255
         assert difference.max() <= 1.0 + 1e-3, (light, difference.max())
-        if precision != "16f":  # llvmpipe's half-float rounding differs from numpy's on some pixels
-            assert (difference < 0.5).mean() > 0.999
+        # 16f: the emulator rounds to half toward zero as llvmpipe does; a few pixels still differ by 1.
+        assert (difference < 0.5).mean() > (0.95 if precision == "16f" else 0.999)
 
 
 def test_naive_order_on_gpu_matches_emulator_and_is_worse(gl_ctx, bunny):

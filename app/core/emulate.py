@@ -63,16 +63,26 @@ def accumulate_passes(
                 else:
                     framebuffer = np.clip(framebuffer + step.blend.sign * fragment, 0, 255)
             else:
-                fragment = fragment.astype(storage)
+                store = _half_toward_zero if storage is np.float16 else (lambda values: values.astype(np.float32))
+                fragment = store(fragment)
                 if step.blend is Blend.SCALE_UP:
-                    fragment = (fragment.astype(np.float64) * framebuffer).astype(storage)
+                    fragment = store(fragment.astype(np.float64) * framebuffer)
                 if step.blend is Blend.MODULATE:
-                    framebuffer = (fragment.astype(np.float64) * framebuffer).astype(storage)
+                    framebuffer = store(fragment.astype(np.float64) * framebuffer)
                 elif step.blend is Blend.CLAMP:
                     framebuffer = np.maximum(framebuffer, fragment)
                 else:
-                    framebuffer = (framebuffer.astype(np.float64) + step.blend.sign * fragment).astype(storage)
+                    framebuffer = store(framebuffer.astype(np.float64) + step.blend.sign * fragment)
         yield framebuffer / 255.0 if fixed_point else framebuffer.astype(np.float64)
+
+
+def _half_toward_zero(values: np.ndarray) -> np.ndarray:
+    """Round to half float toward zero. GL leaves the rounding of float-to-half conversions to the
+    implementation; Mesa llvmpipe truncates (measured: every pixel of a pass then matches), while
+    numpy's astype rounds to nearest. The difference is at most one half-float step."""
+    single = np.asarray(values, dtype=np.float32)
+    truncated = (single.view(np.uint32) & np.uint32(0xFFFFE000)).view(np.float32)  # drop the 13 bits half lacks
+    return truncated.astype(np.float16)
 
 
 def resolve(framebuffer: np.ndarray) -> np.ndarray:
