@@ -28,7 +28,7 @@ from app.core.precision import PRECISIONS
 from app.gl.bake import Filtering, bake_oim_maps
 from app.gl.context import create_headless_context, renderer_name
 from app.gl.modes import MAPS_DOT, ModeName
-from app.gl.scene import Lighting, SceneRenderer
+from app.gl.scene import Lighting, SceneRenderer, reference_and_mask
 from app.pipeline import prepare_model, prepare_scene
 
 
@@ -98,13 +98,10 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
                 bake_times[map_size] = time.perf_counter() - start
             scene = SceneRenderer(ctx, model, baked[plan.map_sizes[-1]], PRECISIONS["8bit"], Filtering.BILINEAR, plan.size, matrix)
             # A scene with a source (the terrain) is measured against the source, lit per pixel.
-            reference_scene = scene if source is None else SceneRenderer(
-                ctx, source.with_placeholder_uvs(), baked[plan.map_sizes[-1]], PRECISIONS["8bit"], Filtering.BILINEAR, plan.size, matrix)
+            reference_scene = scene if source is None else scene.drawing(source)
             try:
                 frame = scene.frame(camera, lighting)
-                reference, mask = reference_scene.reference_float(frame)
-                if reference_scene is not scene:
-                    mask &= scene.reference_float(frame)[1]
+                reference, mask = reference_and_mask(scene, reference_scene, frame)
 
                 def measure(mode, frame, method, setting, faces, against=None, **extra) -> BenchPoint:
                     drawer = reference_scene if mode is ModeName.REFERENCE else scene

@@ -18,7 +18,7 @@ from app.core.precision import PRECISIONS
 from app.gl.bake import bake_oim_maps
 from app.gl.context import create_headless_context, renderer_name
 from app.gl.modes import Frame, ModeName
-from app.gl.scene import Lighting, SceneRenderer
+from app.gl.scene import Lighting, SceneRenderer, reference_and_mask
 from app.pipeline import prepare_model, prepare_scene
 
 HEAT_FULL_SCALE_LSB = 8.0  # white in every heatmap, so heatmaps of different modes compare by eye
@@ -68,8 +68,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
         precision = PRECISIONS[options.precision]
         scene = SceneRenderer(ctx, prepared.model, maps, precision, options.filtering, options.size, prepared.model_matrix)
         # High-to-low: the reference is the original surface, lit per pixel; the other modes draw the low-poly.
-        reference_scene = scene if prepared.source is None else SceneRenderer(
-            ctx, prepared.source.with_placeholder_uvs(), maps, precision, options.filtering, options.size, prepared.model_matrix)
+        reference_scene = scene if prepared.source is None else scene.drawing(prepared.source)
         scenes = {ModeName.VERTEX: scene, ModeName.OIM: scene, ModeName.REFERENCE: reference_scene}
         try:
             frame = scene.frame(options.camera, options.lighting)
@@ -77,9 +76,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
                 out = options.out or Path("oim-shot.png")
                 save_png(out, scenes[ModeName(options.mode)].image_uint8(ModeName(options.mode), frame))
                 return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps)
-            reference, mask = reference_scene.reference_float(frame)
-            if reference_scene is not scene:  # compare where both surfaces cover the pixel
-                mask &= scene.reference_float(frame)[1]
+            reference, mask = reference_and_mask(scene, reference_scene, frame)
             images = {name: scenes[name].image(name, frame) for name in ModeName}
             errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
             times = {name: scenes[name].frame_ms(name, frame) for name in ModeName}

@@ -38,17 +38,34 @@ def low_against_high(ctx, low: Model, high: Model, maps, camera, lighting, size,
     from app.core.metrics import error_metrics
     from app.core.precision import PRECISIONS
     from app.gl.modes import ModeName
-    from app.gl.scene import SceneRenderer
+    from app.gl.scene import SceneRenderer, reference_and_mask
 
     scene = SceneRenderer(ctx, low, maps, PRECISIONS["8bit"], "bilinear", size, model_matrix)
-    reference_scene = SceneRenderer(ctx, high.with_placeholder_uvs(), maps, PRECISIONS["8bit"], "bilinear", size, model_matrix)
+    reference_scene = scene.drawing(high)
     try:
         frame = scene.frame(camera, lighting)
-        reference, mask = reference_scene.reference_float(frame)
-        mask &= scene.reference_float(frame)[1]
+        reference, mask = reference_and_mask(scene, reference_scene, frame)
         vertex = error_metrics(scene.image(ModeName.VERTEX, frame), reference, mask)
         oim = error_metrics(scene.image(ModeName.OIM, frame), reference, mask)
     finally:
         scene.release()
         reference_scene.release()
     return vertex, oim, mask, frame
+
+
+def render_oim(ctx, model: Model, maps, lighting, camera=None, precision: str = "8bit", size=(256, 256)):
+    """One frame of `model`: (frame, OIM image, float reference, coverage mask, sampled texels)."""
+    from app.core.camera import OrbitCamera
+    from app.core.precision import PRECISIONS
+    from app.gl.modes import ModeName
+    from app.gl.scene import SceneRenderer
+
+    scene = SceneRenderer(ctx, model, maps, PRECISIONS[precision], "bilinear", size)
+    try:
+        frame = scene.frame(camera or OrbitCamera(), lighting)
+        reference, mask = scene.reference_float(frame)
+        oim = scene.image(ModeName.OIM, frame)
+        texels = scene.sample_map_texels(frame)
+    finally:
+        scene.release()
+    return frame, oim, reference, mask, texels

@@ -28,21 +28,13 @@ def textured_sphere(gl_ctx):
 @pytest.mark.parametrize("precision", ["8bit", "32f"])
 @pytest.mark.parametrize("ambient_first", [False, True])
 def test_every_pass_kind_on_gpu_equals_the_emulator(gl_ctx, textured_sphere, precision, ambient_first):
-    from app.core.camera import OrbitCamera
     from app.core.emulate import emulate_oim
     from app.core.precision import PRECISIONS
-    from app.gl.modes import ModeName
-    from app.gl.scene import Lighting, SceneRenderer
+    from app.gl.scene import Lighting
+    from scenes import render_oim
 
-    scene = SceneRenderer(gl_ctx, *textured_sphere, PRECISIONS[precision], "bilinear", (192, 192))
-    try:
-        lighting = Lighting((-0.6, 0.3, 0.7), ambient=(0.2, 0.2, 0.2), colour_texture=True, ambient_first=ambient_first)
-        frame = scene.frame(OrbitCamera(), lighting)
-        _, mask = scene.reference_float(frame)
-        oim = scene.image(ModeName.OIM, frame)
-        texels = scene.sample_map_texels(frame)
-    finally:
-        scene.release()
+    lighting = Lighting((-0.6, 0.3, 0.7), ambient=(0.2, 0.2, 0.2), colour_texture=True, ambient_first=ambient_first)
+    frame, oim, _, mask, texels = render_oim(gl_ctx, *textured_sphere, lighting, precision=precision, size=(192, 192))
     assert texels.shape[0] == 9  # six maps and the base colour's R, G, B
     assert np.abs(oim - emulate_oim(frame.plan, texels, PRECISIONS[precision]))[mask].max() * 255 <= 1.0 + 1e-3
 

@@ -10,9 +10,8 @@ from app.core.metrics import error_metrics
 from app.core.passes import Blend
 from app.core.precision import PRECISIONS
 from app.gl.bake import bake_oim_maps
-from app.gl.modes import ModeName
-from app.gl.scene import Lighting, SceneRenderer
-from scenes import heightfield, uv_sphere
+from app.gl.scene import Lighting
+from scenes import heightfield, render_oim, uv_sphere
 
 TOP = OrbitCamera(yaw_deg=0, pitch_deg=60)
 
@@ -29,39 +28,27 @@ def sphere(gl_ctx):
     return model, bake_oim_maps(gl_ctx, model, 1024)
 
 
-def render(ctx, model, maps, lighting, camera=OrbitCamera(), precision="8bit"):
-    scene = SceneRenderer(ctx, model, maps, PRECISIONS[precision], "bilinear", (256, 256))
-    try:
-        frame = scene.frame(camera, lighting)
-        reference, mask = scene.reference_float(frame)
-        oim = scene.image(ModeName.OIM, frame)
-        texels = scene.sample_map_texels(frame)
-    finally:
-        scene.release()
-    return frame, oim, reference, mask, texels
-
-
 def test_a_heightfield_never_draws_nz_minus_and_skipping_changes_no_pixel(gl_ctx, terrain):
     light = (0.3, -0.5, 0.8)
-    frame, oim, _, mask, _ = render(gl_ctx, *terrain, Lighting(light), TOP)
+    frame, oim, _, mask, _ = render_oim(gl_ctx, *terrain, Lighting(light), TOP)
     skipped = [step for step in frame.plan if not step.drawn]
     assert [step.map_name for step in skipped] == ["Nz-"] and "empty" in skipped[0].skipped
-    _, everything, _, _, _ = render(gl_ctx, *terrain, Lighting(light, skip_passes=False), TOP)
+    _, everything, _, _, _ = render_oim(gl_ctx, *terrain, Lighting(light, skip_passes=False), TOP)
     assert mask.mean() > 0.1 and np.array_equal(oim, everything)
 
 
 def test_a_pass_below_half_an_lsb_is_skipped_and_changes_no_pixel(gl_ctx, sphere):
     light = (1e-4, 0.6, 0.8)  # unit to 1e-8: Lx contributes at most 0.0255 LSB
-    frame, oim, _, _, _ = render(gl_ctx, *sphere, Lighting(light))
+    frame, oim, _, _, _ = render_oim(gl_ctx, *sphere, Lighting(light))
     assert sorted(step.map_name for step in frame.plan if not step.drawn) == ["Nx+", "Nx-"]
-    _, everything, _, _, _ = render(gl_ctx, *sphere, Lighting(light, skip_passes=False))
+    _, everything, _, _, _ = render_oim(gl_ctx, *sphere, Lighting(light, skip_passes=False))
     assert np.array_equal(oim, everything)
 
 
 @pytest.mark.parametrize("intensity", [1.5, 2.0, 3.7])
 def test_a_light_brighter_than_one_is_scaled_and_still_right(gl_ctx, sphere, intensity):
     lighting = Lighting((0.3, 0.5, 0.8), colour=(intensity,) * 3)
-    frame, oim, reference, mask, texels = render(gl_ctx, *sphere, lighting)
+    frame, oim, reference, mask, texels = render_oim(gl_ctx, *sphere, lighting)
     assert any(step.blend is Blend.SCALE_UP for step in frame.plan)
     assert np.abs(oim - emulate_oim(frame.plan, texels, PRECISIONS["8bit"]))[mask].max() * 255 <= 1.0 + 1e-3
     error = error_metrics(oim, reference, mask)
@@ -83,7 +70,7 @@ def _unscale(step, peak):
 def test_ambient_is_added_after_the_subtractive_passes(gl_ctx, sphere):
     ambient = (0.2, 0.2, 0.2)
     lighting = Lighting((0.0, 0.0, -1.0), ambient=ambient)  # from behind: much of the view is unlit
-    frame, oim, reference, mask, _ = render(gl_ctx, *sphere, lighting)
+    frame, oim, reference, mask, _ = render_oim(gl_ctx, *sphere, lighting)
     assert frame.plan[-1].map_name == "ambient"
     unlit = mask & (reference.max(-1) < 0.2 + 1e-3)
     assert unlit.sum() > 0.3 * mask.sum()

@@ -39,25 +39,16 @@ def test_at_most_four_lights():
 @pytest.mark.parametrize("precision", ["8bit", "16f", "32f"])
 def test_gpu_several_lights_equal_the_emulator_and_the_reference(gl_ctx, precision):
     from app.core.atlas import prepare_atlas
-    from app.core.camera import OrbitCamera
     from app.core.metrics import error_metrics
     from app.core.precision import PRECISIONS
     from app.gl.bake import bake_oim_maps
-    from app.gl.modes import ModeName
-    from app.gl.scene import Lighting, SceneRenderer
-    from scenes import uv_sphere
+    from app.gl.scene import Lighting
+    from scenes import render_oim, uv_sphere
 
     model, _ = prepare_atlas(uv_sphere(128, 64))
     maps = bake_oim_maps(gl_ctx, model, 1024)
-    scene = SceneRenderer(gl_ctx, model, maps, PRECISIONS[precision], "bilinear", (256, 256))
-    try:
-        lighting = Lighting(LIGHTS[0][0], LIGHTS[0][1], (1.0, 0.9, 0.8), ambient=(0.1, 0.1, 0.1), extra_lights=tuple(LIGHTS[1:]))
-        frame = scene.frame(OrbitCamera(), lighting)
-        reference, mask = scene.reference_float(frame)
-        oim = scene.image(ModeName.OIM, frame)
-        texels = scene.sample_map_texels(frame)
-    finally:
-        scene.release()
+    lighting = Lighting(LIGHTS[0][0], LIGHTS[0][1], (1.0, 0.9, 0.8), ambient=(0.1, 0.1, 0.1), extra_lights=tuple(LIGHTS[1:]))
+    frame, oim, reference, mask, texels = render_oim(gl_ctx, model, maps, lighting, precision=precision)
     assert np.abs(oim - emulate_oim(frame.plan, texels, PRECISIONS[precision]))[mask].max() * 255 <= 1.0 + 1e-3
     error = error_metrics(oim, reference, mask)
     assert error.max_lsb <= 3 * 3.24 + 1 and error.rmse_lsb < 1.2, error

@@ -97,12 +97,13 @@ def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: Precisi
     its own, and the results are added (at the target's precision) before the ambient passes.
     """
     groups, tail = light_groups(plan)
+    empty = np.zeros(np.shape(texels)[1:] + (3,))
     if len(groups) <= 1:
-        return resolve(_last(accumulate_passes(plan, texels, precision), np.zeros(np.shape(texels)[1:] + (3,))))
+        return resolve(_last(accumulate_passes(plan, texels, precision), empty))
     fixed_point = precision.target is TargetFormat.RGBA8
-    total = np.zeros(np.shape(texels)[1:] + (3,))
+    total = empty
     for group in groups:
-        light = np.maximum(_last(accumulate_passes(group, texels, precision), total * 0), 0.0)
+        light = np.maximum(_last(accumulate_passes(group, texels, precision), empty), 0.0)
         total = np.clip(total + light, 0.0, 1.0) if fixed_point else (total + light).astype(
             np.float16 if precision.target is TargetFormat.RGBA16F else np.float32).astype(np.float64)
     return resolve(_last(accumulate_passes(tail, texels, precision, initial=total), total))

@@ -275,14 +275,12 @@ class OimMode(RenderMode):
             target.use_and_clear()
         else:  # adding to a framebuffer whose depth is laid: every pass blends, with LEQUAL
             target.use()
-            target.framebuffer.depth_mask = False
         ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
         self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
         self.program["illumination_map"].value = 0
         passes = drawn_passes(frame.plan)
         if clear and passes and passes[0].blend is not Blend.ADD:
             self._lay_depth(frame, target)
-            ctx.enable(moderngl.BLEND)
         for index, step in enumerate(passes):
             lays_depth = clear and index == 0 and step.blend is Blend.ADD
             ctx.depth_func = "<" if lays_depth else "<="

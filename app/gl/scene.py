@@ -45,6 +45,15 @@ class Lighting:
         return ((self.direction_world, self.colour),) + tuple(self.extra_lights)
 
 
+def reference_and_mask(scene: SceneRenderer, reference_scene: SceneRenderer, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
+    """The float reference from `reference_scene` and the pixels to measure: where it covers the
+    image, and where `scene` does too when the two draw different surfaces (high-to-low)."""
+    reference, mask = reference_scene.reference_float(frame)
+    if reference_scene is not scene:
+        mask &= scene.reference_float(frame)[1]
+    return reference, mask
+
+
 def base_colour_texture(ctx: moderngl.Context, model: Model) -> moderngl.Texture:
     """The model's base-colour texture, or one made for it (the procedural models have none)."""
     image = model.base_colour if model.base_colour is not None else procedural_base_colour()
@@ -65,7 +74,7 @@ def procedural_base_colour(size: int = 256) -> np.ndarray:
     return np.round(np.where(grid, colour * 0.8, colour) * 255).astype(np.uint8)
 
 
-class _LazyModes:
+class _MadeOnFirstUse:
     """A mapping whose values are made on first use: a screenshot of one mode compiles one program."""
 
     def __init__(self, factories: dict):
@@ -82,6 +91,7 @@ class SceneRenderer:
 
     def __init__(self, ctx: moderngl.Context, model: Model, maps: OimMaps, precision: PrecisionModel,
                  filtering: str = Filtering.BILINEAR, size: tuple[int, int] = (800, 800), model_matrix=None):
+        self._model_matrix_given = model_matrix  # as given, for `drawing`
         # Object to world; its inverse brings the light into object space, once a frame.
         self.model_matrix = glm.mat4() if model_matrix is None else glm.mat4(*np.asarray(model_matrix, np.float64).T.ravel())
         self._world_to_object = glm.inverse(glm.mat3(self.model_matrix))
@@ -90,13 +100,19 @@ class SceneRenderer:
         self._base_colour = None  # made on first use: its mip-maps cost 60 ms on llvmpipe
         self.textures = IlluminationTextures(ctx, maps, precision.map_dtype, filtering)
         self.resolve = FloatResolve(ctx)
-        self.modes = _LazyModes({
+        self.modes = _MadeOnFirstUse({
             ModeName.VERTEX: lambda: PerVertexMode(ctx, self.mesh, self.base_colour),
             ModeName.OIM: lambda: OimMode(ctx, self.mesh, self.textures, self.resolve, self.base_colour),
             ModeName.REFERENCE: lambda: ReferenceMode(ctx, self.mesh, self.resolve, self.base_colour),
             MAPS_DOT: lambda: MapsDotMode(ctx, self.mesh, self.textures, self.resolve),
         })
-        self.targets = _LazyModes({name: (lambda: RenderTarget(ctx, self.size, TargetFormat.RGBA8)) for name in self.modes.factories})
+        self.targets = _MadeOnFirstUse({name: (lambda: RenderTarget(ctx, self.size, TargetFormat.RGBA8)) for name in self.modes.factories})
+
+    def drawing(self, model: Model) -> SceneRenderer:
+        """A renderer of `model` with these maps, precision, filtering, size and model matrix: the
+        original surface of a high-to-low bake, drawn as the reference (it reads no map)."""
+        return SceneRenderer(self.ctx, model.with_placeholder_uvs(), self.maps, self.precision, self.textures.filtering,
+                             self.size, self._model_matrix_given)
 
     def base_colour(self) -> moderngl.Texture:
         """The model's base-colour texture (the modes call this only when a frame multiplies by it)."""

@@ -86,6 +86,7 @@ class Viewer:
         self._timer_query = self.ctx.query(time=True)  # made once: no GL object is created per frame
         self.worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-load")
         self.scene = None  # SceneRenderer of the current model
+        self.full_plan = ()  # this frame's plan before the user's choices (pass switches, pass k of n)
         self.thumbnails = None  # SceneRenderer at thumbnail size, for the pass strip
         self.prepared = None
         self.maps = None
@@ -200,8 +201,7 @@ class Viewer:
         precision, filtering, matrix = PRECISIONS[self.state.precision], self.state.filtering, prepared.model_matrix
         self.scene = SceneRenderer(self.ctx, prepared.model, maps, precision, filtering, self._pane_size(), matrix)
         self.thumbnails = SceneRenderer(self.ctx, prepared.model, maps, precision, filtering, (112, 112), matrix)
-        self.reference_scene = None if prepared.source is None else SceneRenderer(
-            self.ctx, prepared.source.with_placeholder_uvs(), maps, precision, filtering, self._pane_size(), matrix)
+        self.reference_scene = None if prepared.source is None else self.scene.drawing(prepared.source)
         self._release_map_images()
         self.status_message = f"{prepared.model.name}: {len(prepared.model.faces):,} faces, {prepared.atlas.source} UVs"
         self.state.changed()
@@ -331,7 +331,7 @@ class Viewer:
         self.scene.resize(self._pane_size())
         reference_scene = self.reference_scene or self.scene  # high-to-low: the original surface is the reference
         reference_scene.resize(self._pane_size())
-        frame, full_plan = self.current_frame()
+        frame, self.full_plan = self.current_frame()  # the UI's pass table reads the plan from here
         needed = set(self.state.visible_modes())
         if "heatmap" in needed:
             needed |= {"oim", "reference"}
@@ -365,7 +365,7 @@ class Viewer:
             program["left_image"].value, program["right_image"].value = 0, 1
             self.pane_vao.render(moderngl.TRIANGLES, vertices=3)
         self._measure_errors(frame, rendered, reference_float)
-        self._render_thumbnails(frame, full_plan)
+        self._render_thumbnails(frame)
         return frame
 
     def _measure_errors(self, frame, rendered, reference_float) -> None:
@@ -388,14 +388,14 @@ class Viewer:
                 self.pane_errors[mode] = (metrics.max_lsb, metrics.rmse_lsb)
         self._errors_version, self._errors_time = self.state.version, now
 
-    def _render_thumbnails(self, frame, full_plan) -> None:
+    def _render_thumbnails(self, frame) -> None:
         """The pass strip: each pass's own contribution and the framebuffer after it."""
         from app.core.passes import Blend
         from app.core.precision import TargetFormat
         from app.gl.modes import ModeName
         from app.gl.resources import RenderTarget
 
-        key = (self.state.version, len(full_plan))
+        key = self.state.version
         if self._thumb_version == key or not self.state.show_pass_strip:
             return
         now = time.perf_counter()
@@ -409,16 +409,13 @@ class Viewer:
             target = RenderTarget(self.ctx, thumbs.size, TargetFormat.RGBA8)
             target.colour[0].swizzle = "RGB1"  # OIM writes alpha 0; ImGui would draw it transparent
             self._thumb_targets.append(target)
-        base = thumbs.frame(self.state.camera, self.current_lighting())
+        base = thumbs.frame(self.state.camera, self.state.lighting())  # its own (square) projection
         oim = thumbs.modes[ModeName.OIM]
         for index, step in enumerate(plan):
             alone = replace(step, blend=Blend.ADD, skipped="") if step.map_index is not None else step
             oim.render(replace(base, plan=(alone,)), self._thumb_targets[2 * index])
             oim.render(replace(base, plan=tuple(plan[: index + 1])), self._thumb_targets[2 * index + 1])
         self.ctx.screen.use()
-
-    def current_lighting(self):
-        return self.state.lighting()
 
     def map_images(self) -> list[int]:
         """ImTextureIDs of the six maps and the atlas preview (made once per bake and storage)."""

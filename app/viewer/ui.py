@@ -271,8 +271,8 @@ def _pass_controls(viewer, frame) -> bool:
     """"After pass k of n", the pass order, and the pass table with a switch per pass."""
     state = viewer.state
     changed = False
-    full_plan = viewer.current_frame()[1]
-    drawable = len([s for s in full_plan if s.drawn and full_plan.index(s) not in state.passes_off])
+    full_plan = viewer.full_plan
+    drawable = sum(1 for index, step in enumerate(full_plan) if step.drawn and index not in state.passes_off)
     shown = drawable if state.passes_shown is None else min(state.passes_shown, drawable)
     slider = imgui.slider_int("after pass k of n", shown, 0, drawable, f"%d of {drawable}")
     if slider[0]:
