@@ -45,6 +45,27 @@ def _image_size(text: str) -> tuple[int, int]:
 MAP_SIZES = tuple(2**k for k in range(6, 13))  # 64 ... 4096
 
 
+def _int_range(low: int, high: int, what: str):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{what} must be a whole number from {low} to {high}, got '{text}'")
+        return value
+
+    return parse
+
+
+def _pixel(text: str) -> tuple[int, int]:
+    try:
+        x, y = (int(part) for part in text.replace(" ", "").split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--probe must be two whole numbers X,Y (pixels from the left and the top), got '{text}'") from None
+    return x, y
+
+
 def _map_size(text: str) -> int:
     try:
         size = int(text)
@@ -101,7 +122,14 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--size", type=_image_size, default=(800, 800), metavar="WxH", help="image size (default 800x800)")
     shot.add_argument("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given)")
     shot.add_argument("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png, mask.png, metrics.json")
-    shot.add_argument("--passes", action="store_true", help="also write a contact sheet of the framebuffer after each OIM pass")
+    shot.add_argument("--passes", action="store_true", help="also write a contact sheet of the framebuffer after each OIM pass "
+                      "(with --out FILE.gif: an animated GIF of the passes accumulating, one frame per pass)")
+    shot.add_argument("--probe", type=_pixel, metavar="X,Y",
+                      help="explain pixel (X from the left, Y from the top of one pane) pass by pass: printed, and in metrics.json")
+    shot.add_argument("--sweep", type=_int_range(2, 720, "--sweep"), metavar="N",
+                      help="with --out FILE.gif: an animated GIF of the light orbiting the model in N frames, the three modes side by side")
+    shot.add_argument("--frame-delay", type=_int_range(10, 60000, "--frame-delay"), metavar="MS",
+                      help="GIF frame delay in milliseconds (default 80 for --sweep, 900 for --passes)")
     shot.add_argument("--precision", choices=("8bit", "16f", "32f"), default="8bit",
                       help="8bit: RGBA8 as in 1999 (default); 16f: RGBA16F accumulation; 32f: float maps and target")
     shot.add_argument("--filtering", choices=("nearest", "bilinear", "mipmap"), default="bilinear", help="map filtering (default bilinear)")
@@ -178,6 +206,7 @@ def _shot(args: argparse.Namespace) -> int:
         if abs(length - 1.0) > 1e-6 and tuple(direction) != defaults.LIGHT_WORLD:  # the default is documented as normalised
             print(f"note: light direction {direction} normalised (its length was {length:.6g})", file=sys.stderr)
         lights.append((unit, tuple(c * args.intensity for c in (colour or args.light_colour))))
+    _check_animation_and_probe(args)
     options = ShotOptions(
         model=args.model,
         lighting=Lighting(lights[0][0], lights[0][1], args.material_colour, PassOrder(args.order),
@@ -187,9 +216,14 @@ def _shot(args: argparse.Namespace) -> int:
         map_size=args.map_size, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
         unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
+        probe=args.probe, sweep=args.sweep, frame_delay_ms=args.frame_delay,
     )
     with _spinner("oim shot") as status:
         metrics = run_shot(options, status=status)
+    if "probe" in metrics:
+        from app.core.probe import probe_lines
+
+        print("\n".join(probe_lines(metrics["probe"], options.precision)), file=sys.stderr)
     written = [str(p) for p in ([options.out or Path("oim-shot.png")] if options.out or not options.out_dir else [])]
     if options.out_dir:
         written.append(f"{options.out_dir}/")
@@ -200,6 +234,23 @@ def _shot(args: argparse.Namespace) -> int:
     print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
           f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", file=sys.stderr)
     return 0
+
+
+def _check_animation_and_probe(args: argparse.Namespace) -> None:
+    gif = args.out is not None and args.out.suffix.lower() == ".gif"
+    if args.sweep and not gif:
+        raise OimError("--sweep writes an animated GIF: give --out FILE.gif")
+    if gif and not (args.sweep or args.passes):
+        raise OimError(f"{args.out}: a GIF is an animation: add --sweep N (the light orbiting) or --passes (the passes accumulating)")
+    if gif and args.sweep and args.passes:
+        raise OimError("--sweep and --passes each make their own GIF: give one of them")
+    if args.frame_delay and not gif:
+        raise OimError("--frame-delay is for an animated GIF (--out FILE.gif with --sweep or --passes)")
+    if args.probe is not None:
+        x, y = args.probe
+        width, height = args.size
+        if not (0 <= x < width and 0 <= y < height):
+            raise OimError(f"--probe {x},{y} is outside the {width}x{height} image (X from 0 to {width - 1}, Y from 0 to {height - 1})")
 
 
 def _pitch(args: argparse.Namespace) -> float:

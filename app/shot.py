@@ -42,11 +42,19 @@ class ShotOptions:
     simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
     scene: str | None = None  # a built-in scene instead of a model file ("terrain")
     supersample: bool = False
+    probe: tuple[int, int] | None = None  # a pixel (x from the left, y from the top) to explain pass by pass
+    sweep: int | None = None  # frames of the light orbiting the model, written as a GIF to `out`
+    frame_delay_ms: int | None = None  # GIF frame delay; None: the animation's own default
+
+    @property
+    def gif(self) -> bool:
+        return self.out is not None and self.out.suffix.lower() == ".gif"
 
 
 def analysis_wanted(options: ShotOptions) -> bool:
     """A single mode to a single PNG is a screenshot: no reference, metrics or timing runs."""
-    return options.mode == "all" or options.out_dir is not None or options.passes
+    return (options.mode == "all" and not options.gif) or options.out_dir is not None or options.probe is not None or (
+        options.passes and not options.gif)
 
 
 def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
@@ -72,7 +80,11 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
         scenes = {ModeName.VERTEX: scene, ModeName.OIM: scene, ModeName.REFERENCE: reference_scene}
         try:
             frame = scene.frame(options.camera, options.lighting)
+            if options.gif:
+                _write_animation(options, scene, reference_scene, frame)
             if not analysis_wanted(options):
+                if options.gif:
+                    return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps)
                 out = options.out or Path("oim-shot.png")
                 save_png(out, scenes[ModeName(options.mode)].image_uint8(ModeName(options.mode), frame))
                 return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps)
@@ -82,6 +94,13 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
             times = {name: scenes[name].frame_ms(name, frame) for name in ModeName}
             drawn = drawn_passes(frame.plan)
             pass_images = [scene.image(ModeName.OIM, _prefix(frame, k)) for k in range(1, len(drawn) + 1)] if options.passes else []
+            probe = None
+            if options.probe is not None:
+                from app.gl.probe import probe_frame
+
+                x, y = options.probe
+                probe = probe_frame(scene, frame, x, y, vertex=tuple(images[ModeName.VERTEX][y, x] * 255.0),
+                                    reference=tuple(reference[y, x] * 255.0)).as_json()
         finally:
             scene.release()
             if reference_scene is not scene:
@@ -94,6 +113,8 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     metrics["modes"] = {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms, "frame_ms_spread": times[name].spread_ms,
                                      "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName}
     metrics["image"]["covered_pixels"] = int(mask.sum())
+    if probe is not None:
+        metrics["probe"] = probe
     _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics)
     return metrics
 
@@ -123,6 +144,19 @@ def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_ren
     }
 
 
+def _write_animation(options: ShotOptions, scene, reference_scene, frame: Frame) -> None:
+    """`--sweep N`: the light orbiting in N frames; else (`--passes`): the passes accumulating."""
+    from app import animation
+
+    if options.sweep:
+        pictures = animation.sweep_frames(scene, reference_scene, options.camera, options.lighting, options.sweep)
+        delay = options.frame_delay_ms or animation.SWEEP_DELAY_MS
+    else:
+        pictures = animation.pass_frames(scene, frame)
+        delay = options.frame_delay_ms or animation.PASSES_DELAY_MS
+    animation.write_gif(options.out, pictures, delay)
+
+
 def _prefix(frame: Frame, passes: int) -> Frame:
     """The frame with only the first `passes` drawn passes (skipped ones do not count)."""
     return replace(frame, plan=tuple(apply_user_choices(frame.plan, shown=passes)))
@@ -150,7 +184,7 @@ def _write_outputs(options, frame, images, reference, mask, errors, times, pass_
         (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
         if pass_images:
             save_png(out_dir / "passes.png", _contact_sheet(frame, pass_images))
-    if options.out is not None or options.out_dir is None:
+    if (options.out is not None or options.out_dir is None) and not options.gif:
         out = options.out or Path("oim-shot.png")
         if options.mode == "all":
             save_png(out, _side_by_side(frame, images, heat, errors, times, options))

@@ -16,8 +16,10 @@ from app.core.camera import OrbitCamera
 from app.core.light import unit_light_direction
 from app.core.passes import PassOrder
 
-PANE_MODES = ("vertex", "oim", "reference", "heatmap")
-PANE_LABELS = {"vertex": "per-vertex", "oim": "OIM multipass", "reference": "per-pixel reference", "heatmap": "error of OIM (heatmap)"}
+PANE_MODES = ("vertex", "oim", "reference", "heatmap", "heatmap-vertex")
+PANE_LABELS = {"vertex": "per-vertex", "oim": "OIM multipass", "reference": "per-pixel reference", "heatmap": "error of OIM (heatmap)",
+               "heatmap-vertex": "error of per-vertex (heatmap)"}
+HEATMAP_OF = {"heatmap": "oim", "heatmap-vertex": "vertex"}  # the mode whose error a heatmap pane shows
 DEFAULT_PANES = ["vertex", "oim", "reference", "heatmap"]
 
 # Preset views on the number keys, as in Blender's numpad (and F3D's view keys).
@@ -58,6 +60,13 @@ class ViewerState:
     show_panel: bool = True
     show_pass_strip: bool = True
     heat_full_scale_lsb: float = 8.0
+    # What is loaded: a model file (None: the bundled bunny) or a built-in scene, maybe simplified.
+    model_path: str | None = None
+    scene: str | None = None
+    simplify: int | None = None
+    probe: tuple[float, float] | None = None  # the probed pixel, fractions of a pane from its left and top
+    probing: bool = False  # a click in a pane moves the probe
+    highlight: str | None = None  # a pane mode the tour asks to look at (outlined)
     version: int = 0
 
     def changed(self) -> None:
@@ -167,6 +176,13 @@ class ViewerState:
         if self.wipe:
             modes[0:1] = list(self.wipe_modes)
         return modes
+
+    def rendered_modes(self) -> set[str]:
+        """The render modes the visible panes need: a heatmap needs its mode and the reference."""
+        needed = set()
+        for mode in self.visible_modes():
+            needed |= {HEATMAP_OF[mode], "reference"} if mode in HEATMAP_OF else {mode}
+        return needed
 
 
 def pane_rects(framebuffer_size: tuple[int, int], count: int, top: int = 0, right: int = 0, bottom: int = 0) -> list[tuple[int, int, int, int]]:

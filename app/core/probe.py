@@ -1,0 +1,134 @@
+"""The pixel probe: how one pixel of the OIM image was built, pass by pass (GL-free).
+
+Like a frame debugger's pixel history: for each drawn pass, the texel the pixel read, the colour
+it was drawn with, the blend, and the framebuffer before and after, with the clamps that acted.
+It replays the plan on that pixel's texels with the CPU emulator's arithmetic; the viewer and
+`oim shot --probe` compare its result with the GPU's pixel.
+
+Values are in 0-255 units (floats): one 8-bit LSB is 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Sequence
+
+import numpy as np
+
+from app.core.emulate import accumulate_passes, emulate_oim, pass_colour
+from app.core.passes import Blend, PassStep, light_groups
+from app.core.precision import PrecisionModel, TargetFormat
+
+RGB = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class ProbedPass:
+    map: str  # "Nx+" ... or "ambient", "scale", "clamp", "base colour", "light 2 (clamped at 0)"
+    blend: str  # Blend value, or "add-clamped-at-0" for one light's result added to the sum
+    colour: RGB  # the pass colour as the GPU gets it (rounded to 8 bits at 8bit), 0-1
+    texel: float | RGB  # what the pixel read from the pass's map (1 for a constant colour)
+    before: RGB  # the framebuffer before the pass, 0-255
+    after: RGB
+    target: str  # which framebuffer: "light 1" ... when lights accumulate apart, else "framebuffer"
+    clamped: str = ""  # "at 0" / "at 1" where the fixed-point clamp changed a channel
+
+    def as_json(self) -> dict:
+        return {name: list(value) if isinstance(value, tuple) else value for name, value in asdict(self).items()}
+
+
+@dataclass(frozen=True)
+class PixelProbe:
+    x: int
+    y: int
+    covered: bool
+    passes: tuple[ProbedPass, ...]
+    oim: RGB  # the 8-bit result, 0-255
+    vertex: RGB | None = None
+    reference: RGB | None = None  # the float reference, unrounded, 0-255
+
+    @property
+    def error_lsb(self) -> float | None:
+        if self.reference is None:
+            return None
+        return float(max(abs(a - b) for a, b in zip(self.oim, self.reference)))
+
+    def as_json(self) -> dict:
+        return {"x": self.x, "y": self.y, "covered": self.covered, "passes": [p.as_json() for p in self.passes],
+                "oim": list(self.oim), "vertex": None if self.vertex is None else list(self.vertex),
+                "reference": None if self.reference is None else list(self.reference), "error_lsb": self.error_lsb}
+
+
+def probe_pixel(plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel, x: int, y: int, covered: bool,
+                vertex: RGB | None = None, reference: RGB | None = None) -> PixelProbe:
+    """Replay `plan` on one pixel. texels: (6,) or (9,) what it reads from each map (and the base colour)."""
+    texels = np.asarray(texels, dtype=np.float64).reshape(-1, 1)
+    vertex, reference = (None if values is None else _rgb(values) for values in (vertex, reference))
+    records: list[ProbedPass] = []
+    if not covered:
+        return PixelProbe(x, y, False, (), (0.0, 0.0, 0.0), vertex, reference)
+    groups, tail = light_groups(plan)
+    if len(groups) <= 1:
+        final = _replay(plan, texels, precision, None, "framebuffer", records)
+    else:
+        fixed_point = precision.target is TargetFormat.RGBA8
+        total = np.zeros((1, 3))
+        for group in groups:
+            name = f"light {group[0].light + 1}"
+            light = np.maximum(_replay(group, texels, precision, None, name, records), 0.0)
+            summed = np.clip(total + light, 0.0, 1.0) if fixed_point else (total + light).astype(
+                np.float16 if precision.target is TargetFormat.RGBA16F else np.float32).astype(np.float64)
+            records.append(ProbedPass(f"{name} (clamped at 0)", "add-clamped-at-0", (1.0, 1.0, 1.0), _rgb(light[0] * 255),
+                                      _rgb(total[0] * 255), _rgb(summed[0] * 255), "sum of the lights",
+                                      "at 1" if fixed_point and (total + light > 1.0).any() else ""))
+            total = summed
+        final = _replay(tail, texels, precision, total, "sum of the lights", records) if tail else total
+    del final  # the records hold it; the result is the emulator's, resolved (clamped to [0, 1], rounded)
+    oim = emulate_oim(plan, texels, precision)[0] * 255
+    return PixelProbe(x, y, True, tuple(records), _rgb(oim), vertex, reference)
+
+
+def _replay(steps: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel, initial, target: str,
+            records: list[ProbedPass]) -> np.ndarray:
+    """Accumulate `steps` on the pixel, recording each drawn pass; returns the last framebuffer (1, 3)."""
+    before = np.zeros((1, 3)) if initial is None else initial
+    fixed_point = precision.target is TargetFormat.RGBA8
+    drawn = [step for step in steps if step.drawn]
+    for step, after in zip(drawn, accumulate_passes(drawn, texels, precision, initial)):
+        colour = pass_colour(step, precision)
+        if step.blend is Blend.MODULATE:
+            texel = _rgb(texels[6:9, 0]) if len(texels) >= 9 else 1.0
+        else:
+            texel = 1.0 if step.map_index is None else float(texels[step.map_index, 0])
+        clamped = ""
+        if fixed_point and step.blend in (Blend.ADD, Blend.REVERSE_SUBTRACT):
+            fragment = np.round(np.asarray(texel) * np.asarray(colour, np.float32) * 255.0)
+            unclamped = np.round(before[0] * 255) + step.blend.sign * fragment
+            clamped = "at 0" if (unclamped < 0).any() else "at 1" if (unclamped > 255).any() else ""
+        records.append(ProbedPass(step.map_name, step.blend.value, colour, texel, _rgb(before[0] * 255), _rgb(after[0] * 255),
+                                  target, clamped))
+        before = after
+    return before
+
+
+def _rgb(values) -> RGB:
+    return tuple(float(v) for v in np.asarray(values, dtype=np.float64).reshape(-1)[:3])
+
+
+def probe_lines(probe: dict, precision: str) -> list[str]:
+    """A probe (as in metrics.json) as text for the terminal: one line per pass, values in LSB."""
+    def triple(values) -> str:
+        return "(" + ", ".join(f"{v:6.1f}" for v in values) + ")"
+
+    head = f"probe ({probe['x']}, {probe['y']}), {precision}"
+    if not probe["covered"]:
+        return [f"{head}: the model does not cover this pixel"]
+    lines = [f"{head}, values in LSB (0-255):"]
+    for number, step in enumerate(probe["passes"], start=1):
+        texel = step["texel"] if isinstance(step["texel"], float) else max(step["texel"])
+        clamp = f"  clamped {step['clamped']}" if step["clamped"] else ""
+        lines.append(f"  {number:2d} {step['map']:<22} {step['blend']:<17} colour {max(step['colour']):.3f} texel {texel:.3f}  "
+                     f"{triple(step['before'])} -> {triple(step['after'])}{clamp}")
+    lines.append(f"  OIM {triple(probe['oim'])}  per-vertex {triple(probe['vertex'])}  reference {triple(probe['reference'])}  "
+                 f"OIM error {probe['error_lsb']:.2f} LSB")
+    return lines

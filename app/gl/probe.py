@@ -1,0 +1,80 @@
+"""What one pixel reads from each map, on the GPU, for the pixel probe (shared by viewer and shot).
+
+The mesh is drawn with the OIM passes' camera and samplers into a float target of the image's
+size (so derivatives, and with them mip levels, are those of the real passes), scissored to the
+probed pixel, and that one pixel is read back.
+"""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from app.core.precision import TargetFormat
+from app.gl.modes import Frame
+from app.gl.programs import load_program
+from app.gl.resources import RenderTarget
+
+
+class TexelProbe:
+    def __init__(self, scene):
+        self.scene, self.ctx = scene, scene.ctx
+        self.program = load_program(self.ctx, "sample_maps.glsl")
+        self.vao = scene.mesh.vertex_array(self.program)
+        self.target: RenderTarget | None = None
+
+    def sample(self, frame: Frame, x: int, y: int) -> tuple[np.ndarray, bool]:
+        """(9,) float: Nx+ ... Nz- and the base colour's R, G, B at pixel (x from the left, y from the
+        top) of the scene's image, and whether the mesh covers that pixel."""
+        ctx, scene = self.ctx, self.scene
+        if self.target is None or self.target.size != scene.size:
+            if self.target is not None:
+                self.target.release()
+            self.target = RenderTarget(ctx, scene.size, TargetFormat.RGBA32F, attachments=3)
+        width, height = scene.size
+        gl_y = height - 1 - y  # GL counts rows from the bottom
+        target = self.target
+        target.use_and_clear()
+        target.framebuffer.scissor = (x, gl_y, 1, 1)
+        ctx.enable_only(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        self.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
+        for unit, texture in enumerate(scene.textures.textures):
+            texture.use(unit)
+        scene.base_colour().use(6)
+        self.program["illumination_maps"].value = tuple(range(6))
+        self.program["base_colour"].value = 6
+        self.vao.render(moderngl.TRIANGLES)
+        target.framebuffer.scissor = None
+        viewport = (x, gl_y, 1, 1)
+        read = [np.frombuffer(target.framebuffer.read(viewport=viewport, components=4, attachment=i, dtype="f4"), np.float32)
+                for i in range(3)]
+        depth = np.frombuffer(target.framebuffer.read(viewport=viewport, components=1, attachment=-1, dtype="f4"), np.float32)
+        return np.concatenate([read[0], read[1][:2], read[2][:3]]).astype(np.float64), bool(depth[0] < 1.0)
+
+    def release(self) -> None:
+        self.program.release()  # the vertex array belongs to the scene's mesh, which releases it
+        if self.target is not None:
+            self.target.release()
+
+
+def read_pixel(target: RenderTarget, x: int, y: int) -> tuple[float, float, float]:
+    """One pixel (x from the left, y from the top) of a target, in 0-255 units (float targets unclamped)."""
+    viewport = (x, target.size[1] - 1 - y, 1, 1)
+    if target.format is TargetFormat.RGBA8:
+        raw = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4), np.uint8).astype(np.float64)
+    else:
+        raw = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4, dtype="f4"), np.float32) * 255.0
+    return tuple(float(v) for v in raw[:3])
+
+
+def probe_frame(scene, frame: Frame, x: int, y: int, vertex=None, reference=None):
+    """The PixelProbe of pixel (x, y) of `scene`'s OIM image for this frame (texels read on the GPU)."""
+    from app.core.probe import probe_pixel
+
+    sampler = TexelProbe(scene)
+    try:
+        texels, covered = sampler.sample(frame, x, y)
+    finally:
+        sampler.release()
+    return probe_pixel(frame.plan, texels, frame.precision, x, y, covered, vertex, reference)
