@@ -98,6 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_options(view)
     view.add_argument("--size", type=_image_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
     view.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL (the original demo's terrain)")
+    view.add_argument("--tour", nargs="?", const="", metavar="FILE",
+                      help="start the teaching tour: the bundled one, or FILE (TOML, docs/tour.md); T toggles it in the viewer")
     view.add_argument("--benchmark", type=int, default=0, metavar="FRAMES",
                       help="draw FRAMES frames with the light sweeping, print the frame time and exit")
 
@@ -153,6 +155,12 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the 'OIM on simplified meshes' series at these face counts (repeat; default: 1/32, 1/8 and 1/2 of the faces)")
     bench.add_argument("--scene", choices=("terrain",), action="append", help="also bench a built-in scene (the terrain)")
 
+    tour = commands.add_parser("tour", help="render every step of the teaching tour headless into DIR/index.html, a static page")
+    tour.add_argument("--tour", type=Path, metavar="FILE", help="a tour file (TOML, docs/tour.md; default: the bundled tour)")
+    tour.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for index.html and images/")
+    tour.add_argument("--size", type=_int_range(64, 2048, "--size"), default=360, metavar="PIXELS",
+                      help="side of each picture in pixels (default %(default)s)")
+
     stress = commands.add_parser("stress", help="numerical stress test; exits 1 when an invariant fails")
     stress.add_argument("--quick", action="store_true", help="fewer random lights and cases")
     return parser
@@ -164,7 +172,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:  # plain `oim` (with global options only) opens the viewer
         args = parser.parse_args([*(sys.argv[1:] if argv is None else argv), "view"])
     try:
-        commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress}
+        commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress, "tour": _tour}
         return commands[args.command](args)
     except OimError as error:
         if args.debug:
@@ -179,9 +187,14 @@ def main(argv: list[str] | None = None) -> int:
 def _view(args: argparse.Namespace) -> int:
     from app.viewer.app import check_display, run_viewer
 
+    tour = None
+    if args.tour is not None:  # checked before a window opens: a bad tour file is one line and exit 2
+        from app.core.tour import load_tour
+
+        tour = load_tour(args.tour or None)
     check_display()  # before importing the window stack: say so in one line
     result = run_viewer(args.model, map_size=args.map_size, benchmark_frames=args.benchmark, size=args.size,
-                        simplify=args.simplify, scene=args.scene)
+                        simplify=args.simplify, scene=args.scene, tour=tour)
     if result:
         print(json.dumps(result))
     return 0
@@ -301,6 +314,38 @@ def _stress(args: argparse.Namespace) -> int:
             console.print(f"FAIL {result.group} / {result.name}: {failure}", highlight=False)
     console.print(f"{len(results) - len(failed)} passed, {len(failed)} failed", highlight=False)
     return 1 if failed else 0
+
+
+def _tour(args: argparse.Namespace) -> int:
+    import time
+
+    from app.core.tour import load_tour
+    from app.tour_export import export_tour
+
+    tour = load_tour(args.tour)
+    if args.out.exists() and not args.out.is_dir():
+        raise OimError(f"{args.out}: exists and is not a folder")
+    start = time.perf_counter()
+    with _progress(f"oim tour: {len(tour.steps)} steps", len(tour.steps)) as advance:
+        rendered = export_tour(tour, args.out, args.size, progress=advance)
+    print(f"wrote {args.out / 'index.html'} ({len(rendered)} steps, {time.perf_counter() - start:.1f} s)", file=sys.stderr)
+    return 0
+
+
+@contextlib.contextmanager
+def _progress(title: str, total: int):
+    """A rich progress bar on a terminal; one plain line a step elsewhere (no bar characters in a pipe)."""
+    if not sys.stderr.isatty():
+        yield lambda number, text: print(f"{title}: {number}/{total} {text}", file=sys.stderr, flush=True)
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=Console(stderr=True), transient=True) as progress:
+        task = progress.add_task(title, total=total)
+        yield lambda number, text: progress.update(task, completed=number - 1, description=f"{title}: {text}")
+        progress.update(task, completed=total)
 
 
 def _bench(args: argparse.Namespace) -> int:

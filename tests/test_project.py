@@ -44,7 +44,7 @@ def test_wheel_carries_shaders_and_assets_and_finds_them_installed(tmp_path):
 
 
 def test_readme_documents_every_key_and_mouse_binding():
-    from app.viewer.app import KEY_BINDINGS
+    from app.viewer.bindings import KEY_BINDINGS
 
     text = (ROOT / "README.md").read_text()
     for binding, action in KEY_BINDINGS:

@@ -28,7 +28,8 @@ PRECISION_NAMES = ("8bit", "16f", "32f")
 FILTERINGS = ("nearest", "bilinear", "mipmap")
 ORDERS = ("additive-first", "subtractive-first")
 MAP_SIZES = tuple(2**k for k in range(6, 13))
-FIGURES = ("heatmap", "passes")
+FIGURES = ("heatmap", "passes", "maps")
+MAP_VIEWS = ("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas", "none")  # the viewer's map window
 MAX_TOUR_BYTES = 1 << 20  # a tour is text: a megabyte is a hundred tours
 MAX_STEPS = 200
 
@@ -185,6 +186,8 @@ SETTINGS: dict[str, Callable[[Any], Any]] = {
     "colour_texture": _flag,
     "ambient_first": _flag,
     "pass_strip": _flag,
+    "heat_scale": _number(1.0, 64.0),
+    "map_view": _choice(MAP_VIEWS),
     "highlight": _choice(PANE_MODES + ("none",)),
     "probe": _probe,
 }

@@ -78,3 +78,25 @@ def probe_frame(scene, frame: Frame, x: int, y: int, vertex=None, reference=None
     finally:
         sampler.release()
     return probe_pixel(frame.plan, texels, frame.precision, x, y, covered, vertex, reference)
+
+
+class LiveProbe:
+    """The viewer's probe: re-measured each time the picture changes, texels read at one pixel."""
+
+    def __init__(self, scene):
+        self.sampler = TexelProbe(scene)
+
+    def measure(self, frame: Frame, x: int, y: int, rendered: dict, reference_float: RenderTarget | None):
+        """(PixelProbe, the GPU's OIM pixel or None). `rendered`: mode name -> the RGBA8 target drawn this frame."""
+        from app.core.probe import probe_pixel
+
+        texels, covered = self.sampler.sample(frame, x, y)
+        vertex = read_pixel(rendered["vertex"], x, y) if "vertex" in rendered else None
+        reference = None
+        if reference_float is not None:
+            reference = tuple(min(max(v, 0.0), 255.0) for v in read_pixel(reference_float, x, y))
+        gpu = read_pixel(rendered["oim"], x, y) if "oim" in rendered else None
+        return probe_pixel(frame.plan, texels, frame.precision, x, y, covered, vertex, reference), gpu
+
+    def release(self) -> None:
+        self.sampler.release()

@@ -20,23 +20,6 @@ import numpy as np
 
 from app.errors import OimError
 
-KEY_BINDINGS = [
-    ("left drag", "orbit the camera"),
-    ("Shift + left drag, middle drag", "pan"),
-    ("wheel", "zoom"),
-    ("right drag, Ctrl + Shift + left drag", "turn the light (virtual trackball)"),
-    ("drag the yellow divider", "move the wipe"),
-    ("R, Enter", "reset the view"),
-    ("1 / 3 / 7 (Ctrl: back / left / bottom)", "front / right / top view"),
-    ("0", "three-quarter view"),
-    ("L", "light sweep on / off"),
-    ("[ and ]", "previous / next OIM pass (\"after pass k of n\")"),
-    ("W", "wipe on / off"),
-    ("O", "open a model"),
-    ("F12", "save a screenshot of the panes"),
-    ("H, F1", "this help"),
-    ("Esc", "quit"),
-]
 
 RECENT_FILE = Path(os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config") / "oim-viewer" / "recent.json"
 
@@ -50,7 +33,7 @@ def check_display() -> None:
 
 class Viewer:
     def __init__(self, model: str | None = None, size: tuple[int, int] = (1280, 720), visible: bool = True,
-                 map_size: int | None = None, simplify: int | None = None, scene: str | None = None):
+                 map_size: int | None = None, simplify: int | None = None, scene: str | None = None, tour=None):
         check_display()
         import glfw
         import moderngl
@@ -108,19 +91,26 @@ class Viewer:
         self._drag = None  # what the current mouse drag does: "orbit", "pan", "light", "wipe", "ui"
         self._last_time = time.perf_counter()
         self.frame_ms = 0.0
-        self.map_view: int | None = None  # index of the map shown full size, 6 = the atlas
         self._thumb_targets: list = []
         self._thumb_version = -1
         self._thumb_time = 0.0
         self._map_images: list = []
         self.recent = self._read_recent()
-        self.simplify = simplify
+        self.state.simplify = simplify
+        self.tour_player = None  # a TourPlayer while a tour is on
+        self.probe = None  # the PixelProbe of state.probe, measured with the last frame drawn
+        self.probe_gpu = None  # the OIM pane's own pixel there, to show that the replay matches it
+        self._live_probe = None
+        self._queued_open = None  # ("model", path) or ("scene", name), opened when the current load ends
+        self._text_scale = 1.0
         self.reference_scene = None  # the original surface, when the maps are baked high-to-low
         self._connect_events()
         if scene:
             self.open_scene(scene)
         else:
             self.open_model(model)
+        if tour is not None:
+            self.start_tour(tour)
 
     # --- model loading -----------------------------------------------------------------------
 
@@ -129,11 +119,13 @@ class Viewer:
         from app.pipeline import prepare_model
 
         if self.loading is not None and not self.loading.done():
-            self.status_message = "a model is already loading"
+            self._queued_open = ("model", path)  # the newest wish wins; the current load finishes first
+            self.status_message = f"{path or 'the bundled bunny'} opens when the current load is done"
             return
+        self.state.model_path, self.state.scene = path, None
         self.loading_path = path or "the bundled bunny"
         self.status_message = f"loading {self.loading_path}..."
-        self.loading = self.worker.submit(prepare_model, path, simplify=self.simplify)
+        self.loading = self.worker.submit(prepare_model, path, simplify=self.state.simplify)
         self.request_redraw()
 
     def open_scene(self, name: str) -> None:
@@ -142,6 +134,10 @@ class Viewer:
         from app import defaults
         from app.pipeline import prepare_scene
 
+        if self.loading is not None and not self.loading.done():
+            self._queued_open = ("scene", name)
+            return
+        self.state.scene = name
         self.loading_path = f"the {name} scene"
         self.status_message = f"making {self.loading_path}..."
         self.loading = self.worker.submit(prepare_scene, name)
@@ -165,6 +161,9 @@ class Viewer:
                 self.error_message = ""
                 self._remember(prepared.model.path)
                 self._start_bake(prepared)
+            if self._queued_open is not None:
+                (kind, what), self._queued_open = self._queued_open, None
+                (self.open_scene if kind == "scene" else self.open_model)(what)
             self.request_redraw()
         if self.baking is not None and self.baking.done():
             future, self.baking = self.baking, None
@@ -194,6 +193,7 @@ class Viewer:
         from app.core.precision import PRECISIONS
         from app.gl.scene import SceneRenderer
 
+        self._release_probe()
         for old in (self.scene, self.thumbnails, self.reference_scene):
             if old is not None:
                 old.release()
@@ -243,7 +243,8 @@ class Viewer:
 
     def needs_redraw(self) -> bool:
         return (self._redraw_frames > 0 or self.state.version != self._drawn_version or self.state.sweep
-                or self.loading is not None or self.baking is not None)
+                or self.loading is not None or self.baking is not None
+                or (self.tour_player is not None and self.tour_player.transition is not None))
 
     def run(self) -> None:
         while not self.window.is_closing:
@@ -264,6 +265,8 @@ class Viewer:
         elapsed, self._last_time = now - self._last_time, now
         if self.state.sweep:
             self.state.advance_sweep(min(elapsed, 0.1))
+        if self.tour_player is not None:
+            self.tour_player.advance(min(elapsed, 0.1))
         if not self.needs_redraw():
             return False
         self.draw_frame(elapsed)
@@ -326,15 +329,16 @@ class Viewer:
 
     def _render_panes(self):
         from app.gl.modes import ModeName
+        from app.viewer.state import HEATMAP_OF
 
         moderngl = self.moderngl
         self.scene.resize(self._pane_size())
         reference_scene = self.reference_scene or self.scene  # high-to-low: the original surface is the reference
         reference_scene.resize(self._pane_size())
         frame, self.full_plan = self.current_frame()  # the UI's pass table reads the plan from here
-        needed = set(self.state.visible_modes())
-        if "heatmap" in needed:
-            needed |= {"oim", "reference"}
+        needed = self.state.rendered_modes()
+        if self.state.probe is not None:  # the probe shows every mode's value at its pixel
+            needed |= {"vertex", "oim", "reference"}
         rendered = {}
         query = self._timer_query
         for mode in ("vertex", "oim", "reference"):
@@ -355,8 +359,8 @@ class Viewer:
                 rendered[left].colour[0].use(0)
                 rendered[right].colour[0].use(1)
                 program["show"].value, program["divider"].value = 1, self.state.wipe_position
-            elif mode == "heatmap":
-                rendered["oim"].colour[0].use(0)
+            elif mode in HEATMAP_OF:
+                rendered[HEATMAP_OF[mode]].colour[0].use(0)
                 reference_float.colour[0].use(1)
                 program["show"].value, program["full_scale_lsb"].value = 2, self.state.heat_full_scale_lsb
             else:
@@ -366,7 +370,28 @@ class Viewer:
             self.pane_vao.render(moderngl.TRIANGLES, vertices=3)
         self._measure_errors(frame, rendered, reference_float)
         self._render_thumbnails(frame)
+        self._measure_probe(frame, rendered, reference_float)
         return frame
+
+    def _measure_probe(self, frame, rendered, reference_float) -> None:
+        """The probe's numbers for this frame: they follow the light while it moves."""
+        from app.gl.probe import LiveProbe
+        from app.viewer.probe_panel import probe_pixel_in
+
+        if self.state.probe is None:
+            self.probe = self.probe_gpu = None
+            return
+        if self._live_probe is None:
+            self._live_probe = LiveProbe(self.scene)
+        x, y = probe_pixel_in(self.pane_rects()[0], self.state.probe)
+        x, y = min(x, self.scene.size[0] - 1), min(y, self.scene.size[1] - 1)
+        self.probe, self.probe_gpu = self._live_probe.measure(frame, x, y, rendered, reference_float)
+        self.ctx.screen.use()
+
+    def _release_probe(self) -> None:
+        if self._live_probe is not None:
+            self._live_probe.release()
+            self._live_probe = None
 
     def _measure_errors(self, frame, rendered, reference_float) -> None:
         """Max and RMSE of each shown mode against the reference: when the picture settles, and
@@ -494,7 +519,10 @@ class Viewer:
             return
         keys = self.window.modifiers
         pane = self.pane_at(x, y)
-        if pane == 0 and self.state.wipe and self._near_divider(x):
+        if self.state.probing and button == 1 and pane is not None:
+            self._place_probe(x, y, pane)
+            self._drag = "probe"
+        elif pane == 0 and self.state.wipe and self._near_divider(x):
             self._drag = "wipe"
         elif button == 2 or (button == 1 and keys.ctrl and keys.shift):
             self._drag = "light"  # MeshLab's Ctrl+Shift+left; F3D and most viewers' right drag
@@ -519,10 +547,19 @@ class Viewer:
             self.state.pan(dx * scale, dy * scale, pane_size[1])
         elif self._drag == "light":
             self.state.drag_light(dx * scale, dy * scale, pane_size)
+        elif self._drag == "probe" and self.pane_at(x, y) is not None:
+            self._place_probe(x, y, self.pane_at(x, y))
         elif self._drag == "wipe":
             rx, _, rw, _ = self.pane_rects()[0]
             self.state.wipe_position = min(max((self._pixel(x, y)[0] - rx) / rw, 0.02), 0.98)
             self.state.changed()
+
+    def _place_probe(self, x: float, y: float, pane: int) -> None:
+        """The probe at this window point, as fractions of the pane (so every pane shows the same pixel)."""
+        rx, ry, rw, rh = self.pane_rects()[pane]
+        px, py = self._pixel(x, y)
+        self.state.probe = ((px - rx) / rw, 1.0 - (py - ry) / rh)
+        self.state.changed()
 
     def _near_divider(self, x: float) -> bool:
         rx, _, rw, _ = self.pane_rects()[0]
@@ -553,11 +590,26 @@ class Viewer:
         if not pressed or io.want_text_input:
             return
         state = self.state
+        player = self.tour_player
         if key == keys.ESCAPE:
-            if self.show_help or self.map_view is not None:
-                self.show_help, self.map_view = False, None
+            if self.show_help or state.map_view is not None:
+                self.show_help, state.map_view = False, None
             else:
                 self.window.close()
+        elif player is not None and key in (keys.RIGHT, keys.PAGE_DOWN, keys.SPACE):
+            self.tour_next()
+        elif player is not None and key in (keys.LEFT, keys.PAGE_UP):
+            self.tour_back()
+        elif player is not None and key == keys.S:
+            player.finish_transition()
+        elif key == keys.T:
+            self.stop_tour() if player is not None else self.start_tour()
+        elif key == keys.P:
+            state.probing = not state.probing
+            state.changed()
+        elif modifiers.ctrl and key in (keys.EQUAL, keys.MINUS, keys.NUMBER_0):
+            step = {keys.EQUAL: 0.25, keys.MINUS: -0.25}.get(key)
+            self.set_text_scale(1.0 if step is None else self._text_scale + step)
         elif key in (keys.R, keys.ENTER):
             state.reset_view()
         elif key == keys.NUMBER_1:
@@ -566,7 +618,7 @@ class Viewer:
             state.view_preset("left" if modifiers.ctrl else "right")
         elif key == keys.NUMBER_7:
             state.view_preset("bottom" if modifiers.ctrl else "top")
-        elif key == keys.NUMBER_0:
+        elif key == keys.NUMBER_0 and not modifiers.ctrl:
             state.view_preset("three-quarter")
         elif key == keys.L:
             state.sweep = not state.sweep
@@ -588,20 +640,103 @@ class Viewer:
             state.changed()
 
     def on_files_dropped(self, paths: list[str]) -> None:
-        if paths:
-            self.open_model(str(paths[0]))
+        if paths:  # a tour file dropped on the window starts that tour
+            (self.open_tour_file if str(paths[0]).lower().endswith(".toml") else self.open_model)(str(paths[0]))
 
-    def open_file_dialog(self) -> None:
-        """imgui-bundle's portable file dialog (zenity, kdialog or the platform's own)."""
+    def open_file_dialog(self, tour: bool = False) -> None:
+        """imgui-bundle's portable file dialog (zenity, kdialog or the platform's own); `tour`: a tour file."""
+        filters = ["Tours", "*.toml"] if tour else ["Models", "*.obj *.ply *.stl *.off *.glb *.gltf"]
         try:
             from imgui_bundle import portable_file_dialogs as pfd
 
-            chosen = pfd.open_file("Open a model", str(Path.cwd()), ["Models", "*.obj *.ply *.stl *.off *.glb *.gltf", "All files", "*"]).result()
+            chosen = pfd.open_file("Open a tour" if tour else "Open a model", str(Path.cwd()), [*filters, "All files", "*"]).result()
         except Exception as error:
             self.error_message = f"no file dialog available ({error}); drop a file on the window instead"
             return
         if chosen:
-            self.open_model(chosen[0])
+            (self.open_tour_file if tour else self.open_model)(chosen[0])
+
+    # --- the tour ------------------------------------------------------------------------------
+
+    def start_tour(self, tour=None) -> None:
+        """Start a tour (the bundled one by default) at its first step; a bad file is a message."""
+        from app.core.tour import load_tour
+        from app.viewer.tour_player import TourPlayer
+
+        try:
+            tour = tour if tour is not None else load_tour()
+        except OimError as error:
+            self.error_message = str(error)
+            return
+        self.tour_player = TourPlayer(tour, self.state, self._tour_effects, self._drawn_pass_count)
+        self.tour_player.go_to(0)
+        self.request_redraw()
+
+    def stop_tour(self) -> None:
+        """Leave the tour; what the last step set stays, so the user carries on from there."""
+        if self.tour_player is not None:
+            self.tour_player.finish_transition()
+        self.tour_player = None
+        self.state.changed()
+
+    def tour_next(self) -> None:
+        self.tour_player.next()
+        self.request_redraw()
+
+    def tour_back(self) -> None:
+        self.tour_player.back()
+        self.request_redraw()
+
+    def tour_go_to(self, index: int) -> None:
+        self.tour_player.go_to(index)
+        self.request_redraw()
+
+    def open_tour_file(self, path: str) -> None:
+        from app.core.tour import load_tour
+
+        try:
+            self.start_tour(load_tour(path))
+        except OimError as error:
+            self.error_message = str(error)  # the viewer keeps running, with the tour it had
+
+    def _tour_effects(self, effects: set[str]) -> None:
+        """Do what a step's settings need beyond the state: load, bake, swap the maps' storage."""
+        from app.viewer.tour_player import REBAKE, RELOAD, RESTORE_MAPS
+
+        state = self.state
+        if RELOAD in effects:
+            if state.scene:
+                self.open_scene(state.scene)
+            else:
+                self.open_model(state.model_path)
+            return  # the new model is baked at the state's size, precision and filtering
+        if REBAKE in effects:
+            self.rebake()
+        elif RESTORE_MAPS in effects:
+            self.apply_precision_and_filtering()
+
+    def _drawn_pass_count(self) -> int:
+        if self.scene is None:
+            return 6
+        return len([step for step in self.current_frame()[1] if step.drawn])
+
+    # --- text size ---------------------------------------------------------------------------
+
+    def set_text_scale(self, scale: float) -> None:
+        """Scale the whole interface (text, widgets, panel, strip) for a projector: 1 to 3."""
+        scale = min(max(round(scale * 4) / 4, 1.0), 3.0)
+        if scale == self._text_scale:
+            return
+        style = self.imgui.get_style()
+        style.scale_all_sizes(scale / self._text_scale)
+        style.font_scale_main = scale
+        self._ui_scale *= scale / self._text_scale
+        self._text_scale = scale
+        self.state.changed()
+
+    @property
+    def text_scale(self) -> float:
+        return self._text_scale
 
     @property
     def ui_scale(self) -> float:
@@ -621,6 +756,7 @@ class Viewer:
 
     def close(self) -> None:
         self.worker.shutdown(wait=False, cancel_futures=True)
+        self._release_probe()
         for scene in (self.scene, self.thumbnails, self.reference_scene):
             if scene is not None:
                 scene.release()
@@ -651,8 +787,8 @@ def _imgui_key(imgui, keys, key):
 
 
 def run_viewer(model: str | None, map_size: int | None = None, benchmark_frames: int = 0, size=(1280, 720),
-               simplify: int | None = None, scene: str | None = None) -> dict | None:
-    viewer = Viewer(model, size=size, map_size=map_size, simplify=simplify, scene=scene)
+               simplify: int | None = None, scene: str | None = None, tour=None) -> dict | None:
+    viewer = Viewer(model, size=size, map_size=map_size, simplify=simplify, scene=scene, tour=tour)
     if not benchmark_frames:
         viewer.run()
         return None

@@ -67,6 +67,7 @@ class ViewerState:
     probe: tuple[float, float] | None = None  # the probed pixel, fractions of a pane from its left and top
     probing: bool = False  # a click in a pane moves the probe
     highlight: str | None = None  # a pane mode the tour asks to look at (outlined)
+    map_view: int | None = None  # the map shown full size: an index into MAP_NAMES, 6 the atlas
     version: int = 0
 
     def changed(self) -> None:

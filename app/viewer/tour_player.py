@@ -17,7 +17,7 @@ import numpy as np
 
 from app.core.light import unit_light_direction
 from app.core.passes import PassOrder
-from app.core.tour import Tour, TourStep
+from app.core.tour import MAP_VIEWS, Tour, TourStep
 from app.viewer.state import ViewerState
 
 TRANSITION_S = 0.5
@@ -65,7 +65,7 @@ def apply_settings(state: ViewerState, step: TourStep, tour: Tour) -> set[str]:
         state.wipe = False
     simple = {"intensity": "intensity", "ambient": "ambient", "material": "material_colour", "passes": "passes_shown",
               "skip": "skip_passes", "colour_texture": "colour_texture", "ambient_first": "ambient_first",
-              "pass_strip": "show_pass_strip", "probe": "probe"}
+              "pass_strip": "show_pass_strip", "probe": "probe", "heat_scale": "heat_full_scale_lsb"}
     for name, attribute in simple.items():
         if name in settings:
             setattr(state, attribute, settings[name])
@@ -73,6 +73,8 @@ def apply_settings(state: ViewerState, step: TourStep, tour: Tour) -> set[str]:
         state.passes_off = set()
     if "order" in settings:
         state.order = PassOrder(settings["order"])
+    if "map_view" in settings:
+        state.map_view = None if settings["map_view"] == "none" else MAP_VIEWS.index(settings["map_view"])
     if "highlight" in settings:
         state.highlight = None if settings["highlight"] == "none" else settings["highlight"]
     state.changed()

@@ -8,7 +8,10 @@ from imgui_bundle import imgui
 from pyglm import glm
 
 from app.core.passes import Blend, PassOrder
-from app.viewer.state import LIGHT_PRESETS, PANE_LABELS, PANE_MODES
+from app.viewer.bindings import KEY_BINDINGS
+from app.viewer.probe_panel import draw_markers, draw_probe
+from app.viewer.state import HEATMAP_OF, LIGHT_PRESETS, PANE_LABELS, PANE_MODES
+from app.viewer.tour_panel import draw_tour
 
 ADD_COLOUR = (0.35, 0.85, 0.45, 1.0)
 SUBTRACT_COLOUR = (0.95, 0.4, 0.35, 1.0)
@@ -20,6 +23,7 @@ def draw(viewer, frame) -> None:
     _menu(viewer)
     if frame is not None:
         _pane_labels(viewer, frame)
+        draw_markers(viewer, _to_window)
     _panel(viewer, frame)
     if frame is not None:
         _pass_strip(viewer, frame)
@@ -65,13 +69,37 @@ def _menu(viewer) -> None:
         changed |= toggled_panel or toggled_strip
         if imgui.menu_item("Reset view", "R", False)[0]:
             state.reset_view()
+        if imgui.begin_menu("Text size (projector)"):
+            for scale in (1.0, 1.25, 1.5, 2.0, 2.5):
+                if imgui.menu_item(f"{scale * 100:.0f} %", "Ctrl 0" if scale == 1.0 else "", viewer.text_scale == scale)[0]:
+                    viewer.set_text_scale(scale)
+            imgui.end_menu()
+        if imgui.menu_item("Full screen", "F11", viewer.window.fullscreen)[0]:
+            viewer.window.fullscreen = not viewer.window.fullscreen
         if changed:
             state.changed()
+        imgui.end_menu()
+    if imgui.begin_menu("Tour"):
+        player = viewer.tour_player
+        if imgui.menu_item("Start the bundled tour" if player is None else "Leave the tour", "T", False)[0]:
+            viewer.stop_tour() if player is not None else viewer.start_tour()
+        if imgui.menu_item("Open a tour file...", "", False)[0]:
+            viewer.open_file_dialog(tour=True)
+        if player is not None:
+            imgui.separator()
+            for index, step in enumerate(player.tour.steps):
+                if imgui.menu_item(f"{index + 1}. {step.title}", "", index == player.index)[0]:
+                    viewer.tour_go_to(index)
         imgui.end_menu()
     if imgui.begin_menu("Help"):
         if imgui.menu_item("Keys and mouse", "H", viewer.show_help)[0]:
             viewer.show_help = not viewer.show_help
         imgui.end_menu()
+    toggled, state.probing = imgui.menu_item("Probe (P)", "", state.probing)  # a toolbar toggle in the menu bar
+    if toggled:
+        state.changed()
+    if viewer.tour_player is not None:
+        imgui.text_colored((1.0, 0.84, 0.25, 1.0), f"   tour: {viewer.tour_player.counter}")
     if viewer.status_message:
         imgui.text_disabled(f"   {viewer.status_message}")
     imgui.end_main_menu_bar()
@@ -92,18 +120,20 @@ def _pane_labels(viewer, frame) -> None:
             modes = [state.pane_modes[index]]
         lines = [label]
         for mode in modes:
-            key = "oim" if mode == "heatmap" else mode
+            key = HEATMAP_OF.get(mode, mode)
             if key == "reference":
                 lines.append("(float, the reference; shown at 8 bits)")
             elif key in viewer.pane_errors:
                 worst, rmse = viewer.pane_errors[key]
                 lines.append(f"{key}: max {worst:.2f}  RMSE {rmse:.2f} LSB")
-        if "heatmap" in modes:
+        if any(mode in HEATMAP_OF for mode in modes):
             lines.append(f"black 0, white >= {state.heat_full_scale_lsb:g} LSB")
         if "oim" in modes or (index == 0 and state.wipe):
             drawn = [s for s in frame.plan if s.drawn]
             lines.append(f"{len(drawn)} passes drawn, {len(frame.plan) - len(drawn)} skipped")
         right, bottom = _to_window(viewer, x + w, y)
+        if state.highlight is not None and state.highlight in modes:  # the tour says: look here
+            draw_list.add_rect((left + 2, top + 2), (right - 2, bottom - 2), imgui.IM_COL32(255, 214, 64, 255), 0.0, 3.0 * viewer.ui_scale)
         draw_list.push_clip_rect((left, top), (right - 4, bottom), True)  # a narrow pane cuts its own label
         for row, text in enumerate(lines):
             draw_list.add_text((left + 8, top + 6 + row * imgui.get_text_line_height_with_spacing()),
@@ -150,6 +180,8 @@ def _panel(viewer, frame) -> None:
     imgui.set_next_window_size((width, viewer.window.size[1] - top))
     imgui.begin("OIM", flags=imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse)
     changed = False
+    draw_tour(viewer, frame)
+    draw_probe(viewer)
     if imgui.collapsing_header("Panes", imgui.TreeNodeFlags_.default_open):
         value = imgui.slider_int("panes", state.pane_count, 1, 4)
         if value[0]:
@@ -245,7 +277,7 @@ def _panel(viewer, frame) -> None:
                     imgui.same_line()
                 imgui.begin_group()
                 if imgui.image_button(f"map{index}", imgui.ImTextureRef(image), (size, size), (0, 1), (1, 0)):
-                    viewer.map_view = index
+                    viewer.state.map_view = index
                 imgui.text(name)
                 imgui.end_group()
 
@@ -351,25 +383,23 @@ def _pass_strip(viewer, frame) -> None:
 
 
 def _map_window(viewer) -> None:
-    if viewer.map_view is None:
+    if viewer.state.map_view is None:
         return
     images = viewer.map_images()
     if not images:
         return
-    name = ["Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas (normals as colour, dilated texels dimmed)"][viewer.map_view]
+    name = ["Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas (normals as colour, dilated texels dimmed)"][viewer.state.map_view]
     size = min(viewer.window.size[1] - 120, 720)
     imgui.set_next_window_size((size + 20, size + 60), imgui.Cond_.appearing)
     opened, keep = imgui.begin(f"{name}###map", True)
     if opened:
-        imgui.image(imgui.ImTextureRef(images[viewer.map_view]), (size, size), (0, 1), (1, 0))
+        imgui.image(imgui.ImTextureRef(images[viewer.state.map_view]), (size, size), (0, 1), (1, 0))
     imgui.end()
     if not keep:
-        viewer.map_view = None
+        viewer.state.map_view = None
 
 
 def _help(viewer) -> None:
-    from app.viewer.app import KEY_BINDINGS
-
     imgui.set_next_window_pos((viewer.window.size[0] / 2, viewer.window.size[1] / 2), imgui.Cond_.appearing, (0.5, 0.5))
     opened, keep = imgui.begin("Keys and mouse###help", True, imgui.WindowFlags_.always_auto_resize)
     if opened and imgui.begin_table("bindings", 2, imgui.TableFlags_.row_bg):

@@ -1,0 +1,220 @@
+"""`oim tour --out DIR`: every step of a tour rendered headless, as one static page (DIR/index.html).
+
+Each step's state is made the way the viewer makes it (`apply_settings` on a ViewerState, steps
+applied in order), then drawn with one GL context: per-vertex | OIM | reference, plus the heatmap,
+the pass strip or the maps where the step is about them, and its equation with the frame's
+numbers. The page needs no network and no JavaScript.
+"""
+
+from __future__ import annotations
+
+import html
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from app.compose import labelled_row, save_png, to_uint8
+from app.core.metrics import error_heatmap, error_metrics
+from app.core.passes import Blend, apply_user_choices, drawn_passes
+from app.core.precision import PRECISIONS
+from app.core.tour import Tour, TourStep, equation_values, fill_equation
+from app.viewer.state import HEATMAP_OF, PANE_LABELS, ViewerState
+from app.viewer.tour_player import apply_settings
+
+TILE = 360  # pixels a side of each picture on the page
+
+
+@dataclass
+class RenderedStep:
+    step: TourStep
+    image: str  # file name beside index.html
+    equation: str
+    probe: list[str]  # the probe's lines, when the step probes a pixel
+    seconds: float
+
+
+class _Scenes:
+    """Prepared models, bakes and renderers, each made once for the whole export."""
+
+    def __init__(self, ctx, size):
+        self.ctx, self.size, self.bakes, self.renderers = ctx, size, {}, {}
+
+    def renderers_for(self, state: ViewerState):
+        from app.gl.bake import bake_oim_maps
+        from app.gl.scene import SceneRenderer
+        from app.pipeline import prepare_model, prepare_scene
+
+        key = (state.model_path, state.scene, state.simplify, state.map_size)
+        if key not in self.bakes:
+            prepared = prepare_scene(state.scene) if state.scene else prepare_model(state.model_path, simplify=state.simplify)
+            maps = bake_oim_maps(self.ctx, prepared.model, state.map_size, prepared.atlas.gutter_uv, source=prepared.source)
+            self.bakes[key] = prepared, maps
+        prepared, maps = self.bakes[key]
+        full = key + (state.precision, state.filtering)
+        if full not in self.renderers:
+            scene = SceneRenderer(self.ctx, prepared.model, maps, PRECISIONS[state.precision], state.filtering, self.size,
+                                  prepared.model_matrix)
+            reference = scene if prepared.source is None else scene.drawing(prepared.source)
+            self.renderers[full] = (scene, reference, prepared, maps)
+        return self.renderers[full]
+
+    def release(self):
+        for scene, reference, _, _ in self.renderers.values():
+            scene.release()
+            if reference is not scene:
+                reference.release()
+
+
+def export_tour(tour: Tour, out_dir: Path, size: int = TILE, progress=lambda number, title: None) -> list[RenderedStep]:
+    """Render every step into out_dir (images/step-NN.png) and write out_dir/index.html."""
+    from app.gl.context import create_headless_context
+
+    ctx = create_headless_context()
+    scenes = _Scenes(ctx, (size, size))
+    state = ViewerState()
+    rendered = []
+    (out_dir / "images").mkdir(parents=True, exist_ok=True)
+    try:
+        for number, step in enumerate(tour.steps, start=1):
+            progress(number, step.title)
+            start = time.perf_counter()
+            apply_settings(state, step, tour)
+            picture, equation, probe = _render_step(scenes, state, step)
+            name = f"images/step-{number:02d}.png"
+            save_png(out_dir / name, picture)
+            rendered.append(RenderedStep(step, name, equation, probe, time.perf_counter() - start))
+    finally:
+        scenes.release()
+        ctx.release()
+    (out_dir / "index.html").write_text(tour_page(tour, rendered), encoding="utf-8")
+    return rendered
+
+
+def _render_step(scenes: _Scenes, state: ViewerState, step: TourStep):
+    from app.gl.bake import atlas_preview
+    from app.gl.modes import ModeName
+    from app.gl.scene import reference_and_mask
+
+    scene, reference_scene, prepared, maps = scenes.renderers_for(state)
+    frame = scene.frame(state.camera, state.lighting())
+    frame = replace(frame, plan=tuple(apply_user_choices(frame.plan, state.passes_off, state.passes_shown)))
+    reference, mask = reference_and_mask(scene, reference_scene, frame)
+    images = {name: (reference_scene if name is ModeName.REFERENCE else scene).image(name, frame) for name in ModeName}
+    errors = {name.value: error_metrics(images[name], reference, mask) for name in (ModeName.VERTEX, ModeName.OIM)}
+    values = equation_values(light_world=state.lights[0][0], light_object=frame.light_object, plan=frame.plan,
+                             errors={mode: (e.max_lsb, e.rmse_lsb) for mode, e in errors.items()}, precision=state.precision,
+                             map_size=state.map_size, faces=len(prepared.model.faces), intensity=state.intensity,
+                             ambient=state.ambient, lights=len(state.lights))
+    tiles = []
+    partial = state.passes_shown is not None and values["shown"].split(" of ")[0] != values["passes"]
+    for name in ModeName:
+        caption = [name.label]
+        if name is ModeName.OIM and partial:
+            caption.append(f"after pass {values['shown']} (a partial sum)")
+        elif name.value in errors:
+            caption.append(f"max {errors[name.value].max_lsb:.1f}  RMSE {errors[name.value].rmse_lsb:.2f} LSB")
+        else:
+            caption.append(f"{state.precision}, {len(prepared.model.faces):,} triangles")
+        tiles.append((to_uint8(images[name]), caption))
+    probe_lines = []
+    if state.probe is not None:
+        from app.core.probe import probe_lines as describe
+        from app.gl.probe import probe_frame
+
+        x, y = (min(int(f * s), s - 1) for f, s in zip(state.probe, scene.size))
+        probe = probe_frame(scene, frame, x, y, vertex=images[ModeName.VERTEX][y, x] * 255, reference=reference[y, x] * 255)
+        probe_lines = describe(probe.as_json(), state.precision)
+        for pixels, _ in tiles:
+            _mark(pixels, x, y)
+    figures = step.figures()
+    heatmaps = [mode for mode in state.pane_modes[: state.pane_count] if mode in HEATMAP_OF]
+    if "heatmap" in figures and not heatmaps:
+        heatmaps = ["heatmap"]
+    for heat in heatmaps:
+        heatmap = error_heatmap(images[ModeName(HEATMAP_OF[heat])], reference, mask, state.heat_full_scale_lsb)
+        tiles.append((heatmap, [PANE_LABELS[heat], f"black 0, white >= {state.heat_full_scale_lsb:g} LSB"]))
+    rows = [labelled_row(tiles)]
+    if "passes" in figures:
+        rows.append(_pass_strip(scene, frame))
+    if "maps" in figures:
+        preview = atlas_preview(maps)
+        side = rows[0].shape[1] // 7 - 4
+        map_tiles = [(_fit(preview, side), ["atlas (normals)"])]
+        for index, name in enumerate(("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-")):
+            stored = maps.stored("f1")[index][::-1]  # top row at v = 1, as the atlas preview
+            map_tiles.append((_fit(np.repeat(stored[..., None], 3, axis=-1), side), [name]))
+        rows.append(labelled_row(map_tiles, columns=7))
+    return _stack(rows), fill_equation(step.equation, values), probe_lines
+
+
+def _pass_strip(scene, frame) -> np.ndarray:
+    """The framebuffer after each pass of the whole plan, small and captioned; the pass shown is marked."""
+    from app.gl.modes import ModeName
+
+    shown = len(drawn_passes(frame.plan))
+    whole = tuple(replace(step, skipped="") if step.skipped == "after the pass shown" else step for step in frame.plan)
+    tiles = []
+    for number, step in enumerate(drawn_passes(whole), start=1):
+        after = replace(frame, plan=tuple(apply_user_choices(whole, shown=number)))
+        sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-"}.get(step.blend, "")
+        label = f"after {number}: {sign}{step.map_name}" + (" (shown)" if number == shown else "")
+        tiles.append((to_uint8(scene.image(ModeName.OIM, after)[::2, ::2]), [label]))
+    if not tiles:
+        tiles = [(np.zeros((scene.size[1] // 2, scene.size[0] // 2, 3), np.uint8), ["no pass is drawn"])]
+    return labelled_row(tiles, columns=min(len(tiles), 8))
+
+
+def _fit(image: np.ndarray, side: int) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.fromarray(image).resize((side, side), Image.Resampling.BOX))
+
+
+def _mark(pixels: np.ndarray, x: int, y: int) -> None:
+    """A yellow cross with a gap at the probed pixel, so the pixel itself stays visible."""
+    height, width = pixels.shape[:2]
+    for offset in range(3, 9):
+        for px, py in ((x + offset, y), (x - offset, y), (x, y + offset), (x, y - offset)):
+            if 0 <= px < width and 0 <= py < height:
+                pixels[py, px] = (255, 214, 64)
+
+
+def _stack(rows: list[np.ndarray]) -> np.ndarray:
+    width = max(row.shape[1] for row in rows)
+    padded = [np.pad(row, ((0, 6), (0, width - row.shape[1]), (0, 0)), constant_values=24) for row in rows]
+    return np.concatenate(padded)
+
+
+PAGE_STYLE = """
+body { font: 17px/1.55 system-ui, sans-serif; max-width: 1480px; margin: 2em auto; padding: 0 1.5em; color: #e8e6e3; background: #18181a; }
+h1 { font-size: 1.9em; margin-bottom: 0.2em; } h2 { margin-top: 2.2em; border-top: 1px solid #444; padding-top: 1em; }
+a { color: #ffd640; } nav ol { columns: 2; }
+.equation { font: 15px/1.5 ui-monospace, monospace; background: #26262a; border-left: 4px solid #ffd640; padding: 0.6em 1em; white-space: pre-wrap; }
+.try { background: #1f2a22; border-left: 4px solid #5ad872; padding: 0.5em 1em; }
+img { max-width: 100%; height: auto; display: block; margin: 1em 0; border: 1px solid #333; }
+pre.probe { font: 13px/1.4 ui-monospace, monospace; background: #202024; padding: 0.6em 1em; overflow-x: auto; }
+footer { margin-top: 3em; color: #999; font-size: 0.9em; }
+"""
+
+
+def tour_page(tour: Tour, rendered: list[RenderedStep]) -> str:
+    """One static HTML page: a contents list, then a section per step."""
+    escape = html.escape
+    contents = "".join(f'<li><a href="#step-{n}">{escape(r.step.title)}</a></li>' for n, r in enumerate(rendered, start=1))
+    sections = []
+    for number, item in enumerate(rendered, start=1):
+        paragraphs = "".join(f"<p>{escape(' '.join(p.split()))}</p>" for p in item.step.text.split("\n\n") if p.strip())
+        probe = f'<pre class="probe">{escape(chr(10).join(item.probe))}</pre>' if item.probe else ""
+        try_this = f'<p class="try"><b>Try it:</b> {escape(item.step.try_this)}</p>' if item.step.try_this else ""
+        equation = f'<div class="equation">{escape(item.equation)}</div>' if item.equation else ""
+        sections.append(
+            f'<section id="step-{number}">\n<h2>Step {number} of {len(rendered)}: {escape(item.step.title)}</h2>\n{paragraphs}\n'
+            f'{equation}\n<img src="{item.image}" alt="step {number}: {escape(item.step.title)}">\n{probe}{try_this}\n</section>')
+    return (f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n<meta name="viewport" content="width=device-width">\n'
+            f"<title>{escape(tour.title)}</title>\n<style>{PAGE_STYLE}</style>\n</head>\n<body>\n<h1>{escape(tour.title)}</h1>\n"
+            f"<p>Each picture: per-vertex | OIM multipass | per-pixel reference, lit and measured the same way; errors in 8-bit "
+            f"LSB (1/255) against the reference. Open the same steps live with <code>oim view --tour</code>.</p>\n"
+            f"<nav><ol>{contents}</ol></nav>\n" + "\n".join(sections) +
+            f"\n<footer>Made by <code>oim tour</code> on {time.strftime('%Y-%m-%d')}.</footer>\n</body>\n</html>\n")

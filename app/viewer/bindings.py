@@ -1,0 +1,25 @@
+"""The viewer's keys and mouse, as (binding, action) rows: the help window and the README list them."""
+
+KEY_BINDINGS = [
+    ("left drag", "orbit the camera"),
+    ("Shift + left drag, middle drag", "pan"),
+    ("wheel", "zoom"),
+    ("right drag, Ctrl + Shift + left drag", "turn the light (virtual trackball)"),
+    ("drag the yellow divider", "move the wipe"),
+    ("R, Enter", "reset the view"),
+    ("1 / 3 / 7 (Ctrl: back / left / bottom)", "front / right / top view"),
+    ("0", "three-quarter view"),
+    ("L", "light sweep on / off"),
+    ("[ and ]", "previous / next OIM pass (\"after pass k of n\")"),
+    ("W", "wipe on / off"),
+    ("O", "open a model"),
+    ("F12", "save a screenshot of the panes"),
+    ("T", "the teaching tour on / off (Tour menu: another tour file)"),
+    ("Right, Page Down, Space / Left, Page Up", "tour: next / previous step (a presenter's clicker sends these)"),
+    ("S", "tour: skip the animation to the step's end"),
+    ("P, then click a pane", "pixel probe: how that pixel was built, pass by pass"),
+    ("F11", "full screen on / off"),
+    ("Ctrl + = / Ctrl + - / Ctrl + 0", "larger / smaller / normal text and UI (for a projector)"),
+    ("H, F1", "this help"),
+    ("Esc", "quit"),
+]

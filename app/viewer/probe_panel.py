@@ -1,0 +1,95 @@
+"""The pixel probe in the viewer: a marker in every pane and a table of how the pixel was built."""
+
+from __future__ import annotations
+
+from imgui_bundle import imgui
+
+from app.core.passes import Blend
+
+MARKER_COLOUR = imgui.IM_COL32(255, 214, 64, 255)
+CLAMP_COLOUR = (1.0, 0.55, 0.3, 1.0)
+
+
+def probe_pixel_in(rect: tuple[int, int, int, int], probe: tuple[float, float]) -> tuple[int, int]:
+    """The probed pixel (x from the left, y from the top) of a pane `rect` (x, y, w, h in framebuffer pixels)."""
+    _, _, width, height = rect
+    return min(int(probe[0] * width), width - 1), min(int(probe[1] * height), height - 1)
+
+
+def draw_markers(viewer, to_window) -> None:
+    """A cross with a gap at the probed pixel of every pane, so the pixel itself stays visible."""
+    state = viewer.state
+    if state.probe is None:
+        return
+    draw_list = imgui.get_foreground_draw_list()
+    scale = viewer.ui_scale
+    for rect in viewer.pane_rects():
+        x, y, _, h = rect
+        px, py = probe_pixel_in(rect, state.probe)
+        cx, cy = to_window(viewer, x + px + 0.5, y + h - py - 0.5)
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            draw_list.add_line((cx + dx * 4 * scale, cy + dy * 4 * scale), (cx + dx * 12 * scale, cy + dy * 12 * scale),
+                               MARKER_COLOUR, 2.0 * scale)
+
+
+def draw_probe(viewer) -> None:
+    """The probe's table in the panel: one row per drawn pass, values in LSB at the current precision."""
+    state = viewer.state
+    if not (state.probing or state.probe is not None):
+        return
+    if not imgui.collapsing_header("Pixel probe (P)", imgui.TreeNodeFlags_.default_open):
+        return
+    changed, state.probing = imgui.checkbox("a click in a pane moves the probe", state.probing)
+    if state.probe is not None:
+        imgui.same_line()
+        if imgui.small_button("clear"):
+            state.probe = None
+            state.changed()
+            return
+    if changed:
+        state.changed()
+    probe = viewer.probe
+    if state.probe is None or probe is None:
+        imgui.text_wrapped("Click a pixel of any pane to see how OIM built it.")
+        return
+    imgui.text(f"pixel ({probe.x}, {probe.y}) of each pane, {state.precision}, values in LSB (0-255)")
+    if not probe.covered:
+        imgui.text_disabled("the model does not cover this pixel")
+        return
+    flags = imgui.TableFlags_.borders | imgui.TableFlags_.row_bg | imgui.TableFlags_.sizing_fixed_fit
+    digits = 0 if state.precision == "8bit" else 1  # fixed point holds whole LSB
+    if imgui.begin_table("probe", 4, flags):
+        for heading in ("pass", "colour", "texel", "framebuffer before -> after"):
+            imgui.table_setup_column(heading)
+        imgui.table_headers_row()
+        for number, step in enumerate(probe.passes, start=1):
+            imgui.table_next_row()
+            imgui.table_next_column()
+            sign = {Blend.ADD.value: "+", Blend.REVERSE_SUBTRACT.value: "-"}.get(step.blend, "")
+            imgui.text(f"{number} {sign}{step.map}")
+            imgui.table_next_column()
+            imgui.text(f"{max(step.colour):.3f}")
+            imgui.table_next_column()
+            texel = step.texel if isinstance(step.texel, float) else max(step.texel)
+            imgui.text(f"{texel:.3f}")
+            imgui.table_next_column()
+            change = f"{_triple(step.before, digits)} -> {_triple(step.after, digits)}"
+            if step.clamped:
+                imgui.text_colored(CLAMP_COLOUR, f"{change} clamped {step.clamped}")
+            else:
+                imgui.text(change)
+        imgui.end_table()
+    imgui.text(f"OIM        {_triple(probe.oim)}")
+    if viewer.probe_gpu is not None:
+        same = max(abs(a - b) for a, b in zip(viewer.probe_gpu, probe.oim)) <= 1.0
+        imgui.same_line()
+        imgui.text_colored((0.55, 0.9, 0.6, 1.0) if same else CLAMP_COLOUR, "= the GPU's pixel" if same else
+                           f"GPU {_triple(viewer.probe_gpu)}")
+    if probe.vertex is not None:
+        imgui.text(f"per-vertex {_triple(probe.vertex)}")
+    if probe.reference is not None:
+        imgui.text(f"reference  {_triple(probe.reference)}   OIM error {probe.error_lsb:.2f} LSB")
+
+
+def _triple(values, digits: int = 1) -> str:
+    return " ".join(f"{v:.{digits}f}" for v in values)

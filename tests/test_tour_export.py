@@ -1,0 +1,67 @@
+"""`oim tour`: every bundled step renders headless, and a real browser opens the page it writes."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# Appended to a copy of the page beside it: once the page has loaded, say what decoded.
+CHECK_SCRIPT = """<script>window.addEventListener("load", function () {
+  var images = Array.from(document.images).map(function (image) {
+    return {src: image.getAttribute("src"), width: image.complete ? image.naturalWidth : -1, height: image.naturalHeight};
+  });
+  var out = document.createElement("pre"); out.id = "page-check";
+  out.textContent = JSON.stringify({sections: document.querySelectorAll("section").length, images: images,
+                                    scripts: document.scripts.length});
+  document.body.appendChild(out);
+});</script>"""
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory, gl_ctx):
+    out = tmp_path_factory.mktemp("tour")
+    run = subprocess.run([sys.executable, "-m", "app", "tour", "--out", str(out), "--size", "128"], capture_output=True,
+                         text=True, cwd=ROOT, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    return out, run
+
+
+def test_every_bundled_step_is_rendered_with_its_numbers(exported):
+    from app.core.tour import load_tour
+
+    out, run = exported
+    tour = load_tour()
+    page = (out / "index.html").read_text()
+    assert page.count("<section") == len(tour.steps)
+    for number, step in enumerate(tour.steps, start=1):
+        assert (out / "images" / f"step-{number:02d}.png").stat().st_size > 1000
+        assert f"Step {number} of {len(tour.steps)}" in page
+    assert "{" not in re.sub(r"<style>.*?</style>", "", page, flags=re.S)  # every placeholder filled
+    assert "L = (0.30, 0.51, 0.81)" in page and "RMSE 3." in page  # live numbers of step 1 (per-vertex RMSE 3.7)
+    assert "http" not in page and "<script" not in page  # offline, no JavaScript
+    assert "━" not in run.stderr  # piped: a plain line per step, no progress-bar characters
+
+
+def test_a_real_browser_decodes_every_image_of_the_page(exported):
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.skip("chromium is not installed (apt-get install chromium): the page check needs a real browser")
+    out, _ = exported
+    page = (out / "index.html").read_text()
+    (out / "check.html").write_text(page.replace("</body>", CHECK_SCRIPT + "</body>"))
+    run = subprocess.run([chromium, "--headless=new", "--no-sandbox", "--disable-gpu", "--virtual-time-budget=20000",
+                          "--dump-dom", (out / "check.html").as_uri()], capture_output=True, text=True, timeout=120)
+    found = re.search(r'<pre id="page-check">(.*?)</pre>', run.stdout)
+    assert found, run.stderr[-2000:]
+    result = json.loads(found.group(1).replace("&quot;", '"').replace("&amp;", "&"))
+    assert result["sections"] == page.count("<section")
+    assert len(result["images"]) == page.count("<img")
+    assert all(image["width"] > 100 and image["height"] > 100 for image in result["images"]), result["images"]
