@@ -123,7 +123,9 @@ def _render_step(scenes: _Scenes, state: ViewerState, step: TourStep):
         from app.core.probe import probe_lines as describe
         from app.gl.probe import probe_frame
 
-        x, y = (min(int(f * s), s - 1) for f, s in zip(state.probe, scene.size))
+        from app.viewer.probe_panel import probe_pixel_in
+
+        x, y = probe_pixel_in((0, 0, *scene.size), state.probe)
         probe = probe_frame(scene, frame, x, y, vertex=images[ModeName.VERTEX][y, x] * 255, reference=reference[y, x] * 255)
         probe_lines = describe(probe.as_json(), state.precision)
         for pixels, _ in tiles:

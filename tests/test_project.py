@@ -49,3 +49,13 @@ def test_readme_documents_every_key_and_mouse_binding():
     text = (ROOT / "README.md").read_text()
     for binding, action in KEY_BINDINGS:
         assert f"| {binding} | {action} |" in text, binding
+
+
+def test_the_tour_format_is_documented_setting_by_setting():
+    from app.core.tour import EQUATION_VALUES, SETTINGS
+
+    text = (ROOT / "docs" / "tour.md").read_text()
+    for name in SETTINGS:
+        assert f"| `{name}` |" in text, name
+    for name, meaning in EQUATION_VALUES.items():
+        assert f"| `{{{name}}}` | {meaning} |" in text, name

@@ -116,7 +116,7 @@ def test_back_restores_the_state_the_user_left_including_their_own_changes():
     state.changed()
     before = copy.deepcopy({k: v for k, v in vars(state).items() if k != "version"})
     player.go_to(4, animate=False)  # steps 2 to 5 applied in order
-    assert state.order.value == "subtractive-first" and state.probe == (0.5, 0.36)
+    assert state.order.value == "subtractive-first" and state.probe == (0.45, 0.56)
     player.go_to(0, animate=False)
     after = {k: v for k, v in vars(state).items() if k != "version"}
     assert after == before

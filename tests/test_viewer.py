@@ -92,3 +92,36 @@ def test_without_a_display_the_viewer_says_so_in_one_line(command):
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "no display" in lines[0] and "oim shot" in lines[0] and "xvfb-run" in lines[0]
+
+
+def test_the_tour_steps_forward_and_back_and_restores_the_state(display, tmp_path):
+    result = drive(display, "tour", tmp_path / "tour.png")
+    assert result["counter"] == ["step 1 of 13", "step 4 of 13", "step 5 of 13", "step 1 of 13"]
+    first, fifth, back = result["states"]
+    assert fifth["order"] == "subtractive-first" and first["order"] == "additive-first"
+    assert back == first and result["changed_back"] == 0  # Back restores the state and so the very image
+    assert result["changed_forward"] > 2
+    midway = result["midway"]["lights"][0]  # the light was turning, between the two steps' directions
+    assert midway not in (first["lights"][0], fifth["lights"][0])
+    assert result["panes_right"] <= result["panel_left"]  # the text panel never covers a pane
+    assert result["tour_off"] and result["after_leaving"] == first  # leaving keeps the state
+
+
+def test_the_probe_follows_a_clicked_pixel_and_matches_the_gpu(display, tmp_path):
+    result = drive(display, "probe", tmp_path / "x.png")
+    assert result["probing"] and result["covered"] and result["passes"] == result["drawn"] == 6
+    assert max(abs(a - b) for a, b in zip(result["oim"], result["gpu"])) <= 1.0
+    assert max(abs(a - b) for a, b in zip(result["oim"], result["reference"])) <= 4.0
+    assert result["camera_yaw_change"] == 0
+    assert all(count >= 20 for count in result["marker_pixels_per_pane"])  # a marker in every pane
+    assert result["oim_after_light"] != result["oim"]
+    assert max(abs(a - b) for a, b in zip(result["oim_after_light"], result["gpu_after_light"])) <= 1.0
+
+
+def test_text_size_for_a_projector_scales_the_whole_ui(display, tmp_path):
+    result = drive(display, "text_scale", tmp_path / "x.png")
+    assert result["scale"] == 1.5 and result["scale_reset"] == 1.0
+    assert result["pane_width"][1] < result["pane_width"][0]  # the panel grew with the text, beside the panes
+    assert result["font_size"] >= 19  # 13 px at 1, times 1.5
+    assert result["yaw_after_reset"] == 30.0
+    assert result["fullscreen_size"] == [1600, 1000]  # the whole Xvfb screen

@@ -65,8 +65,35 @@ def drag(viewer: Viewer, button: int, start: tuple[float, float], delta: tuple[f
     viewer.on_mouse_release(x, y, button)
 
 
+def press(viewer: Viewer, key, ctrl: bool = False) -> None:
+    modifiers = viewer.window.modifiers
+    modifiers.ctrl = ctrl
+    keys = viewer.window.keys
+    viewer.on_key(key, keys.ACTION_PRESS, modifiers)
+    viewer.on_key(key, keys.ACTION_RELEASE, modifiers)
+    modifiers.ctrl = False
+
+
+def through_transition(viewer: Viewer) -> None:
+    deadline = time.perf_counter() + 5
+    while viewer.tour_player is not None and viewer.tour_player.transition is not None and time.perf_counter() < deadline:
+        viewer.step(wait=False)
+    settle(viewer)
+
+
+def tour_state(viewer: Viewer) -> dict:
+    state = viewer.state
+    return {"order": state.order.value, "lights": [list(light[0]) for light in state.lights], "panes": state.pane_modes[: state.pane_count],
+            "passes_shown": state.passes_shown, "precision": state.precision, "probe": state.probe, "yaw": state.camera.yaw_deg}
+
+
 def main(scenario: str, out: str | None) -> dict:
-    viewer = Viewer(None, size=(1280, 720))
+    tour = None
+    if scenario == "tour":
+        from app.core.tour import load_tour
+
+        tour = load_tour()
+    viewer = Viewer(None, size=(1280, 720), tour=tour)
     result: dict = {"scenario": scenario}
     try:
         settle(viewer)
@@ -123,6 +150,83 @@ def main(scenario: str, out: str | None) -> dict:
             settle(viewer)
             save_png(Path(out), viewer.screenshot_pixels(include_ui=True))
             result["saved"] = out
+        elif scenario == "tour":
+            keys = viewer.window.keys
+            result["counter"] = [viewer.tour_player.counter]
+            result["states"] = [tour_state(viewer)]
+            result["panel_left"] = viewer.window.buffer_size[0] - viewer._pixels(viewer.PANEL_WIDTH)
+            result["panes_right"] = max(x + w for x, _, w, _ in viewer.pane_rects())
+            images = [viewer.screenshot_pixels()]
+            for key in (keys.RIGHT, keys.PAGE_DOWN, keys.SPACE):  # steps 2, 3, 4: the clicker's keys too
+                press(viewer, key)
+                through_transition(viewer)
+            result["counter"].append(viewer.tour_player.counter)
+            press(viewer, keys.RIGHT)  # step 5: the light turns and the order flips; look half-way
+            start = time.perf_counter()
+            while time.perf_counter() - start < 0.2:
+                viewer.step(wait=False)
+            result["midway"] = tour_state(viewer)
+            through_transition(viewer)
+            result["states"].append(tour_state(viewer))
+            result["counter"].append(viewer.tour_player.counter)
+            images.append(viewer.screenshot_pixels())
+            if out:
+                from app.compose import save_png
+
+                save_png(Path(out), viewer.screenshot_pixels(include_ui=True))
+            for key in (keys.LEFT, keys.PAGE_UP, keys.LEFT, keys.LEFT):
+                press(viewer, key)
+                through_transition(viewer)
+            result["counter"].append(viewer.tour_player.counter)
+            result["states"].append(tour_state(viewer))
+            images.append(viewer.screenshot_pixels())
+            result["changed_forward"] = float(np.abs(images[1].astype(float) - images[0]).mean())
+            result["changed_back"] = float(np.abs(images[2].astype(float) - images[0]).max())
+            press(viewer, keys.T)  # leave: the state stays
+            result["after_leaving"] = tour_state(viewer)
+            result["tour_off"] = viewer.tour_player is None
+        elif scenario == "probe":
+            keys = viewer.window.keys
+            press(viewer, keys.P)
+            x, y = centre_of(viewer, 1)
+            viewer.on_mouse_press(x + 20, y + 40, 1)  # on the bunny's back
+            viewer.on_mouse_release(x + 20, y + 40, 1)
+            settle(viewer)
+            probe = viewer.probe
+            result["probing"] = viewer.state.probing
+            result["covered"] = probe.covered
+            result["passes"] = len(probe.passes)
+            result["drawn"] = len([s for s in viewer.current_frame()[0].plan if s.drawn])
+            result["oim"], result["gpu"] = list(probe.oim), list(viewer.probe_gpu)
+            result["reference"] = list(probe.reference)
+            result["camera_yaw_change"] = viewer.state.camera.yaw_deg - 30.0  # a probe click does not orbit
+            with_ui = viewer.screenshot_pixels(include_ui=True)
+            marker = (with_ui[..., 0] > 240) & (with_ui[..., 1] > 200) & (with_ui[..., 1] < 225) & (with_ui[..., 2] < 90)
+            result["marker_pixels_per_pane"] = [int(marker[with_ui.shape[0] - (ry + rh): with_ui.shape[0] - ry, rx: rx + rw].sum())
+                                                for rx, ry, rw, rh in viewer.pane_rects()]
+            viewer.state.set_light((-0.2, 0.9, 0.4))  # the numbers follow the light
+            settle(viewer)
+            result["oim_after_light"], result["gpu_after_light"] = list(viewer.probe.oim), list(viewer.probe_gpu)
+        elif scenario == "text_scale":
+            keys = viewer.window.keys
+            before = viewer.pane_rects()[0][2]
+            press(viewer, keys.EQUAL, ctrl=True)
+            press(viewer, keys.EQUAL, ctrl=True)
+            settle(viewer)
+            result["scale"] = viewer.text_scale
+            result["pane_width"] = [before, viewer.pane_rects()[0][2]]
+            viewer.imgui.new_frame()  # the font size of a frame is set when the frame starts
+            result["font_size"] = viewer.imgui.get_font_size()
+            viewer.imgui.end_frame()
+            press(viewer, keys.NUMBER_0, ctrl=True)
+            settle(viewer)
+            result["scale_reset"] = viewer.text_scale
+            result["yaw_after_reset"] = viewer.state.camera.yaw_deg  # Ctrl+0 is not the three-quarter view key
+            viewer.window.fullscreen = True  # what F11 toggles (moderngl-window's own key)
+            for _ in range(20):
+                viewer.step(wait=False)
+                time.sleep(0.02)
+            result["fullscreen_size"] = list(viewer.window.buffer_size)
         elif scenario == "idle":
             import resource
 

@@ -155,7 +155,8 @@ def _probe(value):
     if value is False:
         return None
     if not isinstance(value, list) or len(value) != 2:
-        raise ValueError(f"must be [x, y], fractions of the pane from its left and top, or false; got {value!r}")
+        raise ValueError(f"must be [x, y], fractions of the square in the middle of the pane from its left and top, "
+                         f"or false; got {value!r}")
     return tuple(float(_number(0.0, 1.0)(c)) for c in value)
 
 

@@ -556,9 +556,11 @@ class Viewer:
 
     def _place_probe(self, x: float, y: float, pane: int) -> None:
         """The probe at this window point, as fractions of the pane (so every pane shows the same pixel)."""
-        rx, ry, rw, rh = self.pane_rects()[pane]
+        from app.viewer.probe_panel import probe_position
+
+        rect = self.pane_rects()[pane]
         px, py = self._pixel(x, y)
-        self.state.probe = ((px - rx) / rw, 1.0 - (py - ry) / rh)
+        self.state.probe = probe_position(rect, px - rect[0], rect[1] + rect[3] - py)
         self.state.changed()
 
     def _near_divider(self, x: float) -> bool:

@@ -11,9 +11,24 @@ CLAMP_COLOUR = (1.0, 0.55, 0.3, 1.0)
 
 
 def probe_pixel_in(rect: tuple[int, int, int, int], probe: tuple[float, float]) -> tuple[int, int]:
-    """The probed pixel (x from the left, y from the top) of a pane `rect` (x, y, w, h in framebuffer pixels)."""
+    """The probed pixel (x from the left, y from the top) of a pane `rect` (x, y, w, h in framebuffer pixels).
+
+    `probe` is a position in the square at the middle of the pane whose side is the pane's narrower
+    side: the camera frames the model in that square, so a probe names the same surface point in a
+    tall pane, a wide one and the exporter's square pictures.
+    """
     _, _, width, height = rect
-    return min(int(probe[0] * width), width - 1), min(int(probe[1] * height), height - 1)
+    side = min(width, height)
+    x = int(width / 2 + (probe[0] - 0.5) * side)
+    y = int(height / 2 + (probe[1] - 0.5) * side)
+    return min(max(x, 0), width - 1), min(max(y, 0), height - 1)
+
+
+def probe_position(rect: tuple[int, int, int, int], x: float, y_from_top: float) -> tuple[float, float]:
+    """The inverse of probe_pixel_in: a pane pixel as a probe position (it may lie outside [0, 1])."""
+    _, _, width, height = rect
+    side = min(width, height)
+    return 0.5 + (x - width / 2) / side, 0.5 + (y_from_top - height / 2) / side
 
 
 def draw_markers(viewer, to_window) -> None:
@@ -27,9 +42,10 @@ def draw_markers(viewer, to_window) -> None:
         x, y, _, h = rect
         px, py = probe_pixel_in(rect, state.probe)
         cx, cy = to_window(viewer, x + px + 0.5, y + h - py - 0.5)
-        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            draw_list.add_line((cx + dx * 4 * scale, cy + dy * 4 * scale), (cx + dx * 12 * scale, cy + dy * 12 * scale),
-                               MARKER_COLOUR, 2.0 * scale)
+        for colour, thickness in ((imgui.IM_COL32(0, 0, 0, 255), 4.0), (MARKER_COLOUR, 2.0)):  # dark edge: visible on white
+            for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+                draw_list.add_line((cx + dx * 4 * scale, cy + dy * 4 * scale), (cx + dx * 12 * scale, cy + dy * 12 * scale),
+                                   colour, thickness * scale)
 
 
 def draw_probe(viewer) -> None:
