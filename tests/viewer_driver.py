@@ -76,7 +76,7 @@ def press(viewer: Viewer, key, ctrl: bool = False) -> None:
 
 def through_transition(viewer: Viewer) -> None:
     deadline = time.perf_counter() + 5
-    while viewer.tour_player is not None and viewer.tour_player.transition is not None and time.perf_counter() < deadline:
+    while viewer.tour.player is not None and viewer.tour.player.transition is not None and time.perf_counter() < deadline:
         viewer.step(wait=False)
     settle(viewer)
 
@@ -152,7 +152,7 @@ def main(scenario: str, out: str | None) -> dict:
             result["saved"] = out
         elif scenario == "tour":
             keys = viewer.window.keys
-            result["counter"] = [viewer.tour_player.counter]
+            result["counter"] = [viewer.tour.player.counter]
             result["states"] = [tour_state(viewer)]
             result["panel_left"] = viewer.window.buffer_size[0] - viewer._pixels(viewer.PANEL_WIDTH)
             result["panes_right"] = max(x + w for x, _, w, _ in viewer.pane_rects())
@@ -160,7 +160,7 @@ def main(scenario: str, out: str | None) -> dict:
             for key in (keys.RIGHT, keys.PAGE_DOWN, keys.SPACE):  # steps 2, 3, 4: the clicker's keys too
                 press(viewer, key)
                 through_transition(viewer)
-            result["counter"].append(viewer.tour_player.counter)
+            result["counter"].append(viewer.tour.player.counter)
             press(viewer, keys.RIGHT)  # step 5: the light turns and the order flips; look half-way
             start = time.perf_counter()
             while time.perf_counter() - start < 0.2:
@@ -168,7 +168,7 @@ def main(scenario: str, out: str | None) -> dict:
             result["midway"] = tour_state(viewer)
             through_transition(viewer)
             result["states"].append(tour_state(viewer))
-            result["counter"].append(viewer.tour_player.counter)
+            result["counter"].append(viewer.tour.player.counter)
             images.append(viewer.screenshot_pixels())
             if out:
                 from app.compose import save_png
@@ -177,14 +177,14 @@ def main(scenario: str, out: str | None) -> dict:
             for key in (keys.LEFT, keys.PAGE_UP, keys.LEFT, keys.LEFT):
                 press(viewer, key)
                 through_transition(viewer)
-            result["counter"].append(viewer.tour_player.counter)
+            result["counter"].append(viewer.tour.player.counter)
             result["states"].append(tour_state(viewer))
             images.append(viewer.screenshot_pixels())
             result["changed_forward"] = float(np.abs(images[1].astype(float) - images[0]).mean())
             result["changed_back"] = float(np.abs(images[2].astype(float) - images[0]).max())
             press(viewer, keys.T)  # leave: the state stays
             result["after_leaving"] = tour_state(viewer)
-            result["tour_off"] = viewer.tour_player is None
+            result["tour_off"] = viewer.tour.player is None
         elif scenario == "probe":
             keys = viewer.window.keys
             press(viewer, keys.P)

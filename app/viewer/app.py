@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from app.errors import OimError
+from app.viewer.tour_control import ViewerTour
 
 
 RECENT_FILE = Path(os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config") / "oim-viewer" / "recent.json"
@@ -97,7 +98,7 @@ class Viewer:
         self._map_images: list = []
         self.recent = self._read_recent()
         self.state.simplify = simplify
-        self.tour_player = None  # a TourPlayer while a tour is on
+        self.tour = ViewerTour(self)
         self.probe = None  # the PixelProbe of state.probe, measured with the last frame drawn
         self.probe_gpu = None  # the OIM pane's own pixel there, to show that the replay matches it
         self._live_probe = None
@@ -110,7 +111,7 @@ class Viewer:
         else:
             self.open_model(model)
         if tour is not None:
-            self.start_tour(tour)
+            self.tour.start(tour)
 
     # --- model loading -----------------------------------------------------------------------
 
@@ -244,7 +245,7 @@ class Viewer:
     def needs_redraw(self) -> bool:
         return (self._redraw_frames > 0 or self.state.version != self._drawn_version or self.state.sweep
                 or self.loading is not None or self.baking is not None
-                or (self.tour_player is not None and self.tour_player.transition is not None))
+                or self.tour.moving)
 
     def run(self) -> None:
         while not self.window.is_closing:
@@ -265,8 +266,7 @@ class Viewer:
         elapsed, self._last_time = now - self._last_time, now
         if self.state.sweep:
             self.state.advance_sweep(min(elapsed, 0.1))
-        if self.tour_player is not None:
-            self.tour_player.advance(min(elapsed, 0.1))
+        self.tour.advance(min(elapsed, 0.1))
         if not self.needs_redraw():
             return False
         self.draw_frame(elapsed)
@@ -592,20 +592,20 @@ class Viewer:
         if not pressed or io.want_text_input:
             return
         state = self.state
-        player = self.tour_player
+        player, tour = self.tour.player, self.tour
         if key == keys.ESCAPE:
             if self.show_help or state.map_view is not None:
                 self.show_help, state.map_view = False, None
             else:
                 self.window.close()
         elif player is not None and key in (keys.RIGHT, keys.PAGE_DOWN, keys.SPACE):
-            self.tour_next()
+            tour.next()
         elif player is not None and key in (keys.LEFT, keys.PAGE_UP):
-            self.tour_back()
+            tour.back()
         elif player is not None and key == keys.S:
             player.finish_transition()
         elif key == keys.T:
-            self.stop_tour() if player is not None else self.start_tour()
+            tour.stop() if player is not None else tour.start()
         elif key == keys.P:
             state.probing = not state.probing
             state.changed()
@@ -643,7 +643,7 @@ class Viewer:
 
     def on_files_dropped(self, paths: list[str]) -> None:
         if paths:  # a tour file dropped on the window starts that tour
-            (self.open_tour_file if str(paths[0]).lower().endswith(".toml") else self.open_model)(str(paths[0]))
+            (self.tour.open_file if str(paths[0]).lower().endswith(".toml") else self.open_model)(str(paths[0]))
 
     def open_file_dialog(self, tour: bool = False) -> None:
         """imgui-bundle's portable file dialog (zenity, kdialog or the platform's own); `tour`: a tour file."""
@@ -656,71 +656,7 @@ class Viewer:
             self.error_message = f"no file dialog available ({error}); drop a file on the window instead"
             return
         if chosen:
-            (self.open_tour_file if tour else self.open_model)(chosen[0])
-
-    # --- the tour ------------------------------------------------------------------------------
-
-    def start_tour(self, tour=None) -> None:
-        """Start a tour (the bundled one by default) at its first step; a bad file is a message."""
-        from app.core.tour import load_tour
-        from app.viewer.tour_player import TourPlayer
-
-        try:
-            tour = tour if tour is not None else load_tour()
-        except OimError as error:
-            self.error_message = str(error)
-            return
-        self.tour_player = TourPlayer(tour, self.state, self._tour_effects, self._drawn_pass_count)
-        self.tour_player.go_to(0)
-        self.request_redraw()
-
-    def stop_tour(self) -> None:
-        """Leave the tour; what the last step set stays, so the user carries on from there."""
-        if self.tour_player is not None:
-            self.tour_player.finish_transition()
-        self.tour_player = None
-        self.state.changed()
-
-    def tour_next(self) -> None:
-        self.tour_player.next()
-        self.request_redraw()
-
-    def tour_back(self) -> None:
-        self.tour_player.back()
-        self.request_redraw()
-
-    def tour_go_to(self, index: int) -> None:
-        self.tour_player.go_to(index)
-        self.request_redraw()
-
-    def open_tour_file(self, path: str) -> None:
-        from app.core.tour import load_tour
-
-        try:
-            self.start_tour(load_tour(path))
-        except OimError as error:
-            self.error_message = str(error)  # the viewer keeps running, with the tour it had
-
-    def _tour_effects(self, effects: set[str]) -> None:
-        """Do what a step's settings need beyond the state: load, bake, swap the maps' storage."""
-        from app.viewer.tour_player import REBAKE, RELOAD, RESTORE_MAPS
-
-        state = self.state
-        if RELOAD in effects:
-            if state.scene:
-                self.open_scene(state.scene)
-            else:
-                self.open_model(state.model_path)
-            return  # the new model is baked at the state's size, precision and filtering
-        if REBAKE in effects:
-            self.rebake()
-        elif RESTORE_MAPS in effects:
-            self.apply_precision_and_filtering()
-
-    def _drawn_pass_count(self) -> int:
-        if self.scene is None:
-            return 6
-        return len([step for step in self.current_frame()[1] if step.drawn])
+            (self.tour.open_file if tour else self.open_model)(chosen[0])
 
     # --- text size ---------------------------------------------------------------------------
 

@@ -16,25 +16,25 @@ TRY_COLOUR = (0.55, 0.9, 0.6, 1.0)
 
 
 def draw_tour(viewer, frame) -> None:
-    player = viewer.tour_player
+    player = viewer.tour.player
     if player is None or player.step is None:
         return
     step = player.step
     imgui.text_disabled(f"{player.tour.title}  -  {player.counter}")
     if imgui.button("< Back") and player.index > 0:
-        viewer.tour_back()
+        viewer.tour.back()
     imgui.same_line()
     if imgui.button("Next >") and player.index < len(player.tour.steps) - 1:
-        viewer.tour_next()
+        viewer.tour.next()
     imgui.same_line()
     if imgui.button("Leave the tour"):
-        viewer.stop_tour()
+        viewer.tour.stop()
         return
     imgui.same_line()
     if imgui.begin_combo("##steps", f"{player.index + 1}", imgui.ComboFlags_.width_fit_preview):
         for index, other in enumerate(player.tour.steps):
             if imgui.selectable(f"{index + 1}. {other.title}", index == player.index)[0]:
-                viewer.tour_go_to(index)
+                viewer.tour.go_to(index)
         imgui.end_combo()
     imgui.separator()
     imgui.push_style_color(imgui.Col_.text, TITLE_COLOUR)

@@ -80,16 +80,16 @@ def _menu(viewer) -> None:
             state.changed()
         imgui.end_menu()
     if imgui.begin_menu("Tour"):
-        player = viewer.tour_player
+        player = viewer.tour.player
         if imgui.menu_item("Start the bundled tour" if player is None else "Leave the tour", "T", False)[0]:
-            viewer.stop_tour() if player is not None else viewer.start_tour()
+            viewer.tour.stop() if player is not None else viewer.tour.start()
         if imgui.menu_item("Open a tour file...", "", False)[0]:
             viewer.open_file_dialog(tour=True)
         if player is not None:
             imgui.separator()
             for index, step in enumerate(player.tour.steps):
                 if imgui.menu_item(f"{index + 1}. {step.title}", "", index == player.index)[0]:
-                    viewer.tour_go_to(index)
+                    viewer.tour.go_to(index)
         imgui.end_menu()
     if imgui.begin_menu("Help"):
         if imgui.menu_item("Keys and mouse", "H", viewer.show_help)[0]:
@@ -98,8 +98,8 @@ def _menu(viewer) -> None:
     toggled, state.probing = imgui.menu_item("Probe (P)", "", state.probing)  # a toolbar toggle in the menu bar
     if toggled:
         state.changed()
-    if viewer.tour_player is not None:
-        imgui.text_colored((1.0, 0.84, 0.25, 1.0), f"   tour: {viewer.tour_player.counter}")
+    if viewer.tour.player is not None:
+        imgui.text_colored((1.0, 0.84, 0.25, 1.0), f"   tour: {viewer.tour.player.counter}")
     if viewer.status_message:
         imgui.text_disabled(f"   {viewer.status_message}")
     imgui.end_main_menu_bar()

@@ -1,0 +1,79 @@
+"""The tour as the viewer runs it: the player, the keys' actions, and what a step needs from the viewer."""
+
+from __future__ import annotations
+
+from app.errors import OimError
+
+
+class ViewerTour:
+    def __init__(self, viewer):
+        self.viewer = viewer
+        self.player = None  # a TourPlayer while a tour is on
+
+    @property
+    def moving(self) -> bool:
+        return self.player is not None and self.player.transition is not None
+
+    def start(self, tour=None) -> None:
+        """Start a tour (the bundled one by default) at its first step; a bad file is a message."""
+        from app.core.tour import load_tour
+        from app.viewer.tour_player import TourPlayer
+
+        viewer = self.viewer
+        try:
+            tour = tour if tour is not None else load_tour()
+        except OimError as error:
+            viewer.error_message = str(error)  # the viewer keeps running, with the tour it had
+            return
+        self.player = TourPlayer(tour, viewer.state, self._do_effects, self._drawn_pass_count)
+        self.player.go_to(0)
+        viewer.request_redraw()
+
+    def open_file(self, path: str) -> None:
+        from app.core.tour import load_tour
+
+        try:
+            self.start(load_tour(path))
+        except OimError as error:
+            self.viewer.error_message = str(error)
+
+    def stop(self) -> None:
+        """Leave the tour; what the last step and the user set stays, to carry on from there."""
+        if self.player is not None:
+            self.player.finish_transition()
+        self.player = None
+        self.viewer.state.changed()
+
+    def next(self) -> None:
+        self.player.next()
+        self.viewer.request_redraw()
+
+    def back(self) -> None:
+        self.player.back()
+        self.viewer.request_redraw()
+
+    def go_to(self, index: int) -> None:
+        self.player.go_to(index)
+        self.viewer.request_redraw()
+
+    def advance(self, seconds: float) -> None:
+        if self.player is not None:
+            self.player.advance(seconds)
+
+    def _do_effects(self, effects: set[str]) -> None:
+        """What a step's settings need beyond the state: load, bake, swap the maps' storage."""
+        from app.viewer.tour_player import REBAKE, RELOAD, RESTORE_MAPS
+
+        viewer, state = self.viewer, self.viewer.state
+        if RELOAD in effects:  # the new model is baked at the state's size, precision and filtering
+            viewer.open_scene(state.scene) if state.scene else viewer.open_model(state.model_path)
+        elif REBAKE in effects:
+            viewer.rebake()
+        elif RESTORE_MAPS in effects:
+            viewer.apply_precision_and_filtering()
+
+    def _drawn_pass_count(self) -> int:
+        viewer = self.viewer
+        if viewer.scene is None:
+            return 6
+        return len([step for step in viewer.current_frame()[1] if step.drawn])
