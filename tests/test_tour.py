@@ -156,8 +156,8 @@ def test_equation_numbers_against_values_worked_out_by_hand():
     plan = plan_passes((0.6, -0.8, 0.0), (1.0, 1.0, 1.0), (0.5, 0.5, 0.5))
     values = equation_values(light_world=(0.6, -0.8, 0.0), light_object=(0.6, -0.8, 0.0), plan=plan, errors={"oim": (3.25, 0.5)},
                              precision="8bit", map_size=512, faces=1234, intensity=1.0, ambient=(0, 0, 0), lights=1)
-    # |Lx| Cd = 0.3 (x added on Nx+), |Ly| Cd = 0.4 (y added on Ny-); then the opposite halves subtracted.
-    assert values["sum"] == "+ 0.300 Nx+ + 0.400 Ny- - 0.300 Nx- - 0.400 Ny+"
+    # |Lx| = 0.6 added on Nx+, |Ly| = 0.8 on Ny- (Ly < 0); then the opposite halves subtracted.
+    assert values["sum"] == "+ 0.600 Nx+ + 0.800 Ny- - 0.600 Nx- - 0.800 Ny+"
     assert values["passes"] == "4" and values["skipped"] == "0" and values["Ly"] == "-0.800"
     assert values["pass_k"] == "pass 4: framebuffer - 0.400 x Ny+"
     assert fill_equation("OIM {oim_max} / {vertex_rmse}, {faces}", values) == "OIM 3.25 / ..., 1,234"

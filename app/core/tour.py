@@ -201,7 +201,7 @@ EQUATION_VALUES = {
     "light": "light 1's direction in world space, (x, y, z)",
     "light_object": "light 1's direction in object space: the L of the passes",
     "Lx": "signed x component of the object-space light", "Ly": "likewise y", "Lz": "likewise z",
-    "sum": "L.N as the signed sum of map terms, e.g. +0.303 Nx+ - 0.303 Nx- ...",
+    "sum": "light 1's L.N as the signed sum of abs(Li) times a map, e.g. + 0.303 Nx+ - 0.303 Nx- ...",
     "passes": "the passes drawn (n)", "skipped": "the passes skipped", "shown": "k of 'after pass k of n'",
     "pass_k": "the last pass shown, e.g. 'pass 4: framebuffer - 0.303 x Nx-'",
     "vertex_max": "max error of per-vertex, LSB", "vertex_rmse": "RMSE of per-vertex, LSB",
@@ -233,7 +233,7 @@ def equation_values(*, light_world, light_object, plan, errors: dict[str, tuple[
         "passes": str(total), "skipped": str(len(plan) - total), "shown": f"{len(drawn)} of {total}",
         "precision": precision, "map_size": str(map_size), "faces": f"{faces:,}", "intensity": f"{intensity:.2f}",
         "ambient": _triple(ambient), "lights": str(lights),
-        "sum": " ".join(_term(step) for step in shown if step.map_index is not None) or "0",
+        "sum": " ".join(_term(step, light_object) for step in shown if step.map_index is not None and step.light == 0) or "0",
         "pass_k": "no pass yet: the framebuffer is cleared to 0" if not drawn else _pass_sentence(len(drawn), drawn[-1]),
     }
     for mode in ("vertex", "oim"):
@@ -246,9 +246,10 @@ def _triple(values) -> str:
     return "(" + ", ".join(f"{float(v):.2f}" for v in values) + ")"
 
 
-def _term(step) -> str:
+def _term(step, light_object) -> str:
+    """One signed product of L·N: |Li| times a map (the pass colour is that times Cl Cd)."""
     sign = "-" if step.blend.sign < 0 else "+"
-    return f"{sign} {max(step.colour):.3f} {step.map_name}"
+    return f"{sign} {abs(light_object[step.map_index // 2]):.3f} {step.map_name}"
 
 
 def _pass_sentence(number: int, step) -> str:
