@@ -125,7 +125,8 @@ def _pane_labels(viewer, frame) -> None:
                 lines.append("(float, the reference; shown at 8 bits)")
             elif key in viewer.pane_errors:
                 worst, rmse = viewer.pane_errors[key]
-                lines.append(f"{key}: max {worst:.2f}  RMSE {rmse:.2f} LSB")
+                partial = " (a partial sum: not all passes shown)" if key == "oim" and state.passes_shown is not None else ""
+                lines.append(f"{key}: max {worst:.2f}  RMSE {rmse:.2f} LSB{partial}")
         if any(mode in HEATMAP_OF for mode in modes):
             lines.append(f"black 0, white >= {state.heat_full_scale_lsb:g} LSB")
         if "oim" in modes or (index == 0 and state.wipe):
