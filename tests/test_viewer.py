@@ -105,6 +105,8 @@ def test_the_tour_steps_forward_and_back_and_restores_the_state(display, tmp_pat
     assert midway not in (first["lights"][0], fifth["lights"][0])
     assert result["panes_right"] <= result["panel_left"]  # the text panel never covers a pane
     assert result["tour_off"] and result["after_leaving"] == first  # leaving keeps the state
+    assert "bad-tour.toml: step 1" in result["bad_tour_message"] and "set.precision" in result["bad_tour_message"]
+    assert result["counter_after_bad_tour"] == "step 1 of 13"  # the viewer kept running, with the tour it had
 
 
 def test_the_probe_follows_a_clicked_pixel_and_matches_the_gpu(display, tmp_path):

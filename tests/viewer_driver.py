@@ -182,6 +182,12 @@ def main(scenario: str, out: str | None) -> dict:
             images.append(viewer.screenshot_pixels())
             result["changed_forward"] = float(np.abs(images[1].astype(float) - images[0]).mean())
             result["changed_back"] = float(np.abs(images[2].astype(float) - images[0]).max())
+            bad = Path(out).with_name("bad-tour.toml")
+            bad.write_text('[[step]]\ntitle = "x"\ntext = "y"\n[step.set]\nprecision = "12bit"\n')
+            viewer.on_files_dropped([str(bad)])  # a teacher's broken tour, dropped on the window
+            settle(viewer)
+            result["bad_tour_message"] = viewer.error_message
+            result["counter_after_bad_tour"] = viewer.tour.player.counter
             press(viewer, keys.T)  # leave: the state stays
             result["after_leaving"] = tour_state(viewer)
             result["tour_off"] = viewer.tour.player is None
