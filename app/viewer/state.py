@@ -64,7 +64,7 @@ class ViewerState:
     model_path: str | None = None
     scene: str | None = None
     simplify: int | None = None
-    probe: tuple[float, float] | None = None  # the probed pixel, fractions of a pane from its left and top
+    probe: tuple[float, float] | None = None  # the probed pixel, in the square the camera frames (probe_panel.probe_pixel_in)
     probing: bool = False  # a click in a pane moves the probe
     highlight: str | None = None  # a pane mode the tour asks to look at (outlined)
     map_view: int | None = None  # the map shown full size: an index into MAP_NAMES, 6 the atlas
