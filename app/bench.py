@@ -80,7 +80,7 @@ class BenchPlan:
 
 
 def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lambda description: None,
-              scenes: tuple[str, ...] = ()) -> dict:
+              scenes: tuple[str, ...] = (), crease_deg: float = defaults.CREASE_DEG) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     camera = OrbitCamera()
     lighting = Lighting(tuple(unit_light_direction(defaults.LIGHT_WORLD)), material=defaults.MATERIAL_COLOUR)
@@ -89,7 +89,7 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
     ctx = create_headless_context()
     try:
         gl_renderer = renderer_name(ctx)
-        for prepared in [prepare_model(path) for path in models] + [prepare_scene(name) for name in scenes]:
+        for prepared in [prepare_model(path, crease_deg=crease_deg) for path in models] + [prepare_scene(name) for name in scenes]:
             model, name, source, matrix = prepared.model, prepared.model.name, prepared.source, prepared.model_matrix
             bake_times, baked = {}, {}
             for map_size in plan.map_sizes:  # each map size is baked once and reused by every series

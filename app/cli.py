@@ -55,6 +55,22 @@ def _map_size(text: str) -> int:
     return size
 
 
+def _crease(text: str) -> float:
+    try:
+        degrees = float(text)
+    except ValueError:
+        degrees = float("nan")
+    if not 0 <= degrees <= 180:
+        raise argparse.ArgumentTypeError(f"crease angle must be a number of degrees from 0 to 180, got '{text}'")
+    return degrees
+
+
+def _add_crease_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--crease", type=_crease, default=defaults.CREASE_DEG, metavar="DEG",
+                        help="for models without normals: split the computed normals where faces meet at more than DEG "
+                             "degrees, so hard edges stay hard; 180 smooths everything (default %(default)g)")
+
+
 def _add_model_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("model", nargs="?", help="model file (OBJ, PLY, STL, OFF, GLB/glTF, ...); default: the bundled Stanford bunny")
     parser.add_argument("--max-faces", type=int, default=defaults.MAX_FACES, help="refuse models with more faces (default %(default)s)")
@@ -63,6 +79,7 @@ def _add_model_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--unwrap-timeout", type=float, default=defaults.UNWRAP_TIMEOUT_S, metavar="SECONDS",
                         help="give xatlas this long before falling back to a grid atlas (default %(default)s)")
     parser.add_argument("--supersample", action="store_true", help="bake at twice the map size and average 2 x 2 texels into each")
+    _add_crease_option(parser)
     parser.add_argument("--simplify", type=int, metavar="FACES",
                         help="decimate the model to about FACES triangles, unwrap that, and bake the maps from the original "
                              "surface (high-to-low); the reference is then the original, lit per pixel")
@@ -124,6 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--simplify", type=int, action="append", metavar="FACES",
                        help="the 'OIM on simplified meshes' series at these face counts (repeat; default: 1/32, 1/8 and 1/2 of the faces)")
     bench.add_argument("--scene", choices=("terrain",), action="append", help="also bench a built-in scene (the terrain)")
+    _add_crease_option(bench)
 
     stress = commands.add_parser("stress", help="numerical stress test; exits 1 when an invariant fails")
     stress.add_argument("--quick", action="store_true", help="fewer random lights and cases")
@@ -153,7 +171,7 @@ def _view(args: argparse.Namespace) -> int:
 
     check_display()  # before importing the window stack: say so in one line
     result = run_viewer(args.model, map_size=args.map_size, benchmark_frames=args.benchmark, size=args.size,
-                        simplify=args.simplify, scene=args.scene)
+                        simplify=args.simplify, scene=args.scene, crease_deg=args.crease)
     if result:
         print(json.dumps(result))
     return 0
@@ -187,6 +205,7 @@ def _shot(args: argparse.Namespace) -> int:
         map_size=args.map_size, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
         unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
+        crease_deg=args.crease,
     )
     with _spinner("oim shot") as status:
         metrics = run_shot(options, status=status)
@@ -196,6 +215,8 @@ def _shot(args: argparse.Namespace) -> int:
     for name, values in metrics["modes"].items():  # empty for a plain screenshot
         print(f"{name:>9}: max {values['max_lsb']:6.2f}  RMSE {values['rmse_lsb']:5.2f}  "
               f"p99 {values['p99_lsb']:5.2f} LSB  {values['frame_ms']:6.2f} ms", file=sys.stderr)
+    if metrics["model"]["uv_note"].startswith("the model's UVs are unusable"):  # the user may wonder why their UVs went
+        print(f"note: {metrics['model']['uv_note']}", file=sys.stderr)
     skipped = metrics["oim"]["skipped"]
     print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
           f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", file=sys.stderr)
@@ -224,7 +245,8 @@ def _bake(args: argparse.Namespace) -> int:
     from app.bake_command import run_bake
 
     run_bake(args.model, args.out, map_size=args.map_size, storage=args.format,
-             max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample)
+             max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample,
+             crease_deg=args.crease)
     return 0
 
 
@@ -266,7 +288,8 @@ def _bench(args: argparse.Namespace) -> int:
     models = args.models or ([] if scenes else [None])
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as progress:
         task = progress.add_task("oim bench", total=plan.count(len(models) + len(scenes)))
-        results = run_bench(models, args.out, plan, lambda text: progress.update(task, advance=1, description=text), scenes)
+        results = run_bench(models, args.out, plan, lambda text: progress.update(task, advance=1, description=text), scenes,
+                            crease_deg=args.crease)
     for ratio in results["oim_pass_ratio"]:
         print(f"{ratio['model']}: OIM frame {ratio['oim_frame_ms']:.2f} ms = {ratio['ratio']:.3f} x "
               f"({ratio['passes']} passes x {ratio['one_textured_pass_ms']:.2f} ms)")

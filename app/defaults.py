@@ -8,4 +8,5 @@ CAMERA_PITCH_DEG = 15.0  # above the horizon
 MAP_SIZE = 1024
 MAX_FACES = 4_000_000
 UNWRAP_TIMEOUT_S = 60.0
+CREASE_DEG = 30.0  # computed normals split where faces meet at more than this (as Blender's auto smooth, VTK)
 TERRAIN_PITCH_DEG = 30.0  # the terrain is seen from above its edge, looking across it

@@ -10,7 +10,7 @@ import numpy as np
 
 from app.core.atlas import DEFAULT_UNWRAP_TIMEOUT_S, AtlasInfo, prepare_atlas
 from app.core.cache import entry_path, read_entry, write_entry
-from app.core.model import DEFAULT_MAX_FACES, Model, load_model
+from app.core.model import DEFAULT_CREASE_DEG, DEFAULT_MAX_FACES, Model, load_model
 from app.errors import OimError
 from app.resources import DEFAULT_MODEL, bundled_model
 
@@ -33,23 +33,25 @@ def resolve_model_path(path: str | None) -> Path:
     return Path(path) if path else bundled_model(DEFAULT_MODEL)
 
 
-PREPARED_FORMAT = 2  # bump when loading or unwrapping changes what a cached model holds
+PREPARED_FORMAT = 3  # bump when loading or unwrapping changes what a cached model holds
 
 
 def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
-                  unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, simplify: int | None = None) -> PreparedModel:
+                  unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, simplify: int | None = None,
+                  crease_deg: float = DEFAULT_CREASE_DEG) -> PreparedModel:
     """Load and unwrap, or take both from the cache when the file has not changed since.
 
     The cache is keyed by the file's path, size and modification time, so a second `oim shot` of
-    the same file skips trimesh and xatlas altogether.
+    the same file skips trimesh and xatlas altogether. The crease angle is part of the key: it
+    decides the normals, and with them where the atlas is cut.
     """
     start = time.perf_counter()
     file = resolve_model_path(path)
-    key = _prepared_key(file, max_faces, simplify)
+    key = _prepared_key(file, max_faces, simplify, crease_deg)
     cached = read_entry(key, _valid_prepared) if key is not None else None
     if cached is not None:
         return _prepared_from_entry(cached, time.perf_counter() - start)
-    model = load_model(file, max_faces=max_faces)
+    model = load_model(file, max_faces=max_faces, crease_deg=crease_deg)
     source = None
     if simplify is not None and simplify < len(model.faces):
         from app.core.transfer import simplify as decimate
@@ -84,14 +86,14 @@ def prepare_scene(name: str) -> PreparedModel:
     return PreparedModel(low, atlas, time.perf_counter() - start, high, Z_UP_TO_Y_UP)
 
 
-def _prepared_key(file: Path, max_faces: int, simplify: int | None):
+def _prepared_key(file: Path, max_faces: int, simplify: int | None, crease_deg: float):
     try:
         stat = file.stat()
     except OSError:
         return None  # load_model reports the problem
     if not file.is_file():
         return None
-    return entry_path("model", [str(file.resolve()), stat.st_size, stat.st_mtime_ns, max_faces, simplify, PREPARED_FORMAT])
+    return entry_path("model", [str(file.resolve()), stat.st_size, stat.st_mtime_ns, max_faces, simplify, float(crease_deg), PREPARED_FORMAT])
 
 
 def _valid_prepared(entry) -> bool:

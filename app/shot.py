@@ -42,6 +42,7 @@ class ShotOptions:
     simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
     scene: str | None = None  # a built-in scene instead of a model file ("terrain")
     supersample: bool = False
+    crease_deg: float = defaults.CREASE_DEG  # computed normals split at this angle
 
 
 def analysis_wanted(options: ShotOptions) -> bool:
@@ -56,7 +57,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
         prepared = prepare_scene(options.scene)
     else:
         prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
-                                 simplify=options.simplify)
+                                 simplify=options.simplify, crease_deg=options.crease_deg)
     ctx = create_headless_context()
     try:
         status("baking the six maps")

@@ -20,7 +20,7 @@ from app import defaults
 from app.core.cache import entry_path, read_entry, write_entry
 from app.core.model import Model
 
-ATLAS_FORMAT = 1  # bump when the cached arrays or their meaning change
+ATLAS_FORMAT = 2  # bump when the cached arrays or their meaning change
 XATLAS_RESOLUTION = 1024  # xatlas packs charts for this many texels...
 XATLAS_PADDING = 8  # ...with this many texels between charts (mip level 2 stays inside its chart)
 GRID_GAP = 0.08  # grid_atlas: gap around each triangle, as a fraction of its cell
@@ -28,6 +28,15 @@ OWN_UV_GUTTER = 4 / 1024  # assumed for a model's own atlas: what bakers' preset
 DEFAULT_UNWRAP_TIMEOUT_S = defaults.UNWRAP_TIMEOUT_S
 OVERLAP_CHECK_SIZE = 512
 OVERLAP_TOLERANCE = 0.001  # fraction of covered texels that may be covered twice (rounding at shared edges)
+# xatlas's ChartOptions.normal_seam_weight: above 1000 it never grows a chart across an edge where the
+# vertex normals differ (a hard edge), so each side gets texels of its own.
+XATLAS_NORMAL_SEAM_WEIGHT = 2000.0
+XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT = 4.0  # xatlas's own default: charts grow across hard edges
+# Across a hard edge the two sides' texels must stay apart: the bake grows each triangle by 1.5
+# texels and bilinear filtering reads up to 1.5 texels (a diagonal) beyond an edge, so 3 texels at
+# a 1024 map keep each side's filter footprint clean (mip levels are capped by the gutter).
+HARD_EDGE_GAP_UV = 3 / 1024
+SAME_NORMAL_COSINE = 1 - 1e-6  # vertex normals closer than this (0.08 degrees) are the same: not a hard edge
 
 
 @dataclass(frozen=True)
@@ -41,19 +50,24 @@ class AtlasInfo:
 
 
 def prepare_atlas(
-    model: Model, *, cache_dir: Path | None = None, timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S
+    model: Model, *, cache_dir: Path | None = None, timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, cut_hard_edges: bool = True
 ) -> tuple[Model, AtlasInfo]:
-    """Return the model with per-vertex UVs for baking, and where they came from."""
+    """Return the model with per-vertex UVs for baking, and where they came from.
+
+    cut_hard_edges=False is the atlas as it was before charts were cut at hard edges (own UVs that
+    span them kept, xatlas's default normal-seam weight): `oim bench` measures what the cut buys.
+    """
     start = time.perf_counter()
     if model.uvs is not None:
-        reason = uv_atlas_problem(model.uvs, model.faces)
+        reason = uv_atlas_problem(model.uvs, model.faces) or (hard_edge_uv_problem(model) if cut_hard_edges else None)
         if reason is None:
             return model, AtlasInfo("model", "the model's own UVs", time.perf_counter() - start, False, OWN_UV_GUTTER)
         why_not_own = f"the model's UVs are unusable ({reason}); "
     else:
         why_not_own = ""
 
-    cache_file = _cache_path(model, cache_dir)
+    seam_weight = XATLAS_NORMAL_SEAM_WEIGHT if cut_hard_edges else XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT
+    cache_file = _cache_path(model, cache_dir, seam_weight)
     cached = _read_cache(cache_file, model)
     if cached is not None:
         vertex_map, faces, uvs, source, note = cached
@@ -61,8 +75,9 @@ def prepare_atlas(
         return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, seconds, True, _gutter(source, len(faces)))
 
     try:
-        vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s)
-        source, note, cacheable = "xatlas", why_not_own + "unwrapped with xatlas", True
+        vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s, seam_weight)
+        cut = ", charts cut at hard edges" if cut_hard_edges else ""
+        source, note, cacheable = "xatlas", why_not_own + "unwrapped with xatlas" + cut, True
     except UnwrapFailed as failure:
         vertex_map, faces, uvs = grid_atlas(model.faces)
         source, note = "grid", why_not_own + f"xatlas {failure}; fell back to one grid cell per pair of triangles"
@@ -93,12 +108,13 @@ class UnwrapFailed(Exception):
         self.timed_out = timed_out
 
 
-def unwrap_with_xatlas(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT,
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Run xatlas in a child process so that its segfaults and hangs cannot take this one down."""
     with tempfile.TemporaryDirectory(prefix="oim-unwrap-") as scratch:
         request, answer = Path(scratch) / "mesh.npz", Path(scratch) / "atlas.npz"
         np.savez(request, positions=model.positions, normals=model.normals, faces=model.faces,
-                 resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING)
+                 resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING, normal_seam_weight=normal_seam_weight)
         try:
             run = subprocess.run(
                 [sys.executable, "-m", "app.core.unwrap_worker", str(request), str(answer)],
@@ -192,12 +208,85 @@ def uv_coverage(uvs: np.ndarray, faces: np.ndarray, size: int) -> np.ndarray:
     return counts.reshape(size, size).astype(np.int32)
 
 
+@dataclass(frozen=True)
+class ChartStatistics:
+    """How an atlas spends its texels, at a given map size."""
+
+    charts: int  # groups of faces connected through shared corners (same position and UV)
+    uv_area: float  # fraction of the map inside some triangle (the bake's covered texels are a little more)
+    smallest_chart_texels: float  # area of the smallest chart, in texels
+    smallest_triangle_texels: float  # the same for the smallest triangle: below a few texels its normals blur
+
+    def as_json(self) -> dict:
+        return {"charts": self.charts, "uv_area": self.uv_area, "smallest_chart_texels": self.smallest_chart_texels,
+                "smallest_triangle_texels": self.smallest_triangle_texels}
+
+
+def chart_statistics(model: Model, map_size: int) -> ChartStatistics:
+    """Charts, UV area and the smallest chart's and triangle's size in texels, of `model`'s atlas."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    # Vertices equal in position and UV are one (a file or an unwrap may repeat them with other normals).
+    corner_key = np.concatenate([model.positions, model.uvs], axis=1)
+    vertex = np.unique(corner_key, axis=0, return_inverse=True)[1].reshape(-1)
+    faces = vertex[model.faces.astype(np.int64)]
+    corners = model.uvs[model.faces].astype(np.float64)
+    area = np.abs(_cross2(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])) / 2
+    # Faces and vertices as one graph: a face joins its three vertices, so charts are its components.
+    count = len(faces)
+    rows = np.repeat(np.arange(count), 3)
+    graph = coo_matrix((np.ones(3 * count), (rows, count + faces.reshape(-1))), shape=(count + int(vertex.max()) + 1,) * 2)
+    _, component = connected_components(graph, directed=False)
+    chart_of_face = np.unique(component[:count], return_inverse=True)[1].reshape(-1)
+    chart_area = np.bincount(chart_of_face, area)
+    texels = float(map_size) ** 2
+    return ChartStatistics(len(chart_area), float(area.sum()), float(chart_area.min() * texels), float(area.min() * texels))
+
+
+def hard_edges_spanned(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[int, int]:
+    """(hard edges, of which a chart spans) for `model` with its UVs.
+
+    A hard edge is one that two faces share in space (positions welded) while their vertex normals
+    differ at an end. A chart spans it when, at both ends, the two faces' UVs lie closer than
+    `gap_uv`: the texels along it would then be shared, and bilinear filtering would blend the two
+    normals (the bright line along every edge of a flat-shaded model's error image).
+    """
+    from app.core.model import manifold_edge_pairs
+
+    faces = model.faces.astype(np.int64)
+    weld = np.unique(model.positions, axis=0, return_inverse=True)[1].reshape(-1)[faces]
+    first, second = manifold_edge_pairs(weld)
+    if len(first) == 0:
+        return 0, 0
+    face_first, face_second = first // 3, second // 3
+    hard = np.zeros(len(first), bool)
+    close = np.ones(len(first), bool)
+    for end in (0, 1):  # the half-edge's start and its end
+        corner = (first % 3 + end) % 3
+        vertex = faces[face_first, corner]
+        # The same welded vertex in the other face.
+        other = faces[face_second, np.argmax(weld[face_second] == weld[face_first, corner][:, None], axis=1)]
+        hard |= (model.normals[vertex] * model.normals[other]).sum(axis=1) < SAME_NORMAL_COSINE
+        close &= np.linalg.norm(model.uvs[vertex] - model.uvs[other], axis=1) < gap_uv
+    return int(hard.sum()), int((hard & close).sum())
+
+
+def hard_edge_uv_problem(model: Model) -> str | None:
+    """Why the model's own UVs cannot hold its hard edges (a chart spans one), or None."""
+    hard, spanned = hard_edges_spanned(model)
+    if spanned == 0:
+        return None
+    return (f"a chart spans {spanned:,} of its {hard:,} hard edges (the normals jump where the texture coordinates do not, "
+            f"so filtering would blend the two sides)")
+
+
 def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def _cache_path(model: Model, cache_dir: Path | None) -> Path:
-    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING)
+def _cache_path(model: Model, cache_dir: Path | None, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT) -> Path:
+    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING, normal_seam_weight)
     return entry_path("atlas", [model.positions, model.normals, model.faces, settings], cache_dir)
 
 

@@ -16,6 +16,8 @@ from app import defaults
 from app.errors import OimError
 
 DEFAULT_MAX_FACES = defaults.MAX_FACES
+DEFAULT_CREASE_DEG = defaults.CREASE_DEG
+SMOOTH_ALL_DEG = 180.0  # a crease angle this large never splits: every vertex is smooth
 
 # A face is degenerate when its area, on the model scaled to a unit bounding sphere, is below this.
 # Relative to the scale, so a model 1e-5 across keeps its faces.
@@ -35,7 +37,7 @@ class Model:
     normals: np.ndarray
     faces: np.ndarray
     uvs: np.ndarray | None
-    normals_source: str  # "file" or "computed (angle-weighted)"
+    normals_source: str  # "file", "computed (angle-weighted)" or "computed (crease 30°)"
     degenerate_faces_removed: int = 0
     duplicate_faces_removed: int = 0
     # The material's base colour: an (H, W, 3) uint8 image, top row first, read with texture_uvs
@@ -63,14 +65,17 @@ class Model:
         )
 
 
-def load_model(path: str | os.PathLike, max_faces: int = DEFAULT_MAX_FACES) -> Model:
-    """Read any format trimesh reads, flatten its scene, validate, compute missing normals, normalise."""
+def load_model(path: str | os.PathLike, max_faces: int = DEFAULT_MAX_FACES, crease_deg: float = DEFAULT_CREASE_DEG) -> Model:
+    """Read any format trimesh reads, flatten its scene, validate, compute missing normals, normalise.
+
+    The file's normals are used where it has them; otherwise they are split at `crease_deg`.
+    """
     path = Path(path)
     _check_readable(path)
     positions, faces, normals, uvs, base_colour = _read_scene(path)
     if len(faces) > max_faces:
         raise OimError(f"{path}: {len(faces):,} faces is more than the limit of {max_faces:,} (raise it with --max-faces)")
-    model = build_model(str(path), positions, faces, normals, uvs)
+    model = build_model(str(path), positions, faces, normals, uvs, crease_deg=crease_deg)
     if base_colour is not None and model.uvs is not None:
         model = replace(model, base_colour=base_colour, texture_uvs=model.uvs)
     return model
@@ -78,11 +83,13 @@ def load_model(path: str | os.PathLike, max_faces: int = DEFAULT_MAX_FACES) -> M
 
 def build_model(
     path: str, positions: np.ndarray, faces: np.ndarray, normals: np.ndarray | None = None, uvs: np.ndarray | None = None,
-    normalise: bool = True,
+    normalise: bool = True, crease_deg: float = DEFAULT_CREASE_DEG,
 ) -> Model:
     """Validate raw arrays (as read from a file or made in code) and turn them into a `Model`.
 
     normalise=False keeps the coordinates (a decimated copy must stay where its original is).
+    Without `normals`, they are computed and split wherever faces meet at more than `crease_deg`
+    (vertices are duplicated there, so hard edges stay hard); 180 smooths everything.
     """
     positions = np.asarray(positions, dtype=np.float64)
     faces = np.asarray(faces)
@@ -102,7 +109,7 @@ def build_model(
         positions = _to_unit_sphere(positions, path)
     keep = _non_degenerate(positions, faces)
     if not keep.any():
-        raise OimError(f"{path}: all {len(faces):,} faces are degenerate (zero area)")
+        raise OimError(f"{path}: all {len(faces):,} faces are degenerate (zero area){_float32_hint(path)}")
     faces = faces[keep]
     # The same triangle twice (either winding) would pass LEQUAL in every later OIM pass and be
     # blended twice: keep one.
@@ -112,10 +119,15 @@ def build_model(
     faces = faces[np.sort(first)]
 
     source = "file"
-    computed = angle_weighted_normals(positions, faces)
-    if normals is None:
-        normals, source = computed, "computed (angle-weighted)"
+    if normals is None and crease_deg < SMOOTH_ALL_DEG:
+        vertex_map, faces, normals = crease_normals(positions, faces, crease_deg)
+        positions = positions[vertex_map]
+        uvs = None if uvs is None else np.asarray(uvs)[vertex_map]
+        source = f"computed (crease {crease_deg:g}°)"
+    elif normals is None:
+        normals, source = angle_weighted_normals(positions, faces), "computed (angle-weighted)"
     else:
+        computed = angle_weighted_normals(positions, faces)
         normals = np.asarray(normals, dtype=np.float64)
         length = np.linalg.norm(normals, axis=1, keepdims=True)
         usable = np.isfinite(length) & (length > 1e-6)
@@ -157,6 +169,85 @@ def angle_weighted_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarr
     length = np.linalg.norm(accumulated, axis=1, keepdims=True)
     normals = np.where(length > 1e-12, accumulated / np.maximum(length, 1e-300), [0.0, 0.0, 1.0])
     return normals[weld]
+
+
+def crease_normals(positions: np.ndarray, faces: np.ndarray, crease_deg: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Normals split at hard edges: (vertex_map (V',), faces (F, 3), normals (V', 3)) for new vertices.
+
+    An edge shared by exactly two faces is smooth when their normals differ by at most `crease_deg`;
+    any other edge (sharper, a border, non-manifold, flipped winding) is hard. Around each vertex
+    (welded by position) the corners joined by smooth edges form a fan, and each fan gets the
+    angle-weighted normal of its own faces, as Blender's auto smooth does: a smooth low-poly sphere
+    stays smooth however far apart two faces of one fan point, while a cube's corner gets three
+    normals. New vertex i copies original vertex vertex_map[i]: one per (original vertex, fan), so
+    UV seams are kept and nothing is split that need not be.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    faces = np.asarray(faces, dtype=np.int64)
+    weld = np.unique(positions, axis=0, return_inverse=True)[1].reshape(-1)[faces]  # (F, 3) welded vertex per corner
+    corners = positions[faces]
+    face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    face_normals /= np.maximum(np.linalg.norm(face_normals, axis=1, keepdims=True), 1e-300)
+    angles = np.empty(faces.shape)
+    for corner in range(3):
+        to_next = corners[:, (corner + 1) % 3] - corners[:, corner]
+        to_prev = corners[:, (corner + 2) % 3] - corners[:, corner]
+        cosine = (to_next * to_prev).sum(axis=1) / np.maximum(
+            np.linalg.norm(to_next, axis=1) * np.linalg.norm(to_prev, axis=1), 1e-300)
+        angles[:, corner] = np.arccos(np.clip(cosine, -1.0, 1.0))
+
+    count = len(faces)
+    face_of = np.repeat(np.arange(count), 3)
+    start, end = weld.reshape(-1), weld[:, [1, 2, 0]].reshape(-1)
+    first, second = manifold_edge_pairs(weld)
+    f, g = face_of[first], face_of[second]
+    smooth = (face_normals[f] * face_normals[g]).sum(axis=1) >= np.cos(np.radians(crease_deg)) - 1e-12
+    first, second, f, g = first[smooth], second[smooth], f[smooth], g[smooth]
+    # Join the corners at each end of a smooth edge: face f's corner at a welded vertex with face g's.
+    links = []
+    for endpoint in (start, end):
+        vertex = endpoint[first]
+        corner_f = f * 3 + np.argmax(weld[f] == vertex[:, None], axis=1)
+        corner_g = g * 3 + np.argmax(weld[g] == vertex[:, None], axis=1)
+        links.append((corner_f, corner_g))
+    rows = np.concatenate([a for a, _ in links])
+    cols = np.concatenate([b for _, b in links])
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(3 * count, 3 * count))
+    _, fan = connected_components(graph, directed=False)
+
+    weighted = face_normals[face_of] * angles.reshape(-1, 1)
+    summed = np.stack([np.bincount(fan, weighted[:, axis]) for axis in range(3)], axis=1)
+    length = np.linalg.norm(summed, axis=1, keepdims=True)
+    fan_normals = np.where(length > 1e-12, summed / np.maximum(length, 1e-300), face_normals[face_of][np.unique(fan, return_index=True)[1]])
+    fans = int(fan.max()) + 1
+    pairs, new_index = np.unique(faces.reshape(-1) * fans + fan, return_inverse=True)
+    return pairs // fans, new_index.reshape(-1, 3), fan_normals[pairs % fans]
+
+
+def manifold_edge_pairs(weld_faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The two half-edges of every edge that exactly two faces share, as indices into the F x 3 corners.
+
+    weld_faces: (F, 3) vertex ids after welding by position; half-edge 3 f + k runs from corner k of
+    face f to corner k + 1. Edges used once (borders) or more than twice (non-manifold) are left out.
+    """
+    start, end = weld_faces.reshape(-1), weld_faces[:, [1, 2, 0]].reshape(-1)
+    key = np.minimum(start, end) * (int(weld_faces.max()) + 1) + np.maximum(start, end)  # one int64 per edge: a fast unique
+    _, edge_id, uses = np.unique(key, return_inverse=True, return_counts=True)
+    edge_id = edge_id.reshape(-1)
+    order = np.argsort(edge_id, kind="stable")
+    twice = uses[edge_id[order]] == 2
+    return order[twice][0::2], order[twice][1::2]
+
+
+def _float32_hint(path: str) -> str:
+    """Why a whole model can collapse: its format stores float32, too coarse for detail far from the origin."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in (".stl", ".ply"):
+        return ""
+    return (f"; {suffix} stores float32 coordinates, whose resolution far from the origin can be coarser than the model's "
+            "detail: export it nearer the origin or in a format that keeps doubles (OBJ, ASCII PLY)")
 
 
 def _check_readable(path: Path) -> None:
@@ -242,7 +333,7 @@ def _to_unit_sphere(positions: np.ndarray, path: str) -> np.ndarray:
     centred = positions - centre
     radius = np.linalg.norm(centred, axis=1).max()
     if not radius > 0:
-        raise OimError(f"{path}: all vertices are at one point")
+        raise OimError(f"{path}: all vertices are at one point{_float32_hint(path)}")
     return centred / radius
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.core.model import Model, build_model
+from app.core.model import SMOOTH_ALL_DEG, Model, build_model
 
 TERRAIN_SAMPLES = 513  # 2^9 + 1 per side: 524,288 triangles at full resolution
 TERRAIN_SUBSAMPLE = 16  # the original demo's factor: 33 x 33 samples, 2,048 triangles
@@ -40,7 +40,7 @@ def heightfield_mesh(heights: np.ndarray, step: int = 1, relief: float = 0.18) -
     a, b, c, d = index[:-1, :-1], index[1:, :-1], index[1:, 1:], index[:-1, 1:]
     faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
     uvs = np.stack([(x.ravel() + 1) / 2, (y.ravel() + 1) / 2], -1)
-    return build_model("terrain", positions, faces, None, uvs, normalise=False)
+    return build_model("terrain", positions, faces, None, uvs, normalise=False, crease_deg=SMOOTH_ALL_DEG)  # a sampled smooth surface
 
 
 def terrain_models(samples: int = TERRAIN_SAMPLES, subsample: int = TERRAIN_SUBSAMPLE) -> tuple[Model, Model]:

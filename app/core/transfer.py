@@ -66,11 +66,14 @@ def simplify(model: Model, faces: int) -> Model:
     """Quadric decimation to about `faces` triangles (fast-simplification through trimesh).
 
     trimesh's `percent` is the fraction to remove; `face_count` is the count to keep, used here.
-    The result gets fresh angle-weighted normals and no UVs (it will be unwrapped on its own).
+    The result gets fresh angle-weighted normals, smooth everywhere (no crease): the bake's rays
+    leave along them, and smooth normals leave no gap between the rays of two faces at a hard edge
+    (the "averaged cage" of bakers); the hard edges themselves come from the original's normals.
+    It has no UVs (it will be unwrapped on its own).
     """
     import trimesh
 
-    from app.core.model import build_model
+    from app.core.model import SMOOTH_ALL_DEG, build_model
 
     if faces >= len(model.faces):
         return model
@@ -79,4 +82,4 @@ def simplify(model: Model, faces: int) -> Model:
     positions, weld = np.unique(model.positions, axis=0, return_inverse=True)
     mesh = trimesh.Trimesh(positions, weld.reshape(-1)[model.faces], process=False)
     low = mesh.simplify_quadric_decimation(face_count=max(int(faces), 4))
-    return build_model(model.path, np.asarray(low.vertices), np.asarray(low.faces), normalise=False)
+    return build_model(model.path, np.asarray(low.vertices), np.asarray(low.faces), normalise=False, crease_deg=SMOOTH_ALL_DEG)

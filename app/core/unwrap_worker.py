@@ -18,7 +18,9 @@ def main(request: str, answer: str) -> None:
         pack.resolution = int(mesh["resolution"])
         pack.padding = int(mesh["padding"])
         pack.bilinear = True
-        atlas.generate(xatlas.ChartOptions(), pack)
+        charts = xatlas.ChartOptions()
+        charts.normal_seam_weight = float(mesh["normal_seam_weight"])
+        atlas.generate(charts, pack)
     vertex_map, faces, uvs = atlas[0]
     np.savez(answer, vertex_map=vertex_map.astype(np.uint32), faces=faces.astype(np.uint32), uvs=uvs.astype(np.float32))
 

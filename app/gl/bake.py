@@ -224,7 +224,8 @@ def finish_bake(texels: np.ndarray, model: Model, gutter_uv: float, use_cache: b
         raise ValueError("the atlas covers no texel")
     nearest = ndimage.distance_transform_edt(~covered, return_distances=False, return_indices=True)
     normals = texels[..., :3][nearest[0], nearest[1]]
-    normals = (normals / np.linalg.norm(normals, axis=-1, keepdims=True)).astype(np.float32)
+    with np.errstate(under="ignore"):  # components ~1e-23 (a face seen edge-on in one axis) square to zero: harmless
+        normals = (normals / np.linalg.norm(normals, axis=-1, keepdims=True)).astype(np.float32)
     maps = OimMaps(covered, _max_mip_level(size, gutter_uv), lambda: normals)
     extra = {} if transfer_misses is None else {"transfer_misses": np.int64(transfer_misses)}
     if transfer_misses is not None:

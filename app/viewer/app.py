@@ -50,7 +50,8 @@ def check_display() -> None:
 
 class Viewer:
     def __init__(self, model: str | None = None, size: tuple[int, int] = (1280, 720), visible: bool = True,
-                 map_size: int | None = None, simplify: int | None = None, scene: str | None = None):
+                 map_size: int | None = None, simplify: int | None = None, scene: str | None = None,
+                 crease_deg: float | None = None):
         check_display()
         import glfw
         import moderngl
@@ -73,6 +74,8 @@ class Viewer:
         self.state = ViewerState()
         if map_size:
             self.state.map_size = map_size
+        if crease_deg is not None:
+            self.state.crease_deg = crease_deg
         self.imgui_context = imgui.create_context()
         io = imgui.get_io()
         io.set_ini_filename("")  # no imgui.ini next to wherever the user started us
@@ -133,7 +136,7 @@ class Viewer:
             return
         self.loading_path = path or "the bundled bunny"
         self.status_message = f"loading {self.loading_path}..."
-        self.loading = self.worker.submit(prepare_model, path, simplify=self.simplify)
+        self.loading = self.worker.submit(prepare_model, path, simplify=self.simplify, crease_deg=self.state.crease_deg)
         self.request_redraw()
 
     def open_scene(self, name: str) -> None:
@@ -205,6 +208,11 @@ class Viewer:
         self._release_map_images()
         self.status_message = f"{prepared.model.name}: {len(prepared.model.faces):,} faces, {prepared.atlas.source} UVs"
         self.state.changed()
+
+    def reload_with_crease(self) -> None:
+        """The crease angle decides the normals, hence the atlas and the maps: load the model again."""
+        if self.prepared is not None and self.prepared.model_matrix is None:  # not a built-in scene: it has a file
+            self.open_model(self.prepared.model.path)
 
     def rebake(self) -> None:
         if self.prepared is not None and self.baking is None:
@@ -651,8 +659,8 @@ def _imgui_key(imgui, keys, key):
 
 
 def run_viewer(model: str | None, map_size: int | None = None, benchmark_frames: int = 0, size=(1280, 720),
-               simplify: int | None = None, scene: str | None = None) -> dict | None:
-    viewer = Viewer(model, size=size, map_size=map_size, simplify=simplify, scene=scene)
+               simplify: int | None = None, scene: str | None = None, crease_deg: float | None = None) -> dict | None:
+    viewer = Viewer(model, size=size, map_size=map_size, simplify=simplify, scene=scene, crease_deg=crease_deg)
     if not benchmark_frames:
         viewer.run()
         return None

@@ -53,6 +53,7 @@ class ViewerState:
     precision: str = "8bit"
     filtering: str = "bilinear"
     map_size: int = defaults.MAP_SIZE
+    crease_deg: float = defaults.CREASE_DEG  # computed normals split at this angle (a reload applies it)
     skip_passes: bool = True
     sweep: bool = False  # turn the light around the model
     show_panel: bool = True

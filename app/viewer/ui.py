@@ -235,6 +235,7 @@ def _panel(viewer, frame) -> None:
         if picked[0]:
             state.map_size = int(sizes[picked[1]])
             viewer.rebake()
+        _crease_slider(viewer)
         if viewer.baking is not None:
             imgui.progress_bar(-1.0 * imgui.get_time(), (-1, 0), "baking...")
         images = viewer.map_images()
@@ -397,3 +398,13 @@ def _messages(viewer) -> None:
     draw_list.add_text((8, y), imgui.IM_COL32(255, 255, 255, 255), text)
     if imgui.is_mouse_clicked(0) and imgui.get_mouse_pos()[1] < y + size[1] + 4 and imgui.get_mouse_pos()[1] > y - 4:
         viewer.error_message = ""
+
+
+def _crease_slider(viewer) -> None:
+    """Hard edges: computed normals split at this angle; the model reloads when the slider is let go."""
+    state = viewer.state
+    _, state.crease_deg = imgui.slider_float("crease angle", state.crease_deg, 0.0, 180.0, "%.0f deg")
+    if imgui.is_item_deactivated_after_edit():
+        viewer.reload_with_crease()
+    if imgui.is_item_hovered():
+        imgui.set_tooltip("models without normals: split where faces meet at more than this; 180 smooths everything")

@@ -1,0 +1,129 @@
+"""Hard edges: crease-angle normals, atlas charts cut where the normal jumps, and the error that removes."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from app.core.atlas import chart_statistics, hard_edges_spanned, prepare_atlas
+from app.core.hard_edged import cad_part, flat_icosphere, net_cube
+from app.core.model import build_model, crease_normals, load_model
+from app.errors import OimError
+
+
+def test_a_cube_without_normals_gets_three_flat_normals_per_corner():
+    box = trimesh.creation.box()
+    model = build_model("box", box.vertices, box.faces)
+    assert len(model.positions) == 24  # 8 corners x 3 faces
+    # Every face's corners carry exactly that face's normal (computed independently by trimesh).
+    assert np.allclose(model.normals[model.faces], np.asarray(box.face_normals)[:, None, :], atol=1e-6)
+    assert "crease 30" in model.normals_source
+
+
+def test_crease_180_smooths_everything_and_small_angles_keep_a_smooth_sphere():
+    box = trimesh.creation.box()
+    smooth = build_model("box", box.vertices, box.faces, crease_deg=180)
+    assert len(smooth.positions) == 8 and np.allclose(np.abs(smooth.normals), 1 / np.sqrt(3), atol=1e-6)
+    # An icosphere's neighbouring faces meet at about 16 degrees, but faces across a vertex's fan at
+    # over 30: an edge-based crease keeps it smooth, a naive "any face at this vertex" one would not.
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    model = build_model("sphere", sphere.vertices, sphere.faces)
+    assert len(model.positions) == len(sphere.vertices)
+    assert np.abs(model.normals - model.positions / np.linalg.norm(model.positions, axis=1, keepdims=True)).max() < 0.02
+
+
+def test_crease_split_follows_the_angle_on_a_cylinder():
+    cylinder = trimesh.creation.cylinder(radius=1.0, height=1.0, sections=12)  # 30 degrees between side facets
+    positions, faces = np.asarray(cylinder.vertices), np.asarray(cylinder.faces)
+    sides = np.abs(np.asarray(cylinder.face_normals)[:, 2]) < 0.5
+    for crease, side_normals_per_ring_vertex in ((25, 2), (35, 1)):
+        vertex_map, new_faces, normals = crease_normals(positions, faces, crease)
+        side_corners = np.unique(new_faces[sides])
+        ring_vertices = np.unique(vertex_map[side_corners])
+        assert len(side_corners) == side_normals_per_ring_vertex * len(ring_vertices)
+
+
+def test_file_normals_are_kept(tmp_path):
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    normals = np.tile([0.0, 0.0, 1.0], (len(sphere.vertices), 1))  # deliberately not the sphere's
+    model = build_model("given", sphere.vertices, sphere.faces, normals)
+    assert model.normals_source == "file" and np.allclose(model.normals, (0, 0, 1))
+
+
+def test_float32_formats_too_coarse_for_the_detail_fail_clearly_while_doubles_render(tmp_path):
+    box = trimesh.creation.box(extents=(1e-3, 1e-3, 1e-3))
+    box.apply_translation((1e6, 1e6, 1e6))  # float32 spacing at 1e6 is 0.0625: the box collapses to a point
+    for suffix in ("stl", "ply"):  # both binary, float32
+        file = tmp_path / f"far.{suffix}"
+        file.write_bytes(box.export(file_type=suffix))
+        with pytest.raises(OimError, match=rf"far\.{suffix}: all vertices are at one point; .{suffix} stores float32"):
+            load_model(file)
+    obj = tmp_path / "far.obj"
+    obj.write_text(box.export(file_type="obj", digits=12))
+    model = load_model(obj)
+    assert len(model.faces) == 12 and len(model.positions) == 24
+
+
+def test_own_uvs_spanning_hard_edges_are_refused_and_the_unwrap_cuts_them(tmp_path):
+    cube = net_cube()
+    assert hard_edges_spanned(cube) == (12, 5)
+    unwrapped, info = prepare_atlas(cube, cache_dir=tmp_path)
+    assert info.source == "xatlas" and "spans 5 of its 12 hard edges" in info.note
+    assert hard_edges_spanned(unwrapped) == (12, 0)
+    assert chart_statistics(unwrapped, 1024).charts == 6
+    # The old behaviour, kept for the bench: own UVs as they are.
+    kept, kept_info = prepare_atlas(cube, cache_dir=tmp_path, cut_hard_edges=False)
+    assert kept_info.source == "model" and chart_statistics(kept, 1024).charts == 1
+
+
+def test_xatlas_charts_never_span_a_hard_edge(tmp_path):
+    model = flat_icosphere(2)
+    bare = build_model("flat", model.positions, model.faces, model.normals)  # no UVs: xatlas decides
+    cut, _ = prepare_atlas(bare, cache_dir=tmp_path)
+    spanning, _ = prepare_atlas(bare, cache_dir=tmp_path, cut_hard_edges=False)
+    hard, spanned = hard_edges_spanned(cut)
+    assert hard == 480 and spanned == 0
+    assert hard_edges_spanned(spanning)[1] > 100  # xatlas's default weight grows charts across them
+
+
+def _oim_against_reference(ctx, model, atlas_dir, size=(400, 400)):
+    from app import defaults
+    from app.core.camera import OrbitCamera
+    from app.core.light import unit_light_direction
+    from app.core.metrics import error_metrics
+    from app.core.precision import PRECISIONS
+    from app.gl.bake import bake_oim_maps
+    from app.gl.modes import ModeName
+    from app.gl.scene import Lighting, SceneRenderer
+
+    prepared, atlas = prepare_atlas(model, cache_dir=atlas_dir)
+    maps = bake_oim_maps(ctx, prepared, 1024, atlas.gutter_uv, use_cache=False)
+    lighting = Lighting(tuple(unit_light_direction(defaults.LIGHT_WORLD)), material=defaults.MATERIAL_COLOUR)
+    scene = SceneRenderer(ctx, prepared, maps, PRECISIONS["8bit"], "bilinear", size)
+    try:
+        frame = scene.frame(OrbitCamera(), lighting)
+        reference, mask = scene.reference_float(frame)
+        return {mode: error_metrics(scene.image(mode, frame), reference, mask) for mode in (ModeName.VERTEX, ModeName.OIM)}
+    finally:
+        scene.release()
+
+
+@pytest.mark.parametrize("make, rmse, p99", [(lambda: flat_icosphere(2), 1.0, 3.0), (net_cube, 1.0, 3.0), (cad_part, 1.5, None)])
+def test_oim_on_hard_edged_models_meets_the_figures(gl_ctx, tmp_path, make, rmse, p99):
+    from app.gl.modes import ModeName
+
+    errors = _oim_against_reference(gl_ctx, make(), tmp_path)
+    oim = errors[ModeName.OIM]
+    assert oim.rmse_lsb <= rmse and (p99 is None or oim.p99_lsb <= p99), oim
+    # A bright line along every edge (the texels shared across a hard edge) would show as a large max.
+    assert oim.max_lsb < 16
+
+
+def test_a_flat_cube_looks_the_same_in_all_three_modes(gl_ctx, tmp_path):
+    from app.gl.modes import ModeName
+
+    box = trimesh.creation.box()
+    errors = _oim_against_reference(gl_ctx, build_model("box", box.vertices, box.faces), tmp_path)
+    assert errors[ModeName.VERTEX].max_lsb <= 1.0  # per-vertex equals the reference within 1 LSB
+    assert errors[ModeName.OIM].max_lsb <= 1.0
+    smooth = _oim_against_reference(gl_ctx, build_model("box", box.vertices, box.faces, crease_deg=180), tmp_path)
+    assert smooth[ModeName.VERTEX].max_lsb > 40  # the soft blob of averaged normals, for contrast
