@@ -72,7 +72,7 @@ def _add_crease_option(parser: argparse.ArgumentParser) -> None:
 
 
 def _add_model_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("model", nargs="?", help="model file (OBJ, PLY, STL, OFF, GLB/glTF, ...); default: the bundled Stanford bunny")
+    parser.add_argument("model", nargs="?", help="model file (OBJ, PLY, STL, OFF, GLB/glTF, 3MF, COLLADA .dae, ...); default: the bundled Stanford bunny")
     parser.add_argument("--max-faces", type=int, default=defaults.MAX_FACES, help="refuse models with more faces (default %(default)s)")
     parser.add_argument("--map-size", type=_map_size, default=defaults.MAP_SIZE,
                         help="illumination map size, a power of two from 64 to 4096 (default %(default)s)")

@@ -63,6 +63,28 @@ def test_float32_formats_too_coarse_for_the_detail_fail_clearly_while_doubles_re
     assert len(model.faces) == 12 and len(model.positions) == 24
 
 
+@pytest.mark.parametrize("suffix", ["3mf", "dae"])
+def test_3mf_and_collada_load(tmp_path, suffix):
+    box = trimesh.creation.box(extents=(2.0, 1.0, 0.5))
+    box.apply_translation((5.0, 0.0, 0.0))
+    file = tmp_path / f"box.{suffix}"
+    data = box.export(file_type=suffix)
+    file.write_bytes(data if isinstance(data, bytes) else data.encode())
+    model = load_model(file)
+    assert len(model.faces) == 12
+    assert np.linalg.norm(model.positions, axis=1).max() == pytest.approx(1.0, abs=1e-6)
+    # The box's extents survive the format (2 : 1 : 0.5 after scaling into the unit sphere).
+    extent = model.positions.max(axis=0) - model.positions.min(axis=0)
+    assert extent / extent[0] == pytest.approx((1.0, 0.5, 0.25), abs=1e-5)
+
+
+def test_unknown_format_names_the_supported_ones(tmp_path):
+    file = tmp_path / "model.blend"
+    file.write_bytes(b"BLENDER")
+    with pytest.raises(OimError, match=r"model\.blend: unknown model format '\.blend' \(supported: OBJ.*3MF, COLLADA"):
+        load_model(file)
+
+
 def test_own_uvs_spanning_hard_edges_are_refused_and_the_unwrap_cuts_them(tmp_path):
     cube = net_cube()
     assert hard_edges_spanned(cube) == (12, 5)

@@ -17,6 +17,10 @@ from app.errors import OimError
 
 DEFAULT_MAX_FACES = defaults.MAX_FACES
 DEFAULT_CREASE_DEG = defaults.CREASE_DEG
+# The formats tested here (tests/test_loading.py, tests/test_hard_edges.py); 3MF needs lxml and
+# networkx, COLLADA pycollada, all dependencies of this package.
+SUPPORTED_FORMATS = "OBJ, PLY, STL, OFF, glTF/GLB, 3MF, COLLADA (.dae)"
+MODEL_SUFFIXES = ("obj", "ply", "stl", "off", "gltf", "glb", "3mf", "dae")
 SMOOTH_ALL_DEG = 180.0  # a crease angle this large never splits: every vertex is smooth
 
 # A face is degenerate when its area, on the model scaled to a unit bounding sphere, is below this.
@@ -271,7 +275,8 @@ def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, 
     logging.getLogger("trimesh").setLevel(logging.CRITICAL)  # its warnings become our one-line errors
     file_type = path.suffix.lower().lstrip(".")
     if file_type not in trimesh.available_formats():
-        raise OimError(f"{path}: unknown model format '.{file_type}' (trimesh reads {', '.join(sorted(trimesh.available_formats()))})")
+        raise OimError(f"{path}: unknown model format '.{file_type}' (supported: {SUPPORTED_FORMATS}; trimesh also reads "
+                       f"{', '.join(sorted(set(trimesh.available_formats()) - set(MODEL_SUFFIXES)))})")
     try:
         scene = trimesh.load(path, process=False, force="scene")
     except ModuleNotFoundError as error:
