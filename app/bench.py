@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from app.core.camera import OrbitCamera
+from app.core.hard_edged import HARD_EDGED_MODELS
 from app import defaults
 from app.core.light import unit_light_direction
 from app.core.metrics import error_metrics
@@ -51,6 +52,11 @@ class BenchPoint:
     rmse_lsb: float
     p99_lsb: float
     psnr_db: float | None
+    # The hard-edge series (app/bench_hard_edges.py): how the atlas spends its texels.
+    charts: int | None = None
+    texel_use: float | None = None  # fraction of the map's texels the bake covered
+    smallest_chart_texels: float | None = None
+    unwrap_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -63,11 +69,12 @@ class BenchPlan:
     frames: int
     simplified: tuple[float, ...] = ()  # "OIM on simplified meshes": fractions of the model's faces to keep
     simplified_map_sizes: tuple[int, ...] = (1024,)
+    hard_edge_map_sizes: tuple[int, ...] = ()  # the hard-edge series at these map sizes (none: no series)
 
     @staticmethod
     def full() -> BenchPlan:
         return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), ("8bit", "16f", "32f"), Filtering.ALL, (800, 800), 31,
-                         (1 / 32, 1 / 8, 1 / 2), (256, 1024))
+                         (1 / 32, 1 / 8, 1 / 2), (256, 1024), (256, 1024))
 
     @staticmethod
     def quick() -> BenchPlan:
@@ -76,7 +83,8 @@ class BenchPlan:
     def count(self, models: int) -> int:
         per_model = len(self.subdivisions) + len(self.map_sizes) * (len(self.precisions) * len(self.filterings) + 1) + 2
         per_model += len(self.simplified) * (len(self.simplified_map_sizes) + 1) + 2
-        return models * per_model
+        hard_edges = len(HARD_EDGED_MODELS) * (2 * len(self.hard_edge_map_sizes) + 1) if self.hard_edge_map_sizes else 0
+        return models * per_model + hard_edges
 
 
 def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lambda description: None,
@@ -152,6 +160,10 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
             points.extend(_per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask, baked, progress, matrix))
             if source is None:  # a scene is already the simplification of its source
                 points.extend(_simplified_series(ctx, model, name, plan, camera, lighting, reference, mask, progress))
+        if plan.hard_edge_map_sizes:
+            from app.bench_hard_edges import hard_edge_series
+
+            points.extend(hard_edge_series(ctx, plan, camera, lighting, progress, BenchPoint))
     finally:
         ctx.release()
 
@@ -265,6 +277,14 @@ def _write_results(out: Path, points: list[BenchPoint], results: dict) -> None:
             psnr = "inf" if p.psnr_db is None else f"{p.psnr_db:.1f}"
             lines.append(f"| {p.method} | {p.setting} | {p.faces:,} | {passes} | {p.frame_ms:.2f} ({p.frame_ms_spread:.2f}) | {bake} | "
                          f"{p.max_lsb:.2f} | {p.rmse_lsb:.3f} | {p.p99_lsb:.2f} | {psnr} | {'yes' if id(p) in front else ''} |")
+    hard = [p for p in points if p.charts is not None]
+    if hard:
+        lines += ["\n## Hard edges: what cutting the charts costs and what it removes\n",
+                  "| model | atlas | setting | charts | texel use | smallest chart (texels) | unwrap s | bake s | max | RMSE | p99 |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for p in hard:
+            lines.append(f"| {p.model} | {p.method} | {p.setting} | {p.charts} | {p.texel_use:.3f} | {p.smallest_chart_texels:.0f} | "
+                         f"{p.unwrap_s:.2f} | {p.bake_s:.3f} | {p.max_lsb:.2f} | {p.rmse_lsb:.3f} | {p.p99_lsb:.2f} |")
     lines.append("\n## OIM frame against passes x one textured pass\n")
     lines += ["| model | passes | OIM frame ms | one textured pass ms | ratio |", "| --- | --- | --- | --- | --- |"]
     for r in results["oim_pass_ratio"]:
@@ -280,7 +300,8 @@ def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
 
     figure, axes = pyplot.subplots(1, len(models), figsize=(7 * len(models), 5.5), squeeze=False)
     markers = {"per-vertex": "o", "OIM 8bit": "s", "OIM 16f": "D", "OIM 32f": "^", "maps-dot": "v", "reference": "*",
-               "per-vertex simplified": "x", "OIM simplified": "P", "OIM 8 passes": "h"}
+               "per-vertex simplified": "x", "OIM simplified": "P", "OIM 8 passes": "h",
+               "OIM, charts span hard edges": "X", "OIM, charts cut at hard edges": "p", "per-vertex (hard edges)": "o"}
     for axis, model in zip(axes[0], models):
         mine = [p for p in points if p.model == model]
         for method, marker in markers.items():

@@ -141,6 +141,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--simplify", type=int, action="append", metavar="FACES",
                        help="the 'OIM on simplified meshes' series at these face counts (repeat; default: 1/32, 1/8 and 1/2 of the faces)")
     bench.add_argument("--scene", choices=("terrain",), action="append", help="also bench a built-in scene (the terrain)")
+    bench.add_argument("--hard-edges", action="store_true",
+                       help="add the hard-edge series (a flat-shaded icosphere, a cube with its own UVs, a CAD-like part): "
+                            "OIM with charts spanning hard edges against charts cut there (on by default without --quick)")
     _add_crease_option(bench)
 
     stress = commands.add_parser("stress", help="numerical stress test; exits 1 when an invariant fails")
@@ -284,6 +287,8 @@ def _bench(args: argparse.Namespace) -> int:
     plan = BenchPlan.quick() if args.quick else BenchPlan.full()
     if args.simplify:
         plan = replace(plan, simplified=tuple(float(faces) for faces in args.simplify))
+    if args.hard_edges and not plan.hard_edge_map_sizes:
+        plan = replace(plan, hard_edge_map_sizes=(1024,))
     scenes = tuple(args.scene or ())
     models = args.models or ([] if scenes else [None])
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as progress:

@@ -24,7 +24,9 @@ def test_pareto_front_keeps_exactly_the_undominated_points():
 
 def test_tiny_sweep_writes_every_output_and_per_vertex_improves_with_subdivision(gl_ctx, tmp_path):
     plan = BenchPlan((0, 1, 2), (128,), ("8bit", "32f"), ("bilinear",), (160, 160), 2, (1 / 8,), (256,))
-    results = run_bench([None], tmp_path, plan)
+    # Smooth normals (crease 180): per-vertex converging under subdivision is a property of a smooth
+    # field; at 30 degrees the bunny's few folded faces outweigh it on 160 x 160 pixels.
+    results = run_bench([None], tmp_path, plan, crease_deg=180.0)
     for name in ("results.csv", "results.json", "pareto.png", "summary.md"):
         assert (tmp_path / name).stat().st_size > 100, name
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
@@ -43,3 +45,17 @@ def test_tiny_sweep_writes_every_output_and_per_vertex_improves_with_subdivision
     ratio = json.loads((tmp_path / "results.json").read_text())["oim_pass_ratio"][0]
     assert ratio["passes"] == 6 and ratio["ratio"] > 0
     assert results["gl_renderer"]
+
+
+def test_hard_edge_series_shows_cut_charts_cost_texels_and_remove_error(gl_ctx, tmp_path):
+    plan = BenchPlan((0,), (64,), ("8bit",), ("bilinear",), (160, 160), 2, (), (256,), (1024,))
+    run_bench([None], tmp_path, plan)
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert len(rows) == plan.count(1) - 1
+    hard = {(r["model"], r["method"]): r for r in rows if r["charts"]}
+    cube_span, cube_cut = hard[("net cube", "OIM, charts span hard edges")], hard[("net cube", "OIM, charts cut at hard edges")]
+    assert int(cube_span["charts"]) == 1 and int(cube_cut["charts"]) == 6
+    for model in ("flat icosphere", "net cube"):
+        span, cut = hard[(model, "OIM, charts span hard edges")], hard[(model, "OIM, charts cut at hard edges")]
+        assert float(cut["max_lsb"]) < float(span["max_lsb"]) / 4, model
+    assert "Hard edges" in (tmp_path / "summary.md").read_text()

@@ -75,8 +75,13 @@ def prepare_atlas(
         return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, seconds, True, _gutter(source, len(faces)))
 
     try:
-        vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s, seam_weight)
-        cut = ", charts cut at hard edges" if cut_hard_edges else ""
+        if cut_hard_edges:
+            vertex_map, faces, uvs, isolated = _unwrap_cut_at_hard_edges(model, timeout_s)
+            cut = ", charts cut at hard edges" + (f" ({isolated:,} faces along creases that end inside a smooth region "
+                                                   "unwrapped on their own)" if isolated else "")
+        else:
+            vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT)
+            cut = ""
         source, note, cacheable = "xatlas", why_not_own + "unwrapped with xatlas" + cut, True
     except UnwrapFailed as failure:
         vertex_map, faces, uvs = grid_atlas(model.faces)
@@ -252,13 +257,17 @@ def hard_edges_spanned(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[
     `gap_uv`: the texels along it would then be shared, and bilinear filtering would blend the two
     normals (the bright line along every edge of a flat-shaded model's error image).
     """
+    _, _, hard, close = _hard_edge_sides(model, gap_uv)
+    return int(hard.sum()), int((hard & close).sum())
+
+
+def _hard_edge_sides(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For every edge two faces share: (face, other face, hard?, UVs closer than gap_uv at both ends?)."""
     from app.core.model import manifold_edge_pairs
 
     faces = model.faces.astype(np.int64)
     weld = np.unique(model.positions, axis=0, return_inverse=True)[1].reshape(-1)[faces]
     first, second = manifold_edge_pairs(weld)
-    if len(first) == 0:
-        return 0, 0
     face_first, face_second = first // 3, second // 3
     hard = np.zeros(len(first), bool)
     close = np.ones(len(first), bool)
@@ -268,8 +277,36 @@ def hard_edges_spanned(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[
         # The same welded vertex in the other face.
         other = faces[face_second, np.argmax(weld[face_second] == weld[face_first, corner][:, None], axis=1)]
         hard |= (model.normals[vertex] * model.normals[other]).sum(axis=1) < SAME_NORMAL_COSINE
-        close &= np.linalg.norm(model.uvs[vertex] - model.uvs[other], axis=1) < gap_uv
-    return int(hard.sum()), int((hard & close).sum())
+        if model.uvs is not None:
+            close &= np.linalg.norm(model.uvs[vertex] - model.uvs[other], axis=1) < gap_uv
+    return face_first, face_second, hard, close
+
+
+def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """xatlas with normal seams respected, then once more for the hard edges it still let a chart span.
+
+    xatlas cuts a chart along a hard edge, but a crease that ends inside a smooth region is a slit:
+    the chart goes round its tip and the two sides stay side by side in UV space. The faces along
+    such edges are unwrapped again as charts of their own (each corner its own vertex with the
+    face's normal, which xatlas never merges with a neighbour); vertex_map leads back to the
+    model's vertices. Returns the atlas and how many faces were isolated so.
+    """
+    vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s)
+    face_a, face_b, hard, close = _hard_edge_sides(model.with_vertices(vertex_map, faces, uvs))
+    spanned = np.unique(np.concatenate([face_a[hard & close], face_b[hard & close]]))
+    if len(spanned) == 0:
+        return vertex_map, faces, uvs, 0
+    corners = model.faces[spanned].reshape(-1)
+    origin = np.concatenate([np.arange(len(model.positions)), corners]).astype(np.uint32)
+    triangle = model.positions[model.faces[spanned]].astype(np.float64)
+    face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
+    face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
+    split_faces = model.faces.copy()
+    split_faces[spanned] = len(model.positions) + np.arange(len(corners)).reshape(-1, 3)
+    split = Model(model.path, model.positions[origin], np.concatenate([model.normals, np.repeat(face_normal, 3, axis=0)]).astype(np.float32),
+                  split_faces, None, model.normals_source)
+    vertex_map, faces, uvs = unwrap_with_xatlas(split, timeout_s)
+    return origin[vertex_map], faces, uvs, len(spanned)
 
 
 def hard_edge_uv_problem(model: Model) -> str | None:
