@@ -149,3 +149,18 @@ def test_a_flat_cube_looks_the_same_in_all_three_modes(gl_ctx, tmp_path):
     assert errors[ModeName.OIM].max_lsb <= 1.0
     smooth = _oim_against_reference(gl_ctx, build_model("box", box.vertices, box.faces, crease_deg=180), tmp_path)
     assert smooth[ModeName.VERTEX].max_lsb > 40  # the soft blob of averaged normals, for contrast
+
+
+def test_texel_density_follows_curvature_on_the_cad_part(tmp_path):
+    from app.core.atlas import scale_patches_by_need
+
+    part = cad_part()
+    # A model of one smooth patch, or of flat patches only, keeps xatlas's uniform density.
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    smooth = build_model("sphere", sphere.vertices, sphere.faces)
+    assert np.array_equal(scale_patches_by_need(smooth), smooth.positions)
+    assert np.array_equal(scale_patches_by_need(net_cube()), net_cube().positions)
+    unwrapped, _ = prepare_atlas(part, cache_dir=tmp_path)
+    uniform, _ = prepare_atlas(part, cache_dir=tmp_path, cut_hard_edges=False)
+    # Smallest triangle several times larger than with xatlas's uniform density (1.5 texels there).
+    assert chart_statistics(unwrapped, 1024).smallest_triangle_texels > 4 * chart_statistics(uniform, 1024).smallest_triangle_texels

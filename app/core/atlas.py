@@ -11,7 +11,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +36,9 @@ XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT = 4.0  # xatlas's own default: charts grow acr
 # texels and bilinear filtering reads up to 1.5 texels (a diagonal) beyond an edge, so 3 texels at
 # a 1024 map keep each side's filter footprint clean (mip levels are capped by the gutter).
 HARD_EDGE_GAP_UV = 3 / 1024
+# Texel density follows need (scale_patches_by_need): a smooth patch's length scale in the unwrap
+# relative to the model's typical curvature, clamped, so flat parts give texels to curved ones.
+PATCH_SCALE_MIN, PATCH_SCALE_MAX = 0.25, 4.0
 SAME_NORMAL_COSINE = 1 - 1e-6  # vertex normals closer than this (0.08 degrees) are the same: not a hard edge
 
 
@@ -282,6 +285,56 @@ def _hard_edge_sides(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[np
     return face_first, face_second, hard, close
 
 
+def scale_patches_by_need(model: Model) -> np.ndarray:
+    """Positions with each smooth patch scaled about its centre by how much its normal turns.
+
+    xatlas gives every unit of 3D area the same texels. A patch (faces joined across smooth edges:
+    shared position and normal) whose normal is constant needs almost none: any texel of it holds the
+    exact normal. A curved one needs texels in proportion to its curvature, so that bilinear
+    interpolation follows the turn of the normal. Patches are apart at hard edges anyway, so
+    scaling each one on its own in 3D changes only the share of the atlas xatlas gives it (charts
+    keep their shape). The length scale is the patch's curvature (area-weighted RMS of each face's
+    largest corner-normal angle over its size) over the median curvature of the curved faces,
+    clamped to [PATCH_SCALE_MIN, PATCH_SCALE_MAX]; a model that is one patch is left as it is.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    positions = model.positions.astype(np.float64)
+    faces = model.faces.astype(np.int64)
+    corner_key = np.concatenate([model.positions, model.normals], axis=1)
+    vertex = np.unique(corner_key, axis=0, return_inverse=True)[1].reshape(-1)
+    count = len(faces)
+    graph = coo_matrix((np.ones(3 * count), (np.repeat(np.arange(count), 3), count + vertex[faces].reshape(-1))),
+                       shape=(count + int(vertex.max()) + 1,) * 2)
+    _, component = connected_components(graph, directed=False)
+    patch = np.unique(component[:count], return_inverse=True)[1].reshape(-1)
+    patches = int(patch.max()) + 1
+    if patches == 1:
+        return model.positions
+    triangle = positions[faces]
+    area = np.linalg.norm(np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0]), axis=1) / 2
+    corner_normals = model.normals[faces].astype(np.float64)
+    turn = np.max([np.arccos(np.clip((corner_normals[:, i] * corner_normals[:, (i + 1) % 3]).sum(axis=1), -1, 1)) for i in range(3)], axis=0)
+    curvature = turn / np.sqrt(np.maximum(area, 1e-30))  # radians per unit length, roughly
+    curved = turn > 1e-3
+    if not curved.any():
+        return model.positions
+    reference = float(np.median(curvature[curved]))
+    patch_area = np.bincount(patch, area, minlength=patches)
+    patch_curvature = np.sqrt(np.bincount(patch, area * curvature**2, minlength=patches) / np.maximum(patch_area, 1e-30))
+    scale = np.clip(patch_curvature / reference, PATCH_SCALE_MIN, PATCH_SCALE_MAX)
+    # Each face's corners move with their patch; a vertex shared by two patches cannot, so the
+    # corners get their own copy in the scaled positions only where patches meet (never, after the
+    # crease split: a vertex index belongs to one normal, hence to one patch).
+    centre = np.stack([np.bincount(patch, area * triangle[:, :, axis].mean(axis=1), minlength=patches) for axis in range(3)], axis=1)
+    centre /= np.maximum(patch_area, 1e-30)[:, None]
+    vertex_patch = np.zeros(len(positions), np.int64)
+    vertex_patch[faces.reshape(-1)] = np.repeat(patch, 3)
+    scaled = centre[vertex_patch] + (positions - centre[vertex_patch]) * scale[vertex_patch, None]
+    return scaled.astype(np.float32)
+
+
 def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """xatlas with normal seams respected, then once more for the hard edges it still let a chart span.
 
@@ -291,7 +344,8 @@ def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarra
     face's normal, which xatlas never merges with a neighbour); vertex_map leads back to the
     model's vertices. Returns the atlas and how many faces were isolated so.
     """
-    vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s)
+    scaled = replace(model, positions=scale_patches_by_need(model))  # xatlas sees the scaled copy; vertex_map leads back
+    vertex_map, faces, uvs = unwrap_with_xatlas(scaled, timeout_s)
     face_a, face_b, hard, close = _hard_edge_sides(model.with_vertices(vertex_map, faces, uvs))
     spanned = np.unique(np.concatenate([face_a[hard & close], face_b[hard & close]]))
     if len(spanned) == 0:
@@ -303,7 +357,7 @@ def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarra
     face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
     split_faces = model.faces.copy()
     split_faces[spanned] = len(model.positions) + np.arange(len(corners)).reshape(-1, 3)
-    split = Model(model.path, model.positions[origin], np.concatenate([model.normals, np.repeat(face_normal, 3, axis=0)]).astype(np.float32),
+    split = Model(model.path, scaled.positions[origin], np.concatenate([model.normals, np.repeat(face_normal, 3, axis=0)]).astype(np.float32),
                   split_faces, None, model.normals_source)
     vertex_map, faces, uvs = unwrap_with_xatlas(split, timeout_s)
     return origin[vertex_map], faces, uvs, len(spanned)

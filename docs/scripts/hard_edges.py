@@ -1,0 +1,85 @@
+"""Issue 13's figures: OIM against the per-pixel reference (same normals) with charts spanning hard
+edges (before) and cut at them (after), on the hard-edged models and the bundled ones.
+
+    OIM_CACHE_DIR=$(mktemp -d) .venv/bin/python docs/scripts/hard_edges.py [--pictures DIR]
+
+1024 x 1024 maps, 8-bit, bilinear, 800 x 800 pixels, the default light and camera. "Before" on the
+bundled models is the code before crease normals: smooth normals (crease 180), xatlas's default
+normal-seam weight; "after" is the default now (crease 30, charts cut). Prints a markdown table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from app import defaults
+from app.compose import save_png
+from app.core.atlas import chart_statistics, hard_edges_spanned, prepare_atlas
+from app.core.camera import OrbitCamera
+from app.core.hard_edged import HARD_EDGED_MODELS
+from app.core.light import unit_light_direction
+from app.core.metrics import error_heatmap, error_metrics
+from app.core.model import load_model
+from app.core.precision import PRECISIONS
+from app.gl.bake import bake_oim_maps
+from app.gl.context import create_headless_context
+from app.gl.modes import ModeName
+from app.gl.scene import Lighting, SceneRenderer, reference_and_mask
+from app.resources import bundled_model
+
+
+def measure(ctx, name, model, cut, pictures):
+    with tempfile.TemporaryDirectory() as scratch:
+        start = time.perf_counter()
+        atlased, atlas = prepare_atlas(model, cache_dir=Path(scratch), cut_hard_edges=cut)
+        unwrap_s = time.perf_counter() - start
+    start = time.perf_counter()
+    maps = bake_oim_maps(ctx, atlased, 1024, atlas.gutter_uv, use_cache=False)
+    bake_s = time.perf_counter() - start
+    lighting = Lighting(tuple(unit_light_direction(defaults.LIGHT_WORLD)), material=defaults.MATERIAL_COLOUR)
+    scene = SceneRenderer(ctx, atlased, maps, PRECISIONS["8bit"], "bilinear", (800, 800))
+    try:
+        frame = scene.frame(OrbitCamera(), lighting)
+        reference, mask = reference_and_mask(scene, scene, frame)
+        images = {mode: scene.image(mode, frame) for mode in (ModeName.VERTEX, ModeName.OIM)}
+    finally:
+        scene.release()
+    errors = {mode: error_metrics(image, reference, mask) for mode, image in images.items()}
+    if pictures:
+        tag = f"{name.replace(' ', '-')}-{'cut' if cut else 'spanning'}"
+        save_png(pictures / f"{tag}-oim-error.png", error_heatmap(images[ModeName.OIM], reference, mask, 8.0))
+    charts = chart_statistics(atlased, 1024)
+    hard, spanned = hard_edges_spanned(atlased)
+    oim, vertex = errors[ModeName.OIM], errors[ModeName.VERTEX]
+    print(f"| {name} | {'cut' if cut else 'spanning'} | {len(atlased.faces):,} | {atlas.source} | {hard:,} / {spanned:,} | {charts.charts:,} | "
+          f"{float(maps.covered.mean()):.3f} | {charts.smallest_chart_texels:.0f} | {charts.smallest_triangle_texels:.1f} | {unwrap_s:.2f} | "
+          f"{bake_s:.2f} | {vertex.max_lsb:.2f} / {vertex.rmse_lsb:.3f} | {oim.max_lsb:.2f} / {oim.rmse_lsb:.3f} / {oim.p99_lsb:.2f} |", flush=True)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--pictures", type=Path)
+    args = parser.parse_args()
+    ctx = create_headless_context()
+    print("| model | charts at hard edges | faces | UVs | hard edges / spanned | charts | texel use | smallest chart (texels) | "
+          "smallest triangle (texels) | unwrap s | bake s | per-vertex max / RMSE | OIM max / RMSE / p99 |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name, make in HARD_EDGED_MODELS.items():
+        model = make()
+        for cut in (False, True):
+            measure(ctx, name, model, cut, args.pictures)
+    for file in ("bunny.ply", "noisy_sphere.ply", "ridged_torus.obj"):
+        path = bundled_model(file)
+        measure(ctx, f"{file} (crease 180)", load_model(path, crease_deg=180.0), False, args.pictures)
+        measure(ctx, f"{file} (crease 30)", load_model(path), True, args.pictures)
+    ctx.release()
+
+
+if __name__ == "__main__":
+    np.seterr(all="ignore")
+    main()
