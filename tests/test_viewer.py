@@ -49,7 +49,9 @@ def test_viewer_starts_with_the_model_in_every_pane(display, tmp_path):
     assert result["pane_modes"] == ["vertex", "oim", "reference"]
     assert all(std > 20 for std in result["pane_std"])  # the model, not a blank pane
     assert result["vertex_vs_oim"] > 0.05  # different modes draw differently
-    assert result["errors"]["vertex"][1] > 3 * result["errors"]["oim"][1]  # the live labels' figures
+    # The live labels' figures. The bunny's creases (30 degrees) are in the reference too, so
+    # per-vertex is nearer it than with smooth normals (RMSE 1.7 against 3.7 LSB); OIM about 0.8.
+    assert result["errors"]["vertex"][1] > 1.5 * result["errors"]["oim"][1]
 
 
 def test_a_light_drag_moves_the_lit_side_the_way_of_the_drag(display, tmp_path):
@@ -92,3 +94,10 @@ def test_without_a_display_the_viewer_says_so_in_one_line(command):
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "no display" in lines[0] and "oim shot" in lines[0] and "xvfb-run" in lines[0]
+
+
+def test_the_crease_slider_reloads_the_model_with_its_normals(display, tmp_path):
+    result = drive(display, "crease", tmp_path / "x.png")
+    # The bunny has no normals in its file: at 30 degrees some vertices are split, at 180 none.
+    assert result["vertices_after"] < result["vertices_before"]
+    assert result["normals_after"] == "computed (angle-weighted)"

@@ -101,6 +101,13 @@ def main(scenario: str, out: str | None) -> dict:
             result["passes_shown"] = viewer.state.passes_shown
             result["oim_change"] = float(np.abs(after[1].astype(float) - panes(viewer, before)[1]).mean())
             result["vertex_change"] = float(np.abs(after[0].astype(float) - panes(viewer, before)[0]).mean())
+        elif scenario == "crease":  # the crease slider's effect: smooth everything, the model reloads
+            result["vertices_before"] = len(viewer.prepared.model.positions)
+            viewer.state.crease_deg = 180.0
+            viewer.reload_with_crease()
+            settle(viewer)
+            result["vertices_after"] = len(viewer.prepared.model.positions)
+            result["normals_after"] = viewer.prepared.model.normals_source
         elif scenario == "bad_file":
             bad = Path(out).with_suffix(".ply") if out else Path("/tmp/oim-bad.ply")
             bad.write_bytes(b"this is not a ply file")
