@@ -87,9 +87,9 @@ def test_unknown_format_names_the_supported_ones(tmp_path):
 
 def test_own_uvs_spanning_hard_edges_are_refused_and_the_unwrap_cuts_them(tmp_path):
     cube = net_cube()
-    assert hard_edges_spanned(cube) == (12, 5)
+    assert hard_edges_spanned(cube) == (12, 9)  # 5 shared edges, 4 more meeting them at a shared corner
     unwrapped, info = prepare_atlas(cube, cache_dir=tmp_path)
-    assert info.source == "xatlas" and "spans 5 of its 12 hard edges" in info.note
+    assert info.source == "xatlas" and "spans 9 of its 12 hard edges" in info.note
     assert hard_edges_spanned(unwrapped) == (12, 0)
     assert chart_statistics(unwrapped, 1024).charts == 6
     # The old behaviour, kept for the bench: own UVs as they are.
@@ -164,3 +164,16 @@ def test_texel_density_follows_curvature_on_the_cad_part(tmp_path):
     uniform, _ = prepare_atlas(part, cache_dir=tmp_path, cut_hard_edges=False)
     # Smallest triangle several times larger than with xatlas's uniform density (1.5 texels there).
     assert chart_statistics(unwrapped, 1024).smallest_triangle_texels > 4 * chart_statistics(uniform, 1024).smallest_triangle_texels
+
+
+def test_no_face_of_the_creased_bunny_shares_texels_across_a_hard_edge(tmp_path):
+    from app.core.atlas import faces_sharing_texels_across_hard_edges
+    from app.resources import bundled_model
+
+    bunny = load_model(bundled_model())
+    # xatlas alone joins some faces across hard edges (slits, fans touching at a vertex):
+    plain, _ = prepare_atlas(bunny, cache_dir=tmp_path, cut_hard_edges=False)
+    assert faces_sharing_texels_across_hard_edges(plain).sum() > 50
+    cut, info = prepare_atlas(bunny, cache_dir=tmp_path)
+    assert not faces_sharing_texels_across_hard_edges(cut).any() and hard_edges_spanned(cut)[1] == 0
+    assert "charts of their own" in info.note

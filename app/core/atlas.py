@@ -39,7 +39,8 @@ HARD_EDGE_GAP_UV = 3 / 1024
 # Texel density follows need (scale_patches_by_need): a smooth patch's length scale in the unwrap
 # relative to the model's typical curvature, clamped, so flat parts give texels to curved ones.
 PATCH_SCALE_MIN, PATCH_SCALE_MAX = 0.25, 4.0
-SAME_NORMAL_COSINE = 1 - 1e-6  # vertex normals closer than this (0.08 degrees) are the same: not a hard edge
+SAME_NORMAL_COSINE = 1 - 1e-6
+ISOLATION_ROUNDS = 3  # unwraps after the first that take faces along still-spanned hard edges apart  # vertex normals closer than this (0.08 degrees) are the same: not a hard edge
 
 
 @dataclass(frozen=True)
@@ -80,8 +81,8 @@ def prepare_atlas(
     try:
         if cut_hard_edges:
             vertex_map, faces, uvs, isolated = _unwrap_cut_at_hard_edges(model, timeout_s)
-            cut = ", charts cut at hard edges" + (f" ({isolated:,} faces along creases that end inside a smooth region "
-                                                   "unwrapped on their own)" if isolated else "")
+            cut = ", charts cut at hard edges" + (f" ({isolated:,} faces that xatlas still joined across one made charts "
+                                                   "of their own)" if isolated else "")
         else:
             vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT)
             cut = ""
@@ -256,16 +257,17 @@ def hard_edges_spanned(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[
     """(hard edges, of which a chart spans) for `model` with its UVs.
 
     A hard edge is one that two faces share in space (positions welded) while their vertex normals
-    differ at an end. A chart spans it when, at both ends, the two faces' UVs lie closer than
-    `gap_uv`: the texels along it would then be shared, and bilinear filtering would blend the two
-    normals (the bright line along every edge of a flat-shaded model's error image).
+    differ at an end. A chart spans it when, at an end where the normals differ, the two faces' UVs
+    lie closer than `gap_uv`: the texels there would be shared, and bilinear filtering would blend
+    the two normals (the bright line along every edge of a flat-shaded model's error image). At an
+    end where the normals agree (the tip of a crease that dies out) the two sides may meet.
     """
-    _, _, hard, close = _hard_edge_sides(model, gap_uv)
-    return int(hard.sum()), int((hard & close).sum())
+    _, _, hard, spanned = _hard_edge_sides(model, gap_uv)
+    return int(hard.sum()), int(spanned.sum())
 
 
 def _hard_edge_sides(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """For every edge two faces share: (face, other face, hard?, UVs closer than gap_uv at both ends?)."""
+    """For every edge two faces share: (face, other face, hard?, spanned by a chart?), as hard_edges_spanned says."""
     from app.core.model import manifold_edge_pairs
 
     faces = model.faces.astype(np.int64)
@@ -273,16 +275,17 @@ def _hard_edge_sides(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[np
     first, second = manifold_edge_pairs(weld)
     face_first, face_second = first // 3, second // 3
     hard = np.zeros(len(first), bool)
-    close = np.ones(len(first), bool)
+    spanned = np.zeros(len(first), bool)
     for end in (0, 1):  # the half-edge's start and its end
         corner = (first % 3 + end) % 3
         vertex = faces[face_first, corner]
         # The same welded vertex in the other face.
         other = faces[face_second, np.argmax(weld[face_second] == weld[face_first, corner][:, None], axis=1)]
-        hard |= (model.normals[vertex] * model.normals[other]).sum(axis=1) < SAME_NORMAL_COSINE
+        differ = (model.normals[vertex] * model.normals[other]).sum(axis=1) < SAME_NORMAL_COSINE
+        hard |= differ
         if model.uvs is not None:
-            close &= np.linalg.norm(model.uvs[vertex] - model.uvs[other], axis=1) < gap_uv
-    return face_first, face_second, hard, close
+            spanned |= differ & (np.linalg.norm(model.uvs[vertex] - model.uvs[other], axis=1) < gap_uv)
+    return face_first, face_second, hard, spanned
 
 
 def scale_patches_by_need(model: Model) -> np.ndarray:
@@ -335,41 +338,93 @@ def scale_patches_by_need(model: Model) -> np.ndarray:
     return scaled.astype(np.float32)
 
 
-def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """xatlas with normal seams respected, then once more for the hard edges it still let a chart span.
+def faces_sharing_texels_across_hard_edges(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> np.ndarray:
+    """(F,) bool: faces with a corner whose UV lies within `gap_uv` of another face's corner at the
+    same position but with another normal. This catches what `hard_edges_spanned` sees and more:
+    two fans of one vertex that touch only at that vertex, placed together in a chart."""
+    faces = model.faces.astype(np.int64)
+    weld = np.unique(model.positions, axis=0, return_inverse=True)[1].reshape(-1)[faces].reshape(-1)
+    corner_vertex = faces.reshape(-1)
+    order = np.argsort(weld, kind="stable")
+    group_start = np.flatnonzero(np.r_[True, weld[order][1:] != weld[order][:-1]])
+    group_size = np.diff(np.r_[group_start, len(order)])
+    # Every ordered pair of corners within a group (the groups are small: a vertex's corners).
+    member = np.repeat(np.arange(len(group_start)), group_size)  # group of order[k]
+    position_in_group = np.arange(len(order)) - group_start[member]
+    shared = np.zeros(len(faces), bool)
+    for offset in range(1, int(group_size.max()) if len(group_size) else 1):
+        partner = np.flatnonzero(position_in_group + offset < group_size[member])
+        here, there = order[partner], order[partner + offset]
+        a, b = corner_vertex[here], corner_vertex[there]
+        differ = (model.normals[a] * model.normals[b]).sum(axis=1) < SAME_NORMAL_COSINE
+        close = np.linalg.norm(model.uvs[a] - model.uvs[b], axis=1) < gap_uv
+        hit = differ & close
+        shared[here[hit] // 3] = shared[there[hit] // 3] = True
+    return shared
 
-    xatlas cuts a chart along a hard edge, but a crease that ends inside a smooth region is a slit:
-    the chart goes round its tip and the two sides stay side by side in UV space. The faces along
-    such edges are unwrapped again as charts of their own (each corner its own vertex with the
-    face's normal, which xatlas never merges with a neighbour); vertex_map leads back to the
-    model's vertices. Returns the atlas and how many faces were isolated so.
+
+def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """xatlas with normal seams respected, then again for the faces it still joined across a hard edge.
+
+    xatlas mostly cuts charts along hard edges, but not always: a crease that ends inside a smooth
+    region is a slit (the chart goes round its tip and the two sides stay side by side in UV), two
+    fans of one vertex may touch only at that vertex, and on the bunny xatlas joined a few faces
+    across a hard edge outright. Such faces are unwrapped again as charts of their own (each moved
+    apart in 3D, so xatlas cannot weld them to anything), for a few rounds, since each unwrap
+    charts the rest anew; vertex_map leads back to the model's vertices. Returns the atlas and how
+    many faces were made charts of their own.
     """
     scaled = replace(model, positions=scale_patches_by_need(model))  # xatlas sees the scaled copy; vertex_map leads back
     vertex_map, faces, uvs = unwrap_with_xatlas(scaled, timeout_s)
-    face_a, face_b, hard, close = _hard_edge_sides(model.with_vertices(vertex_map, faces, uvs))
-    spanned = np.unique(np.concatenate([face_a[hard & close], face_b[hard & close]]))
-    if len(spanned) == 0:
-        return vertex_map, faces, uvs, 0
-    corners = model.faces[spanned].reshape(-1)
-    origin = np.concatenate([np.arange(len(model.positions)), corners]).astype(np.uint32)
-    triangle = model.positions[model.faces[spanned]].astype(np.float64)
+    isolated = np.zeros(len(model.faces), bool)
+    for _ in range(ISOLATION_ROUNDS):  # each new unwrap charts the rest anew, and may join other faces across a slit
+        sharing = faces_sharing_texels_across_hard_edges(model.with_vertices(vertex_map, faces, uvs))
+        if not sharing.any():
+            break
+        isolated |= sharing
+        vertex_map, faces, uvs = unwrap_with_xatlas(_with_faces_apart(scaled, isolated), timeout_s)
+        vertex_map = _apart_origin(model, isolated)[vertex_map]
+    return vertex_map, faces, uvs, int(isolated.sum())
+
+
+def _with_faces_apart(model: Model, chosen: np.ndarray) -> Model:
+    """The model with each chosen face's corners made vertices of their own, carrying its face normal."""
+    corners = model.faces[chosen].reshape(-1)
+    origin = _apart_origin(model, chosen)
+    triangle = model.positions[model.faces[chosen]].astype(np.float64)
     face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
     face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
-    split_faces = model.faces.copy()
-    split_faces[spanned] = len(model.positions) + np.arange(len(corners)).reshape(-1, 3)
-    split = Model(model.path, scaled.positions[origin], np.concatenate([model.normals, np.repeat(face_normal, 3, axis=0)]).astype(np.float32),
-                  split_faces, None, model.normals_source)
-    vertex_map, faces, uvs = unwrap_with_xatlas(split, timeout_s)
-    return origin[vertex_map], faces, uvs, len(spanned)
+    faces = model.faces.copy()
+    faces[chosen] = len(model.positions) + np.arange(len(corners)).reshape(-1, 3)
+    normals = np.concatenate([model.normals, np.repeat(face_normal, 3, axis=0)]).astype(np.float32)
+    # xatlas welds vertices at one position and may still join their faces into a chart, whatever
+    # their normals: so each chosen face is also moved away, to a cell of its own on a 3D grid
+    # (a translation: its chart keeps its shape and size). The grid stays small, so float32 keeps
+    # the faces' shape to about 1e-6 of the model's size.
+    positions = model.positions[origin].astype(np.float64)
+    extent = float(np.ptp(model.positions, axis=0).max()) * 2 + 1e-6
+    index = np.arange(int(chosen.sum()))
+    side = int(np.ceil(np.cbrt(len(index) + 1)))
+    cell = np.stack([index % side, (index // side) % side, index // (side * side)], axis=1) + 1
+    positions[len(model.positions):] += np.repeat(cell * extent, 3, axis=0)
+    return Model(model.path, positions.astype(np.float32), normals, faces, None, model.normals_source)
+
+
+def _apart_origin(model: Model, chosen: np.ndarray) -> np.ndarray:
+    """Vertex i of `_with_faces_apart(model, chosen)` is vertex origin[i] of the model."""
+    return np.concatenate([np.arange(len(model.positions)), model.faces[chosen].reshape(-1)]).astype(np.uint32)
 
 
 def hard_edge_uv_problem(model: Model) -> str | None:
     """Why the model's own UVs cannot hold its hard edges (a chart spans one), or None."""
     hard, spanned = hard_edges_spanned(model)
-    if spanned == 0:
-        return None
-    return (f"a chart spans {spanned:,} of its {hard:,} hard edges (the normals jump where the texture coordinates do not, "
-            f"so filtering would blend the two sides)")
+    if spanned:
+        return (f"a chart spans {spanned:,} of its {hard:,} hard edges (the normals jump where the texture coordinates do not, "
+                f"so filtering would blend the two sides)")
+    sharing = int(faces_sharing_texels_across_hard_edges(model).sum())
+    if sharing:
+        return f"{sharing:,} faces meet other faces with other normals at a corner inside a chart, so filtering would blend them"
+    return None
 
 
 def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -241,27 +241,36 @@ def _max_mip_level(size: int, gutter_uv: float) -> int:
     return max(0, int(np.floor(np.log2(max(gutter_uv * size / 2, 1.0)))))
 
 
+GROW_CORNER_CAP = 3.0  # a grown corner moves at most this many margins (a sliver's sharp corner would shoot out)
+
+
 def grow_triangles(uv: np.ndarray, values: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
     """Move every edge of each UV triangle outward by `margin`; extrapolate the per-corner values.
 
-    uv: (F, 3, 2), values: (F, 3, C). Scaling a triangle about its incentre by (r + margin) / r
-    moves each edge out by exactly `margin` (r is the inradius); the scale is capped so that a
-    sliver does not shoot its corners across the atlas. The new corners' values come from their
-    barycentric coordinates in the original triangle, so linear interpolation over the grown
-    triangle continues the original one.
+    uv: (F, 3, 2), values: (F, 3, C). Each corner moves out along its angle's bisector by
+    margin / sin(angle / 2), which moves both its edges out by exactly `margin` (for a triangle
+    this equals scaling it about its incentre by (r + margin) / r). Only a sharp corner is capped,
+    at GROW_CORNER_CAP margins, so that a sliver still grows by the whole margin along its long
+    edges (capping the whole triangle instead left the long sides of thin triangles, such as a
+    cylinder's facets, without border texels: a bright line at every chart seam). The new corners'
+    values come from their barycentric coordinates in the original triangle, so linear
+    interpolation over the grown triangle continues the original one.
     """
     a, b, c = uv[:, 0], uv[:, 1], uv[:, 2]
-    la, lb, lc = (np.linalg.norm(b - c, axis=1), np.linalg.norm(c - a, axis=1), np.linalg.norm(a - b, axis=1))
-    perimeter = la + lb + lc
     doubled_area = np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
-    usable = (doubled_area > 1e-20) & (perimeter > 0)
-    safe_perimeter = np.where(usable, perimeter, 1.0)
-    incentre = (la[:, None] * a + lb[:, None] * b + lc[:, None] * c) / safe_perimeter[:, None]
-    inradius = np.where(usable, doubled_area / safe_perimeter, 1.0)
-    longest = np.maximum(np.maximum(la, lb), lc)
-    scale = np.minimum(1 + margin / inradius, 1 + 3 * margin / np.maximum(longest, 1e-30))
-    scale = np.where(usable, scale, 1.0)[:, None, None]
-    grown = incentre[:, None, :] + (uv - incentre[:, None, :]) * scale
+    usable = doubled_area > 1e-20
+    grown = uv.copy()
+    for corner in range(3):
+        here, after, before = uv[:, corner], uv[:, (corner + 1) % 3], uv[:, (corner + 2) % 3]
+        to_after, to_before = after - here, before - here
+        to_after = to_after / np.maximum(np.linalg.norm(to_after, axis=1, keepdims=True), 1e-30)
+        to_before = to_before / np.maximum(np.linalg.norm(to_before, axis=1, keepdims=True), 1e-30)
+        inward = to_after + to_before
+        inward_length = np.linalg.norm(inward, axis=1, keepdims=True)
+        half_angle_sine = np.sqrt(np.clip((1 - (to_after * to_before).sum(axis=1, keepdims=True)) / 2, 0, 1))
+        distance = np.minimum(margin / np.maximum(half_angle_sine, 1e-30), GROW_CORNER_CAP * margin)
+        grown[:, corner] = here - inward / np.maximum(inward_length, 1e-30) * distance
+    grown[~usable] = uv[~usable]
     # Barycentric coordinates of the grown corners in the original triangle: solve [b-a, c-a] w = p - a.
     basis = np.stack([b - a, c - a], axis=2)  # (F, 2, 2), columns are the edge vectors
     basis[~usable] = np.eye(2)
