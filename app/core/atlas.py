@@ -39,8 +39,8 @@ HARD_EDGE_GAP_UV = 3 / 1024
 # Texel density follows need (scale_patches_by_need): a smooth patch's length scale in the unwrap
 # relative to the model's typical curvature, clamped, so flat parts give texels to curved ones.
 PATCH_SCALE_MIN, PATCH_SCALE_MAX = 0.25, 4.0
-SAME_NORMAL_COSINE = 1 - 1e-6
-ISOLATION_ROUNDS = 3  # unwraps after the first that take faces along still-spanned hard edges apart  # vertex normals closer than this (0.08 degrees) are the same: not a hard edge
+SAME_NORMAL_COSINE = 1 - 1e-6  # vertex normals closer than this (0.08 degrees) are the same: not a hard edge
+ISOLATION_ROUNDS = 6  # unwraps after the first that make charts of the faces xatlas still joined across a hard edge
 
 
 @dataclass(frozen=True)
