@@ -381,8 +381,12 @@ def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarra
         sharing = faces_sharing_texels_across_hard_edges(model.with_vertices(vertex_map, faces, uvs))
         if not sharing.any():
             break
-        isolated |= sharing
-        vertex_map, faces, uvs = unwrap_with_xatlas(_with_faces_apart(scaled, isolated), timeout_s)
+        chosen = isolated | sharing
+        try:
+            vertex_map, faces, uvs = unwrap_with_xatlas(_with_faces_apart(scaled, chosen), timeout_s)
+        except UnwrapFailed:  # keep the last atlas: a few shared texels beat the grid
+            break
+        isolated = chosen
         vertex_map = _apart_origin(model, isolated)[vertex_map]
     return vertex_map, faces, uvs, int(isolated.sum())
 
