@@ -177,3 +177,16 @@ def test_no_face_of_the_creased_bunny_shares_texels_across_a_hard_edge(tmp_path)
     cut, info = prepare_atlas(bunny, cache_dir=tmp_path)
     assert not faces_sharing_texels_across_hard_edges(cut).any() and hard_edges_spanned(cut)[1] == 0
     assert "charts of their own" in info.note
+
+
+def test_the_shot_says_in_one_line_why_the_models_uvs_were_not_used(gl_ctx, tmp_path, capsys):
+    from app.cli import main
+
+    cube = net_cube()
+    mesh = trimesh.Trimesh(cube.positions, cube.faces, vertex_normals=cube.normals,
+                           visual=trimesh.visual.TextureVisuals(uv=cube.uvs), process=False)
+    file = tmp_path / "cube.obj"
+    file.write_text(mesh.export(file_type="obj"))
+    assert main(["shot", str(file), "--out", str(tmp_path / "shot.png"), "--size", "64x64"]) == 0
+    notes = [line for line in capsys.readouterr().err.splitlines() if line.startswith("note: the model's UVs")]
+    assert len(notes) == 1 and "hard edges" in notes[0]

@@ -20,7 +20,7 @@ from app import defaults
 from app.core.cache import entry_path, read_entry, write_entry
 from app.core.model import Model
 
-ATLAS_FORMAT = 2  # bump when the cached arrays or their meaning change
+ATLAS_FORMAT = 3  # bump when the cached arrays or their meaning change
 XATLAS_RESOLUTION = 1024  # xatlas packs charts for this many texels...
 XATLAS_PADDING = 8  # ...with this many texels between charts (mip level 2 stays inside its chart)
 GRID_GAP = 0.08  # grid_atlas: gap around each triangle, as a fraction of its cell
@@ -76,7 +76,9 @@ def prepare_atlas(
     if cached is not None:
         vertex_map, faces, uvs, source, note = cached
         seconds = time.perf_counter() - start
-        return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, seconds, True, _gutter(source, len(faces)))
+        # The entry may come from another file with the same mesh: why its UVs went is this model's story.
+        info = AtlasInfo(source, why_not_own + note, seconds, True, _gutter(source, len(faces)))
+        return model.with_vertices(vertex_map, faces, uvs), info
 
     try:
         if cut_hard_edges:
@@ -86,15 +88,15 @@ def prepare_atlas(
         else:
             vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT)
             cut = ""
-        source, note, cacheable = "xatlas", why_not_own + "unwrapped with xatlas" + cut, True
+        source, note, cacheable = "xatlas", "unwrapped with xatlas" + cut, True
     except UnwrapFailed as failure:
         vertex_map, faces, uvs = grid_atlas(model.faces)
-        source, note = "grid", why_not_own + f"xatlas {failure}; fell back to one grid cell per pair of triangles"
+        source, note = "grid", f"xatlas {failure}; fell back to one grid cell per pair of triangles"
         cacheable = not failure.timed_out  # a longer --unwrap-timeout next time may succeed
     if cacheable:
         _write_cache(cache_file, vertex_map, faces, uvs, source, note)
     seconds = time.perf_counter() - start
-    info = AtlasInfo(source, note, seconds, False, _gutter(source, len(faces)), final=cacheable)
+    info = AtlasInfo(source, why_not_own + note, seconds, False, _gutter(source, len(faces)), final=cacheable)
     return model.with_vertices(vertex_map, faces, uvs), info
 
 
