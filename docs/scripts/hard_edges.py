@@ -1,11 +1,13 @@
 """Issue 13's figures: OIM against the per-pixel reference (same normals) with charts spanning hard
 edges (before) and cut at them (after), on the hard-edged models and the bundled ones.
 
-    OIM_CACHE_DIR=$(mktemp -d) .venv/bin/python docs/scripts/hard_edges.py [--pictures DIR]
+    OIM_CACHE_DIR=$(mktemp -d) .venv/bin/python docs/scripts/hard_edges.py [--pictures DIR] [--timing N]
 
 1024 x 1024 maps, 8-bit, bilinear, 800 x 800 pixels, the default light and camera. "Before" on the
 bundled models is the code before crease normals: smooth normals (crease 180), xatlas's default
 normal-seam weight; "after" is the default now (crease 30, charts cut). Prints a markdown table.
+--timing N: unwrap (fresh cache) and bake of the hard-edged models, spanning and cut interleaved
+(A B A B ...) N times, medians and ratio (this machine is shared: single timings are noise).
 """
 
 from __future__ import annotations
@@ -61,11 +63,40 @@ def measure(ctx, name, model, cut, pictures):
           f"{bake_s:.2f} | {vertex.max_lsb:.2f} / {vertex.rmse_lsb:.3f} | {oim.max_lsb:.2f} / {oim.rmse_lsb:.3f} / {oim.p99_lsb:.2f} |", flush=True)
 
 
+def unwrap_and_bake_s(ctx, model, cut) -> tuple[float, float]:
+    with tempfile.TemporaryDirectory() as scratch:
+        start = time.perf_counter()
+        atlased, atlas = prepare_atlas(model, cache_dir=Path(scratch), cut_hard_edges=cut)
+        unwrap_s = time.perf_counter() - start
+    start = time.perf_counter()
+    bake_oim_maps(ctx, atlased, 1024, atlas.gutter_uv, use_cache=False)
+    return unwrap_s, time.perf_counter() - start
+
+
+def timing(ctx, repeats: int) -> None:
+    print("| model | unwrap s spanning / cut (ratio) | bake s spanning / cut (ratio) |")
+    print("| --- | --- | --- |")
+    models = {**HARD_EDGED_MODELS, "bunny.ply (crease 30)": lambda: load_model(bundled_model("bunny.ply"))}
+    for name, make in models.items():
+        model = make()
+        runs = {False: [], True: []}
+        for _ in range(repeats):
+            for cut in (False, True):  # interleaved, so the machine's noise falls on both alike
+                runs[cut].append(unwrap_and_bake_s(ctx, model, cut))
+        (u0, b0), (u1, b1) = (np.median(np.array(runs[cut]), axis=0) for cut in (False, True))
+        print(f"| {name} | {u0:.2f} / {u1:.2f} ({u1 / u0:.2f}) | {b0:.3f} / {b1:.3f} ({b1 / b0:.2f}) |", flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--pictures", type=Path)
+    parser.add_argument("--timing", type=int, default=0, metavar="N")
     args = parser.parse_args()
     ctx = create_headless_context()
+    if args.timing:
+        timing(ctx, args.timing)
+        ctx.release()
+        return
     print("| model | charts at hard edges | faces | UVs | hard edges / spanned | charts | texel use | smallest chart (texels) | "
           "smallest triangle (texels) | unwrap s | bake s | per-vertex max / RMSE | OIM max / RMSE / p99 |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
