@@ -11,6 +11,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from app import defaults
 from app.compose import save_png
+from app.core.atlas import chart_statistics
 from app.core.passes import MAP_NAMES
 from app.gl.bake import MAP_FORMATS, atlas_preview, bake_oim_maps
 from app.gl.context import create_headless_context
@@ -52,6 +53,7 @@ def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_f
             "uv_source": prepared.atlas.source, "uv_note": prepared.atlas.note,
             "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},
             "texels_covered": float(maps.covered.mean()),
+            "atlas": chart_statistics(prepared.model, map_size).as_json(),
             "source_faces": None if prepared.source is None else int(len(prepared.source.faces)),
             "transfer_misses": maps.notes.get("transfer_misses"),
             "maps": {stat.name: {"max": stat.max_value, "mean": stat.mean_value} for stat in maps.statistics(dtype)},

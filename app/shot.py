@@ -11,6 +11,7 @@ import numpy as np
 
 from app import defaults
 from app.compose import labelled_row, save_png, to_uint8
+from app.core.atlas import chart_statistics
 from app.core.camera import OrbitCamera
 from app.core.passes import Blend, apply_user_choices, drawn_passes
 from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics
@@ -95,6 +96,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     metrics["modes"] = {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms, "frame_ms_spread": times[name].spread_ms,
                                      "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName}
     metrics["image"]["covered_pixels"] = int(mask.sum())
+    metrics["model"]["atlas"] = {**chart_statistics(prepared.model, options.map_size).as_json(), "texel_use": float(maps.covered.mean())}
     _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics)
     return metrics
 

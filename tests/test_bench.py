@@ -49,9 +49,9 @@ def test_tiny_sweep_writes_every_output_and_per_vertex_improves_with_subdivision
 
 def test_hard_edge_series_shows_cut_charts_cost_texels_and_remove_error(gl_ctx, tmp_path):
     plan = BenchPlan((0,), (64,), ("8bit",), ("bilinear",), (160, 160), 2, (), (256,), (1024,))
-    run_bench([None], tmp_path, plan)
+    run_bench([], tmp_path, plan)  # no model: the series alone
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
-    assert len(rows) == plan.count(1) - 1
+    assert len(rows) == plan.count(0)
     hard = {(r["model"], r["method"]): r for r in rows if r["charts"]}
     cube_span, cube_cut = hard[("net cube", "OIM, charts span hard edges")], hard[("net cube", "OIM, charts cut at hard edges")]
     assert int(cube_span["charts"]) == 1 and int(cube_cut["charts"]) == 6

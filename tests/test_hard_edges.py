@@ -174,7 +174,7 @@ def test_no_face_of_the_creased_bunny_shares_texels_across_a_hard_edge(tmp_path)
     # xatlas alone joins some faces across hard edges (slits, fans touching at a vertex):
     plain, _ = prepare_atlas(bunny, cache_dir=tmp_path, cut_hard_edges=False)
     assert faces_sharing_texels_across_hard_edges(plain).sum() > 50
-    cut, info = prepare_atlas(bunny, cache_dir=tmp_path)
+    cut, info = prepare_atlas(bunny)  # the session's cache: the GL tests' bunny reuses this unwrap
     assert not faces_sharing_texels_across_hard_edges(cut).any() and hard_edges_spanned(cut)[1] == 0
     assert "charts of their own" in info.note
 
