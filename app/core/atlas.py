@@ -283,7 +283,7 @@ def _hard_edge_sides(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[np
         vertex = faces[face_first, corner]
         # The same welded vertex in the other face.
         other = faces[face_second, np.argmax(weld[face_second] == weld[face_first, corner][:, None], axis=1)]
-        differ = (model.normals[vertex] * model.normals[other]).sum(axis=1) < SAME_NORMAL_COSINE
+        differ = _dot(model.normals[vertex], model.normals[other]) < SAME_NORMAL_COSINE
         hard |= differ
         if model.uvs is not None:
             spanned |= differ & (np.linalg.norm(model.uvs[vertex] - model.uvs[other], axis=1) < gap_uv)
@@ -354,11 +354,17 @@ def faces_sharing_texels_across_hard_edges(model: Model, gap_uv: float = HARD_ED
     member = np.repeat(np.arange(len(group_start)), group_size)  # group of order[k]
     position_in_group = np.arange(len(order)) - group_start[member]
     shared = np.zeros(len(faces), bool)
-    for offset in range(1, int(group_size.max()) if len(group_size) else 1):
-        partner = np.flatnonzero(position_in_group + offset < group_size[member])
+    # Only positions where the normal jumps need the pairwise look (a smooth pole of 256 faces does not).
+    first_normal = model.normals[corner_vertex[order[group_start[member]]]]
+    jumps = _dot(model.normals[corner_vertex[order]], first_normal) < SAME_NORMAL_COSINE
+    hard_group = np.bincount(member, jumps, minlength=len(group_start)) > 0
+    if not hard_group.any():
+        return shared
+    for offset in range(1, int(group_size[hard_group].max())):
+        partner = np.flatnonzero((position_in_group + offset < group_size[member]) & hard_group[member])
         here, there = order[partner], order[partner + offset]
         a, b = corner_vertex[here], corner_vertex[there]
-        differ = (model.normals[a] * model.normals[b]).sum(axis=1) < SAME_NORMAL_COSINE
+        differ = _dot(model.normals[a], model.normals[b]) < SAME_NORMAL_COSINE
         close = np.linalg.norm(model.uvs[a] - model.uvs[b], axis=1) < gap_uv
         hit = differ & close
         shared[here[hit] // 3] = shared[there[hit] // 3] = True
@@ -431,6 +437,12 @@ def hard_edge_uv_problem(model: Model) -> str | None:
     if sharing:
         return f"{sharing:,} faces meet other faces with other normals at a corner inside a chart, so filtering would blend them"
     return None
+
+
+def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Row-wise dot products; float32 components near 1e-23 underflow to zero there, harmlessly."""
+    with np.errstate(under="ignore"):
+        return (u * v).sum(axis=1)
 
 
 def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
