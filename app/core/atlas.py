@@ -28,8 +28,9 @@ OWN_UV_GUTTER = 4 / 1024  # assumed for a model's own atlas: what bakers' preset
 DEFAULT_UNWRAP_TIMEOUT_S = defaults.UNWRAP_TIMEOUT_S
 OVERLAP_CHECK_SIZE = 512
 OVERLAP_TOLERANCE = 0.001  # fraction of covered texels that may be covered twice (rounding at shared edges)
-# xatlas's ChartOptions.normal_seam_weight: above 1000 it never grows a chart across an edge where the
-# vertex normals differ (a hard edge), so each side gets texels of its own.
+# xatlas's ChartOptions.normal_seam_weight: above 1000 it is meant to respect normal seams (edges
+# where the vertex normals differ: hard edges) fully, so each side gets texels of its own; it still
+# joins a few faces across one, which _unwrap_cut_at_hard_edges takes apart.
 XATLAS_NORMAL_SEAM_WEIGHT = 2000.0
 XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT = 4.0  # xatlas's own default: charts grow across hard edges
 # Across a hard edge the two sides' texels must stay apart: the bake grows each triangle by 1.5
@@ -329,9 +330,7 @@ def scale_patches_by_need(model: Model) -> np.ndarray:
     patch_area = np.bincount(patch, area, minlength=patches)
     patch_curvature = np.sqrt(np.bincount(patch, area * curvature**2, minlength=patches) / np.maximum(patch_area, 1e-30))
     scale = np.clip(patch_curvature / reference, PATCH_SCALE_MIN, PATCH_SCALE_MAX)
-    # Each face's corners move with their patch; a vertex shared by two patches cannot, so the
-    # corners get their own copy in the scaled positions only where patches meet (never, after the
-    # crease split: a vertex index belongs to one normal, hence to one patch).
+    # Each vertex moves with its patch: a vertex index carries one normal, hence belongs to one patch.
     centre = np.stack([np.bincount(patch, area * triangle[:, :, axis].mean(axis=1), minlength=patches) for axis in range(3)], axis=1)
     centre /= np.maximum(patch_area, 1e-30)[:, None]
     vertex_patch = np.zeros(len(positions), np.int64)
