@@ -11,6 +11,7 @@ import numpy as np
 
 from app import defaults
 from app.compose import labelled_row, save_png, to_uint8
+from app.core.atlas import chart_statistics
 from app.core.camera import OrbitCamera
 from app.core.passes import Blend, apply_user_choices, drawn_passes
 from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics
@@ -42,6 +43,7 @@ class ShotOptions:
     simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
     scene: str | None = None  # a built-in scene instead of a model file ("terrain")
     supersample: bool = False
+    crease_deg: float = defaults.CREASE_DEG  # computed normals split at this angle
     probe: tuple[int, int] | None = None  # a pixel (x from the left, y from the top) to explain pass by pass
     sweep: int | None = None  # frames of the light orbiting the model, written as a GIF to `out`
     frame_delay_ms: int | None = None  # GIF frame delay; None: the animation's own default
@@ -64,7 +66,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
         prepared = prepare_scene(options.scene)
     else:
         prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
-                                 simplify=options.simplify)
+                                 simplify=options.simplify, crease_deg=options.crease_deg)
     ctx = create_headless_context()
     try:
         status("baking the six maps")
@@ -115,6 +117,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     metrics["image"]["covered_pixels"] = int(mask.sum())
     if probe is not None:
         metrics["probe"] = probe
+    metrics["model"]["atlas"] = {**chart_statistics(prepared.model, options.map_size).as_json(), "texel_use": float(maps.covered.mean())}
     _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics)
     return metrics
 

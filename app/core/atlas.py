@@ -11,7 +11,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +20,7 @@ from app import defaults
 from app.core.cache import entry_path, read_entry, write_entry
 from app.core.model import Model
 
-ATLAS_FORMAT = 1  # bump when the cached arrays or their meaning change
+ATLAS_FORMAT = 3  # bump when the cached arrays or their meaning change
 XATLAS_RESOLUTION = 1024  # xatlas packs charts for this many texels...
 XATLAS_PADDING = 8  # ...with this many texels between charts (mip level 2 stays inside its chart)
 GRID_GAP = 0.08  # grid_atlas: gap around each triangle, as a fraction of its cell
@@ -28,6 +28,20 @@ OWN_UV_GUTTER = 4 / 1024  # assumed for a model's own atlas: what bakers' preset
 DEFAULT_UNWRAP_TIMEOUT_S = defaults.UNWRAP_TIMEOUT_S
 OVERLAP_CHECK_SIZE = 512
 OVERLAP_TOLERANCE = 0.001  # fraction of covered texels that may be covered twice (rounding at shared edges)
+# xatlas's ChartOptions.normal_seam_weight: above 1000 it is meant to respect normal seams (edges
+# where the vertex normals differ: hard edges) fully, so each side gets texels of its own; it still
+# joins a few faces across one, which _unwrap_cut_at_hard_edges takes apart.
+XATLAS_NORMAL_SEAM_WEIGHT = 2000.0
+XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT = 4.0  # xatlas's own default: charts grow across hard edges
+# Across a hard edge the two sides' texels must stay apart: the bake grows each triangle by 1.5
+# texels and bilinear filtering reads up to 1.5 texels (a diagonal) beyond an edge, so 3 texels at
+# a 1024 map keep each side's filter footprint clean (mip levels are capped by the gutter).
+HARD_EDGE_GAP_UV = 3 / 1024
+# Texel density follows need (scale_patches_by_need): a smooth patch's length scale in the unwrap
+# relative to the model's typical curvature, clamped, so flat parts give texels to curved ones.
+PATCH_SCALE_MIN, PATCH_SCALE_MAX = 0.25, 4.0
+SAME_NORMAL_COSINE = 1 - 1e-6  # vertex normals closer than this (0.08 degrees) are the same: not a hard edge
+ISOLATION_ROUNDS = 6  # unwraps after the first that make charts of the faces xatlas still joined across a hard edge
 
 
 @dataclass(frozen=True)
@@ -41,36 +55,49 @@ class AtlasInfo:
 
 
 def prepare_atlas(
-    model: Model, *, cache_dir: Path | None = None, timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S
+    model: Model, *, cache_dir: Path | None = None, timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, cut_hard_edges: bool = True
 ) -> tuple[Model, AtlasInfo]:
-    """Return the model with per-vertex UVs for baking, and where they came from."""
+    """Return the model with per-vertex UVs for baking, and where they came from.
+
+    cut_hard_edges=False is the atlas as it was before charts were cut at hard edges (own UVs that
+    span them kept, xatlas's default normal-seam weight): `oim bench` measures what the cut buys.
+    """
     start = time.perf_counter()
     if model.uvs is not None:
-        reason = uv_atlas_problem(model.uvs, model.faces)
+        reason = uv_atlas_problem(model.uvs, model.faces) or (hard_edge_uv_problem(model) if cut_hard_edges else None)
         if reason is None:
             return model, AtlasInfo("model", "the model's own UVs", time.perf_counter() - start, False, OWN_UV_GUTTER)
         why_not_own = f"the model's UVs are unusable ({reason}); "
     else:
         why_not_own = ""
 
-    cache_file = _cache_path(model, cache_dir)
+    seam_weight = XATLAS_NORMAL_SEAM_WEIGHT if cut_hard_edges else XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT
+    cache_file = _cache_path(model, cache_dir, seam_weight)
     cached = _read_cache(cache_file, model)
     if cached is not None:
         vertex_map, faces, uvs, source, note = cached
         seconds = time.perf_counter() - start
-        return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, seconds, True, _gutter(source, len(faces)))
+        # The entry may come from another file with the same mesh: why its UVs went is this model's story.
+        info = AtlasInfo(source, why_not_own + note, seconds, True, _gutter(source, len(faces)))
+        return model.with_vertices(vertex_map, faces, uvs), info
 
     try:
-        vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s)
-        source, note, cacheable = "xatlas", why_not_own + "unwrapped with xatlas", True
+        if cut_hard_edges:
+            vertex_map, faces, uvs, isolated = _unwrap_cut_at_hard_edges(model, timeout_s)
+            cut = ", charts cut at hard edges" + (f" ({isolated:,} faces that xatlas still joined across one made charts "
+                                                   "of their own)" if isolated else "")
+        else:
+            vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT)
+            cut = ""
+        source, note, cacheable = "xatlas", "unwrapped with xatlas" + cut, True
     except UnwrapFailed as failure:
         vertex_map, faces, uvs = grid_atlas(model.faces)
-        source, note = "grid", why_not_own + f"xatlas {failure}; fell back to one grid cell per pair of triangles"
+        source, note = "grid", f"xatlas {failure}; fell back to one grid cell per pair of triangles"
         cacheable = not failure.timed_out  # a longer --unwrap-timeout next time may succeed
     if cacheable:
         _write_cache(cache_file, vertex_map, faces, uvs, source, note)
     seconds = time.perf_counter() - start
-    info = AtlasInfo(source, note, seconds, False, _gutter(source, len(faces)), final=cacheable)
+    info = AtlasInfo(source, why_not_own + note, seconds, False, _gutter(source, len(faces)), final=cacheable)
     return model.with_vertices(vertex_map, faces, uvs), info
 
 
@@ -93,12 +120,13 @@ class UnwrapFailed(Exception):
         self.timed_out = timed_out
 
 
-def unwrap_with_xatlas(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT,
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Run xatlas in a child process so that its segfaults and hangs cannot take this one down."""
     with tempfile.TemporaryDirectory(prefix="oim-unwrap-") as scratch:
         request, answer = Path(scratch) / "mesh.npz", Path(scratch) / "atlas.npz"
         np.savez(request, positions=model.positions, normals=model.normals, faces=model.faces,
-                 resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING)
+                 resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING, normal_seam_weight=normal_seam_weight)
         try:
             run = subprocess.run(
                 [sys.executable, "-m", "app.core.unwrap_worker", str(request), str(answer)],
@@ -192,12 +220,236 @@ def uv_coverage(uvs: np.ndarray, faces: np.ndarray, size: int) -> np.ndarray:
     return counts.reshape(size, size).astype(np.int32)
 
 
+@dataclass(frozen=True)
+class ChartStatistics:
+    """How an atlas spends its texels, at a given map size."""
+
+    charts: int  # groups of faces connected through shared corners (same position and UV)
+    uv_area: float  # fraction of the map inside some triangle (the bake's covered texels are a little more)
+    smallest_chart_texels: float  # area of the smallest chart, in texels
+    smallest_triangle_texels: float  # the same for the smallest triangle: below a few texels its normals blur
+
+    def as_json(self) -> dict:
+        return {"charts": self.charts, "uv_area": self.uv_area, "smallest_chart_texels": self.smallest_chart_texels,
+                "smallest_triangle_texels": self.smallest_triangle_texels}
+
+
+def chart_statistics(model: Model, map_size: int) -> ChartStatistics:
+    """Charts, UV area and the smallest chart's and triangle's size in texels, of `model`'s atlas."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    # Vertices equal in position and UV are one (a file or an unwrap may repeat them with other normals).
+    corner_key = np.concatenate([model.positions, model.uvs], axis=1)
+    vertex = np.unique(corner_key, axis=0, return_inverse=True)[1].reshape(-1)
+    faces = vertex[model.faces.astype(np.int64)]
+    corners = model.uvs[model.faces].astype(np.float64)
+    area = np.abs(_cross2(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])) / 2
+    # Faces and vertices as one graph: a face joins its three vertices, so charts are its components.
+    count = len(faces)
+    rows = np.repeat(np.arange(count), 3)
+    graph = coo_matrix((np.ones(3 * count), (rows, count + faces.reshape(-1))), shape=(count + int(vertex.max()) + 1,) * 2)
+    _, component = connected_components(graph, directed=False)
+    chart_of_face = np.unique(component[:count], return_inverse=True)[1].reshape(-1)
+    chart_area = np.bincount(chart_of_face, area)
+    texels = float(map_size) ** 2
+    return ChartStatistics(len(chart_area), float(area.sum()), float(chart_area.min() * texels), float(area.min() * texels))
+
+
+def hard_edges_spanned(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[int, int]:
+    """(hard edges, of which a chart spans) for `model` with its UVs.
+
+    A hard edge is one that two faces share in space (positions welded) while their vertex normals
+    differ at an end. A chart spans it when, at an end where the normals differ, the two faces' UVs
+    lie closer than `gap_uv`: the texels there would be shared, and bilinear filtering would blend
+    the two normals (the bright line along every edge of a flat-shaded model's error image). At an
+    end where the normals agree (the tip of a crease that dies out) the two sides may meet.
+    """
+    _, _, hard, spanned = _hard_edge_sides(model, gap_uv)
+    return int(hard.sum()), int(spanned.sum())
+
+
+def _hard_edge_sides(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For every edge two faces share: (face, other face, hard?, spanned by a chart?), as hard_edges_spanned says."""
+    from app.core.model import manifold_edge_pairs
+
+    faces = model.faces.astype(np.int64)
+    weld = np.unique(model.positions, axis=0, return_inverse=True)[1].reshape(-1)[faces]
+    first, second = manifold_edge_pairs(weld)
+    face_first, face_second = first // 3, second // 3
+    hard = np.zeros(len(first), bool)
+    spanned = np.zeros(len(first), bool)
+    for end in (0, 1):  # the half-edge's start and its end
+        corner = (first % 3 + end) % 3
+        vertex = faces[face_first, corner]
+        # The same welded vertex in the other face.
+        other = faces[face_second, np.argmax(weld[face_second] == weld[face_first, corner][:, None], axis=1)]
+        differ = _dot(model.normals[vertex], model.normals[other]) < SAME_NORMAL_COSINE
+        hard |= differ
+        if model.uvs is not None:
+            spanned |= differ & (np.linalg.norm(model.uvs[vertex] - model.uvs[other], axis=1) < gap_uv)
+    return face_first, face_second, hard, spanned
+
+
+def scale_patches_by_need(model: Model) -> np.ndarray:
+    """Positions with each smooth patch scaled about its centre by how much its normal turns.
+
+    xatlas gives every unit of 3D area the same texels. A patch (faces joined across smooth edges:
+    shared position and normal) whose normal is constant needs almost none: any texel of it holds the
+    exact normal. A curved one needs texels in proportion to its curvature, so that bilinear
+    interpolation follows the turn of the normal. Patches are apart at hard edges anyway, so
+    scaling each one on its own in 3D changes only the share of the atlas xatlas gives it (charts
+    keep their shape). The length scale is the patch's curvature (area-weighted RMS of each face's
+    largest corner-normal angle over its size) over the median curvature of the curved faces,
+    clamped to [PATCH_SCALE_MIN, PATCH_SCALE_MAX]; a model that is one patch is left as it is.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    positions = model.positions.astype(np.float64)
+    faces = model.faces.astype(np.int64)
+    corner_key = np.concatenate([model.positions, model.normals], axis=1)
+    vertex = np.unique(corner_key, axis=0, return_inverse=True)[1].reshape(-1)
+    count = len(faces)
+    graph = coo_matrix((np.ones(3 * count), (np.repeat(np.arange(count), 3), count + vertex[faces].reshape(-1))),
+                       shape=(count + int(vertex.max()) + 1,) * 2)
+    _, component = connected_components(graph, directed=False)
+    patch = np.unique(component[:count], return_inverse=True)[1].reshape(-1)
+    patches = int(patch.max()) + 1
+    if patches == 1:
+        return model.positions
+    triangle = positions[faces]
+    area = np.linalg.norm(np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0]), axis=1) / 2
+    corner_normals = model.normals[faces].astype(np.float64)
+    turn = np.max([np.arccos(np.clip((corner_normals[:, i] * corner_normals[:, (i + 1) % 3]).sum(axis=1), -1, 1)) for i in range(3)], axis=0)
+    curvature = turn / np.sqrt(np.maximum(area, 1e-30))  # radians per unit length, roughly
+    curved = turn > 1e-3
+    if not curved.any():
+        return model.positions
+    reference = float(np.median(curvature[curved]))
+    patch_area = np.bincount(patch, area, minlength=patches)
+    patch_curvature = np.sqrt(np.bincount(patch, area * curvature**2, minlength=patches) / np.maximum(patch_area, 1e-30))
+    scale = np.clip(patch_curvature / reference, PATCH_SCALE_MIN, PATCH_SCALE_MAX)
+    # Each vertex moves with its patch: a vertex index carries one normal, hence belongs to one patch.
+    centre = np.stack([np.bincount(patch, area * triangle[:, :, axis].mean(axis=1), minlength=patches) for axis in range(3)], axis=1)
+    centre /= np.maximum(patch_area, 1e-30)[:, None]
+    vertex_patch = np.zeros(len(positions), np.int64)
+    vertex_patch[faces.reshape(-1)] = np.repeat(patch, 3)
+    scaled = centre[vertex_patch] + (positions - centre[vertex_patch]) * scale[vertex_patch, None]
+    return scaled.astype(np.float32)
+
+
+def faces_sharing_texels_across_hard_edges(model: Model, gap_uv: float = HARD_EDGE_GAP_UV) -> np.ndarray:
+    """(F,) bool: faces with a corner whose UV lies within `gap_uv` of another face's corner at the
+    same position but with another normal. This catches what `hard_edges_spanned` sees and more:
+    two fans of one vertex that touch only at that vertex, placed together in a chart."""
+    faces = model.faces.astype(np.int64)
+    weld = np.unique(model.positions, axis=0, return_inverse=True)[1].reshape(-1)[faces].reshape(-1)
+    corner_vertex = faces.reshape(-1)
+    order = np.argsort(weld, kind="stable")
+    group_start = np.flatnonzero(np.r_[True, weld[order][1:] != weld[order][:-1]])
+    group_size = np.diff(np.r_[group_start, len(order)])
+    # Every ordered pair of corners within a group (the groups are small: a vertex's corners).
+    member = np.repeat(np.arange(len(group_start)), group_size)  # group of order[k]
+    position_in_group = np.arange(len(order)) - group_start[member]
+    shared = np.zeros(len(faces), bool)
+    # Only positions where the normal jumps need the pairwise look (a smooth pole of 256 faces does not).
+    first_normal = model.normals[corner_vertex[order[group_start[member]]]]
+    jumps = _dot(model.normals[corner_vertex[order]], first_normal) < SAME_NORMAL_COSINE
+    hard_group = np.bincount(member, jumps, minlength=len(group_start)) > 0
+    if not hard_group.any():
+        return shared
+    for offset in range(1, int(group_size[hard_group].max())):
+        partner = np.flatnonzero((position_in_group + offset < group_size[member]) & hard_group[member])
+        here, there = order[partner], order[partner + offset]
+        a, b = corner_vertex[here], corner_vertex[there]
+        differ = _dot(model.normals[a], model.normals[b]) < SAME_NORMAL_COSINE
+        close = np.linalg.norm(model.uvs[a] - model.uvs[b], axis=1) < gap_uv
+        hit = differ & close
+        shared[here[hit] // 3] = shared[there[hit] // 3] = True
+    return shared
+
+
+def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """xatlas with normal seams respected, then again for the faces it still joined across a hard edge.
+
+    xatlas mostly cuts charts along hard edges, but not always: a crease that ends inside a smooth
+    region is a slit (the chart goes round its tip and the two sides stay side by side in UV), two
+    fans of one vertex may touch only at that vertex, and on the bunny xatlas joined a few faces
+    across a hard edge outright. Such faces are unwrapped again as charts of their own (each moved
+    apart in 3D, so xatlas cannot weld them to anything), for a few rounds, since each unwrap
+    charts the rest anew; vertex_map leads back to the model's vertices. Returns the atlas and how
+    many faces were made charts of their own.
+    """
+    scaled = replace(model, positions=scale_patches_by_need(model))  # xatlas sees the scaled copy; vertex_map leads back
+    vertex_map, faces, uvs = unwrap_with_xatlas(scaled, timeout_s)
+    isolated = np.zeros(len(model.faces), bool)
+    for _ in range(ISOLATION_ROUNDS):  # each new unwrap charts the rest anew, and may join other faces across a slit
+        sharing = faces_sharing_texels_across_hard_edges(model.with_vertices(vertex_map, faces, uvs))
+        if not sharing.any():
+            break
+        chosen = isolated | sharing
+        try:
+            vertex_map, faces, uvs = unwrap_with_xatlas(_with_faces_apart(scaled, chosen), timeout_s)
+        except UnwrapFailed:  # keep the last atlas: a few shared texels beat the grid
+            break
+        isolated = chosen
+        vertex_map = _apart_origin(model, isolated)[vertex_map]
+    return vertex_map, faces, uvs, int(isolated.sum())
+
+
+def _with_faces_apart(model: Model, chosen: np.ndarray) -> Model:
+    """The model with each chosen face's corners made vertices of their own, carrying its face normal."""
+    corners = model.faces[chosen].reshape(-1)
+    origin = _apart_origin(model, chosen)
+    triangle = model.positions[model.faces[chosen]].astype(np.float64)
+    face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
+    face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
+    faces = model.faces.copy()
+    faces[chosen] = len(model.positions) + np.arange(len(corners)).reshape(-1, 3)
+    normals = np.concatenate([model.normals, np.repeat(face_normal, 3, axis=0)]).astype(np.float32)
+    # xatlas welds vertices at one position and may still join their faces into a chart, whatever
+    # their normals: so each chosen face is also moved away, to a cell of its own on a 3D grid
+    # (a translation: its chart keeps its shape and size). The grid stays small, so float32 keeps
+    # the faces' shape to about 1e-6 of the model's size.
+    positions = model.positions[origin].astype(np.float64)
+    extent = float(np.ptp(model.positions, axis=0).max()) * 2 + 1e-6
+    index = np.arange(int(chosen.sum()))
+    side = int(np.ceil(np.cbrt(len(index) + 1)))
+    cell = np.stack([index % side, (index // side) % side, index // (side * side)], axis=1) + 1
+    positions[len(model.positions):] += np.repeat(cell * extent, 3, axis=0)
+    return Model(model.path, positions.astype(np.float32), normals, faces, None, model.normals_source)
+
+
+def _apart_origin(model: Model, chosen: np.ndarray) -> np.ndarray:
+    """Vertex i of `_with_faces_apart(model, chosen)` is vertex origin[i] of the model."""
+    return np.concatenate([np.arange(len(model.positions)), model.faces[chosen].reshape(-1)]).astype(np.uint32)
+
+
+def hard_edge_uv_problem(model: Model) -> str | None:
+    """Why the model's own UVs cannot hold its hard edges (a chart spans one), or None."""
+    hard, spanned = hard_edges_spanned(model)
+    if spanned:
+        return (f"a chart spans {spanned:,} of its {hard:,} hard edges (the normals jump where the texture coordinates do not, "
+                f"so filtering would blend the two sides)")
+    sharing = int(faces_sharing_texels_across_hard_edges(model).sum())
+    if sharing:
+        return f"{sharing:,} faces meet other faces with other normals at a corner inside a chart, so filtering would blend them"
+    return None
+
+
+def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Row-wise dot products; float32 components near 1e-23 underflow to zero there, harmlessly."""
+    with np.errstate(under="ignore"):
+        return (u * v).sum(axis=1)
+
+
 def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def _cache_path(model: Model, cache_dir: Path | None) -> Path:
-    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING)
+def _cache_path(model: Model, cache_dir: Path | None, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT) -> Path:
+    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING, normal_seam_weight)
     return entry_path("atlas", [model.positions, model.normals, model.faces, settings], cache_dir)
 
 
