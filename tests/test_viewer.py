@@ -51,7 +51,7 @@ def test_viewer_starts_with_the_model_in_every_pane(display, tmp_path):
     assert result["vertex_vs_oim"] > 0.05  # different modes draw differently
     # The live labels' figures. The bunny's creases (30 degrees) are in the reference too, so
     # per-vertex is nearer it than with smooth normals (RMSE 1.7 against 3.7 LSB); OIM about 0.8.
-    assert result["errors"]["vertex"][1] > 1.5 * result["errors"]["oim"][1]
+    assert result["errors"]["vertex"][1] > 3 * result["errors"]["oim"][1]  # the live labels (the bunny ships smooth normals)
 
 
 def test_a_light_drag_moves_the_lit_side_the_way_of_the_drag(display, tmp_path):
@@ -133,6 +133,6 @@ def test_text_size_for_a_projector_scales_the_whole_ui(display, tmp_path):
 
 def test_the_crease_slider_reloads_the_model_with_its_normals(display, tmp_path):
     result = drive(display, "crease", tmp_path / "x.png")
-    # The bunny has no normals in its file: at 30 degrees some vertices are split, at 180 none.
+    # A coarse icosphere without normals in its file: at 30 degrees every vertex is split, at 180 none.
     assert result["vertices_after"] < result["vertices_before"]
     assert result["normals_after"] == "computed (angle-weighted)"

@@ -129,6 +129,14 @@ def main(scenario: str, out: str | None) -> dict:
             result["oim_change"] = float(np.abs(after[1].astype(float) - panes(viewer, before)[1]).mean())
             result["vertex_change"] = float(np.abs(after[0].astype(float) - panes(viewer, before)[0]).mean())
         elif scenario == "crease":  # the crease slider's effect: smooth everything, the model reloads
+            import trimesh
+
+            coarse = Path(out).with_name("icosphere.obj")  # no normals in the file: 42 degrees between faces
+            sphere = trimesh.creation.icosphere(subdivisions=0)  # an icosahedron
+            coarse.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in sphere.vertices)
+                              + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in sphere.faces))
+            viewer.open_model(str(coarse))
+            settle(viewer)
             result["vertices_before"] = len(viewer.prepared.model.positions)
             viewer.state.crease_deg = 180.0
             viewer.reload_with_crease()
