@@ -33,7 +33,7 @@ def resolve_model_path(path: str | None) -> Path:
     return Path(path) if path else bundled_model(DEFAULT_MODEL)
 
 
-PREPARED_FORMAT = 2  # bump when loading or unwrapping changes what a cached model holds
+PREPARED_FORMAT = 3  # bump when loading or unwrapping changes what a cached model holds
 
 
 def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,

@@ -81,15 +81,53 @@ def test_cached_entry_with_pickled_objects_is_not_loaded(tmp_path):
     assert not info.cached and info.source == "xatlas"
 
 
-def test_xatlas_crash_falls_back_to_the_grid(tmp_path):
-    """xatlas 0.0.11 segfaults at once on an 81,920-face icosphere; this process must not notice."""
+def test_xatlas_crash_falls_back_to_the_grid(tmp_path, monkeypatch):
+    """A worker killed by a signal (xatlas 0.0.11 segfaulted on a whole 81,920-face icosphere) only
+    costs the atlas: this process reads the signal, says so, and uses the grid."""
+    import sys
+
+    import app.core.atlas as atlas
+
+    crash = [sys.executable, "-c", "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)"]
+    monkeypatch.setattr(atlas, "_worker_command", lambda request, answer: crash)
+    model = icosphere_model(3)
+    unwrapped, info = prepare_atlas(model, cache_dir=tmp_path)
+    assert info.source == "grid" and info.is_fallback and "crashed (signal 11)" in info.note
+    assert uv_atlas_problem(unwrapped.uvs, unwrapped.faces) is None
+
+
+def test_dense_icosphere_is_unwrapped_by_xatlas_in_pieces(tmp_path):
+    """The 81,920-face icosphere that crashed xatlas whole (and whose quarters xatlas flattens into
+    overlapping charts) gets a valid xatlas atlas from the split unwrap, with gutters measured."""
+    from app.core.atlas import MIN_GUTTER_TEXELS, xatlas_work_split
+
     model = icosphere_model(6)
     assert len(model.faces) == 81920
+    piece, max_chart_area = xatlas_work_split(model)
+    counts = np.bincount(piece)
+    assert len(counts) > 1 and counts.max() - counts.min() <= 1 and max_chart_area > 0  # equal halves of halves
     unwrapped, info = prepare_atlas(model, cache_dir=tmp_path, timeout_s=120)
-    if info.source == "xatlas":
-        pytest.skip("this xatlas build did not crash on the icosphere; the timeout test covers the fallback")
-    assert info.source == "grid" and "xatlas" in info.note
+    assert info.source == "xatlas", info.note
     assert uv_atlas_problem(unwrapped.uvs, unwrapped.faces) is None
+    assert (unwrapped.positions[unwrapped.faces] == model.positions[model.faces]).all()  # same triangles, same order
+    assert info.gutter_uv * 1024 >= MIN_GUTTER_TEXELS
+
+
+def test_grid_fallback_on_a_dense_mesh_picks_a_larger_map_or_refuses():
+    from app.core.atlas import MIN_GUTTER_TEXELS, AtlasInfo, grid_gutter_uv, map_size_for_atlas
+    from app.errors import OimError
+
+    def grid(faces: int) -> AtlasInfo:
+        return AtlasInfo("grid", "xatlas took longer than 60 s; fell back", 0.0, False, grid_gutter_uv(faces))
+
+    assert map_size_for_atlas(grid(500), 1024, "m.ply") == (1024, None)  # wide enough as asked
+    size, note = map_size_for_atlas(grid(20_480), 1024, "m.ply")
+    assert size > 1024 and grid_gutter_uv(20_480) * size >= MIN_GUTTER_TEXELS and "instead of 1024" in note
+    assert grid_gutter_uv(20_480) * size / 2 < MIN_GUTTER_TEXELS  # the smallest that works
+    with pytest.raises(OimError, match="--simplify .*--unwrap-timeout"):
+        map_size_for_atlas(grid(81_920), 1024, "m.ply")
+    xatlas = AtlasInfo("xatlas", "unwrapped with xatlas", 0.0, False, 8 / 1200)
+    assert map_size_for_atlas(xatlas, 64, "m.ply") == (64, None)  # a chosen small map on a real atlas stays
 
 
 def test_xatlas_timeout_falls_back_to_the_grid(tmp_path):

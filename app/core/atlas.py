@@ -19,10 +19,21 @@ import numpy as np
 from app import defaults
 from app.core.cache import entry_path, read_entry, write_entry
 from app.core.model import Model
+from app.errors import OimError
 
-ATLAS_FORMAT = 1  # bump when the cached arrays or their meaning change
+ATLAS_FORMAT = 2  # bump when the cached arrays or their meaning change
 XATLAS_RESOLUTION = 1024  # xatlas packs charts for this many texels...
 XATLAS_PADDING = 8  # ...with this many texels between charts (mip level 2 stays inside its chart)
+# xatlas grows each chart face by face and re-checks the whole chart's parametrization as it grows,
+# so its time goes up with the square of the chart size (a 100k-face sphere: 8 charts, 22 s). Above
+# SPLIT_ABOVE_FACES the mesh is cut into pieces of about FACES_PER_PIECE faces, each its own xatlas
+# mesh (segmented in parallel by xatlas's scheduler), and charts are capped at about
+# FACES_PER_CHART faces' worth of area (docs/BENCHMARKS.md, issue 10).
+SPLIT_ABOVE_FACES = 30_000
+FACES_PER_PIECE = 12_000
+FACES_PER_CHART = 2_000
+MIN_GUTTER_TEXELS = 3.0  # the bake grows each triangle by 1.5 texels: two neighbours' rings must not meet
+MAX_AUTO_MAP_SIZE = 4096
 GRID_GAP = 0.08  # grid_atlas: gap around each triangle, as a fraction of its cell
 OWN_UV_GUTTER = 4 / 1024  # assumed for a model's own atlas: what bakers' presets leave at 1024
 DEFAULT_UNWRAP_TIMEOUT_S = defaults.UNWRAP_TIMEOUT_S
@@ -38,6 +49,12 @@ class AtlasInfo:
     cached: bool
     gutter_uv: float  # the narrowest gap between charts, in UV units: bounds the usable mip levels
     final: bool = True  # False for a fallback after a timeout: a longer timeout may do better
+    charts: int = 0  # xatlas's chart count (0 when not known)
+
+    @property
+    def is_fallback(self) -> bool:
+        """The grid atlas: announced on the terminal and in the viewer, with `note` saying why."""
+        return self.source == "grid"
 
 
 def prepare_atlas(
@@ -56,29 +73,54 @@ def prepare_atlas(
     cache_file = _cache_path(model, cache_dir)
     cached = _read_cache(cache_file, model)
     if cached is not None:
-        vertex_map, faces, uvs, source, note = cached
+        vertex_map, faces, uvs, source, note, gutter, charts = cached
         seconds = time.perf_counter() - start
-        return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, seconds, True, _gutter(source, len(faces)))
+        return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, seconds, True, gutter, charts=charts)
 
+    charts = 0
     try:
-        vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s)
+        vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(model, timeout_s)
         source, note, cacheable = "xatlas", why_not_own + "unwrapped with xatlas", True
     except UnwrapFailed as failure:
         vertex_map, faces, uvs = grid_atlas(model.faces)
-        source, note = "grid", why_not_own + f"xatlas {failure}; fell back to one grid cell per pair of triangles"
+        gutter = grid_gutter_uv(len(faces))
+        source, note = "grid", why_not_own + f"xatlas {failure}; fell back to a grid atlas (one cell per pair of triangles)"
         cacheable = not failure.timed_out  # a longer --unwrap-timeout next time may succeed
     if cacheable:
-        _write_cache(cache_file, vertex_map, faces, uvs, source, note)
+        _write_cache(cache_file, vertex_map, faces, uvs, source, note, gutter, charts)
     seconds = time.perf_counter() - start
-    info = AtlasInfo(source, note, seconds, False, _gutter(source, len(faces)), final=cacheable)
+    info = AtlasInfo(source, note, seconds, False, gutter, final=cacheable, charts=charts)
     return model.with_vertices(vertex_map, faces, uvs), info
 
 
-def _gutter(source: str, face_count: int) -> float:
-    if source == "xatlas":
-        return XATLAS_PADDING / XATLAS_RESOLUTION
-    # Grid: the two triangles of a cell face each other across sqrt(2) * gap.
-    return np.sqrt(2) * GRID_GAP / _grid_side(face_count)
+def grid_gutter_uv(face_count: int) -> float:
+    """The grid's narrowest gap: the two triangles of a cell face each other across sqrt(2) * gap."""
+    return float(np.sqrt(2) * GRID_GAP / _grid_side(face_count))
+
+
+def map_size_for_atlas(atlas: AtlasInfo, requested: int, path: str) -> tuple[int, str | None]:
+    """The map size to bake at, and a one-line note when it is not the requested one.
+
+    The grid atlas gives every triangle the same share of the map whatever its size, so on a dense
+    mesh its gaps shrink below what the bake's 1.5-texel growth and bilinear filtering need, and
+    neighbouring triangles bleed into each other (speckles, black streaks). Then the smallest larger
+    map whose gaps are MIN_GUTTER_TEXELS wide is used, up to MAX_AUTO_MAP_SIZE; beyond that the
+    model is refused (OimError) with the ways out. xatlas and a model's own UVs are taken as they
+    are: their gutters are chart borders, and a small map on them is a choice the sweeps measure.
+    """
+    if not atlas.is_fallback or atlas.gutter_uv * requested >= MIN_GUTTER_TEXELS:
+        return requested, None
+    size = requested
+    while size < MAX_AUTO_MAP_SIZE and atlas.gutter_uv * size < MIN_GUTTER_TEXELS:
+        size *= 2
+    if atlas.gutter_uv * size >= MIN_GUTTER_TEXELS:
+        return size, (f"map size {size} instead of {requested}: the grid atlas's gaps are "
+                      f"{atlas.gutter_uv * requested:.1f} texels at {requested}, the bake needs {MIN_GUTTER_TEXELS:g}")
+    needed = MIN_GUTTER_TEXELS / atlas.gutter_uv
+    faces_that_fit = 2 * int(np.sqrt(2) * GRID_GAP * MAX_AUTO_MAP_SIZE / MIN_GUTTER_TEXELS) ** 2
+    raise OimError(f"{path}: the grid atlas ({atlas.note.split('; ')[0]}) would need maps of {needed:,.0f} texels a side "
+                   f"to keep its triangles apart, more than {MAX_AUTO_MAP_SIZE}; use --simplify {faces_that_fit} "
+                   f"(or fewer faces), or give xatlas longer with --unwrap-timeout")
 
 
 def _grid_side(face_count: int) -> int:
@@ -93,16 +135,68 @@ class UnwrapFailed(Exception):
         self.timed_out = timed_out
 
 
-def unwrap_with_xatlas(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Run xatlas in a child process so that its segfaults and hangs cannot take this one down."""
+def xatlas_work_split(model: Model, extra_levels: int = 0) -> tuple[np.ndarray, float]:
+    """How to cut the unwrap into work xatlas does fast: a piece index per face (F,) int32, and
+    the largest chart area xatlas may grow (0: no limit).
+
+    Pieces are halves of halves along the longest side of their face centres (a k-d split), so
+    they are compact and of equal face counts; small meshes stay whole, as xatlas makes its
+    best atlases when it sees the whole surface.
+    """
+    face_count = len(model.faces)
+    piece = np.zeros(face_count, np.int32)
+    if face_count <= SPLIT_ABOVE_FACES:
+        return piece, 0.0
+    corners = model.positions[model.faces].astype(np.float64)
+    centres = corners.mean(axis=1)
+    areas = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1) / 2
+    levels = int(np.ceil(np.log2(max(face_count / FACES_PER_PIECE, 1.0)))) + extra_levels
+    groups = [np.arange(face_count)]
+    for _ in range(levels):
+        halves = []
+        for group in groups:
+            extent = np.ptp(centres[group], axis=0)
+            order = group[np.argsort(centres[group, int(np.argmax(extent))], kind="stable")]
+            halves += [order[: len(order) // 2], order[len(order) // 2:]]
+        groups = halves
+    for index, group in enumerate(groups):
+        piece[group] = index
+    return piece, float(areas.sum() * FACES_PER_CHART / face_count)
+
+
+def _worker_command(request: Path, answer: Path) -> list[str]:
+    return [sys.executable, "-m", "app.core.unwrap_worker", str(request), str(answer)]
+
+
+def unwrap_with_xatlas(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int]:
+    """Run xatlas in a child process so that its segfaults and hangs cannot take this one down.
+
+    Returns vertex_map, faces, uvs, the gutter between charts in UV units, and the chart count.
+    xatlas can return overlapping charts (it flattens each piece of a perfectly regular icosphere
+    whole, and a quarter sphere folds over itself), so every result is checked like a model's own
+    UVs; a split mesh is then retried once in pieces half as large.
+    """
+    deadline = time.monotonic() + timeout_s
+    for extra_levels in (0, 1):
+        piece, max_chart_area = xatlas_work_split(model, extra_levels)
+        vertex_map, faces, uvs, gutter, charts = _run_xatlas_worker(model, piece, max_chart_area, deadline, timeout_s)
+        overlap = uv_atlas_problem(uvs, faces)
+        if overlap is None:
+            return vertex_map, faces, uvs, gutter, charts
+        if piece.max() == 0:
+            break
+    raise UnwrapFailed(f"gave an invalid atlas ({overlap})")
+
+
+def _run_xatlas_worker(model: Model, piece: np.ndarray, max_chart_area: float, deadline: float, timeout_s: float):
     with tempfile.TemporaryDirectory(prefix="oim-unwrap-") as scratch:
         request, answer = Path(scratch) / "mesh.npz", Path(scratch) / "atlas.npz"
-        np.savez(request, positions=model.positions, normals=model.normals, faces=model.faces,
-                 resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING)
+        np.savez(request, positions=model.positions, normals=model.normals, faces=model.faces, piece=piece,
+                 max_chart_area=max_chart_area, resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING)
         try:
             run = subprocess.run(
-                [sys.executable, "-m", "app.core.unwrap_worker", str(request), str(answer)],
-                capture_output=True, timeout=timeout_s, cwd=Path(__file__).resolve().parents[2],
+                _worker_command(request, answer),
+                capture_output=True, timeout=max(deadline - time.monotonic(), 0.01), cwd=Path(__file__).resolve().parents[2],
             )
         except subprocess.TimeoutExpired:
             raise UnwrapFailed(f"took longer than {timeout_s:g} s", timed_out=True) from None
@@ -113,12 +207,18 @@ def unwrap_with_xatlas(model: Model, timeout_s: float) -> tuple[np.ndarray, np.n
         try:
             with np.load(answer, allow_pickle=False) as result:
                 vertex_map, faces, uvs = result["vertex_map"], result["faces"], result["uvs"]
+                atlas_size, charts, atlases = result["atlas_size"], int(result["chart_count"]), int(result["atlas_count"])
         except (OSError, KeyError, ValueError) as error:
             raise UnwrapFailed(f"gave an unreadable result ({error})") from None
     problem = _atlas_arrays_problem(vertex_map, faces, uvs, len(model.positions))
-    if problem is not None or len(faces) != len(model.faces):
-        raise UnwrapFailed(f"gave an invalid atlas ({problem or 'face count changed'})")
-    return vertex_map, faces, uvs
+    if problem is None and len(faces) != len(model.faces):
+        problem = "face count changed"
+    if problem is None and atlases != 1:
+        problem = f"{atlases} atlases instead of one"
+    if problem is not None:
+        raise UnwrapFailed(f"gave an invalid atlas ({problem})")
+    # The padding is in texels of the atlas xatlas made, which may be larger than XATLAS_RESOLUTION.
+    return vertex_map, faces, uvs, XATLAS_PADDING / float(max(atlas_size)), charts
 
 
 def grid_atlas(faces: np.ndarray, gap: float = GRID_GAP) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -197,11 +297,11 @@ def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def _cache_path(model: Model, cache_dir: Path | None) -> Path:
-    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING)
+    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING, SPLIT_ABOVE_FACES, FACES_PER_PIECE, FACES_PER_CHART)
     return entry_path("atlas", [model.positions, model.normals, model.faces, settings], cache_dir)
 
 
-def _read_cache(path: Path, model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, str, str] | None:
+def _read_cache(path: Path, model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, str, str, float, int] | None:
     """The cached atlas, or None when absent or corrupt (a corrupt entry is deleted and rebuilt)."""
 
     def valid(entry) -> bool:
@@ -211,11 +311,13 @@ def _read_cache(path: Path, model: Model) -> tuple[np.ndarray, np.ndarray, np.nd
     entry = read_entry(path, valid)
     if entry is None:
         return None
-    return entry["vertex_map"], entry["faces"], entry["uvs"], str(entry["source"]), str(entry["note"])
+    return (entry["vertex_map"], entry["faces"], entry["uvs"], str(entry["source"]), str(entry["note"]),
+            float(entry["gutter_uv"]), int(entry["charts"]))
 
 
-def _write_cache(path: Path, vertex_map, faces, uvs, source: str, note: str) -> None:
-    write_entry(path, vertex_map=vertex_map, faces=faces, uvs=uvs, source=np.str_(source), note=np.str_(note))
+def _write_cache(path: Path, vertex_map, faces, uvs, source: str, note: str, gutter_uv: float, charts: int) -> None:
+    write_entry(path, vertex_map=vertex_map, faces=faces, uvs=uvs, source=np.str_(source), note=np.str_(note),
+                gutter_uv=np.float64(gutter_uv), charts=np.int64(charts))
 
 
 def _atlas_arrays_problem(vertex_map, faces, uvs, vertex_count: int) -> str | None:
