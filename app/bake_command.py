@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -10,6 +11,7 @@ import numpy as np
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from app.compose import save_png
+from app.core.atlas import fallback_notice, map_size_for_atlas
 from app.core.passes import MAP_NAMES
 from app.gl.bake import MAP_FORMATS, atlas_preview, bake_oim_maps
 from app.gl.context import create_headless_context
@@ -25,6 +27,10 @@ def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_f
     with Progress(*columns, transient=False) as progress:
         task = progress.add_task("loading and unwrapping", total=4)
         prepared = prepare_model(model, max_faces=max_faces, unwrap_timeout_s=unwrap_timeout_s, simplify=simplify)
+        map_size, size_note = map_size_for_atlas(prepared.atlas, map_size, prepared.model.path)
+        for note in (fallback_notice(prepared.atlas), size_note):
+            if note:
+                print(f"note: {note}", file=sys.stderr)
         progress.update(task, advance=1, description=f"baking {map_size}x{map_size}")
         ctx = create_headless_context()
         try:

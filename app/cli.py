@@ -190,6 +190,8 @@ def _shot(args: argparse.Namespace) -> int:
     )
     with _spinner("oim shot") as status:
         metrics = run_shot(options, status=status)
+    for note in metrics.get("notes", ()):
+        print(f"note: {note}", file=sys.stderr)
     written = [str(p) for p in ([options.out or Path("oim-shot.png")] if options.out or not options.out_dir else [])]
     if options.out_dir:
         written.append(f"{options.out_dir}/")

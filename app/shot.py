@@ -11,9 +11,10 @@ import numpy as np
 
 from app import defaults
 from app.compose import labelled_row, save_png, to_uint8
+from app.core.atlas import fallback_notice, map_size_for_atlas
 from app.core.camera import OrbitCamera
 from app.core.passes import Blend, apply_user_choices, drawn_passes
-from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics
+from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics, vertex_below_oim_floor
 from app.core.precision import PRECISIONS
 from app.gl.bake import bake_oim_maps
 from app.gl.context import create_headless_context, renderer_name
@@ -57,6 +58,10 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     else:
         prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
                                  simplify=options.simplify)
+    # A grid fallback on a dense mesh needs larger maps (or is refused): announced, never silent.
+    map_size, size_note = map_size_for_atlas(prepared.atlas, options.map_size, prepared.model.path)
+    options = replace(options, map_size=map_size)
+    notes = [note for note in (fallback_notice(prepared.atlas), size_note) if note]
     ctx = create_headless_context()
     try:
         status("baking the six maps")
@@ -75,7 +80,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
             if not analysis_wanted(options):
                 out = options.out or Path("oim-shot.png")
                 save_png(out, scenes[ModeName(options.mode)].image_uint8(ModeName(options.mode), frame))
-                return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps)
+                return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps) | {"notes": notes}
             reference, mask = reference_and_mask(scene, reference_scene, frame)
             images = {name: scenes[name].image(name, frame) for name in ModeName}
             errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
@@ -91,6 +96,8 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
         ctx.release()
 
     metrics = _metrics(options, prepared, frame, bake_s, gl_renderer, maps)
+    below_floor = vertex_below_oim_floor(errors[ModeName.VERTEX].rmse_lsb, options.precision)
+    metrics["notes"] = notes + ([below_floor] if below_floor else [])
     metrics["modes"] = {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms, "frame_ms_spread": times[name].spread_ms,
                                      "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName}
     metrics["image"]["covered_pixels"] = int(mask.sum())
@@ -130,6 +137,9 @@ def _prefix(frame: Frame, passes: int) -> Frame:
 
 def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame, options: ShotOptions) -> list[str]:
     lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", f"{frame_ms:.2f} ms/frame"]
+    below_floor = vertex_below_oim_floor(error.rmse_lsb, options.precision) if name is ModeName.VERTEX else None
+    if below_floor:
+        lines += below_floor.split(": ")  # two short lines under the pane
     if name is ModeName.OIM:
         drawn = drawn_passes(frame.plan)
         skipped = f" ({len(frame.plan) - len(drawn)} skipped)" if len(drawn) < len(frame.plan) else ""

@@ -79,6 +79,24 @@ def test_a_bad_file_shows_an_error_and_keeps_the_model(display, tmp_path):
     assert result["red_error_pixels"] > 500  # the red error bar is on screen
 
 
+def test_without_a_dialog_tool_file_open_shows_the_in_app_browser(display, tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))  # recent files and the folder stay in tmp
+    result = drive(display, "browser", tmp_path / "x.png")
+    assert result["is_open"] and result["window_change"] > 0.5  # the browser's window is on screen
+    assert result["listed"] == ["sub", "tetra.obj"]  # folders first, then models; notes.txt left out
+    assert result["model_after"] == "tetra.obj" and result["recent"][0].endswith("tetra.obj")
+    assert result["remembered"] == str((tmp_path / "models").resolve())
+
+
+def test_a_dense_model_whose_unwrap_crashes_is_announced_and_still_right(display, tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    result = drive(display, "fallback", tmp_path / "dense.png")
+    assert result["model_after"] == "dense.ply"
+    assert "crashed (signal 11)" in result["notice_message"] and "map size 4096" in result["notice_message"]
+    assert result["amber_notice_pixels"] > 500
+    assert result["errors"]["oim"][1] <= 1.5  # RMSE in LSB: the grid at 4096 keeps its triangles apart
+
+
 def test_an_idle_viewer_draws_nothing_and_sleeps(display, tmp_path):
     result = drive(display, "idle", 3)
     assert result["frames_drawn"] <= 2 and result["cpu_fraction"] < 0.1

@@ -115,6 +115,47 @@ def main(scenario: str, out: str | None) -> dict:
             top = with_ui[: int(60 * viewer.ui_scale)]
             red = (top[..., 0] > 120) & (top[..., 1] < 60) & (top[..., 2] < 60)
             result["red_error_pixels"] = int(red.sum())
+        elif scenario == "browser":
+            import app.viewer.app as viewer_module
+
+            folder = Path(out).parent / "models"
+            (folder / "sub").mkdir(parents=True)
+            (folder / "notes.txt").write_text("not a model")
+            tetra = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+            (folder / "tetra.obj").write_text(tetra)
+            viewer_module.native_dialog_available = lambda: False  # as on a machine without zenity or kdialog
+            closed = viewer.screenshot_pixels(include_ui=True)
+            viewer.file_browser.enter(folder)
+            viewer.open_file_dialog()
+            settle(viewer)
+            opened = viewer.screenshot_pixels(include_ui=True)
+            folders, files = viewer.file_browser.listing()
+            result["is_open"] = viewer.file_browser.is_open
+            result["listed"] = [f.name for f in folders] + [f.name for f in files]
+            result["window_change"] = float(np.abs(opened.astype(float) - closed).mean())
+            viewer.open_model(viewer.file_browser.choose(files[0]))  # what Open (or a double click) does
+            settle(viewer)
+            result["model_after"] = viewer.prepared.model.name
+            result["recent"] = viewer.recent[:1]
+            result["remembered"] = str(type(viewer.file_browser).remembered(viewer.file_browser.state_file).folder)
+        elif scenario == "fallback":
+            import trimesh
+
+            import app.core.atlas as atlas
+
+            crash = [sys.executable, "-c", "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)"]
+            atlas._worker_command = lambda request, answer: crash
+            dense = Path(out).with_suffix(".ply")
+            dense.write_bytes(trimesh.exchange.ply.export_ply(trimesh.creation.icosphere(subdivisions=5)))
+            viewer.open_model(str(dense))
+            settle(viewer)
+            with_ui = viewer.screenshot_pixels(include_ui=True)
+            result["notice_message"] = viewer.notice_message
+            result["model_after"] = viewer.prepared.model.name
+            result["errors"] = {k: list(v) for k, v in viewer.pane_errors.items()}
+            top = with_ui[: int(90 * viewer.ui_scale)]
+            amber = (top[..., 0] > 120) & (top[..., 1] > 70) & (top[..., 1] < 120) & (top[..., 2] < 40)
+            result["amber_notice_pixels"] = int(amber.sum())
         elif scenario == "screenshot":
             from app.compose import save_png
 

@@ -98,6 +98,11 @@ def grid_gutter_uv(face_count: int) -> float:
     return float(np.sqrt(2) * GRID_GAP / _grid_side(face_count))
 
 
+def fallback_notice(atlas: AtlasInfo) -> str | None:
+    """The one line that announces a fallback atlas and its reason (crash, timeout), or None."""
+    return f"UV atlas: {atlas.note}" if atlas.is_fallback else None
+
+
 def map_size_for_atlas(atlas: AtlasInfo, requested: int, path: str) -> tuple[int, str | None]:
     """The map size to bake at, and a one-line note when it is not the requested one.
 

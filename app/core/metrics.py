@@ -8,6 +8,16 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 LSB = 1.0 / 255.0
+# OIM at 8 bits cannot beat the RMSE of its own roundings: three passes carry error, about
+# sqrt((3 + |N|^2 + |k|^2) / 12) LSB, at most sqrt(5/12) (docs/precision.md).
+OIM_8BIT_RMSE_FLOOR_LSB = math.sqrt(5 / 12)
+
+
+def vertex_below_oim_floor(vertex_rmse_lsb: float, precision: str) -> str | None:
+    """A label for a model so dense that per-vertex lighting already beats what 8-bit OIM can reach."""
+    if precision != "8bit" or vertex_rmse_lsb >= OIM_8BIT_RMSE_FLOOR_LSB:
+        return None
+    return f"per-vertex already below OIM's 8-bit floor ({OIM_8BIT_RMSE_FLOOR_LSB:.2f} LSB RMSE): OIM pays off on coarse geometry"
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,8 @@ from app import defaults
 from app.errors import OimError
 
 DEFAULT_MAX_FACES = defaults.MAX_FACES
+# What File > Open offers (trimesh reads more; any of those still opens by name or by dropping it).
+MODEL_EXTENSIONS = ("obj", "ply", "stl", "off", "glb", "gltf")
 
 # A face is degenerate when its area, on the model scaled to a unit bounding sphere, is below this.
 # Relative to the scale, so a model 1e-5 across keeps its faces.

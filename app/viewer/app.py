@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from app.errors import OimError
+from app.viewer.file_browser import FileBrowser, native_dialog_available
 
 KEY_BINDINGS = [
     ("left drag", "orbit the camera"),
@@ -95,6 +96,7 @@ class Viewer:
         self.baking: Future | None = None
         self.error_message = ""
         self.status_message = ""
+        self.notice_message = ""  # a fallback atlas or a larger map than asked, with the reason (amber bar)
         self.show_help = False
         self.include_ui_in_screenshots = False
         self.pane_errors: dict[str, tuple[float, float]] = {}
@@ -114,6 +116,7 @@ class Viewer:
         self._thumb_time = 0.0
         self._map_images: list = []
         self.recent = self._read_recent()
+        self.file_browser = FileBrowser.remembered()  # File > Open when no native dialog tool is installed
         self.simplify = simplify
         self.reference_scene = None  # the original surface, when the maps are baked high-to-low
         self._connect_events()
@@ -180,8 +183,16 @@ class Viewer:
     def _start_bake(self, prepared) -> None:
         from app.gl.bake import rasterise_surface, read_cached_bake
 
+        from app.core.atlas import fallback_notice, map_size_for_atlas
+
         self._pending_model = prepared
         size, gutter, source = self.state.map_size, prepared.atlas.gutter_uv, prepared.source
+        try:
+            size, size_note = map_size_for_atlas(prepared.atlas, size, prepared.model.path)
+        except OimError as error:
+            self.error_message = str(error)  # the previous model stays loaded
+            return
+        self.notice_message = "; ".join(note for note in (fallback_notice(prepared.atlas), size_note) if note)
         cached = read_cached_bake(prepared.model, size, gutter, source)
         if cached is not None:
             self._use_maps(prepared, cached)
@@ -592,15 +603,24 @@ class Viewer:
             self.open_model(str(paths[0]))
 
     def open_file_dialog(self) -> None:
-        """imgui-bundle's portable file dialog (zenity, kdialog or the platform's own)."""
+        """imgui-bundle's portable file dialog (zenity, kdialog), else the in-app file browser."""
+        from app.core.model import MODEL_EXTENSIONS
+
+        if not native_dialog_available():
+            self.file_browser.open()
+            self.request_redraw()
+            return
         try:
             from imgui_bundle import portable_file_dialogs as pfd
 
-            chosen = pfd.open_file("Open a model", str(Path.cwd()), ["Models", "*.obj *.ply *.stl *.off *.glb *.gltf", "All files", "*"]).result()
-        except Exception as error:
-            self.error_message = f"no file dialog available ({error}); drop a file on the window instead"
+            patterns = " ".join(f"*.{ext}" for ext in MODEL_EXTENSIONS)
+            chosen = pfd.open_file("Open a model", str(self.file_browser.folder), ["Models", patterns, "All files", "*"]).result()
+        except Exception:
+            self.file_browser.open()  # the tool is there but failed: the in-app browser still works
+            self.request_redraw()
             return
         if chosen:
+            self.file_browser.enter(Path(chosen[0]).parent)
             self.open_model(chosen[0])
 
     @property

@@ -7,7 +7,9 @@ import math
 from imgui_bundle import imgui
 from pyglm import glm
 
+from app.core.metrics import vertex_below_oim_floor
 from app.core.passes import Blend, PassOrder
+from app.viewer.file_browser import draw_file_browser
 from app.viewer.state import LIGHT_PRESETS, PANE_LABELS, PANE_MODES
 
 ADD_COLOUR = (0.35, 0.85, 0.45, 1.0)
@@ -26,6 +28,7 @@ def draw(viewer, frame) -> None:
     _map_window(viewer)
     if viewer.show_help:
         _help(viewer)
+    draw_file_browser(viewer)
     _messages(viewer)
 
 
@@ -98,6 +101,8 @@ def _pane_labels(viewer, frame) -> None:
             elif key in viewer.pane_errors:
                 worst, rmse = viewer.pane_errors[key]
                 lines.append(f"{key}: max {worst:.2f}  RMSE {rmse:.2f} LSB")
+                below_floor = vertex_below_oim_floor(rmse, state.precision) if key == "vertex" else None
+                lines += below_floor.split(": ") if below_floor else []
         if "heatmap" in modes:
             lines.append(f"black 0, white >= {state.heat_full_scale_lsb:g} LSB")
         if "oim" in modes or (index == 0 and state.wipe):
@@ -386,14 +391,18 @@ def _help(viewer) -> None:
 
 
 def _messages(viewer) -> None:
-    """An error (a bad file: the previous model stays loaded) in a red bar under the menu."""
-    if not viewer.error_message:
-        return
-    draw_list = imgui.get_foreground_draw_list()
+    """An error (a bad file: the previous model stays loaded) in a red bar under the menu, and a
+    notice (a fallback atlas and why, a larger map than asked) in an amber bar below it."""
     y = 26 * viewer.ui_scale
-    text = f"error: {viewer.error_message}   (click to dismiss)"
-    size = imgui.calc_text_size(text)
-    draw_list.add_rect_filled((4, y - 4), (12 + size[0], y + size[1] + 4), imgui.IM_COL32(140, 24, 24, 235))
-    draw_list.add_text((8, y), imgui.IM_COL32(255, 255, 255, 255), text)
-    if imgui.is_mouse_clicked(0) and imgui.get_mouse_pos()[1] < y + size[1] + 4 and imgui.get_mouse_pos()[1] > y - 4:
-        viewer.error_message = ""
+    for attribute, prefix, colour in (("error_message", "error", (140, 24, 24)), ("notice_message", "note", (150, 100, 10))):
+        message = getattr(viewer, attribute, "")
+        if not message:
+            continue
+        draw_list = imgui.get_foreground_draw_list()
+        text = f"{prefix}: {message}   (click to dismiss)"
+        size = imgui.calc_text_size(text)
+        draw_list.add_rect_filled((4, y - 4), (12 + size[0], y + size[1] + 4), imgui.IM_COL32(*colour, 235))
+        draw_list.add_text((8, y), imgui.IM_COL32(255, 255, 255, 255), text)
+        if imgui.is_mouse_clicked(0) and y - 4 < imgui.get_mouse_pos()[1] < y + size[1] + 4:
+            setattr(viewer, attribute, "")
+        y += size[1] + 10
