@@ -130,11 +130,31 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+COMMANDS = ("view", "shot", "bake", "bench", "stress")
+GLOBAL_FLAGS = ("--debug",)
+
+
+def with_view_command(argv: list[str]) -> list[str]:
+    """`oim MODEL [options]` means `oim view MODEL [options]`, as `f3d MODEL` and `meshlab MODEL` do.
+
+    The first word that is not an option decides: a command name is a command (so a file named
+    `shot` opens with `oim view shot` or `oim ./shot`); any other word (a model, or an option's
+    value as in `oim --map-size 512`) puts `view` in after the global flags. With no word at all
+    (`oim`, `oim --debug`) main opens the viewer on the bundled bunny.
+    """
+    words = [arg for arg in argv if not arg.startswith("-")]
+    if not words or words[0] in COMMANDS or any(arg in ("-h", "--help") for arg in argv[: argv.index(words[0])]):
+        return argv
+    first = next(index for index, arg in enumerate(argv) if arg not in GLOBAL_FLAGS)
+    return [*argv[:first], "view", *argv[first:]]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    argv = with_view_command(list(sys.argv[1:] if argv is None else argv))
     args = parser.parse_args(argv)
     if args.command is None:  # plain `oim` (with global options only) opens the viewer
-        args = parser.parse_args([*(sys.argv[1:] if argv is None else argv), "view"])
+        args = parser.parse_args([*argv, "view"])
     try:
         commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress}
         return commands[args.command](args)
@@ -151,6 +171,8 @@ def main(argv: list[str] | None = None) -> int:
 def _view(args: argparse.Namespace) -> int:
     from app.viewer.app import check_display, run_viewer
 
+    if args.model and not Path(args.model).exists():  # `oim shto` is a typo, not a model to wait for
+        raise OimError(f"{args.model}: no such file (and not a command: {', '.join(COMMANDS)})")
     check_display()  # before importing the window stack: say so in one line
     result = run_viewer(args.model, map_size=args.map_size, benchmark_frames=args.benchmark, size=args.size,
                         simplify=args.simplify, scene=args.scene)

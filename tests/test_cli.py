@@ -118,3 +118,25 @@ def test_no_gl_context_is_one_actionable_line(monkeypatch):
     message = str(caught.value)
     assert "\n" not in message and "eglInitialize failed" in message
     assert "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri" in message and "__EGL_VENDOR_LIBRARY_FILENAMES" in message
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["box.obj"], ["view", "box.obj"]),
+    (["--debug", "box.obj", "--map-size", "512"], ["--debug", "view", "box.obj", "--map-size", "512"]),
+    (["--size", "800x600", "box.obj"], ["view", "--size", "800x600", "box.obj"]),
+    (["shot", "box.obj"], ["shot", "box.obj"]),  # a command name stays a command, even if such a file exists
+    ([], []), (["--debug"], ["--debug"]), (["-h"], ["-h"]),  # plain oim: main opens the bunny
+])
+def test_a_first_word_that_is_not_a_command_is_a_model_for_the_viewer(argv, expected):
+    from app.cli import with_view_command
+
+    assert with_view_command(argv) == expected
+
+
+def test_oim_model_reaches_the_viewer_and_a_typo_is_named(tmp_path):
+    env_without_display = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    run = subprocess.run([sys.executable, "-m", "app", str(ROOT / "assets" / "bunny.ply")], capture_output=True, text=True,
+                         env={**env_without_display, "PYTHONPATH": str(ROOT)}, timeout=60)
+    assert run.returncode == 2 and "no display" in run.stderr and "invalid choice" not in run.stderr
+    typo = oim("shto", cwd=tmp_path)
+    assert typo.returncode == 2 and "shto: no such file (and not a command: view, shot" in typo.stderr
