@@ -97,7 +97,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
 
     metrics = _metrics(options, prepared, frame, bake_s, gl_renderer, maps)
     below_floor = vertex_below_oim_floor(errors[ModeName.VERTEX].rmse_lsb, options.precision)
-    metrics["notes"] = notes + ([below_floor] if below_floor else [])
+    metrics["notes"] = notes + ([f"per-vertex {below_floor[0]}: {below_floor[1]}"] if below_floor else [])
     metrics["modes"] = {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms, "frame_ms_spread": times[name].spread_ms,
                                      "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName}
     metrics["image"]["covered_pixels"] = int(mask.sum())
@@ -139,7 +139,7 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame,
     lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", f"{frame_ms:.2f} ms/frame"]
     below_floor = vertex_below_oim_floor(error.rmse_lsb, options.precision) if name is ModeName.VERTEX else None
     if below_floor:
-        lines += below_floor.split(": ")  # two short lines under the pane
+        lines += below_floor
     if name is ModeName.OIM:
         drawn = drawn_passes(frame.plan)
         skipped = f" ({len(frame.plan) - len(drawn)} skipped)" if len(drawn) < len(frame.plan) else ""

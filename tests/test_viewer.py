@@ -90,11 +90,12 @@ def test_without_a_dialog_tool_file_open_shows_the_in_app_browser(display, tmp_p
 
 def test_a_dense_model_whose_unwrap_crashes_is_announced_and_still_right(display, tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    monkeypatch.setenv("OIM_CACHE_DIR", str(tmp_path / "cache"))  # the crash's grid atlas is cached: keep it here
     result = drive(display, "fallback", tmp_path / "dense.png")
     assert result["model_after"] == "dense.ply"
-    assert "crashed (signal 11)" in result["notice_message"] and "map size 4096" in result["notice_message"]
+    assert "crashed (signal 11)" in result["notice_message"] and "map size 2048" in result["notice_message"]
     assert result["amber_notice_pixels"] > 500
-    assert result["errors"]["oim"][1] <= 1.5  # RMSE in LSB: the grid at 4096 keeps its triangles apart
+    assert result["errors"]["oim"][1] <= 1.5  # RMSE in LSB: the grid at 2048 keeps its triangles apart
 
 
 def test_an_idle_viewer_draws_nothing_and_sleeps(display, tmp_path):

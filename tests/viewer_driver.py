@@ -146,7 +146,7 @@ def main(scenario: str, out: str | None) -> dict:
             crash = [sys.executable, "-c", "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)"]
             atlas._worker_command = lambda request, answer: crash
             dense = Path(out).with_suffix(".ply")
-            dense.write_bytes(trimesh.exchange.ply.export_ply(trimesh.creation.icosphere(subdivisions=5)))
+            dense.write_bytes(trimesh.exchange.ply.export_ply(trimesh.creation.icosphere(subdivisions=4)))
             viewer.open_model(str(dense))
             settle(viewer)
             with_ui = viewer.screenshot_pixels(include_ui=True)

@@ -183,8 +183,17 @@ def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, 
     file_type = path.suffix.lower().lstrip(".")
     if file_type not in trimesh.available_formats():
         raise OimError(f"{path}: unknown model format '.{file_type}' (trimesh reads {', '.join(sorted(trimesh.available_formats()))})")
+    source, load_options = path, {}
+    if file_type in ("glb", "gltf") and _mentions_draco(path):
+        from app.core.draco import decoder_available, decompress_draco_gltf
+
+        if decoder_available():  # without DracoPy, trimesh reads zeros and the error below says why
+            import io
+
+            source = io.BytesIO(decompress_draco_gltf(path))
+            load_options = {"file_type": "glb", "resolver": trimesh.resolvers.FilePathResolver(path)}
     try:
-        scene = trimesh.load(path, process=False, force="scene")
+        scene = trimesh.load(source, process=False, force="scene", **load_options)
     except ModuleNotFoundError as error:
         # trimesh falls back to charset detection for text that is not UTF-8: garbage, not a missing feature.
         if error.name == "charset_normalizer":
@@ -264,7 +273,7 @@ def _zero_geometry_hint(path: str | Path) -> str:
     if _mentions_draco(path):
         return (
             "the geometry decoded as all zeros because it is Draco-compressed (KHR_draco_mesh_compression) "
-            "and no Draco decoder is installed; decompress it first (for example `gltf-transform copy` or Blender)"
+            "and no Draco decoder is installed (pip install DracoPy); decompress it first (for example `gltf-transform copy` or Blender)"
         )
     return "the geometry decoded as all zeros"
 

@@ -102,7 +102,7 @@ def _pane_labels(viewer, frame) -> None:
                 worst, rmse = viewer.pane_errors[key]
                 lines.append(f"{key}: max {worst:.2f}  RMSE {rmse:.2f} LSB")
                 below_floor = vertex_below_oim_floor(rmse, state.precision) if key == "vertex" else None
-                lines += below_floor.split(": ") if below_floor else []
+                lines += below_floor or []
         if "heatmap" in modes:
             lines.append(f"black 0, white >= {state.heat_full_scale_lsb:g} LSB")
         if "oim" in modes or (index == 0 and state.wipe):
