@@ -97,7 +97,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
 
     metrics = _metrics(options, prepared, frame, bake_s, gl_renderer, maps)
     below_floor = vertex_below_oim_floor(errors[ModeName.VERTEX].rmse_lsb, options.precision)
-    metrics["notes"] = notes + ([f"per-vertex {below_floor[0]}: {below_floor[1]}"] if below_floor else [])
+    metrics["notes"] = notes + (["per-vertex " + " ".join(below_floor)] if below_floor else [])
     metrics["modes"] = {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms, "frame_ms_spread": times[name].spread_ms,
                                      "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName}
     metrics["image"]["covered_pixels"] = int(mask.sum())

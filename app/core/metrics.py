@@ -13,12 +13,12 @@ LSB = 1.0 / 255.0
 OIM_8BIT_RMSE_FLOOR_LSB = math.sqrt(5 / 12)
 
 
-def vertex_below_oim_floor(vertex_rmse_lsb: float, precision: str) -> tuple[str, str] | None:
-    """Two short label lines for a model so dense that per-vertex lighting already beats what 8-bit
-    OIM can reach (under the per-vertex pane), or None."""
+def vertex_below_oim_floor(vertex_rmse_lsb: float, precision: str) -> tuple[str, ...] | None:
+    """Short label lines (they fit a 300-pixel pane) for a model so dense that per-vertex lighting
+    already beats what 8-bit OIM can reach, or None."""
     if precision != "8bit" or vertex_rmse_lsb >= OIM_8BIT_RMSE_FLOOR_LSB:
         return None
-    return f"already below OIM's 8-bit floor ({OIM_8BIT_RMSE_FLOOR_LSB:.2f} LSB)", "OIM pays off on coarse geometry"
+    return "already below OIM's 8-bit floor", f"of {OIM_8BIT_RMSE_FLOOR_LSB:.2f} LSB RMSE: OIM pays off", "on coarse geometry"
 
 
 @dataclass(frozen=True)

@@ -192,7 +192,7 @@ class Viewer:
         except OimError as error:
             self.error_message = str(error)  # the previous model stays loaded
             return
-        self.notice_message = "; ".join(note for note in (fallback_notice(prepared.atlas), size_note) if note)
+        self.notice_message = "\n".join(note for note in (fallback_notice(prepared.atlas), size_note) if note)
         cached = read_cached_bake(prepared.model, size, gutter, source)
         if cached is not None:
             self._use_maps(prepared, cached)
