@@ -69,7 +69,9 @@ def _add_model_options(parser: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="oim", description="Orthogonal Illumination Maps: bake, render and compare multipass lighting.")
+    parser = argparse.ArgumentParser(prog="oim", description="Orthogonal Illumination Maps: bake, render and compare multipass lighting.",
+                                     epilog="`oim MODEL [options]` is `oim view MODEL [options]`; plain `oim` opens the viewer on the "
+                                            "bundled bunny. A file named like a command opens with `oim view NAME` or `oim ./NAME`.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
 

@@ -84,5 +84,6 @@ def test_a_sphere_too_dense_for_any_grid_is_refused_with_the_fixes(tmp_path, xat
     with pytest.raises(OimError) as refused:
         run_shot(shot_options(path, 1024))
     message = str(refused.value)
-    assert str(path) in message and "--simplify" in message and "--unwrap-timeout" in message and "\n" not in message
+    assert str(path) in message and "--map-size" in message and "--simplify" in message and "--unwrap-timeout" in message
+    assert "\n" not in message
     assert not (tmp_path / "shot").exists()  # no image at all rather than a broken one

@@ -124,7 +124,7 @@ def map_size_for_atlas(atlas: AtlasInfo, requested: int, path: str) -> tuple[int
     needed = MIN_GUTTER_TEXELS / atlas.gutter_uv
     faces_that_fit = 2 * int(np.sqrt(2) * GRID_GAP * MAX_AUTO_MAP_SIZE / MIN_GUTTER_TEXELS) ** 2
     raise OimError(f"{path}: the grid atlas ({atlas.note.split('; ')[0]}) would need maps of {needed:,.0f} texels a side "
-                   f"to keep its triangles apart, more than {MAX_AUTO_MAP_SIZE}; use --simplify {faces_that_fit} "
+                   f"to keep its triangles apart, more than --map-size allows ({MAX_AUTO_MAP_SIZE}); use --simplify {faces_that_fit} "
                    f"(or fewer faces), or give xatlas longer with --unwrap-timeout")
 
 
