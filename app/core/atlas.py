@@ -25,13 +25,17 @@ ATLAS_FORMAT = 2  # bump when the cached arrays or their meaning change
 XATLAS_RESOLUTION = 1024  # xatlas packs charts for this many texels...
 XATLAS_PADDING = 8  # ...with this many texels between charts (mip level 2 stays inside its chart)
 # xatlas grows each chart face by face and re-checks the whole chart's parametrization as it grows,
-# so its time goes up with the square of the chart size (a 100k-face sphere: 8 charts, 22 s). Above
-# SPLIT_ABOVE_FACES the mesh is cut into pieces of about FACES_PER_PIECE faces, each its own xatlas
-# mesh (segmented in parallel by xatlas's scheduler), and charts are capped at about
-# FACES_PER_CHART faces' worth of area (docs/BENCHMARKS.md, issue 10).
+# so its time goes up with the square of the chart size (a 100k-face sphere: 8 charts, 23 s of CPU).
+# Above SPLIT_ABOVE_FACES the mesh is cut into pieces of about FACES_PER_PIECE faces, each its own
+# xatlas mesh (segmented in parallel by xatlas's scheduler), and charts are capped at about
+# FACES_PER_CHART faces' worth of area; on a rough surface (face normals ROUGH_DEVIATION or more from
+# their vertex normals, on average, 1 - cos) charts meander and cost more, so they are capped
+# smaller (docs/BENCHMARKS.md, issue 10).
 SPLIT_ABOVE_FACES = 30_000
-FACES_PER_PIECE = 12_000
+FACES_PER_PIECE = 6_000
 FACES_PER_CHART = 2_000
+FACES_PER_CHART_ROUGH = 500
+ROUGH_DEVIATION = 1e-3  # smooth spheres and tori: 2e-5 to 2e-4; a bumpy sphere 2e-2, the bunny 3e-2
 MIN_GUTTER_TEXELS = 3.0  # the bake grows each triangle by 1.5 texels: two neighbours' rings must not meet
 MAX_AUTO_MAP_SIZE = 4096
 GRID_GAP = 0.08  # grid_atlas: gap around each triangle, as a fraction of its cell
@@ -155,6 +159,10 @@ def xatlas_work_split(model: Model, extra_levels: int = 0) -> tuple[np.ndarray, 
     corners = model.positions[model.faces].astype(np.float64)
     centres = corners.mean(axis=1)
     areas = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1) / 2
+    face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    face_normals /= np.maximum(np.linalg.norm(face_normals, axis=1, keepdims=True), 1e-300)
+    deviation = float(np.mean(1 - np.einsum("fk,fck->fc", face_normals, model.normals[model.faces].astype(np.float64))))
+    faces_per_chart = FACES_PER_CHART_ROUGH if deviation >= ROUGH_DEVIATION else FACES_PER_CHART
     levels = int(np.ceil(np.log2(max(face_count / FACES_PER_PIECE, 1.0)))) + extra_levels
     groups = [np.arange(face_count)]
     for _ in range(levels):
@@ -166,7 +174,7 @@ def xatlas_work_split(model: Model, extra_levels: int = 0) -> tuple[np.ndarray, 
         groups = halves
     for index, group in enumerate(groups):
         piece[group] = index
-    return piece, float(areas.sum() * FACES_PER_CHART / face_count)
+    return piece, float(areas.sum() * faces_per_chart / face_count)
 
 
 def _worker_command(request: Path, answer: Path) -> list[str]:
@@ -302,7 +310,8 @@ def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def _cache_path(model: Model, cache_dir: Path | None) -> Path:
-    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING, SPLIT_ABOVE_FACES, FACES_PER_PIECE, FACES_PER_CHART)
+    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING, SPLIT_ABOVE_FACES, FACES_PER_PIECE, FACES_PER_CHART,
+                FACES_PER_CHART_ROUGH, ROUGH_DEVIATION)
     return entry_path("atlas", [model.positions, model.normals, model.faces, settings], cache_dir)
 
 

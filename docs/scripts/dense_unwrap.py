@@ -1,6 +1,6 @@
 """Unwrap time and atlas quality on dense spheres, xatlas whole (before) against xatlas in pieces (after).
 
-    python docs/scripts/dense_unwrap.py [RUNS]
+    python docs/scripts/dense_unwrap.py [RUNS] [--after-only]
 
 Spheres: a 20,480-face and a 327,680-face icosphere, a 98,592-face latitude-longitude sphere
 (trimesh.creation), and the 100,000-face bumpy sphere of high_to_low_speed.py. Per sphere, RUNS
@@ -108,7 +108,7 @@ def oim_error(ctx, model, result) -> str:
             f" (per-vertex RMSE {vertex.rmse_lsb:.2f})")
 
 
-def main(runs: int) -> None:
+def main(runs: int, hows: tuple[str, ...]) -> None:
     from app.gl.context import create_headless_context
 
     ctx = create_headless_context()
@@ -116,21 +116,23 @@ def main(runs: int) -> None:
         times = {"before": [], "after": []}
         last = {}
         for _ in range(runs):
-            for how in ("before", "after"):
+            for how in hows:
                 result, wall, cpu = unwrap(model, how)
                 times[how].append((wall, cpu))
                 last[how] = result
         print(f"{name} ({len(model.faces):,} faces)", flush=True)
-        for how in ("before", "after"):
+        for how in hows:
             walls, cpus = zip(*times[how])
             failed = f"  [{last[how]}]" if isinstance(last[how], Exception) else ""
             print(f"  {how:>6}: wall median {statistics.median(walls):6.2f} s ({', '.join(f'{w:.2f}' for w in walls)}), "
                   f"CPU median {statistics.median(cpus):6.2f} s{failed}", flush=True)
             print(f"          {oim_error(ctx, model, last[how])}", flush=True)
-        ratio = statistics.median(w for w, _ in times["before"]) / statistics.median(w for w, _ in times["after"])
-        print(f"  wall ratio before/after {ratio:.1f}", flush=True)
+        if len(hows) == 2:
+            ratio = statistics.median(w for w, _ in times["before"]) / statistics.median(w for w, _ in times["after"])
+            print(f"  wall ratio before/after {ratio:.1f}", flush=True)
     ctx.release()
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 3)
+    numbers = [arg for arg in sys.argv[1:] if arg.isdigit()]
+    main(int(numbers[0]) if numbers else 3, ("after",) if "--after-only" in sys.argv else ("before", "after"))
