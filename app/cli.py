@@ -107,7 +107,9 @@ def _add_model_options(parser: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="oim", description="Orthogonal Illumination Maps: bake, render and compare multipass lighting.")
+    parser = argparse.ArgumentParser(prog="oim", description="Orthogonal Illumination Maps: bake, render and compare multipass lighting.",
+                                     epilog="`oim MODEL [options]` is `oim view MODEL [options]`; plain `oim` opens the viewer on the "
+                                            "bundled bunny. A file named like a command opens with `oim view NAME` or `oim ./NAME`.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
 
@@ -187,11 +189,31 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+COMMANDS = ("view", "shot", "bake", "bench", "stress", "tour")
+GLOBAL_FLAGS = ("--debug",)
+
+
+def with_view_command(argv: list[str]) -> list[str]:
+    """`oim MODEL [options]` means `oim view MODEL [options]`, as `f3d MODEL` and `meshlab MODEL` do.
+
+    The first word that is not an option decides: a command name is a command (so a file named
+    `shot` opens with `oim view shot` or `oim ./shot`); any other word (a model, or an option's
+    value as in `oim --map-size 512`) puts `view` in after the global flags. With no word at all
+    (`oim`, `oim --debug`) main opens the viewer on the bundled bunny.
+    """
+    words = [arg for arg in argv if not arg.startswith("-")]
+    if not words or words[0] in COMMANDS or any(arg in ("-h", "--help") for arg in argv[: argv.index(words[0])]):
+        return argv
+    first = next(index for index, arg in enumerate(argv) if arg not in GLOBAL_FLAGS)
+    return [*argv[:first], "view", *argv[first:]]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    argv = with_view_command(list(sys.argv[1:] if argv is None else argv))
     args = parser.parse_args(argv)
     if args.command is None:  # plain `oim` (with global options only) opens the viewer
-        args = parser.parse_args([*(sys.argv[1:] if argv is None else argv), "view"])
+        args = parser.parse_args([*argv, "view"])
     try:
         commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress, "tour": _tour}
         return commands[args.command](args)
@@ -208,6 +230,8 @@ def main(argv: list[str] | None = None) -> int:
 def _view(args: argparse.Namespace) -> int:
     from app.viewer.app import check_display, run_viewer
 
+    if args.model and not Path(args.model).exists():  # `oim shto` is a typo, not a model to wait for
+        raise OimError(f"{args.model}: no such file (and not a command: {', '.join(COMMANDS)})")
     tour = None
     if args.tour is not None:  # checked before a window opens: a bad tour file is one line and exit 2
         from app.core.tour import load_tour
@@ -254,6 +278,8 @@ def _shot(args: argparse.Namespace) -> int:
     )
     with _spinner("oim shot") as status:
         metrics = run_shot(options, status=status)
+    for note in metrics.get("notes", ()):
+        print(f"note: {note}", file=sys.stderr)
     if "probe" in metrics:
         from app.core.probe import probe_lines
 

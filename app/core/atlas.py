@@ -19,10 +19,25 @@ import numpy as np
 from app import defaults
 from app.core.cache import entry_path, read_entry, write_entry
 from app.core.model import Model
+from app.errors import OimError
 
-ATLAS_FORMAT = 3  # bump when the cached arrays or their meaning change
+ATLAS_FORMAT = 4  # bump when the cached arrays or their meaning change
 XATLAS_RESOLUTION = 1024  # xatlas packs charts for this many texels...
 XATLAS_PADDING = 8  # ...with this many texels between charts (mip level 2 stays inside its chart)
+# xatlas grows each chart face by face and re-checks the whole chart's parametrization as it grows,
+# so its time goes up with the square of the chart size (a 100k-face sphere: 8 charts, 23 s of CPU).
+# Above SPLIT_ABOVE_FACES the mesh is cut into pieces of about FACES_PER_PIECE faces, each its own
+# xatlas mesh (segmented in parallel by xatlas's scheduler), and charts are capped at about
+# FACES_PER_CHART faces' worth of area; on a rough surface (face normals ROUGH_DEVIATION or more from
+# their vertex normals, on average, 1 - cos) charts meander and cost more, so they are capped
+# smaller (docs/BENCHMARKS.md, issue 10).
+SPLIT_ABOVE_FACES = 30_000
+FACES_PER_PIECE = 6_000
+FACES_PER_CHART = 2_000
+FACES_PER_CHART_ROUGH = 500
+ROUGH_DEVIATION = 1e-3  # smooth spheres and tori: 2e-5 to 2e-4; a bumpy sphere 2e-2, the bunny 3e-2
+MIN_GUTTER_TEXELS = 3.0  # the bake grows each triangle by 1.5 texels: two neighbours' rings must not meet
+MAX_AUTO_MAP_SIZE = 4096
 GRID_GAP = 0.08  # grid_atlas: gap around each triangle, as a fraction of its cell
 OWN_UV_GUTTER = 4 / 1024  # assumed for a model's own atlas: what bakers' presets leave at 1024
 DEFAULT_UNWRAP_TIMEOUT_S = defaults.UNWRAP_TIMEOUT_S
@@ -52,6 +67,12 @@ class AtlasInfo:
     cached: bool
     gutter_uv: float  # the narrowest gap between charts, in UV units: bounds the usable mip levels
     final: bool = True  # False for a fallback after a timeout: a longer timeout may do better
+    charts: int = 0  # xatlas's chart count (0 when not known)
+
+    @property
+    def is_fallback(self) -> bool:
+        """The grid atlas: announced on the terminal and in the viewer, with `note` saying why."""
+        return self.source == "grid"
 
 
 def prepare_atlas(
@@ -75,37 +96,66 @@ def prepare_atlas(
     cache_file = _cache_path(model, cache_dir, seam_weight)
     cached = _read_cache(cache_file, model)
     if cached is not None:
-        vertex_map, faces, uvs, source, note = cached
+        vertex_map, faces, uvs, source, note, gutter, charts = cached
         seconds = time.perf_counter() - start
         # The entry may come from another file with the same mesh: why its UVs went is this model's story.
-        info = AtlasInfo(source, why_not_own + note, seconds, True, _gutter(source, len(faces)))
-        return model.with_vertices(vertex_map, faces, uvs), info
+        return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, why_not_own + note, seconds, True, gutter, charts=charts)
 
+    charts = 0
     try:
         if cut_hard_edges:
-            vertex_map, faces, uvs, isolated = _unwrap_cut_at_hard_edges(model, timeout_s)
+            vertex_map, faces, uvs, gutter, charts, isolated = _unwrap_cut_at_hard_edges(model, timeout_s)
             cut = ", charts cut at hard edges" + (f" ({isolated:,} faces that xatlas still joined across one made charts "
                                                    "of their own)" if isolated else "")
         else:
-            vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT)
+            vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(model, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT)
             cut = ""
         source, note, cacheable = "xatlas", "unwrapped with xatlas" + cut, True
     except UnwrapFailed as failure:
         vertex_map, faces, uvs = grid_atlas(model.faces)
-        source, note = "grid", f"xatlas {failure}; fell back to one grid cell per pair of triangles"
+        gutter = grid_gutter_uv(len(faces))
+        source, note = "grid", f"xatlas {failure}; fell back to a grid atlas (one cell per pair of triangles)"
         cacheable = not failure.timed_out  # a longer --unwrap-timeout next time may succeed
     if cacheable:
-        _write_cache(cache_file, vertex_map, faces, uvs, source, note)
+        _write_cache(cache_file, vertex_map, faces, uvs, source, note, gutter, charts)
     seconds = time.perf_counter() - start
-    info = AtlasInfo(source, why_not_own + note, seconds, False, _gutter(source, len(faces)), final=cacheable)
+    info = AtlasInfo(source, why_not_own + note, seconds, False, gutter, final=cacheable, charts=charts)
     return model.with_vertices(vertex_map, faces, uvs), info
 
 
-def _gutter(source: str, face_count: int) -> float:
-    if source == "xatlas":
-        return XATLAS_PADDING / XATLAS_RESOLUTION
-    # Grid: the two triangles of a cell face each other across sqrt(2) * gap.
-    return np.sqrt(2) * GRID_GAP / _grid_side(face_count)
+def grid_gutter_uv(face_count: int) -> float:
+    """The grid's narrowest gap: the two triangles of a cell face each other across sqrt(2) * gap."""
+    return float(np.sqrt(2) * GRID_GAP / _grid_side(face_count))
+
+
+def fallback_notice(atlas: AtlasInfo) -> str | None:
+    """The one line that announces a fallback atlas and its reason (crash, timeout), or None."""
+    return f"UV atlas: {atlas.note}" if atlas.is_fallback else None
+
+
+def map_size_for_atlas(atlas: AtlasInfo, requested: int, path: str) -> tuple[int, str | None]:
+    """The map size to bake at, and a one-line note when it is not the requested one.
+
+    The grid atlas gives every triangle the same share of the map whatever its size, so on a dense
+    mesh its gaps shrink below what the bake's 1.5-texel growth and bilinear filtering need, and
+    neighbouring triangles bleed into each other (speckles, black streaks). Then the smallest larger
+    map whose gaps are MIN_GUTTER_TEXELS wide is used, up to MAX_AUTO_MAP_SIZE; beyond that the
+    model is refused (OimError) with the ways out. xatlas and a model's own UVs are taken as they
+    are: their gutters are chart borders, and a small map on them is a choice the sweeps measure.
+    """
+    if not atlas.is_fallback or atlas.gutter_uv * requested >= MIN_GUTTER_TEXELS:
+        return requested, None
+    size = requested
+    while size < MAX_AUTO_MAP_SIZE and atlas.gutter_uv * size < MIN_GUTTER_TEXELS:
+        size *= 2
+    if atlas.gutter_uv * size >= MIN_GUTTER_TEXELS:
+        return size, (f"map size {size} instead of {requested}: the grid atlas's gaps are "
+                      f"{atlas.gutter_uv * requested:.1f} texels at {requested}, the bake needs {MIN_GUTTER_TEXELS:g}")
+    needed = MIN_GUTTER_TEXELS / atlas.gutter_uv
+    faces_that_fit = 2 * int(np.sqrt(2) * GRID_GAP * MAX_AUTO_MAP_SIZE / MIN_GUTTER_TEXELS) ** 2
+    raise OimError(f"{path}: the grid atlas ({atlas.note.split('; ')[0]}) would need maps of {needed:,.0f} texels a side "
+                   f"to keep its triangles apart, more than --map-size allows ({MAX_AUTO_MAP_SIZE}); use --simplify {faces_that_fit} "
+                   f"(or fewer faces), or give xatlas longer with --unwrap-timeout")
 
 
 def _grid_side(face_count: int) -> int:
@@ -120,17 +170,76 @@ class UnwrapFailed(Exception):
         self.timed_out = timed_out
 
 
+def xatlas_work_split(model: Model, extra_levels: int = 0) -> tuple[np.ndarray, float]:
+    """How to cut the unwrap into work xatlas does fast: a piece index per face (F,) int32, and
+    the largest chart area xatlas may grow (0: no limit).
+
+    Pieces are halves of halves along the longest side of their face centres (a k-d split), so
+    they are compact and of equal face counts; small meshes stay whole, as xatlas makes its
+    best atlases when it sees the whole surface.
+    """
+    face_count = len(model.faces)
+    piece = np.zeros(face_count, np.int32)
+    if face_count <= SPLIT_ABOVE_FACES:
+        return piece, 0.0
+    corners = model.positions[model.faces].astype(np.float64)
+    centres = corners.mean(axis=1)
+    areas = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1) / 2
+    face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    face_normals /= np.maximum(np.linalg.norm(face_normals, axis=1, keepdims=True), 1e-300)
+    deviation = float(np.mean(1 - np.einsum("fk,fck->fc", face_normals, model.normals[model.faces].astype(np.float64))))
+    faces_per_chart = FACES_PER_CHART_ROUGH if deviation >= ROUGH_DEVIATION else FACES_PER_CHART
+    levels = int(np.ceil(np.log2(max(face_count / FACES_PER_PIECE, 1.0)))) + extra_levels
+    groups = [np.arange(face_count)]
+    for _ in range(levels):
+        halves = []
+        for group in groups:
+            extent = np.ptp(centres[group], axis=0)
+            order = group[np.argsort(centres[group, int(np.argmax(extent))], kind="stable")]
+            halves += [order[: len(order) // 2], order[len(order) // 2:]]
+        groups = halves
+    for index, group in enumerate(groups):
+        piece[group] = index
+    return piece, float(areas.sum() * faces_per_chart / face_count)
+
+
+def _worker_command(request: Path, answer: Path) -> list[str]:
+    return [sys.executable, "-m", "app.core.unwrap_worker", str(request), str(answer)]
+
+
 def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT,
-                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Run xatlas in a child process so that its segfaults and hangs cannot take this one down."""
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int]:
+    """Run xatlas in a child process so that its segfaults and hangs cannot take this one down.
+
+    Returns vertex_map, faces, uvs, the gutter between charts in UV units, and the chart count.
+    xatlas can return overlapping charts (it flattens each piece of a perfectly regular icosphere
+    whole, and a quarter sphere folds over itself), so every result is checked like a model's own
+    UVs; a split mesh is then retried once in pieces half as large.
+    """
+    deadline = time.monotonic() + timeout_s
+    for extra_levels in (0, 1):
+        piece, max_chart_area = xatlas_work_split(model, extra_levels)
+        vertex_map, faces, uvs, gutter, charts = _run_xatlas_worker(model, piece, max_chart_area, deadline, timeout_s,
+                                                                    normal_seam_weight)
+        overlap = uv_atlas_problem(uvs, faces)
+        if overlap is None:
+            return vertex_map, faces, uvs, gutter, charts
+        if piece.max() == 0:
+            break
+    raise UnwrapFailed(f"gave an invalid atlas ({overlap})")
+
+
+def _run_xatlas_worker(model: Model, piece: np.ndarray, max_chart_area: float, deadline: float, timeout_s: float,
+                       normal_seam_weight: float):
     with tempfile.TemporaryDirectory(prefix="oim-unwrap-") as scratch:
         request, answer = Path(scratch) / "mesh.npz", Path(scratch) / "atlas.npz"
-        np.savez(request, positions=model.positions, normals=model.normals, faces=model.faces,
-                 resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING, normal_seam_weight=normal_seam_weight)
+        np.savez(request, positions=model.positions, normals=model.normals, faces=model.faces, piece=piece,
+                 max_chart_area=max_chart_area, resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING,
+                 normal_seam_weight=normal_seam_weight)
         try:
             run = subprocess.run(
-                [sys.executable, "-m", "app.core.unwrap_worker", str(request), str(answer)],
-                capture_output=True, timeout=timeout_s, cwd=Path(__file__).resolve().parents[2],
+                _worker_command(request, answer),
+                capture_output=True, timeout=max(deadline - time.monotonic(), 0.01), cwd=Path(__file__).resolve().parents[2],
             )
         except subprocess.TimeoutExpired:
             raise UnwrapFailed(f"took longer than {timeout_s:g} s", timed_out=True) from None
@@ -141,12 +250,18 @@ def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float
         try:
             with np.load(answer, allow_pickle=False) as result:
                 vertex_map, faces, uvs = result["vertex_map"], result["faces"], result["uvs"]
+                atlas_size, charts, atlases = result["atlas_size"], int(result["chart_count"]), int(result["atlas_count"])
         except (OSError, KeyError, ValueError) as error:
             raise UnwrapFailed(f"gave an unreadable result ({error})") from None
     problem = _atlas_arrays_problem(vertex_map, faces, uvs, len(model.positions))
-    if problem is not None or len(faces) != len(model.faces):
-        raise UnwrapFailed(f"gave an invalid atlas ({problem or 'face count changed'})")
-    return vertex_map, faces, uvs
+    if problem is None and len(faces) != len(model.faces):
+        problem = "face count changed"
+    if problem is None and atlases != 1:
+        problem = f"{atlases} atlases instead of one"
+    if problem is not None:
+        raise UnwrapFailed(f"gave an invalid atlas ({problem})")
+    # The padding is in texels of the atlas xatlas made, which may be larger than XATLAS_RESOLUTION.
+    return vertex_map, faces, uvs, XATLAS_PADDING / float(max(atlas_size)), charts
 
 
 def grid_atlas(faces: np.ndarray, gap: float = GRID_GAP) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -370,7 +485,7 @@ def faces_sharing_texels_across_hard_edges(model: Model, gap_uv: float = HARD_ED
     return shared
 
 
-def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int, int]:
     """xatlas with normal seams respected, then again for the faces it still joined across a hard edge.
 
     xatlas mostly cuts charts along hard edges, but not always: a crease that ends inside a smooth
@@ -378,11 +493,11 @@ def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarra
     fans of one vertex may touch only at that vertex, and on the bunny xatlas joined a few faces
     across a hard edge outright. Such faces are unwrapped again as charts of their own (each moved
     apart in 3D, so xatlas cannot weld them to anything), for a few rounds, since each unwrap
-    charts the rest anew; vertex_map leads back to the model's vertices. Returns the atlas and how
-    many faces were made charts of their own.
+    charts the rest anew; vertex_map leads back to the model's vertices. Returns the atlas (as
+    unwrap_with_xatlas does) and how many faces were made charts of their own.
     """
     scaled = replace(model, positions=scale_patches_by_need(model))  # xatlas sees the scaled copy; vertex_map leads back
-    vertex_map, faces, uvs = unwrap_with_xatlas(scaled, timeout_s)
+    vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(scaled, timeout_s)
     isolated = np.zeros(len(model.faces), bool)
     for _ in range(ISOLATION_ROUNDS):  # each new unwrap charts the rest anew, and may join other faces across a slit
         sharing = faces_sharing_texels_across_hard_edges(model.with_vertices(vertex_map, faces, uvs))
@@ -390,12 +505,12 @@ def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarra
             break
         chosen = isolated | sharing
         try:
-            vertex_map, faces, uvs = unwrap_with_xatlas(_with_faces_apart(scaled, chosen), timeout_s)
+            vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(_with_faces_apart(scaled, chosen), timeout_s)
         except UnwrapFailed:  # keep the last atlas: a few shared texels beat the grid
             break
         isolated = chosen
         vertex_map = _apart_origin(model, isolated)[vertex_map]
-    return vertex_map, faces, uvs, int(isolated.sum())
+    return vertex_map, faces, uvs, gutter, charts, int(isolated.sum())
 
 
 def _with_faces_apart(model: Model, chosen: np.ndarray) -> Model:
@@ -449,11 +564,12 @@ def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def _cache_path(model: Model, cache_dir: Path | None, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT) -> Path:
-    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING, normal_seam_weight)
+    settings = (ATLAS_FORMAT, XATLAS_RESOLUTION, XATLAS_PADDING, normal_seam_weight, SPLIT_ABOVE_FACES, FACES_PER_PIECE,
+                FACES_PER_CHART, FACES_PER_CHART_ROUGH, ROUGH_DEVIATION)
     return entry_path("atlas", [model.positions, model.normals, model.faces, settings], cache_dir)
 
 
-def _read_cache(path: Path, model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, str, str] | None:
+def _read_cache(path: Path, model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, str, str, float, int] | None:
     """The cached atlas, or None when absent or corrupt (a corrupt entry is deleted and rebuilt)."""
 
     def valid(entry) -> bool:
@@ -463,11 +579,13 @@ def _read_cache(path: Path, model: Model) -> tuple[np.ndarray, np.ndarray, np.nd
     entry = read_entry(path, valid)
     if entry is None:
         return None
-    return entry["vertex_map"], entry["faces"], entry["uvs"], str(entry["source"]), str(entry["note"])
+    return (entry["vertex_map"], entry["faces"], entry["uvs"], str(entry["source"]), str(entry["note"]),
+            float(entry["gutter_uv"]), int(entry["charts"]))
 
 
-def _write_cache(path: Path, vertex_map, faces, uvs, source: str, note: str) -> None:
-    write_entry(path, vertex_map=vertex_map, faces=faces, uvs=uvs, source=np.str_(source), note=np.str_(note))
+def _write_cache(path: Path, vertex_map, faces, uvs, source: str, note: str, gutter_uv: float, charts: int) -> None:
+    write_entry(path, vertex_map=vertex_map, faces=faces, uvs=uvs, source=np.str_(source), note=np.str_(note),
+                gutter_uv=np.float64(gutter_uv), charts=np.int64(charts))
 
 
 def _atlas_arrays_problem(vertex_map, faces, uvs, vertex_count: int) -> str | None:

@@ -26,7 +26,7 @@ def flat_icosphere(subdivisions: int = 2, timeout_s: float = 60.0) -> Model:
 
     sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
     smooth = build_model(f"icosphere-{subdivisions}", sphere.vertices, sphere.faces, sphere.vertices)
-    vertex_map, faces, uvs = unwrap_with_xatlas(smooth, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT)
+    vertex_map, faces, uvs, _, _ = unwrap_with_xatlas(smooth, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT)
     corners = faces.reshape(-1)
     positions = smooth.positions[vertex_map][corners].astype(np.float64)
     triangles = positions.reshape(-1, 3, 3)

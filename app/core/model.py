@@ -22,6 +22,8 @@ DEFAULT_CREASE_DEG = defaults.CREASE_DEG
 SUPPORTED_FORMATS = "OBJ, PLY, STL, OFF, glTF/GLB, 3MF, COLLADA (.dae)"
 MODEL_SUFFIXES = ("obj", "ply", "stl", "off", "gltf", "glb", "3mf", "dae")
 SMOOTH_ALL_DEG = 180.0  # a crease angle this large never splits: every vertex is smooth
+# What File > Open offers (trimesh reads more; any of those still opens by name or by dropping it).
+MODEL_EXTENSIONS = MODEL_SUFFIXES
 
 # A face is degenerate when its area, on the model scaled to a unit bounding sphere, is below this.
 # Relative to the scale, so a model 1e-5 across keeps its faces.
@@ -277,8 +279,17 @@ def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, 
     if file_type not in trimesh.available_formats():
         raise OimError(f"{path}: unknown model format '.{file_type}' (supported: {SUPPORTED_FORMATS}; trimesh also reads "
                        f"{', '.join(sorted(set(trimesh.available_formats()) - set(MODEL_SUFFIXES)))})")
+    source, load_options = path, {}
+    if file_type in ("glb", "gltf") and _mentions_draco(path):
+        from app.core.draco import decoder_available, decompress_draco_gltf
+
+        if decoder_available():  # without DracoPy, trimesh reads zeros and the error below says why
+            import io
+
+            source = io.BytesIO(decompress_draco_gltf(path))
+            load_options = {"file_type": "glb", "resolver": trimesh.resolvers.FilePathResolver(path)}
     try:
-        scene = trimesh.load(path, process=False, force="scene")
+        scene = trimesh.load(source, process=False, force="scene", **load_options)
     except ModuleNotFoundError as error:
         # trimesh falls back to charset detection for text that is not UTF-8: garbage, not a missing feature.
         if error.name == "charset_normalizer":
@@ -358,7 +369,7 @@ def _zero_geometry_hint(path: str | Path) -> str:
     if _mentions_draco(path):
         return (
             "the geometry decoded as all zeros because it is Draco-compressed (KHR_draco_mesh_compression) "
-            "and no Draco decoder is installed; decompress it first (for example `gltf-transform copy` or Blender)"
+            "and no Draco decoder is installed (pip install DracoPy); decompress it first (for example `gltf-transform copy` or Blender)"
         )
     return "the geometry decoded as all zeros"
 
