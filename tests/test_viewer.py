@@ -79,6 +79,17 @@ def test_a_bad_file_shows_an_error_and_keeps_the_model(display, tmp_path):
     assert result["red_error_pixels"] > 500  # the red error bar is on screen
 
 
+def test_panes_heatmap_and_live_errors_equal_the_cpu_computation(display, tmp_path):
+    """The window shows each render unchanged, the GPU heatmap is error_heatmap's, and the figures
+    reduced on the GPU are error_metrics' (app/core/metrics.py), on the same frame."""
+    result = drive(display, "pixels", tmp_path / "x.png")
+    assert result["pane_differs"] == [0, 0, 0]
+    assert result["heatmap_pixels"] > 1000 and result["heatmap_worst_difference"] <= 1  # float32 ramp against float64
+    for mode, (worst, rmse) in result["cpu_errors"].items():
+        assert result["errors"][mode][0] == pytest.approx(worst, abs=1e-3)
+        assert result["errors"][mode][1] == pytest.approx(rmse, rel=1e-4)
+
+
 def test_an_idle_viewer_draws_nothing_and_sleeps(display, tmp_path):
     result = drive(display, "idle", 3)
     assert result["frames_drawn"] <= 2 and result["cpu_fraction"] < 0.1

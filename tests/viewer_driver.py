@@ -123,6 +123,29 @@ def main(scenario: str, out: str | None) -> dict:
             settle(viewer)
             save_png(Path(out), viewer.screenshot_pixels(include_ui=True))
             result["saved"] = out
+        elif scenario == "pixels":
+            # The GPU paths (pane programs, heatmap, error reduction) against the straightforward
+            # CPU ones on the same frame: the panes as rendered, error_heatmap, error_metrics.
+            from app.core.metrics import error_heatmap, error_metrics
+            from app.gl.modes import ModeName
+
+            viewer.state.pane_count = 4
+            viewer.state.changed()
+            settle(viewer)
+            shown = panes(viewer, viewer.screenshot_pixels())
+            scene = viewer.scene
+            reference_target = scene.modes[ModeName.REFERENCE].float_target
+            reference = np.clip(reference_target.read()[..., :3], 0, 1)
+            mask = reference_target.read_coverage()
+            renders = {mode: scene.targets[ModeName(mode)].read()[..., :3] for mode in ("vertex", "oim", "reference")}
+            result["pane_differs"] = [int(np.count_nonzero(shown[i] != np.round(renders[m] * 255).astype(np.uint8)))
+                                      for i, m in enumerate(("vertex", "oim", "reference"))]
+            heat = error_heatmap(renders["oim"], reference, mask, viewer.state.heat_full_scale_lsb)
+            result["heatmap_worst_difference"] = int(np.abs(shown[3].astype(int) - heat).max())
+            result["heatmap_pixels"] = int(mask.sum())
+            result["errors"] = {k: list(v) for k, v in viewer.pane_errors.items()}  # for this layout
+            result["cpu_errors"] = {m: [error_metrics(renders[m], reference, mask).max_lsb, error_metrics(renders[m], reference, mask).rmse_lsb]
+                                    for m in ("vertex", "oim")}
         elif scenario == "idle":
             import resource
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import statistics
 import sys
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -79,11 +80,22 @@ class Viewer:
         self.ui_renderer = ImguiRenderer(self.ctx)
         self._ui_scale = 1.0
         self._scale_ui_for_dpi()
-        self.pane_program = load_program(self.ctx, "pane.glsl", {"RAMP_SIZE": len(HEAT_RAMP)})
-        self.pane_program["ramp"].write((HEAT_RAMP / 255.0).astype("f4").tobytes())
-        self.pane_program["background"].value = (HEAT_BACKGROUND / 255.0,) * 3
-        self.pane_vao = self.ctx.vertex_array(self.pane_program, [])
+        # One program per way of showing a pane (0 one image, 1 wipe, 2 heatmap): no branch per pixel.
+        self.pane_programs = [load_program(self.ctx, "pane.glsl", {"RAMP_SIZE": len(HEAT_RAMP), "SHOW": show}) for show in range(3)]
+        for program in self.pane_programs:
+            for unit, sampler in enumerate(("left_image", "right_image")):
+                if sampler in program:
+                    program[sampler].value = unit
+        heatmap = self.pane_programs[2]
+        heatmap["ramp"].write((HEAT_RAMP / 255.0).astype("f4").tobytes())
+        heatmap["background"].value = (HEAT_BACKGROUND / 255.0,) * 3
+        self.pane_vaos = [self.ctx.vertex_array(program, []) for program in self.pane_programs]
         self._timer_query = self.ctx.query(time=True)  # made once: no GL object is created per frame
+        from app.gl.error_reduction import ErrorReduction
+
+        self.error_reduction = ErrorReduction(self.ctx)  # the live error figures, reduced on the GPU
+        self.profile_parts = False  # --benchmark: finish and time each part of a frame
+        self.part_samples: dict[str, list[float]] = {}
         self.worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-load")
         self.scene = None  # SceneRenderer of the current model
         self.full_plan = ()  # this frame's plan before the user's choices (pass switches, pass k of n)
@@ -110,7 +122,7 @@ class Viewer:
         self.frame_ms = 0.0
         self.map_view: int | None = None  # index of the map shown full size, 6 = the atlas
         self._thumb_targets: list = []
-        self._thumb_version = -1
+        self._thumb_shows = None  # what the pass strip last drew: re-drawn only when that changes
         self._thumb_time = 0.0
         self._map_images: list = []
         self.recent = self._read_recent()
@@ -285,16 +297,30 @@ class Viewer:
         frame = None
         if self.scene is not None:
             frame = self._render_panes()
+        part = time.perf_counter()
         imgui.new_frame()
         from app.viewer import ui
 
         ui.draw(self, frame)
         imgui.render()
+        part = self._part_done("UI built", part)
         if include_ui:
             self.ui_renderer.render(imgui.get_draw_data())
+            self._part_done("UI drawn", part)
         self._drawn_version = self.state.version
         self._redraw_frames = max(self._redraw_frames - 1, 0)
         self.frame_ms = (time.perf_counter() - start) * 1e3
+
+    def _part_done(self, name: str, start: float) -> float:
+        """--benchmark's breakdown of a frame: with `profile_parts` on, finish this part's GL work and
+        record its wall time (llvmpipe rasterises at a flush: without the finish, a part's cost would
+        land on whichever part flushes next). Returns when the next part starts."""
+        if not self.profile_parts:
+            return start
+        self.ctx.finish()
+        now = time.perf_counter()
+        self.part_samples.setdefault(name, []).append((now - start) * 1e3)
+        return now
 
     PANEL_WIDTH = 380  # logical pixels, times the UI scale
     STRIP_HEIGHT = 200
@@ -337,74 +363,77 @@ class Viewer:
             needed |= {"oim", "reference"}
         rendered = {}
         query = self._timer_query
+        part = time.perf_counter()
         for mode in ("vertex", "oim", "reference"):
             if mode in needed:  # hidden panes are not rendered
                 with query:
                     target = (reference_scene if mode == "reference" else self.scene).render(ModeName(mode), frame)
                 self.pane_times[mode] = query.elapsed / 1e6
                 rendered[mode] = target
+                part = self._part_done(f"pane {mode}", part)
         self.ctx.screen.use()
         reference_float = reference_scene.modes[ModeName.REFERENCE].float_target if "reference" in rendered else None
         for index, (x, y, w, h) in enumerate(self.pane_rects()):
             self.ctx.viewport = (x, y, w, h)
             self.ctx.enable_only(moderngl.NOTHING)
             mode = self.state.pane_modes[index]
-            program = self.pane_program
             if index == 0 and self.state.wipe:
-                left, right = self.state.wipe_modes
+                show, (left, right) = 1, self.state.wipe_modes
                 rendered[left].colour[0].use(0)
                 rendered[right].colour[0].use(1)
-                program["show"].value, program["divider"].value = 1, self.state.wipe_position
+                self.pane_programs[show]["divider"].value = self.state.wipe_position
             elif mode == "heatmap":
+                show = 2
                 rendered["oim"].colour[0].use(0)
                 reference_float.colour[0].use(1)
-                program["show"].value, program["full_scale_lsb"].value = 2, self.state.heat_full_scale_lsb
+                self.pane_programs[show]["full_scale_lsb"].value = self.state.heat_full_scale_lsb
             else:
+                show = 0
                 rendered[mode].colour[0].use(0)
-                program["show"].value = 0
-            program["left_image"].value, program["right_image"].value = 0, 1
-            self.pane_vao.render(moderngl.TRIANGLES, vertices=3)
+            self.pane_vaos[show].render(moderngl.TRIANGLES, vertices=3)
+        part = self._part_done("panes shown", part)
         self._measure_errors(frame, rendered, reference_float)
+        part = self._part_done("error figures", part)
         self._render_thumbnails(frame)
+        self._part_done("pass strip", part)
         return frame
 
     def _measure_errors(self, frame, rendered, reference_float) -> None:
-        """Max and RMSE of each shown mode against the reference: when the picture settles, and
-        at most twice a second while it keeps changing (it costs a read back)."""
-        from app.core.metrics import error_metrics
-
+        """Max and RMSE of each shown mode against the reference, reduced on the GPU (16 bytes read
+        back a mode): when the picture settles, and at most twice a second while it keeps changing."""
         now = time.perf_counter()
         if self.state.version == self._errors_version or reference_float is None:
             return
         if now - self._last_change < 0.15 and now - self._errors_time < 0.5:
             self.request_redraw(1)  # come back to measure once the picture settles
             return
-        reference = np.clip(reference_float.read()[..., :3], 0, 1)
-        mask = reference_float.read_coverage()
-        if mask.any():
-            self.pane_errors = {}
-            for mode, target in rendered.items():
-                metrics = error_metrics(target.read()[..., :3], reference, mask)
-                self.pane_errors[mode] = (metrics.max_lsb, metrics.rmse_lsb)
+        errors = {mode: self.error_reduction.measure(target.colour[0], reference_float.colour[0]) for mode, target in rendered.items()}
+        if all(errors.values()):  # None: the reference covers no pixel
+            self.pane_errors = {mode: (error.max_lsb, error.rmse_lsb) for mode, error in errors.items()}
+        self.ctx.screen.use()
         self._errors_version, self._errors_time = self.state.version, now
 
     def _render_thumbnails(self, frame) -> None:
         """The pass strip: each pass's own contribution and the framebuffer after it."""
-        from app.core.passes import Blend
-        from app.core.precision import TargetFormat
-        from app.gl.modes import ModeName
-        from app.gl.resources import RenderTarget
-
-        key = self.state.version
-        if self._thumb_version == key or not self.state.show_pass_strip:
+        # What the thumbnails show: not the panes' layout, the wipe or the heatmap scale, which
+        # also bump the state's version.
+        shows = (self.state.camera, self.state.lighting(), frame.plan, self.thumbnails.textures, self.thumbnails.precision)
+        if self._thumb_shows == shows or not self.state.show_pass_strip:
             return
         now = time.perf_counter()
         if self._thumb_targets and now - self._last_change < 0.15 and now - self._thumb_time < 0.25:
             self.request_redraw(1)  # during a drag or a sweep, four times a second is enough
             return
-        self._thumb_version, self._thumb_time = key, now
+        self._thumb_shows, self._thumb_time = shows, now
+        self._draw_thumbnails(frame.plan)
+
+    def _draw_thumbnails(self, plan) -> None:
+        from app.core.passes import Blend
+        from app.core.precision import TargetFormat
+        from app.gl.modes import ModeName
+        from app.gl.resources import RenderTarget
+
         thumbs = self.thumbnails
-        plan = frame.plan
         while len(self._thumb_targets) < 2 * len(plan):
             target = RenderTarget(self.ctx, thumbs.size, TargetFormat.RGBA8)
             target.colour[0].swizzle = "RGB1"  # OIM writes alpha 0; ImGui would draw it transparent
@@ -626,6 +655,7 @@ class Viewer:
                 scene.release()
         for target in self._thumb_targets:
             target.release()
+        self.error_reduction.release()
         self.ui_renderer.release()
         self.imgui.destroy_context(self.imgui_context)
         self.window.destroy()
@@ -656,39 +686,79 @@ def run_viewer(model: str | None, map_size: int | None = None, benchmark_frames:
     if not benchmark_frames:
         viewer.run()
         return None
-    return benchmark(viewer, benchmark_frames)
+    result = benchmark(viewer, benchmark_frames)
+    print(benchmark_summary(result), file=sys.stderr)
+    return result
 
 
 def benchmark(viewer: Viewer, frames: int) -> dict:
-    """Frame times with the light sweeping (so every frame really draws), after the model is in."""
+    """Frame times with the light sweeping (so every frame really draws), after the model is in.
+
+    Three measurements, each a median: the whole frame as the user gets it; the same frames with
+    each part finished and timed on its own (`parts_ms`: the overhead made visible); and the
+    panes and the pass strip each drawn alone, which the frame is compared with (`overhead_ratio`).
+    """
     deadline = time.perf_counter() + 120
     while viewer.scene is None and time.perf_counter() < deadline:
         viewer.step(wait=False)
     viewer.state.sweep = True
-    times = []
-    for _ in range(frames + 5):
-        start = time.perf_counter()
-        viewer.step(wait=False)
-        viewer.ctx.finish()
-        times.append((time.perf_counter() - start) * 1e3)
-    times = sorted(times[5:])
-    median = times[len(times) // 2]
-    # Each pane's own cost, wall clock to glFinish (llvmpipe's timer query misses its deferred work).
+
+    def timed_frames(count: int) -> list[float]:
+        times = []
+        for _ in range(count + 5):
+            start = time.perf_counter()
+            viewer.step(wait=False)
+            viewer.ctx.finish()
+            times.append((time.perf_counter() - start) * 1e3)
+        return times[5:]
+
+    median = statistics.median(timed_frames(frames))
+    viewer.profile_parts, viewer.part_samples = True, {}
+    profiled = timed_frames(frames)
+    viewer.profile_parts = False
+    # Parts that run on some frames only (the strip at most four times a second, the error figures
+    # twice) are averaged over every frame; the panes and the UI run each frame: their median.
+    periodic = ("error figures", "pass strip")
+    parts = {name: (sum(samples) / len(samples) if name in periodic else statistics.median(samples))
+             for name, samples in viewer.part_samples.items()}
+    parts["swap and events"] = max(statistics.median(profiled) - sum(parts.values()), 0.0)
+
+    # Each pane's own cost, and the pass strip's, alone: wall clock to glFinish (llvmpipe's timer
+    # query misses its deferred work), median of 21.
     from app.gl.modes import ModeName
+
+    def alone(draw) -> float:
+        samples = []
+        for _ in range(21):
+            start = time.perf_counter()
+            draw()
+            viewer.ctx.finish()
+            samples.append((time.perf_counter() - start) * 1e3)
+        return statistics.median(samples)
 
     frame, _ = viewer.current_frame()
     per_pane = {}
     for mode in viewer.state.visible_modes():
         if mode in ("vertex", "oim", "reference"):
-            samples = []
-            for _ in range(21):
-                start = time.perf_counter()
-                viewer.scene.render(ModeName(mode), frame)
-                viewer.ctx.finish()
-                samples.append((time.perf_counter() - start) * 1e3)
-            per_pane[mode] = sorted(samples)[10]
+            scene = (viewer.reference_scene or viewer.scene) if mode == "reference" else viewer.scene
+            per_pane[mode] = alone(lambda: scene.render(ModeName(mode), frame))
+    strip = alone(lambda: viewer._draw_thumbnails(frame.plan)) if viewer.state.show_pass_strip else 0.0
+    budget = sum(per_pane.values()) + strip
     result = {"frames": frames, "median_ms": median, "fps": 1e3 / median, "size": viewer.window.buffer_size,
-              "panes": viewer.state.pane_count, "pane_size": viewer.scene.size, "pane_ms": per_pane,
+              "panes": viewer.state.pane_count, "pane_size": viewer.scene.size, "pane_ms": per_pane, "pass_strip_ms": strip,
+              "overhead_ratio": median / budget, "parts_ms": parts, "profiled_median_ms": statistics.median(profiled),
               "pane_gl_timer_ms": viewer.pane_times, "gl_renderer": viewer.ctx.info["GL_RENDERER"]}
     viewer.close()
     return result
+
+
+def benchmark_summary(result: dict) -> str:
+    """The benchmark for a reader: the frame, its parts, and the panes and the strip alone."""
+    lines = [f"frame {result['median_ms']:.2f} ms ({result['fps']:.0f} fps), {result['panes']} panes of "
+             f"{result['pane_size'][0]}x{result['pane_size'][1]} in {result['size'][0]}x{result['size'][1]}; "
+             f"each part finished and timed: {result['profiled_median_ms']:.2f} ms"]
+    lines += [f"  {name:>16}: {ms:6.2f} ms" for name, ms in result["parts_ms"].items()]
+    alone = " + ".join(f"{mode} {ms:.2f}" for mode, ms in result["pane_ms"].items())
+    lines.append(f"alone: {alone} + pass strip {result['pass_strip_ms']:.2f} ms; "
+                 f"frame / (panes + strip) = {result['overhead_ratio']:.2f}")
+    return "\n".join(lines)
