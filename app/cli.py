@@ -55,8 +55,12 @@ def _map_size(text: str) -> int:
     return size
 
 
-def _add_model_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("model", nargs="?", help="model file (OBJ, PLY, STL, OFF, GLB/glTF, ...); default: the bundled Stanford bunny")
+def _add_model_options(parser: argparse.ArgumentParser, several: bool = False) -> None:
+    if several:  # oim shot A B C --out-dir DIR: a batch in one process
+        parser.add_argument("model", nargs="*", help="model files (OBJ, PLY, STL, OFF, GLB/glTF, ...); default: the bundled "
+                            "Stanford bunny; several need --out-dir (one sub-folder each, and summary.md)")
+    else:
+        parser.add_argument("model", nargs="?", help="model file (OBJ, PLY, STL, OFF, GLB/glTF, ...); default: the bundled Stanford bunny")
     parser.add_argument("--max-faces", type=int, default=defaults.MAX_FACES, help="refuse models with more faces (default %(default)s)")
     parser.add_argument("--map-size", type=_map_size, default=defaults.MAP_SIZE,
                         help="illumination map size, a power of two from 64 to 4096 (default %(default)s)")
@@ -81,7 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="draw FRAMES frames with the light sweeping, print the frame time and exit")
 
     shot = commands.add_parser("shot", help="render headless (EGL) to PNG, with error metrics")
-    _add_model_options(shot)
+    _add_model_options(shot, several=True)
     shot.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL: terrain is the original demo's "
                       "(a fractal heightfield, full-resolution maps over geometry subsampled by 16)")
     shot.add_argument("--light", type=_light, action="append", metavar="X,Y,Z[@R,G,B]",
@@ -100,7 +104,11 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--mode", choices=MODES, default="all", help="which render to write to --out (default all, side by side)")
     shot.add_argument("--size", type=_image_size, default=(800, 800), metavar="WxH", help="image size (default 800x800)")
     shot.add_argument("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given)")
-    shot.add_argument("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png, mask.png, metrics.json")
+    shot.add_argument("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png, mask.png, metrics.json "
+                      "(with several models: one sub-folder each and summary.md)")
+    shot.add_argument("--timing-frames", type=int, default=defaults.TIMING_FRAMES, metavar="N",
+                      help="time each mode over N frames after one warm-up, the median goes into the captions and "
+                           "metrics.json (default %(default)s); 0 skips the timing runs")
     shot.add_argument("--passes", action="store_true", help="also write a contact sheet of the framebuffer after each OIM pass")
     shot.add_argument("--precision", choices=("8bit", "16f", "32f"), default="8bit",
                       help="8bit: RGBA8 as in 1999 (default); 16f: RGBA16F accumulation; 32f: float maps and target")
@@ -178,8 +186,13 @@ def _shot(args: argparse.Namespace) -> int:
         if abs(length - 1.0) > 1e-6 and tuple(direction) != defaults.LIGHT_WORLD:  # the default is documented as normalised
             print(f"note: light direction {direction} normalised (its length was {length:.6g})", file=sys.stderr)
         lights.append((unit, tuple(c * args.intensity for c in (colour or args.light_colour))))
+    models = args.model or [None]
+    if args.timing_frames < 0:
+        raise OimError(f"--timing-frames must be 0 or more, got {args.timing_frames}")
+    if len(models) > 1 and (args.out_dir is None or args.out is not None):
+        raise OimError(f"{len(models)} models need --out-dir DIR (one sub-folder each) and no --out")
     options = ShotOptions(
-        model=args.model,
+        model=models[0],
         lighting=Lighting(lights[0][0], lights[0][1], args.material_colour, PassOrder(args.order),
                           ambient=args.ambient, skip_passes=not args.no_skip, extra_lights=tuple(lights[1:]),
                           colour_texture=args.colour_texture, ambient_first=args.ambient_first),
@@ -187,7 +200,10 @@ def _shot(args: argparse.Namespace) -> int:
         map_size=args.map_size, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
         unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
+        timing_frames=args.timing_frames,
     )
+    if len(models) > 1:
+        return _shot_batch(models, options)
     with _spinner("oim shot") as status:
         metrics = run_shot(options, status=status)
     written = [str(p) for p in ([options.out or Path("oim-shot.png")] if options.out or not options.out_dir else [])]
@@ -195,11 +211,26 @@ def _shot(args: argparse.Namespace) -> int:
         written.append(f"{options.out_dir}/")
     for name, values in metrics["modes"].items():  # empty for a plain screenshot
         print(f"{name:>9}: max {values['max_lsb']:6.2f}  RMSE {values['rmse_lsb']:5.2f}  "
-              f"p99 {values['p99_lsb']:5.2f} LSB  {values['frame_ms']:6.2f} ms", file=sys.stderr)
+              f"p99 {values['p99_lsb']:5.2f} LSB" + ("" if values["frame_ms"] is None else f"  {values['frame_ms']:6.2f} ms"),
+              file=sys.stderr)
     skipped = metrics["oim"]["skipped"]
     print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
           f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", file=sys.stderr)
     return 0
+
+
+def _shot_batch(models: list[str], options) -> int:
+    """Several models in one process and one GL context; exit 2 when any of them failed."""
+    from app.shot import batch_summary, run_batch
+
+    with _spinner("oim shot") as status:
+        entries = run_batch(models, options, status=status)
+    print(batch_summary(entries), file=sys.stderr)
+    failed = [entry for entry in entries if entry.error is not None]
+    for entry in failed:
+        print(f"oim: error: {entry.error}", file=sys.stderr)
+    print(f"wrote {options.out_dir}/ (one sub-folder a model, summary.md)", file=sys.stderr)
+    return 2 if failed else 0
 
 
 def _pitch(args: argparse.Namespace) -> float:

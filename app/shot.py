@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections import Counter
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -15,6 +16,7 @@ from app.core.camera import OrbitCamera
 from app.core.passes import Blend, apply_user_choices, drawn_passes
 from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics
 from app.core.precision import PRECISIONS
+from app.errors import OimError
 from app.gl.bake import bake_oim_maps
 from app.gl.context import create_headless_context, renderer_name
 from app.gl.modes import Frame, ModeName
@@ -42,6 +44,7 @@ class ShotOptions:
     simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
     scene: str | None = None  # a built-in scene instead of a model file ("terrain")
     supersample: bool = False
+    timing_frames: int = defaults.TIMING_FRAMES  # frames timed per mode (median); 0: no timing runs
 
 
 def analysis_wanted(options: ShotOptions) -> bool:
@@ -49,15 +52,19 @@ def analysis_wanted(options: ShotOptions) -> bool:
     return options.mode == "all" or options.out_dir is not None or options.passes
 
 
-def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
-    """Do the whole shot; returns the metrics that metrics.json holds. `status` hears each step."""
+def run_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> dict:
+    """Do the whole shot; returns the metrics that metrics.json holds. `status` hears each step.
+
+    `ctx`: a context to draw with (a batch shares one); without it one is made and released.
+    """
     status("loading and unwrapping")
     if options.scene:
         prepared = prepare_scene(options.scene)
     else:
         prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
                                  simplify=options.simplify)
-    ctx = create_headless_context()
+    own_context = ctx is None
+    ctx = create_headless_context() if own_context else ctx
     try:
         status("baking the six maps")
         start = time.perf_counter()
@@ -79,7 +86,8 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
             reference, mask = reference_and_mask(scene, reference_scene, frame)
             images = {name: scenes[name].image(name, frame) for name in ModeName}
             errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
-            times = {name: scenes[name].frame_ms(name, frame) for name in ModeName}
+            times = {name: (scenes[name].frame_ms(name, frame, options.timing_frames, warmup=1) if options.timing_frames else None)
+                     for name in ModeName}
             drawn = drawn_passes(frame.plan)
             pass_images = [scene.image(ModeName.OIM, _prefix(frame, k)) for k in range(1, len(drawn) + 1)] if options.passes else []
         finally:
@@ -88,14 +96,90 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
                 reference_scene.release()
         gl_renderer = renderer_name(ctx)
     finally:
-        ctx.release()
+        if own_context:
+            ctx.release()
 
     metrics = _metrics(options, prepared, frame, bake_s, gl_renderer, maps)
-    metrics["modes"] = {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms, "frame_ms_spread": times[name].spread_ms,
-                                     "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName}
+    metrics["modes"] = {name.value: {**errors[name].as_json(), **_timing_json(times[name])} for name in ModeName}
     metrics["image"]["covered_pixels"] = int(mask.sum())
     _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics)
     return metrics
+
+
+@dataclass(frozen=True)
+class BatchEntry:
+    """One model of a batch: its sub-folder, and its metrics or the one line that says why it failed."""
+
+    model: str  # as given ("the bundled bunny" for none)
+    folder: Path
+    seconds: float
+    metrics: dict | None = None
+    error: str | None = None
+
+
+def run_batch(models: list[str | None], options: ShotOptions, status=lambda message: None) -> list[BatchEntry]:
+    """Shoot each model into its own sub-folder of `options.out_dir`, in this process and one GL
+    context (imports, context and shader compilation are paid once), and write summary.md there.
+    A model that fails gets its error in the summary and the others still run."""
+    entries = []
+    ctx = create_headless_context()
+    try:
+        for model, folder in zip(models, batch_folders(models)):
+            name = model or "the bundled bunny"
+            start = time.perf_counter()
+            shot = replace(options, model=model, out=None, out_dir=options.out_dir / folder)
+            try:
+                metrics = run_shot(shot, lambda message: status(f"{name}: {message}"), ctx)
+            except OimError as error:
+                entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, error=str(error)))
+            except Exception as error:  # a bug shown for this model; the batch goes on (--debug is for one model)
+                entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start,
+                                          error=f"{name}: unexpected {type(error).__name__}: {error}"))
+            else:
+                entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, metrics))
+    finally:
+        ctx.release()
+    options.out_dir.mkdir(parents=True, exist_ok=True)
+    (options.out_dir / "summary.md").write_text(batch_summary(entries) + "\n")
+    return entries
+
+
+def batch_folders(models: list[str | None]) -> list[str]:
+    """One sub-folder a model, named after its file; a name given twice gets -2, -3, ..."""
+    stems = [Path(model).stem if model else "bunny" for model in models]
+    seen: Counter = Counter()
+    folders = []
+    for stem in stems:
+        seen[stem] += 1
+        folders.append(stem if seen[stem] == 1 else f"{stem}-{seen[stem]}")
+    return folders
+
+
+def batch_summary(entries: list[BatchEntry]) -> str:
+    """The batch as one Markdown table: each model's errors against the reference, or its error."""
+    lines = ["| model | folder | faces | UVs | OIM passes | per-vertex max / RMSE | OIM max / RMSE | seconds | result |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for entry in entries:
+        if entry.metrics is None:
+            lines.append(f"| {entry.model} | {entry.folder.name}/ | | | | | | {entry.seconds:.2f} | failed: {entry.error} |")
+            continue
+        m = entry.metrics
+        vertex, oim = m["modes"]["vertex"], m["modes"]["oim"]
+        lines.append(f"| {entry.model} | {entry.folder.name}/ | {m['model']['faces']:,} | {m['model']['uv_source']} | "
+                     f"{len(m['oim']['passes'])} drawn, {len(m['oim']['skipped'])} skipped | "
+                     f"{vertex['max_lsb']:.2f} / {vertex['rmse_lsb']:.2f} | {oim['max_lsb']:.2f} / {oim['rmse_lsb']:.2f} | "
+                     f"{entry.seconds:.2f} | ok |")
+    failed = sum(entry.metrics is None for entry in entries)
+    lines.append("")
+    lines.append(f"{len(entries) - failed} of {len(entries)} models shot" + (f", {failed} failed" if failed else "")
+                 + "; errors in LSB of 8 bits against the float reference")
+    return "\n".join(lines)
+
+
+def _timing_json(time) -> dict:
+    if time is None:  # --timing-frames 0
+        return {"frame_ms": None, "frame_ms_spread": None, "gl_timer_ms": None}
+    return {"frame_ms": time.median_ms, "frame_ms_spread": time.spread_ms, "gl_timer_ms": time.gl_timer_ms}
 
 
 def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_renderer: str, maps) -> dict:
@@ -128,8 +212,9 @@ def _prefix(frame: Frame, passes: int) -> Frame:
     return replace(frame, plan=tuple(apply_user_choices(frame.plan, shown=passes)))
 
 
-def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame, options: ShotOptions) -> list[str]:
-    lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", f"{frame_ms:.2f} ms/frame"]
+def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, frame: Frame, options: ShotOptions) -> list[str]:
+    timing = "not timed" if frame_ms is None else f"{frame_ms:.2f} ms/frame"
+    lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", timing]
     if name is ModeName.OIM:
         drawn = drawn_passes(frame.plan)
         skipped = f" ({len(frame.plan) - len(drawn)} skipped)" if len(drawn) < len(frame.plan) else ""
@@ -138,7 +223,7 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame,
 
 
 def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics) -> None:
-    heat = {name: error_heatmap(images[name], reference, mask, HEAT_FULL_SCALE_LSB) for name in ModeName}
+    heat = {name: error_heatmap(images[name], reference, mask, HEAT_FULL_SCALE_LSB) for name in (ModeName.VERTEX, ModeName.OIM)}
     if options.out_dir is not None:
         out_dir = options.out_dir
         for name in ModeName:
@@ -161,7 +246,8 @@ def _write_outputs(options, frame, images, reference, mask, errors, times, pass_
 
 
 def _side_by_side(frame, images, heat, errors, times, options) -> np.ndarray:
-    tiles = [(to_uint8(images[name]), _caption(name, errors[name], times[name].median_ms, frame, options)) for name in ModeName]
+    tiles = [(to_uint8(images[name]), _caption(name, errors[name], times[name] and times[name].median_ms, frame, options))
+             for name in ModeName]
     for name in (ModeName.VERTEX, ModeName.OIM):
         tiles.append((heat[name], [f"error of {name.label}", f"black 0, white >= {HEAT_FULL_SCALE_LSB:g} LSB"]))
     legend = [f"error scale: 0 (left) to {HEAT_FULL_SCALE_LSB:g} LSB (right)", "LSB = 1/255; grey: background"]

@@ -32,7 +32,7 @@ def error_lsb(image: np.ndarray, reference: np.ndarray) -> np.ndarray:
 def error_metrics(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) -> ErrorMetrics:
     if not mask.any():
         raise ValueError("no covered pixel to measure")
-    channels = np.abs(np.asarray(image, np.float64)[mask] - np.asarray(reference, np.float64)[mask]) / LSB
+    channels = np.abs(np.asarray(image[mask], np.float64) - np.asarray(reference[mask], np.float64)) / LSB
     per_pixel = channels.max(axis=-1)
     rmse = float(np.sqrt(np.mean(channels**2)))
     psnr = math.inf if rmse == 0 else 20 * math.log10(255.0 / rmse)
@@ -50,10 +50,11 @@ def error_heatmap(image: np.ndarray, reference: np.ndarray, mask: np.ndarray, fu
     """An (H, W, 3) uint8 picture of the error: black is exact, white is full_scale_lsb or more.
 
     Pixels the model does not cover are mid grey, so a zero-error region is not mistaken for background.
+    Only the covered pixels are computed (the model often covers a third of the image).
     """
-    scaled = np.clip(error_lsb(image, reference) / full_scale_lsb, 0.0, 1.0) * (len(HEAT_RAMP) - 1)
+    heat = np.full((*mask.shape, 3), HEAT_BACKGROUND, np.uint8)
+    scaled = np.clip(error_lsb(image[mask], reference[mask]) / full_scale_lsb, 0.0, 1.0) * (len(HEAT_RAMP) - 1)
     low = np.minimum(scaled.astype(int), len(HEAT_RAMP) - 2)
     fraction = (scaled - low)[..., None]
-    colours = HEAT_RAMP[low] * (1 - fraction) + HEAT_RAMP[low + 1] * fraction
-    colours[~mask] = HEAT_BACKGROUND
-    return np.round(colours).astype(np.uint8)
+    heat[mask] = np.round(HEAT_RAMP[low] * (1 - fraction) + HEAT_RAMP[low + 1] * fraction).astype(np.uint8)
+    return heat
