@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,14 +51,24 @@ def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
     cached = read_entry(key, _valid_prepared) if key is not None else None
     if cached is not None:
         return _prepared_from_entry(cached, time.perf_counter() - start)
-    model = load_model(file, max_faces=max_faces)
-    source = None
-    if simplify is not None and simplify < len(model.faces):
-        from app.core.transfer import simplify as decimate
+    from app.core.prestarted_unwrap import PrestartedUnwrap
 
-        source, model = model, decimate(model, simplify)
-    load_s = time.perf_counter() - start
-    model, atlas = prepare_atlas(model, timeout_s=unwrap_timeout_s)
+    worker = PrestartedUnwrap() if file.is_file() else None  # starts while trimesh loads; ended if not needed
+    try:
+        model = load_model(file, max_faces=max_faces)
+        source = None
+        if simplify is not None and simplify < len(model.faces):
+            from app.core.transfer import simplify as decimate
+
+            source, model = model, decimate(model, simplify)
+        load_s = time.perf_counter() - start
+        # The bake that follows a cold start needs scipy.ndimage (0.2 s to import): import it
+        # while this thread only waits for xatlas's child.
+        threading.Thread(target=importlib.import_module, args=("scipy.ndimage",), daemon=True).start()
+        model, atlas = prepare_atlas(model, timeout_s=unwrap_timeout_s, worker=worker)
+    finally:
+        if worker is not None:
+            worker.cancel()
     if key is not None and atlas.final:
         high = {} if source is None else {"high_positions": source.positions, "high_normals": source.normals, "high_faces": source.faces}
         if model.base_colour is not None:

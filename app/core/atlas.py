@@ -41,9 +41,12 @@ class AtlasInfo:
 
 
 def prepare_atlas(
-    model: Model, *, cache_dir: Path | None = None, timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S
+    model: Model, *, cache_dir: Path | None = None, timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, worker=None
 ) -> tuple[Model, AtlasInfo]:
-    """Return the model with per-vertex UVs for baking, and where they came from."""
+    """Return the model with per-vertex UVs for baking, and where they came from.
+
+    `worker`: a PrestartedUnwrap (app/core/prestarted_unwrap.py) to unwrap with, if xatlas is needed.
+    """
     start = time.perf_counter()
     if model.uvs is not None:
         reason = uv_atlas_problem(model.uvs, model.faces)
@@ -61,7 +64,7 @@ def prepare_atlas(
         return model.with_vertices(vertex_map, faces, uvs), AtlasInfo(source, note, seconds, True, _gutter(source, len(faces)))
 
     try:
-        vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s)
+        vertex_map, faces, uvs = unwrap_with_xatlas(model, timeout_s, worker)
         source, note, cacheable = "xatlas", why_not_own + "unwrapped with xatlas", True
     except UnwrapFailed as failure:
         vertex_map, faces, uvs = grid_atlas(model.faces)
@@ -93,22 +96,27 @@ class UnwrapFailed(Exception):
         self.timed_out = timed_out
 
 
-def unwrap_with_xatlas(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Run xatlas in a child process so that its segfaults and hangs cannot take this one down."""
+def unwrap_with_xatlas(model: Model, timeout_s: float, worker=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Run xatlas in a child process so that its segfaults and hangs cannot take this one down
+    (`worker`'s, started beforehand, or a new one)."""
     with tempfile.TemporaryDirectory(prefix="oim-unwrap-") as scratch:
         request, answer = Path(scratch) / "mesh.npz", Path(scratch) / "atlas.npz"
         np.savez(request, positions=model.positions, normals=model.normals, faces=model.faces,
                  resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING)
         try:
-            run = subprocess.run(
-                [sys.executable, "-m", "app.core.unwrap_worker", str(request), str(answer)],
-                capture_output=True, timeout=timeout_s, cwd=Path(__file__).resolve().parents[2],
-            )
+            if worker is not None:
+                returncode, stderr = worker.run(request, answer, timeout_s)
+            else:
+                run = subprocess.run(
+                    [sys.executable, "-m", "app.core.unwrap_worker", str(request), str(answer)],
+                    capture_output=True, timeout=timeout_s, cwd=Path(__file__).resolve().parents[2],
+                )
+                returncode, stderr = run.returncode, run.stderr
         except subprocess.TimeoutExpired:
             raise UnwrapFailed(f"took longer than {timeout_s:g} s", timed_out=True) from None
-        if run.returncode != 0:
-            last_line = (run.stderr.decode(errors="replace").strip().splitlines() or [""])[-1]
-            how = f"crashed (signal {-run.returncode})" if run.returncode < 0 else f"failed (exit {run.returncode}: {last_line})"
+        if returncode != 0:
+            last_line = (stderr.decode(errors="replace").strip().splitlines() or [""])[-1]
+            how = f"crashed (signal {-returncode})" if returncode < 0 else f"failed (exit {returncode}: {last_line})"
             raise UnwrapFailed(how)
         try:
             with np.load(answer, allow_pickle=False) as result:

@@ -175,6 +175,12 @@ def _check_readable(path: Path) -> None:
 
 def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
     """Flatten every mesh of the file's scene graph into one set of arrays, transforms applied."""
+    if path.suffix.lower() == ".ply":  # a plain binary PLY needs no trimesh, whose import is most of a cold start
+        from app.core.simple_ply import read_simple_ply
+
+        simple = read_simple_ply(path)
+        if simple is not None:
+            return simple
     import trimesh  # heavy: only when a file is actually loaded
 
     logging.getLogger("trimesh").setLevel(logging.CRITICAL)  # its warnings become our one-line errors

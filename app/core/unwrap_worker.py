@@ -1,7 +1,9 @@
 """Child process that runs xatlas: `python -m app.core.unwrap_worker MESH.npz ATLAS.npz`.
 
 Kept apart (and importing nothing but numpy and xatlas) so that a segfault in xatlas ends only
-this process; `app.core.atlas.unwrap_with_xatlas` reads the exit status.
+this process; `app.core.atlas.unwrap_with_xatlas` reads the exit status. With `--stdin` it is
+started before the mesh exists (app/core/prestarted_unwrap.py) and reads "MESH.npz<TAB>ATLAS.npz"
+from its standard input, so Python, numpy and xatlas load while the parent loads the model.
 """
 
 import sys
@@ -24,4 +26,9 @@ def main(request: str, answer: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    if sys.argv[1:] == ["--stdin"]:
+        line = sys.stdin.readline().rstrip("\n")
+        if line:  # nothing: the parent did not need an unwrap after all
+            main(*line.split("\t"))
+    else:
+        main(sys.argv[1], sys.argv[2])

@@ -68,7 +68,10 @@ class OimMaps:
     def stored(self, dtype: str) -> np.ndarray:
         """The maps as the GPU stores them: uint8 for "f1", float16 for "f2", float32 for "f4"."""
         if dtype not in self._stored:
-            if dtype == "f1":
+            if dtype == "f1" and "values" not in self.__dict__:  # plane by plane, without the six float planes
+                self._stored[dtype] = np.stack([np.round(np.clip(sign * self.normals[..., axis], 0.0, 1.0) * 255.0).astype(np.uint8)
+                                                for axis in range(3) for sign in (1.0, -1.0)])
+            elif dtype == "f1":
                 self._stored[dtype] = np.round(self.values * 255.0).astype(np.uint8)
             else:
                 self._stored[dtype] = self.values.astype(np.float16 if dtype == "f2" else np.float32)
@@ -178,11 +181,11 @@ def read_cached_bake(model: Model, size: int, gutter_uv: float, source: Model | 
 
 def rasterise_normals(ctx: moderngl.Context, model: Model, size: int) -> np.ndarray:
     """The GPU half of the bake: (S, S, 4) float32, normal and coverage, row 0 at v = 0."""
-    return rasterise_surface(ctx, model, size)[0]
+    return rasterise_surface(ctx, model, size, positions=False)[0]
 
 
-def rasterise_surface(ctx: moderngl.Context, model: Model, size: int) -> tuple[np.ndarray, np.ndarray]:
-    """Normal and coverage (S, S, 4), and surface position (S, S, 4), float32, row 0 at v = 0."""
+def rasterise_surface(ctx: moderngl.Context, model: Model, size: int, positions: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """Normal and coverage (S, S, 4), and surface position (S, S, 4) (None unless `positions`), float32, row 0 at v = 0."""
     if size not in MAP_SIZES and size // 2 not in MAP_SIZES:  # twice the largest: supersampling
         raise ValueError(f"map size must be a power of two from {MAP_SIZES[0]} to {MAP_SIZES[-1]}, got {size}")
     triangle = model.positions[model.faces].astype(np.float64)
@@ -207,7 +210,8 @@ def rasterise_surface(ctx: moderngl.Context, model: Model, size: int) -> tuple[n
         target.use_and_clear()
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
         vao.render(moderngl.TRIANGLES)
-        return target.read(0)[::-1], target.read(1)[::-1]  # back to row 0 at v = 0, as the textures are addressed
+        # Back to row 0 at v = 0, as the textures are addressed; positions only for a high-to-low transfer.
+        return target.read(0)[::-1], (target.read(1)[::-1] if positions else None)
     finally:
         for resource in (vao, buffer, program, target):
             resource.release()

@@ -199,7 +199,7 @@ class Viewer:
             self._use_maps(prepared, cached)
             return
         self.status_message = f"baking {size}x{size} maps" + (" from the original surface..." if source is not None else "...")
-        texels, positions = rasterise_surface(self.ctx, prepared.model, size)  # GPU: this thread
+        texels, positions = rasterise_surface(self.ctx, prepared.model, size, positions=source is not None)  # GPU: this thread
         self.baking = self.worker.submit(_finish_bake_off_thread, texels, positions, prepared.model, gutter, source)
 
     def _use_maps(self, prepared, maps) -> None:

@@ -1,0 +1,160 @@
+"""The faster paths of issue 12 against the straightforward ones, in the same run: no pixel may change.
+
+Loading a plain PLY without trimesh, unwrapping in a child started beforehand, the maps made plane
+by plane, a batch of shots in one GL context and the single-mode screenshot must each give exactly
+what the path they replace gives.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.core.atlas import prepare_atlas
+from app.core.model import load_model
+from app.core.prestarted_unwrap import PrestartedUnwrap
+from app.core.simple_ply import read_simple_ply
+from app.resources import bundled_model
+
+BUNDLED_PLY = ["bunny.ply", "noisy_sphere.ply"]
+
+
+def _through_trimesh(monkeypatch):
+    monkeypatch.setattr("app.core.simple_ply.read_simple_ply", lambda path: None)
+
+
+@pytest.mark.parametrize("name", BUNDLED_PLY)
+def test_a_plain_ply_loads_bit_for_bit_as_through_trimesh(name, monkeypatch):
+    path = bundled_model(name)
+    fast = load_model(path)
+    assert read_simple_ply(Path(path)) is not None  # the fast reader did read it
+    _through_trimesh(monkeypatch)
+    slow = load_model(path)
+    for field in ("positions", "normals", "faces"):
+        a, b = getattr(fast, field), getattr(slow, field)
+        assert a.dtype == b.dtype and a.tobytes() == b.tobytes(), field
+    assert (fast.uvs, fast.normals_source, fast.degenerate_faces_removed) == (slow.uvs, slow.normals_source, slow.degenerate_faces_removed)
+
+
+def _ply(header_lines: list[str], body: bytes) -> bytes:
+    return ("\n".join(["ply", "format binary_little_endian 1.0", *header_lines, "end_header"]) + "\n").encode() + body
+
+
+TRIANGLE = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], "<f4").tobytes()
+FACE = b"\x03" + np.array([0, 1, 2], "<i4").tobytes()
+PLAIN = ["element vertex 3", "property float x", "property float y", "property float z", "element face 1",
+         "property list uchar int vertex_indices"]
+
+
+def test_the_fast_reader_reads_a_plain_triangle_and_declines_anything_else(tmp_path):
+    def read(data: bytes):
+        path = tmp_path / "m.ply"
+        path.write_bytes(data)
+        return read_simple_ply(path)
+
+    positions, faces, normals, uvs, texture = read(_ply(PLAIN, TRIANGLE + FACE))
+    assert positions.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]] and faces.tolist() == [[0, 1, 2]] and normals is None
+    quad = b"\x04" + np.array([0, 1, 2, 0], "<i4").tobytes()
+    colours = PLAIN[:4] + ["property uchar red"] + PLAIN[4:]
+    for declined in [_ply(PLAIN, TRIANGLE + FACE[:-2]),  # truncated
+                     _ply(PLAIN[:4] + ["element face 1", "property list uchar int vertex_indices"], TRIANGLE + quad),  # a quad
+                     _ply(colours, TRIANGLE + FACE),  # a property it does not know
+                     _ply(PLAIN, TRIANGLE + b"\x03" + np.array([0, 1, 7], "<i4").tobytes()),  # index out of range
+                     _ply(PLAIN, np.array([[0, 0, np.nan], [1, 0, 0], [0, 1, 0]], "<f4").tobytes() + FACE),  # NaN
+                     _ply(PLAIN, TRIANGLE + FACE).replace(b"binary_little_endian", b"ascii")]:
+        assert read(declined) is None
+
+
+def test_an_unusual_ply_still_loads_through_trimesh(tmp_path):
+    """An ASCII PLY is not the fast reader's: trimesh reads it as before."""
+    path = tmp_path / "ascii.ply"
+    path.write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    assert read_simple_ply(path) is None
+    assert len(load_model(path).faces) == 1
+
+
+def test_a_prestarted_unwrap_child_gives_the_same_atlas(tmp_path):
+    model = load_model(bundled_model("bunny.ply"))
+    plain, plain_info = prepare_atlas(model, cache_dir=tmp_path / "a")
+    worker = PrestartedUnwrap()
+    try:
+        early, early_info = prepare_atlas(model, cache_dir=tmp_path / "b", worker=worker)
+    finally:
+        worker.cancel()
+    assert plain_info.source == early_info.source == "xatlas"
+    for field in ("positions", "normals", "faces", "uvs"):
+        assert getattr(plain, field).tobytes() == getattr(early, field).tobytes(), field
+
+
+def test_an_unused_prestarted_child_ends_cleanly():
+    worker = PrestartedUnwrap()
+    worker.cancel()
+    assert worker.process.returncode is not None
+
+
+def test_the_maps_made_plane_by_plane_equal_the_maps_from_the_float_values():
+    from app.gl.bake import OimMaps
+
+    normals = np.random.default_rng(4).normal(size=(64, 64, 3)).astype(np.float32)
+    normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
+    covered = np.ones((64, 64), bool)
+    plane_by_plane = OimMaps(covered, 0, lambda: normals).stored("f1")
+    from_values = OimMaps(covered, 0, lambda: normals)
+    _ = from_values.values  # the float planes first: the other branch
+    assert np.array_equal(plane_by_plane, from_values.stored("f1"))
+    assert np.array_equal(from_values.stored("f1"), np.round(from_values.values * 255.0).astype(np.uint8))
+
+
+# --- GL: the shots -------------------------------------------------------------------------
+
+def _options(tmp_path: Path, **fields):
+    from app.gl.scene import Lighting
+    from app.shot import ShotOptions
+
+    fields.setdefault("model", None)
+    return ShotOptions(lighting=Lighting((0.3, 0.5, 0.8), material=(0.9, 0.85, 0.75)), size=(160, 160),
+                       map_size=256, timing_frames=0, **fields)
+
+
+def _pixels(path: Path) -> np.ndarray:
+    return np.asarray(Image.open(path))
+
+
+def test_a_batch_in_one_context_renders_what_single_shots_render(gl_ctx, tmp_path):
+    from app.shot import run_batch, run_shot
+
+    models = [str(bundled_model(name)) for name in ("bunny.ply", "noisy_sphere.ply", "ridged_torus.obj")]
+    entries = run_batch(models, _options(tmp_path, out_dir=tmp_path / "batch"))
+    assert [entry.error for entry in entries] == [None, None, None]
+    for model, entry in zip(models, entries):
+        alone = tmp_path / "alone" / entry.folder.name
+        run_shot(_options(tmp_path, model=model, out_dir=alone))  # its own context
+        for name in ("vertex.png", "oim.png", "reference.png", "heatmap.png", "heatmap_vertex.png", "mask.png", "all.png"):
+            assert np.array_equal(_pixels(entry.folder / name), _pixels(alone / name)), (model, name)
+        batch_metrics, alone_metrics = (json.loads((folder / "metrics.json").read_text()) for folder in (entry.folder, alone))
+        assert batch_metrics["modes"] == alone_metrics["modes"]
+    assert "3 of 3 models shot" in (tmp_path / "batch" / "summary.md").read_text()
+
+
+def test_a_failed_model_in_a_batch_is_reported_and_the_others_are_shot(gl_ctx, tmp_path):
+    from app.shot import run_batch
+
+    bad = tmp_path / "bad.ply"
+    bad.write_bytes(b"not a model")
+    entries = run_batch([str(bad), str(bundled_model("bunny.ply"))], _options(tmp_path, out_dir=tmp_path / "out"))
+    assert "bad.ply" in entries[0].error and entries[0].metrics is None
+    assert entries[1].error is None and (entries[1].folder / "oim.png").is_file()
+    summary = (tmp_path / "out" / "summary.md").read_text()
+    assert "failed: " in summary and "1 of 2 models shot, 1 failed" in summary
+
+
+@pytest.mark.parametrize("mode", ["vertex", "oim", "reference"])
+def test_the_plain_screenshot_equals_the_full_shots_image(gl_ctx, tmp_path, mode):
+    from app.shot import run_shot
+
+    run_shot(_options(tmp_path, mode=mode, out=tmp_path / "plain.png"))  # one mode, no reference, no metrics
+    run_shot(_options(tmp_path, out_dir=tmp_path / "full"))
+    assert np.array_equal(_pixels(tmp_path / "plain.png"), _pixels(tmp_path / "full" / f"{mode}.png"))
