@@ -168,6 +168,16 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _shot(args: argparse.Namespace) -> int:
+    from app.gl.context import EarlyContext
+
+    early = EarlyContext()  # EGL starts on another thread while the modules below load
+    try:
+        return _shot_with(args, early)
+    finally:
+        early.release()
+
+
+def _shot_with(args: argparse.Namespace, early) -> int:
     from app.core.camera import OrbitCamera
     from app.core.light import unit_light_direction
     from app.core.passes import PassOrder
@@ -203,9 +213,9 @@ def _shot(args: argparse.Namespace) -> int:
         timing_frames=args.timing_frames,
     )
     if len(models) > 1:
-        return _shot_batch(models, options)
+        return _shot_batch(models, options, early.take())
     with _spinner("oim shot") as status:
-        metrics = run_shot(options, status=status)
+        metrics = run_shot(options, status=status, ctx=early.take())
     written = [str(p) for p in ([options.out or Path("oim-shot.png")] if options.out or not options.out_dir else [])]
     if options.out_dir:
         written.append(f"{options.out_dir}/")
@@ -219,12 +229,12 @@ def _shot(args: argparse.Namespace) -> int:
     return 0
 
 
-def _shot_batch(models: list[str], options) -> int:
+def _shot_batch(models: list[str], options, ctx) -> int:
     """Several models in one process and one GL context; exit 2 when any of them failed."""
     from app.shot import batch_summary, run_batch
 
     with _spinner("oim shot") as status:
-        entries = run_batch(models, options, status=status)
+        entries = run_batch(models, options, status=status, ctx=ctx)
     print(batch_summary(entries), file=sys.stderr)
     failed = [entry for entry in entries if entry.error is not None]
     for entry in failed:

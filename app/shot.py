@@ -117,12 +117,13 @@ class BatchEntry:
     error: str | None = None
 
 
-def run_batch(models: list[str | None], options: ShotOptions, status=lambda message: None) -> list[BatchEntry]:
+def run_batch(models: list[str | None], options: ShotOptions, status=lambda message: None, ctx=None) -> list[BatchEntry]:
     """Shoot each model into its own sub-folder of `options.out_dir`, in this process and one GL
-    context (imports, context and shader compilation are paid once), and write summary.md there.
-    A model that fails gets its error in the summary and the others still run."""
+    context (imports and the context are paid once), and write summary.md there. A model that
+    fails gets its error in the summary and the others still run. `ctx`: as for run_shot."""
     entries = []
-    ctx = create_headless_context()
+    own_context = ctx is None
+    ctx = create_headless_context() if own_context else ctx
     try:
         for model, folder in zip(models, batch_folders(models)):
             name = model or "the bundled bunny"
@@ -138,7 +139,8 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
             else:
                 entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, metrics))
     finally:
-        ctx.release()
+        if own_context:
+            ctx.release()
     options.out_dir.mkdir(parents=True, exist_ok=True)
     (options.out_dir / "summary.md").write_text(batch_summary(entries) + "\n")
     return entries

@@ -282,7 +282,7 @@ class IlluminationTextures:
         self.statistics = maps.statistics(dtype, stored)
         self.textures = []
         for plane in stored:
-            texture = ctx.texture((maps.size, maps.size), 1, np.ascontiguousarray(plane).tobytes(), dtype=dtype)
+            texture = ctx.texture((maps.size, maps.size), 1, np.ascontiguousarray(plane), dtype=dtype)  # no bytes copy
             texture.repeat_x = texture.repeat_y = False
             texture.swizzle = "RRR1"  # grey when the UI shows it; the passes read .r either way
             if filtering == Filtering.MIPMAP:

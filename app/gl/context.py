@@ -26,3 +26,59 @@ def create_headless_context() -> moderngl.Context:
 
 def renderer_name(ctx: moderngl.Context) -> str:
     return f"{ctx.info['GL_RENDERER']} ({ctx.info['GL_VERSION']})"
+
+
+class EarlyContext:
+    """A headless context made on a thread while the caller imports numpy, pyglm and the renderer.
+
+    EGL's start-up (loading the driver, LLVM for llvmpipe) takes 30 to 40 ms and releases the GIL,
+    so on a second core it costs a warm `oim shot` nothing. An EGL context is current in one
+    thread at a time: the thread lets go of it, and `take` makes it current in the caller's thread.
+    `release` (always call it) waits for the thread and releases the context.
+    """
+
+    def __init__(self) -> None:
+        import threading
+
+        self._ctx: moderngl.Context | None = None
+        self._error: OimError | None = None
+        self._taken = False
+        self._thread = threading.Thread(target=self._create, name="oim-egl", daemon=True)
+        self._thread.start()
+
+    def _create(self) -> None:
+        try:
+            ctx = create_headless_context()
+        except OimError as error:
+            self._error = error
+            return
+        _release_current_egl_context()
+        self._ctx = ctx
+
+    def take(self) -> moderngl.Context:
+        """The context, current in this thread; raises the OimError the thread met, if any."""
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        if not self._taken:
+            self._ctx.__enter__()  # eglMakeCurrent here (moderngl's context manager; never left)
+            self._taken = True
+        return self._ctx
+
+    def release(self) -> None:
+        self._thread.join()
+        if self._ctx is not None:
+            if not self._taken:
+                self._ctx.__enter__()
+            self._ctx.release()
+            self._ctx = None
+
+
+def _release_current_egl_context() -> None:
+    """eglMakeCurrent(display, no surface, no surface, no context) on this thread (moderngl has no call for it)."""
+    import ctypes
+
+    egl = ctypes.CDLL("libEGL.so.1")
+    egl.eglGetCurrentDisplay.restype = ctypes.c_void_p
+    egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+    egl.eglMakeCurrent(egl.eglGetCurrentDisplay(), None, None, None)
