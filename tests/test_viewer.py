@@ -84,6 +84,8 @@ def test_panes_heatmap_and_live_errors_equal_the_cpu_computation(display, tmp_pa
     reduced on the GPU are error_metrics' (app/core/metrics.py), on the same frame."""
     result = drive(display, "pixels", tmp_path / "x.png")
     assert result["pane_differs"] == [0, 0, 0]
+    # The pass strip is drawn again when the light moves, not when the layout or heatmap scale does.
+    assert result["strip_renders_for_layout"] == 0 and result["strip_renders_for_light"] >= 1
     assert result["heatmap_pixels"] > 1000 and result["heatmap_worst_difference"] <= 1  # float32 ramp against float64
     for mode, (worst, rmse) in result["cpu_errors"].items():
         assert result["errors"][mode][0] == pytest.approx(worst, abs=1e-3)

@@ -129,9 +129,12 @@ def main(scenario: str, out: str | None) -> dict:
             from app.core.metrics import error_heatmap, error_metrics
             from app.gl.modes import ModeName
 
-            viewer.state.pane_count = 4
+            strip_before = viewer.thumbnail_renders
+            viewer.state.pane_count = 4  # the layout changes, not what the thumbnails show
+            viewer.state.heat_full_scale_lsb = 4.0
             viewer.state.changed()
             settle(viewer)
+            result["strip_renders_for_layout"] = viewer.thumbnail_renders - strip_before
             shown = panes(viewer, viewer.screenshot_pixels())
             scene = viewer.scene
             reference_target = scene.modes[ModeName.REFERENCE].float_target
@@ -144,6 +147,10 @@ def main(scenario: str, out: str | None) -> dict:
             result["heatmap_worst_difference"] = int(np.abs(shown[3].astype(int) - heat).max())
             result["heatmap_pixels"] = int(mask.sum())
             result["errors"] = {k: list(v) for k, v in viewer.pane_errors.items()}  # for this layout
+            strip_before = viewer.thumbnail_renders
+            viewer.state.set_light((-0.5, 0.4, 0.7))
+            settle(viewer)
+            result["strip_renders_for_light"] = viewer.thumbnail_renders - strip_before
             result["cpu_errors"] = {m: [error_metrics(renders[m], reference, mask).max_lsb, error_metrics(renders[m], reference, mask).rmse_lsb]
                                     for m in ("vertex", "oim")}
         elif scenario == "idle":

@@ -123,6 +123,7 @@ class Viewer:
         self.map_view: int | None = None  # index of the map shown full size, 6 = the atlas
         self._thumb_targets: list = []
         self._thumb_shows = None  # what the pass strip last drew: re-drawn only when that changes
+        self.thumbnail_renders = 0  # how often the strip was drawn (the tests count them)
         self._thumb_time = 0.0
         self._map_images: list = []
         self.recent = self._read_recent()
@@ -434,6 +435,7 @@ class Viewer:
         from app.gl.resources import RenderTarget
 
         thumbs = self.thumbnails
+        self.thumbnail_renders += 1
         while len(self._thumb_targets) < 2 * len(plan):
             target = RenderTarget(self.ctx, thumbs.size, TargetFormat.RGBA8)
             target.colour[0].swizzle = "RGB1"  # OIM writes alpha 0; ImGui would draw it transparent
