@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import time
 from collections import Counter
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -226,25 +227,40 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, frame:
 
 def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics) -> None:
     heat = {name: error_heatmap(images[name], reference, mask, HEAT_FULL_SCALE_LSB) for name in (ModeName.VERTEX, ModeName.OIM)}
-    if options.out_dir is not None:
-        out_dir = options.out_dir
-        for name in ModeName:
-            save_png(out_dir / f"{name.value}.png", images[name])
-        save_png(out_dir / "heatmap.png", heat[ModeName.OIM])
-        save_png(out_dir / "heatmap_vertex.png", heat[ModeName.VERTEX])
-        save_png(out_dir / "mask.png", np.where(mask[..., None], 255, 0).astype(np.uint8).repeat(3, axis=-1))
-        save_png(out_dir / "all.png", _side_by_side(frame, images, heat, errors, times, options))
-        (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-        if pass_images:
-            save_png(out_dir / "passes.png", _contact_sheet(frame, pass_images))
-    if options.out is not None or options.out_dir is None:
-        out = options.out or Path("oim-shot.png")
-        if options.mode == "all":
-            save_png(out, _side_by_side(frame, images, heat, errors, times, options))
-        else:
-            save_png(out, images[ModeName(options.mode)])
-        if pass_images:
-            save_png(out.with_name(out.stem + "-passes.png"), _contact_sheet(frame, pass_images))
+    side_by_side = None
+
+    def all_in_one() -> np.ndarray:
+        nonlocal side_by_side
+        if side_by_side is None:
+            side_by_side = _side_by_side(frame, images, heat, errors, times, options)
+        return side_by_side
+
+    # PNGs are deflated on a second thread (zlib lets go of the GIL) while the next picture is made.
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as pool:
+        writes = []
+
+        def write(path: Path, pixels: np.ndarray) -> None:
+            writes.append(pool.submit(save_png, path, pixels))
+
+        if options.out_dir is not None:
+            out_dir = options.out_dir
+            for name in ModeName:
+                write(out_dir / f"{name.value}.png", images[name])
+            write(out_dir / "heatmap.png", heat[ModeName.OIM])
+            write(out_dir / "heatmap_vertex.png", heat[ModeName.VERTEX])
+            write(out_dir / "mask.png", np.where(mask[..., None], 255, 0).astype(np.uint8).repeat(3, axis=-1))
+            write(out_dir / "all.png", all_in_one())
+            out_dir.mkdir(parents=True, exist_ok=True)
+            (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+            if pass_images:
+                write(out_dir / "passes.png", _contact_sheet(frame, pass_images))
+        if options.out is not None or options.out_dir is None:
+            out = options.out or Path("oim-shot.png")
+            write(out, all_in_one() if options.mode == "all" else images[ModeName(options.mode)])
+            if pass_images:
+                write(out.with_name(out.stem + "-passes.png"), _contact_sheet(frame, pass_images))
+        for done in writes:
+            done.result()  # the first error, as a plain call would have raised it
 
 
 def _side_by_side(frame, images, heat, errors, times, options) -> np.ndarray:

@@ -705,16 +705,22 @@ def benchmark(viewer: Viewer, frames: int) -> dict:
         viewer.step(wait=False)
     viewer.state.sweep = True
 
+    cpu_times: list[float] = []
+
     def timed_frames(count: int) -> list[float]:
         times = []
         for _ in range(count + 5):
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), time.process_time()
             viewer.step(wait=False)
             viewer.ctx.finish()
             times.append((time.perf_counter() - start) * 1e3)
+            cpu_times.append((time.process_time() - cpu_start) * 1e3)
         return times[5:]
 
     median = statistics.median(timed_frames(frames))
+    # CPU time of the whole process (llvmpipe's rasterising threads included) per frame: less
+    # disturbed than the wall clock when other work shares the cores.
+    cpu_median = statistics.median(cpu_times[5:])
     viewer.profile_parts, viewer.part_samples = True, {}
     profiled = timed_frames(frames)
     viewer.profile_parts = False
@@ -748,7 +754,7 @@ def benchmark(viewer: Viewer, frames: int) -> dict:
     budget = sum(per_pane.values()) + strip
     result = {"frames": frames, "median_ms": median, "fps": 1e3 / median, "size": viewer.window.buffer_size,
               "panes": viewer.state.pane_count, "pane_size": viewer.scene.size, "pane_ms": per_pane, "pass_strip_ms": strip,
-              "overhead_ratio": median / budget, "parts_ms": parts, "profiled_median_ms": statistics.median(profiled),
+              "overhead_ratio": median / budget, "parts_ms": parts, "cpu_ms": cpu_median, "profiled_median_ms": statistics.median(profiled),
               "pane_gl_timer_ms": viewer.pane_times, "gl_renderer": viewer.ctx.info["GL_RENDERER"]}
     viewer.close()
     return result
@@ -758,7 +764,8 @@ def benchmark_summary(result: dict) -> str:
     """The benchmark for a reader: the frame, its parts, and the panes and the strip alone."""
     lines = [f"frame {result['median_ms']:.2f} ms ({result['fps']:.0f} fps), {result['panes']} panes of "
              f"{result['pane_size'][0]}x{result['pane_size'][1]} in {result['size'][0]}x{result['size'][1]}; "
-             f"each part finished and timed: {result['profiled_median_ms']:.2f} ms"]
+             f"CPU time {result['cpu_ms']:.2f} ms a frame (all threads); each part finished and timed: "
+             f"{result['profiled_median_ms']:.2f} ms"]
     lines += [f"  {name:>16}: {ms:6.2f} ms" for name, ms in result["parts_ms"].items()]
     alone = " + ".join(f"{mode} {ms:.2f}" for mode, ms in result["pane_ms"].items())
     lines.append(f"alone: {alone} + pass strip {result['pass_strip_ms']:.2f} ms; "

@@ -24,7 +24,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -48,15 +50,26 @@ class Tree:
         subprocess.run([sys.executable, "-m", "compileall", "-q", str(folder / "app")], check=True, stdout=subprocess.DEVNULL)
 
     def run(self, *args: str) -> tuple[float, str]:
-        start = time.perf_counter()
-        done = subprocess.run([sys.executable, "-m", "app", *args], cwd=self.folder, env=self.env, capture_output=True, text=True)
-        seconds = time.perf_counter() - start
+        """Wall seconds and stdout; the CPU seconds of the process and its children go to `cpu`."""
+        seconds, done = timed([sys.executable, "-m", "app", *args], cwd=self.folder, env=self.env)
         if done.returncode != 0:
             raise SystemExit(f"{self.name}: oim {' '.join(args)} failed: {done.stderr.strip()[-400:]}")
         return seconds, done.stdout
 
     def empty_cache(self) -> None:
         shutil.rmtree(self.cache, ignore_errors=True)
+
+
+
+
+def timed(command: list[str], name: str | None = None, **kwargs) -> tuple[float, subprocess.CompletedProcess]:
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    done = subprocess.run(command, capture_output=True, text=True, **kwargs)
+    seconds = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    timed.last_cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return seconds, done
 
 
 def describe(name: str, values: list[float], unit: str = "s") -> str:
@@ -76,41 +89,47 @@ def startup(trees, runs, scratch, display):
         tree.run(*shot, str(tree.out / "warm.png"))
     subprocess.run(f3d, env=f3d_env, capture_output=True)
     times = {tree.name: [] for tree in trees} | {"f3d": []}
+    cpu = {name: [] for name in times}
     for _ in range(runs):
         for tree in trees:
             times[tree.name].append(tree.run(*shot, str(tree.out / "shot.png"))[0])
-            start = time.perf_counter()
-            subprocess.run(f3d, env=f3d_env, capture_output=True, check=True)
-            times["f3d"].append(time.perf_counter() - start)
+            cpu[tree.name].append(timed.last_cpu)
+            seconds, _ = timed(f3d, env=f3d_env)
+            times["f3d"].append(seconds)
+            cpu["f3d"].append(timed.last_cpu)
     print("\n## startup, warm: oim shot --mode oim --size 1024x1024 against f3d, alternating")
     for name, values in times.items():
-        print(describe(name, values))
+        print(describe(name, values) + f"; CPU {statistics.median(cpu[name]):.3f} s")
     for tree in trees:
         print(f"ratio {tree.name} / f3d: {ratio(times[tree.name], times['f3d']):.2f}")
 
 
 def cold(trees, runs, scratch, display):
     times = {tree.name: [] for tree in trees}
+    cpu = {tree.name: [] for tree in trees}
     for _ in range(runs):
         for tree in trees:
             tree.empty_cache()
             times[tree.name].append(tree.run("shot", "--mode", "oim", "--size", "1024x1024", "--out", str(tree.out / "cold.png"))[0])
+            cpu[tree.name].append(timed.last_cpu)
     print("\n## cold: the same shot with an empty cache, alternating")
     for name, values in times.items():
-        print(describe(name, values))
+        print(describe(name, values) + f"; CPU {statistics.median(cpu[name]):.3f} s")
     _ratios(trees, times)
 
 
 def outdir(trees, runs, scratch, display):
     times = {tree.name: [] for tree in trees}
+    cpu = {tree.name: [] for tree in trees}
     for tree in trees:
         tree.run("shot", "--out-dir", str(tree.out / "dir"))
     for _ in range(runs):
         for tree in trees:
             times[tree.name].append(tree.run("shot", "--out-dir", str(tree.out / "dir"))[0])
+            cpu[tree.name].append(timed.last_cpu)
     print("\n## outdir: oim shot --out-dir DIR (all modes, metrics, heatmaps), warm, alternating")
     for name, values in times.items():
-        print(describe(name, values))
+        print(describe(name, values) + f"; CPU {statistics.median(cpu[name]):.3f} s")
     _ratios(trees, times)
 
 
@@ -153,6 +172,8 @@ def viewer(trees, runs, scratch, display):
         print(describe(f"{name} frame", [r["median_ms"] for r in rows], "ms"))
         for mode in rows[0]["pane_ms"]:
             print("  " + describe(f"{mode} pane alone", [r["pane_ms"][mode] for r in rows], "ms"))
+        if "cpu_ms" in rows[0]:
+            print("  " + describe("CPU time a frame, all threads", [r["cpu_ms"] for r in rows], "ms"))
         if "parts_ms" in rows[0]:
             print("  " + describe("pass strip alone", [r["pass_strip_ms"] for r in rows], "ms"))
             print("  " + describe("frame / (panes + strip alone)", [r["overhead_ratio"] for r in rows], "x"))
@@ -177,8 +198,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--base", type=Path, help="an older checkout to run beside this one")
     parser.add_argument("--runs", type=int, default=7)
+    parser.add_argument("--batch-runs", type=int, default=3, help="runs of the batch comparison (each is 21 processes)")
     parser.add_argument("--only", default="startup,cold,outdir,batch,viewer")
     args = parser.parse_args()
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))  # so the Xvfb and the scratch folder go too
     scratch = Path(tempfile.mkdtemp(prefix="oim-speed-"))
     xvfb = subprocess.Popen(["Xvfb", ":93", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -187,7 +210,7 @@ def main() -> None:
         trees = [Tree("new", ROOT, scratch, ":93")] + ([Tree("base", args.base.resolve(), scratch, ":93")] if args.base else [])
         print(f"load average before: {os.getloadavg()}; {os.cpu_count()} cores; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
         for name in args.only.split(","):
-            globals()[name](trees, args.runs, scratch, ":93")
+            globals()[name](trees, args.batch_runs if name == "batch" else args.runs, scratch, ":93")
         print(f"\nload average after: {os.getloadavg()}")
     finally:
         xvfb.terminate()
