@@ -7,10 +7,11 @@ from app.core.atlas import prepare_atlas
 from app.core.camera import OrbitCamera
 from app.core.emulate import emulate_oim
 from app.core.metrics import error_metrics
-from app.core.passes import Blend
+from app.core.passes import Blend, PassOrder
 from app.core.precision import PRECISIONS
 from app.gl.bake import bake_oim_maps
-from app.gl.scene import Lighting
+from app.gl.modes import ModeName
+from app.gl.scene import Lighting, SceneRenderer
 from scenes import heightfield, render_oim, uv_sphere
 
 TOP = OrbitCamera(yaw_deg=0, pitch_deg=60)
@@ -76,3 +77,54 @@ def test_ambient_is_added_after_the_subtractive_passes(gl_ctx, sphere):
     assert unlit.sum() > 0.3 * mask.sum()
     assert np.abs(oim[unlit] - 0.2).max() <= 1.5 / 255  # the ambient survives where L.N < 0
     assert error_metrics(oim, reference, mask).max_lsb <= 3.5
+
+
+@pytest.mark.parametrize("precision", ["8bit", "16f", "32f"])
+@pytest.mark.parametrize("lighting", [
+    dict(),
+    dict(ambient=(0.1, 0.1, 0.1), colour_texture=True),  # the clamp, ambient and eighth passes too
+    dict(order=PassOrder.NAIVE, ambient_first=True, ambient=(0.2, 0.1, 0.1)),  # a first pass that is not additive
+    dict(colour=(2.0, 1.6, 1.2)),  # scaled against saturation: scale-up passes
+], ids=["plain", "ambient+texture", "naive+ambient-first", "bright"])
+def test_the_pass_strip_in_one_sweep_equals_each_prefix_drawn_alone(gl_ctx, sphere, precision, lighting):
+    """The viewer's "after pass k" thumbnails from one sweep of the passes against render() of each
+    prefix of the plan, bit for bit; with a pass turned off (the user's switch) in the middle."""
+    from dataclasses import replace
+
+    from app.core.passes import apply_user_choices
+    from app.core.precision import TargetFormat
+    from app.gl.resources import RenderTarget
+
+    scene = SceneRenderer(gl_ctx, *sphere, PRECISIONS[precision], "bilinear", (96, 96))
+    targets = []
+    try:
+        frame = scene.frame(OrbitCamera(yaw_deg=40), Lighting((0.5, -0.4, 0.7), material=(0.9, 0.8, 0.7), **lighting))
+        plan = tuple(apply_user_choices(frame.plan, {1}, None))
+        frame = replace(frame, plan=plan)
+        targets = [RenderTarget(gl_ctx, (96, 96), TargetFormat.RGBA8) for _ in plan]
+        oim = scene.modes[ModeName.OIM]
+        assert oim.render_after_each_pass(frame, targets)
+        swept = [target.read() for target in targets]
+        for index in range(len(plan)):
+            alone = scene.image(ModeName.OIM, replace(frame, plan=plan[: index + 1]))
+            assert np.array_equal(swept[index][..., :3], alone), (index, plan[index])
+        assert len({s.tobytes() for s in swept}) > 3  # the passes do change the picture
+    finally:
+        for target in targets:
+            target.release()
+        scene.release()
+
+
+def test_several_lights_are_not_swept(gl_ctx, sphere):
+    from app.core.precision import TargetFormat
+    from app.gl.resources import RenderTarget
+
+    scene = SceneRenderer(gl_ctx, *sphere, PRECISIONS["8bit"], "bilinear", (32, 32))
+    try:
+        frame = scene.frame(OrbitCamera(), Lighting((0.3, 0.5, 0.8), extra_lights=(((-0.5, 0.2, 0.3), (0.5, 0.2, 0.2)),)))
+        targets = [RenderTarget(gl_ctx, (32, 32), TargetFormat.RGBA8) for _ in frame.plan]
+        assert not scene.modes[ModeName.OIM].render_after_each_pass(frame, targets)
+        for target in targets:
+            target.release()
+    finally:
+        scene.release()

@@ -223,6 +223,40 @@ class OimMode(RenderMode):
         self.vao = mesh.vertex_array(self.program)
         self.float_target: RenderTarget | None = None
         self.light_target: RenderTarget | None = None  # one light's passes, when there are several
+        self.sweep_target: RenderTarget | None = None  # render_after_each_pass accumulates here
+
+    def render_after_each_pass(self, frame: Frame, after: list[RenderTarget]) -> bool:
+        """after[i] (one RGBA8 target a plan step, all of one size) gets what `render` gives for the
+        plan's first i + 1 steps, from one sweep of the passes: the viewer's pass strip draws 6
+        passes rather than 1 + 2 + ... + 6. Each light's own clamp makes a prefix that ends inside
+        a light no state of the sweep, so with several lights nothing is drawn and False returned."""
+        groups, _ = light_groups(frame.plan)
+        if len(groups) > 1 or len(after) != len(frame.plan):
+            return False
+        fmt, ctx = frame.precision.target, self.ctx
+        accumulation = self.sweep_target = matching_target(ctx, self.sweep_target, fmt, after[0].size)
+        shown_by = {}  # drawn pass -> the plan steps whose prefix ends with it (it and the undrawn ones after it)
+        last = None
+        for index, step in enumerate(frame.plan):
+            last = len(shown_by) if step.drawn else last
+            if step.drawn:
+                shown_by[last] = []
+            if last is None:
+                after[index].use_and_clear()  # no pass drawn yet: the cleared framebuffer
+            else:
+                shown_by[last].append(after[index])
+
+        def snapshot(drawn_index: int) -> None:
+            for target in shown_by[drawn_index]:
+                if fmt is TargetFormat.RGBA8:
+                    ctx.copy_framebuffer(target.framebuffer, accumulation.framebuffer)
+                else:
+                    self.resolve(accumulation, target)  # the final clamp, as `render` applies it
+            accumulation.use()
+            ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)  # the resolve leaves both off
+
+        self.draw_passes(frame, accumulation, after_pass=snapshot)
+        return True
 
     def render(self, frame: Frame, target: RenderTarget) -> None:
         fmt = frame.precision.target
@@ -262,13 +296,13 @@ class OimMode(RenderMode):
         self.maps.white.use(0)
         self.vao.render(moderngl.TRIANGLES)
 
-    def draw_passes(self, frame: Frame, target: RenderTarget, clear: bool = True) -> None:
+    def draw_passes(self, frame: Frame, target: RenderTarget, clear: bool = True, after_pass=None) -> None:
         """The multipass loop. The first pass lays depth with LESS; the rest use LEQUAL, depth writes off.
 
         A first additive pass is drawn with blending off: on the cleared (zero) framebuffer that
         equals ONE, ONE addition, but a farther fragment drawn before a nearer one is replaced
         rather than added to. A first subtractive pass (naive order) cannot do that, so a
-        depth-only pass lays depth first.
+        depth-only pass lays depth first. `after_pass(k)`, if given, is called after drawn pass k.
         """
         ctx = self.ctx
         if clear:
@@ -300,12 +334,14 @@ class OimMode(RenderMode):
             texture.use(0)
             self.program["use_texture_uv"].value = step.blend is Blend.MODULATE
             self.vao.render(moderngl.TRIANGLES)
+            if after_pass is not None:
+                after_pass(index)
         target.framebuffer.depth_mask = True
         ctx.blend_func = moderngl.ONE, moderngl.ONE
         ctx.blend_equation = moderngl.FUNC_ADD
 
     def release(self) -> None:
         self.program.release()
-        for target in (self.float_target, self.light_target):
+        for target in (self.float_target, self.light_target, self.sweep_target):
             if target is not None:
                 target.release()

@@ -445,7 +445,10 @@ class Viewer:
         for index, step in enumerate(plan):
             alone = replace(step, blend=Blend.ADD, skipped="") if step.map_index is not None else step
             oim.render(replace(base, plan=(alone,)), self._thumb_targets[2 * index])
-            oim.render(replace(base, plan=tuple(plan[: index + 1])), self._thumb_targets[2 * index + 1])
+        after = self._thumb_targets[1: 2 * len(plan): 2]
+        if not oim.render_after_each_pass(replace(base, plan=tuple(plan)), after):  # several lights: each prefix drawn
+            for index in range(len(plan)):
+                oim.render(replace(base, plan=tuple(plan[: index + 1])), after[index])
         self.ctx.screen.use()
 
     def map_images(self) -> list[int]:
