@@ -10,3 +10,4 @@ MAX_FACES = 4_000_000
 UNWRAP_TIMEOUT_S = 60.0
 CREASE_DEG = 30.0  # computed normals split where faces meet at more than this (as Blender's auto smooth, VTK)
 TERRAIN_PITCH_DEG = 30.0  # the terrain is seen from above its edge, looking across it
+TIMING_FRAMES = 5  # oim shot: frames timed per mode after one warm-up (median); 0 skips the timing runs

@@ -89,7 +89,7 @@ def test_xatlas_crash_falls_back_to_the_grid(tmp_path, monkeypatch):
     import app.core.atlas as atlas
 
     crash = [sys.executable, "-c", "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)"]
-    monkeypatch.setattr(atlas, "_worker_command", lambda request, answer: crash)
+    monkeypatch.setattr(atlas, "_worker_command", lambda *arguments: crash)
     model = icosphere_model(3)
     unwrapped, info = prepare_atlas(model, cache_dir=tmp_path)
     assert info.source == "grid" and info.is_fallback and "crashed (signal 11)" in info.note

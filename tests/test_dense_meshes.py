@@ -40,7 +40,7 @@ def xatlas_off(monkeypatch, tmp_path):
     monkeypatch.setenv("OIM_CACHE_DIR", str(tmp_path / "cache"))
 
     crash = [sys.executable, "-c", "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)"]
-    monkeypatch.setattr(atlas, "_worker_command", lambda request, answer: crash)
+    monkeypatch.setattr(atlas, "_worker_command", lambda *arguments: crash)
 
 
 def shot_options(path: Path, map_size: int):

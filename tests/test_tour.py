@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from app.core.light import unit_light_direction
 from app.core.passes import plan_passes
 from app.core.tour import EQUATION_VALUES, TourError, equation_fields, equation_values, fill_equation, load_tour
 from app.viewer.state import ViewerState
@@ -140,16 +141,19 @@ def test_a_transition_turns_the_light_and_counts_the_passes_up(tmp_path):
     assert shown[0] < shown[-1] and shown == sorted(shown)  # the count rises
 
 
-def test_next_while_moving_jumps_to_the_end_of_the_move():
+def test_next_while_moving_ends_the_move_and_goes_on():
     tour = load_tour()
     state = ViewerState()
     player = TourPlayer(tour, state, lambda effects: None)
     player.go_to(3, animate=False)
     player.next()
     player.advance(0.1)
-    assert player.transition is not None
-    player.next()  # a second press finishes the move and stays on the step
-    assert player.transition is None and player.index == 4 and state.order.value == "subtractive-first"
+    assert player.transition is not None and state.order.value == "subtractive-first"
+    light_of_step_5 = tuple(unit_light_direction((0.6, -0.25, 0.75)))
+    player.next()  # a quick second click: step 5's move ends where it was going, then step 6 moves
+    assert player.index == 5 and player.before[5].lights[0][0] == pytest.approx(light_of_step_5)
+    player.finish_transition()  # S: straight to the end of step 6's move
+    assert player.transition is None and state.lights[0][0] == pytest.approx((0.0, 1.0, 0.0))
 
 
 def test_equation_numbers_against_values_worked_out_by_hand():

@@ -100,6 +100,19 @@ def test_a_dense_model_whose_unwrap_crashes_is_announced_and_still_right(display
     assert result["errors"]["oim"][1] <= 1.5  # RMSE in LSB: the grid at 2048 keeps its triangles apart
 
 
+def test_panes_heatmap_and_live_errors_equal_the_cpu_computation(display, tmp_path):
+    """The window shows each render unchanged, the GPU heatmap is error_heatmap's, and the figures
+    reduced on the GPU are error_metrics' (app/core/metrics.py), on the same frame."""
+    result = drive(display, "pixels", tmp_path / "x.png")
+    assert result["pane_differs"] == [0, 0, 0]
+    # The pass strip is drawn again when the light moves, not when the layout or heatmap scale does.
+    assert result["strip_renders_for_layout"] == 0 and result["strip_renders_for_light"] >= 1
+    assert result["heatmap_pixels"] > 1000 and result["heatmap_worst_difference"] <= 1  # float32 ramp against float64
+    for mode, (worst, rmse) in result["cpu_errors"].items():
+        assert result["errors"][mode][0] == pytest.approx(worst, abs=1e-3)
+        assert result["errors"][mode][1] == pytest.approx(rmse, rel=1e-4)
+
+
 def test_an_idle_viewer_draws_nothing_and_sleeps(display, tmp_path):
     result = drive(display, "idle", 3)
     assert result["frames_drawn"] <= 2 and result["cpu_fraction"] < 0.1

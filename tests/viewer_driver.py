@@ -186,7 +186,7 @@ def main(scenario: str, out: str | None) -> dict:
             import app.core.atlas as atlas
 
             crash = [sys.executable, "-c", "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)"]
-            atlas._worker_command = lambda request, answer: crash
+            atlas._worker_command = lambda *arguments: crash
             dense = Path(out).with_suffix(".ply")
             dense.write_bytes(trimesh.exchange.ply.export_ply(trimesh.creation.icosphere(subdivisions=4)))
             viewer.open_model(str(dense))
@@ -289,6 +289,36 @@ def main(scenario: str, out: str | None) -> dict:
                 viewer.step(wait=False)
                 time.sleep(0.02)
             result["fullscreen_size"] = list(viewer.window.buffer_size)
+        elif scenario == "pixels":
+            # The GPU paths (pane programs, heatmap, error reduction) against the straightforward
+            # CPU ones on the same frame: the panes as rendered, error_heatmap, error_metrics.
+            from app.core.metrics import error_heatmap, error_metrics
+            from app.gl.modes import ModeName
+
+            strip_before = viewer.thumbnail_renders
+            viewer.state.pane_count = 4  # the layout changes, not what the thumbnails show
+            viewer.state.heat_full_scale_lsb = 4.0
+            viewer.state.changed()
+            settle(viewer)
+            result["strip_renders_for_layout"] = viewer.thumbnail_renders - strip_before
+            shown = panes(viewer, viewer.screenshot_pixels())
+            scene = viewer.scene
+            reference_target = scene.modes[ModeName.REFERENCE].float_target
+            reference = np.clip(reference_target.read()[..., :3], 0, 1)
+            mask = reference_target.read_coverage()
+            renders = {mode: scene.targets[ModeName(mode)].read()[..., :3] for mode in ("vertex", "oim", "reference")}
+            result["pane_differs"] = [int(np.count_nonzero(shown[i] != np.round(renders[m] * 255).astype(np.uint8)))
+                                      for i, m in enumerate(("vertex", "oim", "reference"))]
+            heat = error_heatmap(renders["oim"], reference, mask, viewer.state.heat_full_scale_lsb)
+            result["heatmap_worst_difference"] = int(np.abs(shown[3].astype(int) - heat).max())
+            result["heatmap_pixels"] = int(mask.sum())
+            result["errors"] = {k: list(v) for k, v in viewer.pane_errors.items()}  # for this layout
+            strip_before = viewer.thumbnail_renders
+            viewer.state.set_light((-0.5, 0.4, 0.7))
+            settle(viewer)
+            result["strip_renders_for_light"] = viewer.thumbnail_renders - strip_before
+            result["cpu_errors"] = {m: [error_metrics(renders[m], reference, mask).max_lsb, error_metrics(renders[m], reference, mask).rmse_lsb]
+                                    for m in ("vertex", "oim")}
         elif scenario == "idle":
             import resource
 

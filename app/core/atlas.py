@@ -76,12 +76,15 @@ class AtlasInfo:
 
 
 def prepare_atlas(
-    model: Model, *, cache_dir: Path | None = None, timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, cut_hard_edges: bool = True
+    model: Model, *, cache_dir: Path | None = None, timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, cut_hard_edges: bool = True,
+    worker=None,
 ) -> tuple[Model, AtlasInfo]:
     """Return the model with per-vertex UVs for baking, and where they came from.
 
     cut_hard_edges=False is the atlas as it was before charts were cut at hard edges (own UVs that
     span them kept, xatlas's default normal-seam weight): `oim bench` measures what the cut buys.
+
+    `worker`: a PrestartedUnwrap (app/core/prestarted_unwrap.py) for the first xatlas run, if one is needed.
     """
     start = time.perf_counter()
     if model.uvs is not None:
@@ -104,11 +107,11 @@ def prepare_atlas(
     charts = 0
     try:
         if cut_hard_edges:
-            vertex_map, faces, uvs, gutter, charts, isolated = _unwrap_cut_at_hard_edges(model, timeout_s)
+            vertex_map, faces, uvs, gutter, charts, isolated = _unwrap_cut_at_hard_edges(model, timeout_s, worker)
             cut = ", charts cut at hard edges" + (f" ({isolated:,} faces that xatlas still joined across one made charts "
                                                    "of their own)" if isolated else "")
         else:
-            vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(model, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT)
+            vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(model, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT, worker)
             cut = ""
         source, note, cacheable = "xatlas", "unwrapped with xatlas" + cut, True
     except UnwrapFailed as failure:
@@ -203,13 +206,15 @@ def xatlas_work_split(model: Model, extra_levels: int = 0) -> tuple[np.ndarray, 
     return piece, float(areas.sum() * faces_per_chart / face_count)
 
 
-def _worker_command(request: Path, answer: Path) -> list[str]:
-    return [sys.executable, "-m", "app.core.unwrap_worker", str(request), str(answer)]
+def _worker_command(*arguments) -> list[str]:
+    """The xatlas child's command line: `MESH.npz ATLAS.npz`, or `--stdin` for a prestarted one."""
+    return [sys.executable, "-m", "app.core.unwrap_worker", *map(str, arguments)]
 
 
 def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT,
-                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int]:
-    """Run xatlas in a child process so that its segfaults and hangs cannot take this one down.
+                       worker=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int]:
+    """Run xatlas in a child process so that its segfaults and hangs cannot take this one down
+    (the first try in `worker`'s, started beforehand, if given).
 
     Returns vertex_map, faces, uvs, the gutter between charts in UV units, and the chart count.
     xatlas can return overlapping charts (it flattens each piece of a perfectly regular icosphere
@@ -220,7 +225,8 @@ def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float
     for extra_levels in (0, 1):
         piece, max_chart_area = xatlas_work_split(model, extra_levels)
         vertex_map, faces, uvs, gutter, charts = _run_xatlas_worker(model, piece, max_chart_area, deadline, timeout_s,
-                                                                    normal_seam_weight)
+                                                                    normal_seam_weight, worker)
+        worker = None  # a prestarted child serves one request
         overlap = uv_atlas_problem(uvs, faces)
         if overlap is None:
             return vertex_map, faces, uvs, gutter, charts
@@ -230,22 +236,25 @@ def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float
 
 
 def _run_xatlas_worker(model: Model, piece: np.ndarray, max_chart_area: float, deadline: float, timeout_s: float,
-                       normal_seam_weight: float):
+                       normal_seam_weight: float, worker=None):
     with tempfile.TemporaryDirectory(prefix="oim-unwrap-") as scratch:
         request, answer = Path(scratch) / "mesh.npz", Path(scratch) / "atlas.npz"
         np.savez(request, positions=model.positions, normals=model.normals, faces=model.faces, piece=piece,
                  max_chart_area=max_chart_area, resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING,
                  normal_seam_weight=normal_seam_weight)
         try:
-            run = subprocess.run(
-                _worker_command(request, answer),
-                capture_output=True, timeout=max(deadline - time.monotonic(), 0.01), cwd=Path(__file__).resolve().parents[2],
-            )
+            remaining = max(deadline - time.monotonic(), 0.01)
+            if worker is not None:
+                returncode, stderr = worker.run(request, answer, remaining)
+            else:
+                run = subprocess.run(_worker_command(request, answer), capture_output=True, timeout=remaining,
+                                     cwd=Path(__file__).resolve().parents[2])
+                returncode, stderr = run.returncode, run.stderr
         except subprocess.TimeoutExpired:
             raise UnwrapFailed(f"took longer than {timeout_s:g} s", timed_out=True) from None
-        if run.returncode != 0:
-            last_line = (run.stderr.decode(errors="replace").strip().splitlines() or [""])[-1]
-            how = f"crashed (signal {-run.returncode})" if run.returncode < 0 else f"failed (exit {run.returncode}: {last_line})"
+        if returncode != 0:
+            last_line = (stderr.decode(errors="replace").strip().splitlines() or [""])[-1]
+            how = f"crashed (signal {-returncode})" if returncode < 0 else f"failed (exit {returncode}: {last_line})"
             raise UnwrapFailed(how)
         try:
             with np.load(answer, allow_pickle=False) as result:
@@ -485,7 +494,7 @@ def faces_sharing_texels_across_hard_edges(model: Model, gap_uv: float = HARD_ED
     return shared
 
 
-def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int, int]:
+def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float, worker=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int, int]:
     """xatlas with normal seams respected, then again for the faces it still joined across a hard edge.
 
     xatlas mostly cuts charts along hard edges, but not always: a crease that ends inside a smooth
@@ -497,7 +506,7 @@ def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float) -> tuple[np.ndarra
     unwrap_with_xatlas does) and how many faces were made charts of their own.
     """
     scaled = replace(model, positions=scale_patches_by_need(model))  # xatlas sees the scaled copy; vertex_map leads back
-    vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(scaled, timeout_s)
+    vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(scaled, timeout_s, worker=worker)
     isolated = np.zeros(len(model.faces), bool)
     for _ in range(ISOLATION_ROUNDS):  # each new unwrap charts the rest anew, and may join other faces across a slit
         sharing = faces_sharing_texels_across_hard_edges(model.with_vertices(vertex_map, faces, uvs))

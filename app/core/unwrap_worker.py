@@ -6,7 +6,9 @@ this process; `app.core.atlas.unwrap_with_xatlas` reads the exit status.
 The request says how to split the work (`piece`, one index per face, and `max_chart_area`, 0 for
 no limit; chosen by `app.core.atlas.xatlas_work_split`): each piece is added to the atlas as a
 mesh of its own, so xatlas's own task scheduler segments the pieces on all cores and packs the
-charts of every piece into one atlas.
+charts of every piece into one atlas. With `--stdin` it is started before the mesh exists
+(app/core/prestarted_unwrap.py) and reads "MESH.npz<TAB>ATLAS.npz" from its standard input, so
+Python, numpy and xatlas load while the parent loads the model.
 """
 
 import sys
@@ -49,4 +51,9 @@ def main(request: str, answer: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    if sys.argv[1:] == ["--stdin"]:
+        line = sys.stdin.readline().rstrip("\n")
+        if line:  # nothing: the parent did not need an unwrap after all
+            main(*line.split("\t"))
+    else:
+        main(sys.argv[1], sys.argv[2])

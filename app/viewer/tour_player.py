@@ -212,10 +212,8 @@ class TourPlayer:
             self.transition.advance(self.state, 0.0)
 
     def next(self) -> None:
-        if self.transition is not None and not self.transition.done:
-            self.finish_transition()  # a second press while it moves: get there now
-        else:
-            self.go_to(self.index + 1)
+        """The next step; pressed while a step still moves, that move ends first (as a clicker expects)."""
+        self.go_to(self.index + 1)
 
     def back(self) -> None:
         self.go_to(self.index - 1)
