@@ -127,6 +127,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     stress = commands.add_parser("stress", help="numerical stress test; exits 1 when an invariant fails")
     stress.add_argument("--quick", action="store_true", help="fewer random lights and cases")
+
+    cache = commands.add_parser("cache", help="where the cache is, its size and entries by kind; `oim cache clear` empties it")
+    cache.add_argument("action", nargs="?", choices=("show", "clear"), default="show",
+                       help="show (default): where, how big, entries by kind; clear: delete every entry")
     return parser
 
 
@@ -136,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:  # plain `oim` (with global options only) opens the viewer
         args = parser.parse_args([*(sys.argv[1:] if argv is None else argv), "view"])
     try:
-        commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress}
+        commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress, "cache": _cache}
         return commands[args.command](args)
     except OimError as error:
         if args.debug:
@@ -271,6 +275,27 @@ def _bench(args: argparse.Namespace) -> int:
         print(f"{ratio['model']}: OIM frame {ratio['oim_frame_ms']:.2f} ms = {ratio['ratio']:.3f} x "
               f"({ratio['passes']} passes x {ratio['one_textured_pass_ms']:.2f} ms)")
     print(f"wrote {args.out}/results.csv, results.json, pareto.png, summary.md")
+    return 0
+
+
+def _cache(args: argparse.Namespace) -> int:
+    from app.core.cache import cache_directory, cache_limit_bytes, cached_files, clear_cache
+
+    folder = cache_directory()
+    if args.action == "clear":
+        count, freed = clear_cache(folder)
+        print(f"cleared {folder}: {count} files, {freed / 2**20:.1f} MB")
+        return 0
+    files = cached_files(folder)
+    total = sum(f.size for f in files)
+    print(f"cache: {folder}{'' if folder.is_dir() else ' (not made yet)'}")
+    print(f"size: {total / 2**20:.1f} MB in {len(files)} files, limit {cache_limit_bytes() / 2**20:.0f} MB "
+          f"(OIM_CACHE_MAX_MB; least recently used entries go first)")
+    kinds: dict[str, list] = {}
+    for cached in files:
+        kinds.setdefault(cached.kind, []).append(cached)
+    for kind, members in sorted(kinds.items()):
+        print(f"  {kind:<14} {len(members):4d} {'file' if len(members) == 1 else 'files'}  {sum(m.size for m in members) / 2**20:9.1f} MB")
     return 0
 
 

@@ -1,18 +1,37 @@
-"""An on-disk cache of numpy arrays: `.npz` files read without pickle, written atomically.
+"""An on-disk cache of numpy arrays: `.npz` files read without pickle, written atomically, bounded.
 
-Used for the UV atlas, the prepared model and the baked maps. A corrupt or foreign entry is
-deleted and reported as a miss, so the caller rebuilds it; a read-only cache only costs time.
+Used for the UV atlas, the prepared model and the baked maps. The cache is a plain folder of
+`KIND-HASH.npz` files; a file's modification time is its last use (a hit touches it), and after
+each write the least recently used entries are deleted until the folder fits `OIM_CACHE_MAX_MB`
+(default 1 GiB). A damaged or foreign entry is deleted and reported as a miss with one line on
+stderr, so the caller recomputes it; a folder that cannot be written only costs time (one line).
+Several processes may share the folder: a write goes to a temporary file that is renamed into
+place, so a reader sees a whole entry or none, and the last writer of the same key wins.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import sys
 import tempfile
+import time
+import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
+
+DEFAULT_MAX_MB = 1024
+# Stored in every entry: an entry written by another layout of the cache is a miss, not a wrong image.
+CACHE_FORMAT = 1
+FORMAT_KEY = "_oim_cache_format"
+ENTRY_SUFFIX = ".npz"
+TEMPORARY_SUFFIX = ".tmp"
+STALE_TEMPORARY_S = 3600.0  # a temporary file this old belongs to a process that was killed mid-write
+
+_said: set[str] = set()  # one line per problem and process, not one per entry
 
 
 def cache_directory() -> Path:
@@ -21,6 +40,20 @@ def cache_directory() -> Path:
         return Path(os.environ["OIM_CACHE_DIR"])
     base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
     return Path(base) / "oim-viewer"
+
+
+def cache_limit_bytes() -> int:
+    """`$OIM_CACHE_MAX_MB` (mebibytes; 0 keeps nothing), else 1 GiB; a bad value is said once and ignored."""
+    text = os.environ.get("OIM_CACHE_MAX_MB", "").strip()
+    if text:
+        try:
+            megabytes = float(text)
+            if megabytes >= 0 and np.isfinite(megabytes):
+                return int(megabytes * 2**20)
+        except ValueError:
+            pass
+        _note_once("limit", f"OIM_CACHE_MAX_MB must be a number of megabytes >= 0, got '{text}'; using {DEFAULT_MAX_MB}")
+    return DEFAULT_MAX_MB * 2**20
 
 
 def entry_path(kind: str, parts: list, cache_dir: Path | None = None) -> Path:
@@ -33,29 +66,164 @@ def entry_path(kind: str, parts: list, cache_dir: Path | None = None) -> Path:
         else:
             digest.update(repr(part).encode())
         digest.update(b"\0")
-    return (cache_dir or cache_directory()) / f"{kind}-{digest.hexdigest()[:32]}.npz"
+    return (cache_dir or cache_directory()) / f"{kind}-{digest.hexdigest()[:32]}{ENTRY_SUFFIX}"
 
 
 def read_entry(path: Path, valid: Callable[[dict[str, np.ndarray]], bool] = lambda entry: True) -> dict[str, np.ndarray] | None:
-    """The arrays of an entry, or None when it is missing, unreadable or fails `valid`."""
-    if not path.exists():
-        return None
+    """The arrays of an entry, or None when it is missing, damaged, of another format or fails `valid`.
+
+    A damaged entry is deleted (so it is recomputed and rewritten) and said in one line.
+    """
     try:
         with np.load(path, allow_pickle=False) as stored:
-            entry = {name: stored[name] for name in stored.files}
-        if valid(entry):
-            return entry
-    except Exception:  # a truncated or foreign file can fail in zipfile, numpy or `valid` alike
-        pass
-    path.unlink(missing_ok=True)
-    return None
+            entry = {name: stored[name] for name in stored.files}  # reads every member: zip checks its CRC
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
+        return _discard(path, f"damaged ({_reason(error, path)})")
+    stored_format = entry.pop(FORMAT_KEY, None)
+    if stored_format is None or stored_format.shape != () or int(stored_format) != CACHE_FORMAT:
+        return _discard(path, "from another version of oim")
+    try:
+        usable = valid(entry)
+    except Exception:  # a foreign entry can lack a name or have any shape; `valid` need not guard each
+        usable = False
+    if not usable:
+        return _discard(path, "damaged (its arrays do not fit the key)")
+    touch(path)
+    return entry
+
+
+def touch(path: Path) -> None:
+    """Mark an entry as just used, for the least-recently-used eviction."""
+    try:
+        os.utime(path)
+    except OSError:
+        pass  # read-only cache, or evicted by another process meanwhile: either way nothing to mark
 
 
 def write_entry(file: Path, **arrays) -> None:
+    """Write atomically (temporary file, then rename), then evict down to the size limit."""
+    stream = None
     try:
         file.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=file.parent, suffix=".tmp", delete=False) as stream:
-            np.savez(stream, **arrays)
+        with tempfile.NamedTemporaryFile(dir=file.parent, prefix=file.stem + ".", suffix=TEMPORARY_SUFFIX, delete=False) as stream:
+            np.savez(stream, **arrays, **{FORMAT_KEY: np.int64(CACHE_FORMAT)})
         os.replace(stream.name, file)  # atomic: a reader never sees half an entry
+    except OSError as error:
+        _note_once("write", f"cannot write the cache in {file.parent} ({error.strerror or error}); "
+                            "nothing is cached (set OIM_CACHE_DIR to a writable folder)")
+        _remove_quietly(stream)
+        return
+    except BaseException:  # Ctrl+C mid-write: leave no temporary file behind
+        _remove_quietly(stream)
+        raise
+    enforce_limit(file.parent, keep=file)
+
+
+def _remove_quietly(stream) -> None:
+    if stream is not None:
+        try:
+            os.unlink(stream.name)
+        except OSError:
+            pass
+
+
+@dataclass(frozen=True)
+class CachedFile:
+    path: Path
+    kind: str  # "atlas", "model", "bake", "bake-normals", or "temporary"
+    size: int
+    last_used: float  # modification time, seconds since the epoch
+
+
+def cached_files(cache_dir: Path | None = None) -> list[CachedFile]:
+    """The cache's entries and leftover temporary files, oldest use first (nothing else in the folder)."""
+    folder = cache_dir or cache_directory()
+    try:
+        names = os.listdir(folder)
     except OSError:
-        pass
+        return []
+    files = []
+    for name in names:
+        if name.endswith(ENTRY_SUFFIX):
+            kind = name[: -len(ENTRY_SUFFIX)].rpartition("-")[0] or "unknown"
+        elif name.endswith(TEMPORARY_SUFFIX):
+            kind = "temporary"
+        else:
+            continue
+        try:
+            stat = os.stat(folder / name)
+        except OSError:  # deleted by another process between the listing and now
+            continue
+        files.append(CachedFile(folder / name, kind, stat.st_size, stat.st_mtime))
+    return sorted(files, key=lambda f: f.last_used)
+
+
+def enforce_limit(cache_dir: Path | None = None, keep: Path | None = None, limit_bytes: int | None = None) -> int:
+    """Delete stale temporary files, then the least recently used entries until the folder fits.
+
+    `keep` (the entry just written) goes last of all: a limit smaller than one entry keeps only it.
+    Returns the bytes freed.
+    """
+    limit = cache_limit_bytes() if limit_bytes is None else limit_bytes
+    now = time.time()
+    freed = 0
+    entries = []
+    for cached in cached_files(cache_dir):
+        if cached.kind == "temporary":
+            if now - cached.last_used > STALE_TEMPORARY_S and _delete(cached.path):
+                freed += cached.size
+        elif cached.path != keep:
+            entries.append(cached)
+    total = sum(e.size for e in entries) + (_size(keep) if keep is not None else 0)
+    for cached in entries:  # oldest use first
+        if total <= limit:
+            break
+        if _delete(cached.path):
+            freed += cached.size
+        total -= cached.size
+    return freed
+
+
+def clear_cache(cache_dir: Path | None = None) -> tuple[int, int]:
+    """Delete every entry and temporary file (nothing else in the folder). Returns (files, bytes)."""
+    count = freed = 0
+    for cached in cached_files(cache_dir):
+        if _delete(cached.path):
+            count, freed = count + 1, freed + cached.size
+    return count, freed
+
+
+def _size(path: Path) -> int:
+    try:
+        return path.stat().st_size
+    except OSError:
+        return 0
+
+
+def _delete(path: Path) -> bool:
+    try:
+        path.unlink()
+        return True
+    except OSError:  # already gone (another process evicted it) or a read-only folder
+        return False
+
+
+def _discard(path: Path, why: str) -> None:
+    _delete(path)
+    _note_once(f"entry:{why}", f"cache entry {path.name} was {why}; recomputing it")
+    return None
+
+
+def _reason(error: BaseException, path: Path) -> str:
+    if _size(path) == 0:
+        return "empty file"
+    text = str(error).strip().splitlines()[0] if str(error).strip() else ""
+    return f"{type(error).__name__}: {text}" if text else type(error).__name__
+
+
+def _note_once(topic: str, message: str) -> None:
+    if topic not in _said:
+        _said.add(topic)
+        print(f"oim: note: {message}", file=sys.stderr)

@@ -11,7 +11,7 @@ import numpy as np
 
 from app import defaults
 from app.core.atlas import OWN_UV_GUTTER
-from app.core.cache import entry_path, read_entry, write_entry
+from app.core.cache import entry_path, read_entry, touch, write_entry
 from app.core.model import Model
 from app.core.transfer import DEFAULT_MAX_DISTANCE
 from app.core.passes import MAP_NAMES
@@ -161,6 +161,7 @@ def read_cached_bake(model: Model, size: int, gutter_uv: float, source: Model | 
     cached = read_entry(maps8_file, lambda e: e["maps8"].shape == (6, size, size) and e["covered"].size * 8 >= size * size)
     if cached is None or not normals_file.exists():
         return None
+    touch(normals_file)  # the pair is used together: the eviction must not take one and leave the other
 
     def load_normals() -> np.ndarray:
         entry = read_entry(normals_file, lambda e: e["normals"].shape == (size, size, 3))
