@@ -19,12 +19,12 @@ MAP_FILE_NAMES = tuple(name.replace("+", "pos").replace("-", "neg") for name in 
 
 
 def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_faces: int, unwrap_timeout_s: float,
-             simplify: int | None = None, supersample: bool = False) -> dict:
+             simplify: int | None = None, supersample: bool = False, limits=None) -> dict:
     dtype = MAP_FORMATS[storage]
     columns = (TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn())
     with Progress(*columns, transient=False) as progress:
         task = progress.add_task("loading and unwrapping", total=4)
-        prepared = prepare_model(model, max_faces=max_faces, unwrap_timeout_s=unwrap_timeout_s, simplify=simplify)
+        prepared = prepare_model(model, max_faces=max_faces, unwrap_timeout_s=unwrap_timeout_s, simplify=simplify, limits=limits)
         progress.update(task, advance=1, description=f"baking {map_size}x{map_size}")
         ctx = create_headless_context()
         try:

@@ -58,6 +58,10 @@ def _map_size(text: str) -> int:
 def _add_model_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("model", nargs="?", help="model file (OBJ, PLY, STL, OFF, GLB/glTF, ...); default: the bundled Stanford bunny")
     parser.add_argument("--max-faces", type=int, default=defaults.MAX_FACES, help="refuse models with more faces (default %(default)s)")
+    parser.add_argument("--max-file-mb", type=float, default=defaults.MAX_FILE_MB, metavar="MB",
+                        help="refuse model files (and glTF buffers) larger than this (default %(default)s)")
+    parser.add_argument("--max-texture-size", type=int, default=defaults.MAX_TEXTURE_SIZE, metavar="PIXELS",
+                        help="refuse base-colour textures larger than this a side (default %(default)s)")
     parser.add_argument("--map-size", type=_map_size, default=defaults.MAP_SIZE,
                         help="illumination map size, a power of two from 64 to 4096 (default %(default)s)")
     parser.add_argument("--unwrap-timeout", type=float, default=defaults.UNWRAP_TIMEOUT_S, metavar="SECONDS",
@@ -191,6 +195,7 @@ def _shot(args: argparse.Namespace) -> int:
         map_size=args.map_size, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
         unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
+        limits=_load_limits(args),
     )
     with _spinner("oim shot") as status:
         metrics = run_shot(options, status=status)
@@ -204,6 +209,12 @@ def _shot(args: argparse.Namespace) -> int:
     print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
           f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", file=sys.stderr)
     return 0
+
+
+def _load_limits(args: argparse.Namespace):
+    from app.core.declared_sizes import LoadLimits
+
+    return LoadLimits(args.max_faces, args.max_file_mb, args.max_texture_size)
 
 
 def _pitch(args: argparse.Namespace) -> float:
@@ -228,7 +239,8 @@ def _bake(args: argparse.Namespace) -> int:
     from app.bake_command import run_bake
 
     run_bake(args.model, args.out, map_size=args.map_size, storage=args.format,
-             max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample)
+             max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample,
+             limits=_load_limits(args))
     return 0
 
 

@@ -7,5 +7,7 @@ CAMERA_YAW_DEG = 30.0  # around +Y; 0 looks from +Z down -Z
 CAMERA_PITCH_DEG = 15.0  # above the horizon
 MAP_SIZE = 1024
 MAX_FACES = 4_000_000
+MAX_FILE_MB = 2048  # a model file larger than this is refused before it is read
+MAX_TEXTURE_SIZE = 16384  # pixels a side of a base-colour texture (16384^2 RGB is 768 MB decoded)
 UNWRAP_TIMEOUT_S = 60.0
 TERRAIN_PITCH_DEG = 30.0  # the terrain is seen from above its edge, looking across it

@@ -10,6 +10,7 @@ import numpy as np
 
 from app.core.atlas import DEFAULT_UNWRAP_TIMEOUT_S, AtlasInfo, prepare_atlas
 from app.core.cache import entry_path, read_entry, write_entry
+from app.core.declared_sizes import LoadLimits
 from app.core.model import DEFAULT_MAX_FACES, Model, load_model
 from app.errors import OimError
 from app.resources import DEFAULT_MODEL, bundled_model
@@ -37,7 +38,8 @@ PREPARED_FORMAT = 2  # bump when loading or unwrapping changes what a cached mod
 
 
 def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
-                  unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, simplify: int | None = None) -> PreparedModel:
+                  unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, simplify: int | None = None,
+                  limits: LoadLimits | None = None) -> PreparedModel:
     """Load and unwrap, or take both from the cache when the file has not changed since.
 
     The cache is keyed by the file's path, size and modification time, so a second `oim shot` of
@@ -49,7 +51,7 @@ def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
     cached = read_entry(key, _valid_prepared) if key is not None else None
     if cached is not None:
         return _prepared_from_entry(cached, time.perf_counter() - start)
-    model = load_model(file, max_faces=max_faces)
+    model = load_model(file, max_faces=max_faces, limits=limits)
     source = None
     if simplify is not None and simplify < len(model.faces):
         from app.core.transfer import simplify as decimate

@@ -12,6 +12,7 @@ import numpy as np
 from app import defaults
 from app.compose import labelled_row, save_png, to_uint8
 from app.core.camera import OrbitCamera
+from app.core.declared_sizes import LoadLimits
 from app.core.passes import Blend, apply_user_choices, drawn_passes
 from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics
 from app.core.precision import PRECISIONS
@@ -42,6 +43,7 @@ class ShotOptions:
     simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
     scene: str | None = None  # a built-in scene instead of a model file ("terrain")
     supersample: bool = False
+    limits: LoadLimits | None = None  # file and texture size limits (--max-file-mb, --max-texture-size)
 
 
 def analysis_wanted(options: ShotOptions) -> bool:
@@ -56,7 +58,7 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
         prepared = prepare_scene(options.scene)
     else:
         prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
-                                 simplify=options.simplify)
+                                 simplify=options.simplify, limits=options.limits)
     ctx = create_headless_context()
     try:
         status("baking the six maps")

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from app import defaults
+from app.core.declared_sizes import LoadLimits, check_declared_sizes, check_texture_size
 from app.errors import OimError
 
 DEFAULT_MAX_FACES = defaults.MAX_FACES
@@ -63,11 +64,17 @@ class Model:
         )
 
 
-def load_model(path: str | os.PathLike, max_faces: int = DEFAULT_MAX_FACES) -> Model:
-    """Read any format trimesh reads, flatten its scene, validate, compute missing normals, normalise."""
+def load_model(path: str | os.PathLike, max_faces: int = DEFAULT_MAX_FACES, limits: LoadLimits | None = None) -> Model:
+    """Read any format trimesh reads, flatten its scene, validate, compute missing normals, normalise.
+
+    `limits` (file size, texture size; its max_faces is replaced by `max_faces`) are checked
+    against what the file declares before the parser allocates anything.
+    """
     path = Path(path)
     _check_readable(path)
-    positions, faces, normals, uvs, base_colour = _read_scene(path)
+    limits = replace(limits or LoadLimits(), max_faces=max_faces)
+    check_declared_sizes(path, limits)
+    positions, faces, normals, uvs, base_colour = _read_scene(path, limits)
     if len(faces) > max_faces:
         raise OimError(f"{path}: {len(faces):,} faces is more than the limit of {max_faces:,} (raise it with --max-faces)")
     model = build_model(str(path), positions, faces, normals, uvs)
@@ -76,6 +83,7 @@ def load_model(path: str | os.PathLike, max_faces: int = DEFAULT_MAX_FACES) -> M
     return model
 
 
+@np.errstate(under="ignore")  # underflow only rounds a tiny value to zero: harmless in every step here
 def build_model(
     path: str, positions: np.ndarray, faces: np.ndarray, normals: np.ndarray | None = None, uvs: np.ndarray | None = None,
     normalise: bool = True,
@@ -133,6 +141,7 @@ def build_model(
     )
 
 
+@np.errstate(under="ignore")
 def angle_weighted_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Unit vertex normals, each face's normal weighted by its corner angle (Thürmer & Wüthrich).
 
@@ -173,7 +182,7 @@ def _check_readable(path: Path) -> None:
         raise OimError(f"{path}: the file is empty")
 
 
-def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
     """Flatten every mesh of the file's scene graph into one set of arrays, transforms applied."""
     import trimesh  # heavy: only when a file is actually loaded
 
@@ -202,10 +211,15 @@ def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, 
             points += len(getattr(geometry, "vertices", ()))
             continue
         vertices = np.asarray(geometry.vertices, dtype=np.float64)
-        positions = vertices @ transform[:3, :3].T + transform[:3, 3]
+        if vertices.ndim != 2 or vertices.shape[1] != 3:
+            raise OimError(f"{path}: the vertices have {vertices.shape[-1] if vertices.ndim else 0} coordinates, not 3 "
+                           "(a 2D drawing, not a surface)")
+        with np.errstate(invalid="ignore", over="ignore"):  # NaN or infinity here is refused by build_model
+            positions = vertices @ transform[:3, :3].T + transform[:3, 3]
         normals = None
         if "vertex_normals" in geometry._cache:  # present in the file (trimesh would otherwise compute them)
-            normals = np.asarray(geometry.vertex_normals, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
+            with np.errstate(invalid="ignore", over="ignore"):  # a bad normal is replaced by the computed one
+                normals = np.asarray(geometry.vertex_normals, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
         uv = getattr(geometry.visual, "uv", None)
         uv = None if uv is None or len(uv) != len(vertices) else np.asarray(uv, dtype=np.float64)
         parts.append((positions, np.asarray(faces, dtype=np.int64), normals, uv))
@@ -213,6 +227,8 @@ def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, 
         image = getattr(material, "baseColorTexture", None) or getattr(material, "image", None)
         if image is not None and min(image.size) < 4:
             image = None  # trimesh's placeholder for UVs without a material (2 x 2), not a texture
+        if image is not None:
+            check_texture_size(path, *image.size, limits)  # PIL has read only the header so far
         images.append(None if image is None else id(image))
         if image is not None and len(images) == 1:
             first_image = image
@@ -229,7 +245,10 @@ def _read_scene(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, 
     # One base-colour texture for the whole model (several different ones are not combined).
     base_colour = None
     if uvs is not None and images and images[0] is not None and len(set(images)) == 1:
-        base_colour = np.asarray(first_image.convert("RGB"), dtype=np.uint8)
+        try:
+            base_colour = np.asarray(first_image.convert("RGB"), dtype=np.uint8)  # PIL decodes only now
+        except Exception as error:  # PIL raises OSError, ValueError, SyntaxError ... on bad image bytes
+            raise OimError(f"{path}: its base-colour texture cannot be decoded ({_describe(error)})") from None
     return positions, faces, normals, uvs, base_colour
 
 
@@ -238,6 +257,7 @@ def _to_unit_sphere(positions: np.ndarray, path: str) -> np.ndarray:
 
     Done in float64 before the cast to float32, so a model 1e6 from the origin keeps its detail.
     """
+    positions = positions / np.abs(positions).max()  # first, so that coordinates near 1e308 cannot overflow
     centre = (positions.min(axis=0) + positions.max(axis=0)) / 2
     centred = positions - centre
     radius = np.linalg.norm(centred, axis=1).max()
