@@ -7,9 +7,9 @@ import time
 from pathlib import Path
 
 import numpy as np
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from app.compose import save_png
+from app.files import replacing, write_text
 from app.core.passes import MAP_NAMES
 from app.gl.bake import MAP_FORMATS, atlas_preview, bake_oim_maps
 from app.gl.context import create_headless_context
@@ -19,42 +19,40 @@ MAP_FILE_NAMES = tuple(name.replace("+", "pos").replace("-", "neg") for name in 
 
 
 def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, max_faces: int, unwrap_timeout_s: float,
-             simplify: int | None = None, supersample: bool = False, limits=None) -> dict:
+             simplify: int | None = None, supersample: bool = False, limits=None, status=lambda message: None) -> dict:
+    """Bake and write the maps; `status` hears each step (the CLI shows it on a terminal only)."""
     dtype = MAP_FORMATS[storage]
-    columns = (TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn())
-    with Progress(*columns, transient=False) as progress:
-        task = progress.add_task("loading and unwrapping", total=4)
-        prepared = prepare_model(model, max_faces=max_faces, unwrap_timeout_s=unwrap_timeout_s, simplify=simplify, limits=limits)
-        progress.update(task, advance=1, description=f"baking {map_size}x{map_size}")
-        ctx = create_headless_context()
-        try:
-            start = time.perf_counter()
-            maps = bake_oim_maps(ctx, prepared.model, map_size, prepared.atlas.gutter_uv, source=prepared.source,
-                                 supersample=supersample)
-            bake_s = time.perf_counter() - start
-        finally:
-            ctx.release()
-        progress.update(task, advance=1, description="writing maps")
-        stored = maps.stored(dtype)
-        for name, plane in zip(MAP_FILE_NAMES, stored):
-            image = plane[::-1]  # PNG rows go top down; v = 1 is at the top
-            if dtype != "f1":  # PNG holds no floats: 16-bit unorm keeps 1/65535 steps
-                image = np.round(np.clip(image.astype(np.float64), 0, 1) * 65535).astype(np.uint16)
-            save_png(out / f"{name}.png", image)
-        if dtype == "f4":
-            np.savez_compressed(out / "maps.npz", **{name: plane for name, plane in zip(MAP_FILE_NAMES, stored)})
-        progress.update(task, advance=1, description="writing atlas preview")
-        save_png(out / "atlas.png", atlas_preview(maps))
-        report = {
-            "model": prepared.model.path, "faces": int(len(prepared.model.faces)), "map_size": map_size, "storage": storage,
-            "uv_source": prepared.atlas.source, "uv_note": prepared.atlas.note,
-            "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},
-            "texels_covered": float(maps.covered.mean()),
-            "source_faces": None if prepared.source is None else int(len(prepared.source.faces)),
-            "transfer_misses": maps.notes.get("transfer_misses"),
-            "maps": {stat.name: {"max": stat.max_value, "mean": stat.mean_value} for stat in maps.statistics(dtype)},
-        }
-        (out / "maps.json").write_text(json.dumps(report, indent=2) + "\n")
-        progress.update(task, advance=1, description=f"wrote {out}/ (bake {bake_s:.3f} s, {prepared.atlas.source} UVs)")
+    status("loading and unwrapping")
+    prepared = prepare_model(model, max_faces=max_faces, unwrap_timeout_s=unwrap_timeout_s, simplify=simplify, limits=limits)
+    status(f"baking {map_size}x{map_size}")
+    ctx = create_headless_context()
+    try:
+        start = time.perf_counter()
+        maps = bake_oim_maps(ctx, prepared.model, map_size, prepared.atlas.gutter_uv, source=prepared.source,
+                             supersample=supersample)
+        bake_s = time.perf_counter() - start
+    finally:
+        ctx.release()
+    status("writing maps")
+    stored = maps.stored(dtype)
+    for name, plane in zip(MAP_FILE_NAMES, stored):
+        image = plane[::-1]  # PNG rows go top down; v = 1 is at the top
+        if dtype != "f1":  # PNG holds no floats: 16-bit unorm keeps 1/65535 steps
+            image = np.round(np.clip(image.astype(np.float64), 0, 1) * 65535).astype(np.uint16)
+        save_png(out / f"{name}.png", image)
+    if dtype == "f4":
+        with replacing(out / "maps.npz") as temporary, temporary.open("wb") as stream:
+            np.savez_compressed(stream, **{name: plane for name, plane in zip(MAP_FILE_NAMES, stored)})
+    status("writing atlas preview")
+    save_png(out / "atlas.png", atlas_preview(maps))
+    report = {
+        "model": prepared.model.path, "faces": int(len(prepared.model.faces)), "map_size": map_size, "storage": storage,
+        "uv_source": prepared.atlas.source, "uv_note": prepared.atlas.note,
+        "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},
+        "texels_covered": float(maps.covered.mean()),
+        "source_faces": None if prepared.source is None else int(len(prepared.source.faces)),
+        "transfer_misses": maps.notes.get("transfer_misses"),
+        "maps": {stat.name: {"max": stat.max_value, "mean": stat.mean_value} for stat in maps.statistics(dtype)},
+    }
+    write_text(out / "maps.json", json.dumps(report, indent=2) + "\n")
     return report
-

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from app.core.camera import OrbitCamera
+from app.files import replacing, write_text
 from app import defaults
 from app.core.light import unit_light_direction
 from app.core.metrics import error_metrics
@@ -245,8 +246,8 @@ def pareto_front(points: list[BenchPoint]) -> list[BenchPoint]:
 
 
 def _write_results(out: Path, points: list[BenchPoint], results: dict) -> None:
-    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
-    with (out / "results.csv").open("w", newline="") as stream:
+    write_text(out / "results.json", json.dumps(results, indent=2) + "\n")
+    with replacing(out / "results.csv") as temporary, temporary.open("w", newline="") as stream:
         writer = csv.DictWriter(stream, fieldnames=list(asdict(points[0]).keys()))
         writer.writeheader()
         writer.writerows(asdict(p) for p in points)
@@ -269,7 +270,7 @@ def _write_results(out: Path, points: list[BenchPoint], results: dict) -> None:
     lines += ["| model | passes | OIM frame ms | one textured pass ms | ratio |", "| --- | --- | --- | --- | --- |"]
     for r in results["oim_pass_ratio"]:
         lines.append(f"| {r['model']} | {r['passes']} | {r['oim_frame_ms']:.2f} | {r['one_textured_pass_ms']:.2f} | {r['ratio']:.3f} |")
-    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    write_text(out / "summary.md", "\n".join(lines) + "\n")
 
 
 def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
@@ -298,5 +299,6 @@ def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
         axis.grid(True, which="both", alpha=0.3)
         axis.legend(fontsize=8)
     figure.tight_layout()
-    figure.savefig(path, dpi=110)
+    with replacing(path) as temporary:
+        figure.savefig(temporary, dpi=110, format="png")
     pyplot.close(figure)

@@ -32,6 +32,10 @@ def _light(text: str) -> tuple[tuple[float, ...], tuple[float, ...] | None]:
     return _floats(3, "--light")(direction), (_floats(3, "the light colour after @")(colour) if colour else None)
 
 
+def _triple(values: tuple[float, ...]) -> str:
+    return ",".join(f"{value:g}" for value in values)
+
+
 def _image_size(text: str) -> tuple[int, int]:
     try:
         width, height = (int(part) for part in text.lower().split("x"))
@@ -69,7 +73,7 @@ def _add_model_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--supersample", action="store_true", help="bake at twice the map size and average 2 x 2 texels into each")
     parser.add_argument("--simplify", type=int, metavar="FACES",
                         help="decimate the model to about FACES triangles, unwrap that, and bake the maps from the original "
-                             "surface (high-to-low); the reference is then the original, lit per pixel")
+                             "surface (high-to-low); the reference is then the original, lit per pixel (default: off)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -80,20 +84,23 @@ def build_parser() -> argparse.ArgumentParser:
     view = commands.add_parser("view", help="interactive viewer (the default command)")
     _add_model_options(view)
     view.add_argument("--size", type=_image_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
-    view.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL (the original demo's terrain)")
+    view.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL (the original demo's terrain; default: none)")
     view.add_argument("--benchmark", type=int, default=0, metavar="FRAMES",
-                      help="draw FRAMES frames with the light sweeping, print the frame time and exit")
+                      help="draw FRAMES frames with the light sweeping, print the frame time and exit (default 0: run the viewer)")
 
     shot = commands.add_parser("shot", help="render headless (EGL) to PNG, with error metrics")
     _add_model_options(shot)
     shot.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL: terrain is the original demo's "
-                      "(a fractal heightfield, full-resolution maps over geometry subsampled by 16)")
+                      "(a fractal heightfield, full-resolution maps over geometry subsampled by 16; default: none)")
     shot.add_argument("--light", type=_light, action="append", metavar="X,Y,Z[@R,G,B]",
                       help=f"direction towards a light in world space, normalised, with its colour after @ (default "
                            f"{','.join(map(str, defaults.LIGHT_WORLD))}, coloured by --light-colour); repeat for up to 4 lights")
-    shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=defaults.LIGHT_COLOUR, metavar="R,G,B")
-    shot.add_argument("--material-colour", type=_floats(3, "--material-colour"), default=defaults.MATERIAL_COLOUR, metavar="R,G,B")
-    shot.add_argument("--intensity", type=float, default=1.0, help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation")
+    shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=defaults.LIGHT_COLOUR, metavar="R,G,B",
+                      help=f"colour Cl of the lights given without @R,G,B (default {_triple(defaults.LIGHT_COLOUR)})")
+    shot.add_argument("--material-colour", type=_floats(3, "--material-colour"), default=defaults.MATERIAL_COLOUR, metavar="R,G,B",
+                      help=f"diffuse material colour Cd (default {_triple(defaults.MATERIAL_COLOUR)})")
+    shot.add_argument("--intensity", type=float, default=1.0,
+                      help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation (default %(default)s)")
     shot.add_argument("--ambient", type=_floats(3, "--ambient"), default=(0.0, 0.0, 0.0), metavar="R,G,B",
                       help="ambient light Ca, added as Ca Cd after the subtractive passes (default 0,0,0)")
     shot.add_argument("--colour-texture", action="store_true",
@@ -104,30 +111,32 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--mode", choices=MODES, default="all", help="which render to write to --out (default all, side by side)")
     shot.add_argument("--size", type=_image_size, default=(800, 800), metavar="WxH", help="image size (default 800x800)")
     shot.add_argument("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given)")
-    shot.add_argument("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png, mask.png, metrics.json")
+    shot.add_argument("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png, mask.png, metrics.json "
+                      "into this folder (default: none)")
     shot.add_argument("--passes", action="store_true", help="also write a contact sheet of the framebuffer after each OIM pass")
     shot.add_argument("--precision", choices=("8bit", "16f", "32f"), default="8bit",
                       help="8bit: RGBA8 as in 1999 (default); 16f: RGBA16F accumulation; 32f: float maps and target")
     shot.add_argument("--filtering", choices=("nearest", "bilinear", "mipmap"), default="bilinear", help="map filtering (default bilinear)")
     shot.add_argument("--order", choices=("additive-first", "subtractive-first"), default="additive-first",
-                      help="OIM pass order; subtractive-first shows what the clamp does to a naive order")
+                      help="OIM pass order; subtractive-first shows what the clamp does to a naive order (default %(default)s)")
     shot.add_argument("--yaw", type=float, default=defaults.CAMERA_YAW_DEG, help="camera yaw in degrees around +Y (default %(default)s)")
     shot.add_argument("--pitch", type=float, help=f"camera pitch in degrees (default {defaults.CAMERA_PITCH_DEG}; "
                       f"{defaults.TERRAIN_PITCH_DEG} for the terrain, looking across it)")
 
     bake = commands.add_parser("bake", help="bake the six maps to PNGs plus an atlas preview")
     _add_model_options(bake)
-    bake.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder to write the maps into")
-    bake.add_argument("--format", choices=("8", "16f", "32f"), default="8",
-                      help="map storage: 8-bit PNG (default); 16f: 16-bit PNG; 32f: 16-bit PNG plus float32 maps.npz")
+    bake.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder to write the maps into (required)")
+    bake.add_argument("--format", type=lambda text: "8bit" if text == "8" else text, choices=("8bit", "16f", "32f"), default="8bit",
+                      help="map storage, named as --precision: 8bit: 8-bit PNG (default); 16f: 16-bit PNG; "
+                           "32f: 16-bit PNG plus float32 maps.npz")
 
     bench = commands.add_parser("bench", help="sweep run time against error; writes results.csv/json, pareto.png, summary.md")
     bench.add_argument("models", nargs="*", help="model files (default: the bundled bunny)")
-    bench.add_argument("--out", type=Path, required=True, metavar="DIR")
+    bench.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for the results (required)")
     bench.add_argument("--quick", action="store_true", help="a small sweep that finishes in under a minute")
     bench.add_argument("--simplify", type=int, action="append", metavar="FACES",
                        help="the 'OIM on simplified meshes' series at these face counts (repeat; default: 1/32, 1/8 and 1/2 of the faces)")
-    bench.add_argument("--scene", choices=("terrain",), action="append", help="also bench a built-in scene (the terrain)")
+    bench.add_argument("--scene", choices=("terrain",), action="append", help="also bench a built-in scene (the terrain; default: none)")
 
     stress = commands.add_parser("stress", help="numerical stress test; exits 1 when an invariant fails")
     stress.add_argument("--quick", action="store_true", help="fewer random lights and cases")
@@ -204,10 +213,10 @@ def _shot(args: argparse.Namespace) -> int:
         written.append(f"{options.out_dir}/")
     for name, values in metrics["modes"].items():  # empty for a plain screenshot
         print(f"{name:>9}: max {values['max_lsb']:6.2f}  RMSE {values['rmse_lsb']:5.2f}  "
-              f"p99 {values['p99_lsb']:5.2f} LSB  {values['frame_ms']:6.2f} ms", file=sys.stderr)
+              f"p99 {values['p99_lsb']:5.2f} LSB  {values['frame_ms']:6.2f} ms")
     skipped = metrics["oim"]["skipped"]
     print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
-          f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", file=sys.stderr)
+          f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)")
     return 0
 
 
@@ -223,6 +232,11 @@ def _pitch(args: argparse.Namespace) -> float:
     return defaults.TERRAIN_PITCH_DEG if args.scene == "terrain" else defaults.CAMERA_PITCH_DEG
 
 
+# The one rule for every command: stdout carries the results (what was written, the figures, the
+# tables, JSON), so it can be piped or redirected; stderr carries progress, notes, warnings and
+# errors. Progress is drawn only when stderr is a terminal, so a log or a pipe never holds a bar.
+
+
 @contextlib.contextmanager
 def _spinner(title: str):
     """rich's status line on a terminal; nothing (and no 0.1 s import of rich) elsewhere."""
@@ -235,12 +249,30 @@ def _spinner(title: str):
         yield lambda message: status.update(f"{title}: {message}")
 
 
+@contextlib.contextmanager
+def _progress_bar(title: str, total: int):
+    """rich's progress bar on stderr when it is a terminal; a callable that does nothing elsewhere."""
+    if not sys.stderr.isatty():
+        yield lambda description: None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+    with Progress(*columns, console=Console(stderr=True), transient=True) as progress:
+        task = progress.add_task(title, total=total)
+        yield lambda description: progress.update(task, advance=1, description=description)
+
+
 def _bake(args: argparse.Namespace) -> int:
     from app.bake_command import run_bake
 
-    run_bake(args.model, args.out, map_size=args.map_size, storage=args.format,
-             max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample,
-             limits=_load_limits(args))
+    with _spinner("oim bake") as status:
+        report = run_bake(args.model, args.out, map_size=args.map_size, storage=args.format, max_faces=args.max_faces,
+                          unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample,
+                          limits=_load_limits(args), status=status)
+    print(f"wrote {args.out}/ ({len(report['maps'])} maps, atlas.png, maps.json; bake {report['timings']['bake_s']:.3f} s, "
+          f"{report['uv_source']} UVs)")
     return 0
 
 
@@ -250,8 +282,8 @@ def _stress(args: argparse.Namespace) -> int:
 
     from app.stress import PRECISION_NAMES, run_stress
 
-    console = Console(width=max(Console().width, 150))
-    with console.status("oim stress"):
+    console = Console(width=max(Console().width, 150))  # stdout: the table is the result
+    with _spinner("oim stress"):
         results = run_stress(args.quick)
     table = Table(title="oim stress: worst error / its bound, in LSB")
     for column in ("group", "case", *PRECISION_NAMES, "result", "note"):
@@ -269,8 +301,6 @@ def _stress(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
     from app.bench import BenchPlan, run_bench
 
     from dataclasses import replace
@@ -280,9 +310,8 @@ def _bench(args: argparse.Namespace) -> int:
         plan = replace(plan, simplified=tuple(float(faces) for faces in args.simplify))
     scenes = tuple(args.scene or ())
     models = args.models or ([] if scenes else [None])
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as progress:
-        task = progress.add_task("oim bench", total=plan.count(len(models) + len(scenes)))
-        results = run_bench(models, args.out, plan, lambda text: progress.update(task, advance=1, description=text), scenes)
+    with _progress_bar("oim bench", plan.count(len(models) + len(scenes))) as advance:
+        results = run_bench(models, args.out, plan, advance, scenes)
     for ratio in results["oim_pass_ratio"]:
         print(f"{ratio['model']}: OIM frame {ratio['oim_frame_ms']:.2f} ms = {ratio['ratio']:.3f} x "
               f"({ratio['passes']} passes x {ratio['one_textured_pass_ms']:.2f} ms)")

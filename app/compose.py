@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from app.files import replacing
+
 
 def to_uint8(image: np.ndarray) -> np.ndarray:
     """(H, W, 3) floats in [0, 1] (already 8-bit values) to uint8, exactly."""
@@ -19,7 +21,8 @@ def save_png(path: Path, pixels: np.ndarray) -> Path:
         pixels = to_uint8(pixels)
     # uint8 (H, W[, 3]) or uint16 (H, W), which PNG stores as 16-bit. Level 1: a third of the
     # encoding time of the default for files about a fifth larger.
-    Image.fromarray(pixels).save(path, compress_level=1)
+    with replacing(path) as temporary:  # never half a PNG, even on Ctrl+C
+        Image.fromarray(pixels).save(temporary, format="PNG", compress_level=1)
     return path
 
 

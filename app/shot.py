@@ -11,6 +11,7 @@ import numpy as np
 
 from app import defaults
 from app.compose import labelled_row, save_png, to_uint8
+from app.files import write_text
 from app.core.camera import OrbitCamera
 from app.core.declared_sizes import LoadLimits
 from app.core.passes import Blend, apply_user_choices, drawn_passes
@@ -149,7 +150,7 @@ def _write_outputs(options, frame, images, reference, mask, errors, times, pass_
         save_png(out_dir / "heatmap_vertex.png", heat[ModeName.VERTEX])
         save_png(out_dir / "mask.png", np.where(mask[..., None], 255, 0).astype(np.uint8).repeat(3, axis=-1))
         save_png(out_dir / "all.png", _side_by_side(frame, images, heat, errors, times, options))
-        (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+        write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
         if pass_images:
             save_png(out_dir / "passes.png", _contact_sheet(frame, pass_images))
     if options.out is not None or options.out_dir is None:

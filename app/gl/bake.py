@@ -21,7 +21,7 @@ from app.gl.resources import RenderTarget
 
 MAP_SIZES = tuple(2**k for k in range(6, 13))  # 64 ... 4096
 DEFAULT_MAP_SIZE = defaults.MAP_SIZE
-MAP_FORMATS = {"8": "f1", "16f": "f2", "32f": "f4"}  # name on the command line -> moderngl dtype
+MAP_FORMATS = {"8bit": "f1", "16f": "f2", "32f": "f4"}  # name on the command line (as --precision) -> moderngl dtype
 
 
 class Filtering:
