@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from app import defaults
-from app.compose import labelled_row, save_png, to_uint8
+from app.compose import labelled_sheet, save_png, to_uint8
 from app.files import write_text
 from app.core.camera import OrbitCamera
 from app.core.declared_sizes import LoadLimits
@@ -21,6 +21,7 @@ from app.gl.bake import bake_oim_maps
 from app.gl.context import create_headless_context, renderer_name
 from app.gl.modes import Frame, ModeName
 from app.gl.scene import Lighting, SceneRenderer, reference_and_mask
+from app.errors import OimError
 from app.pipeline import prepare_model, prepare_scene
 
 HEAT_FULL_SCALE_LSB = 8.0  # white in every heatmap, so heatmaps of different modes compare by eye
@@ -52,8 +53,56 @@ def analysis_wanted(options: ShotOptions) -> bool:
     return options.mode == "all" or options.out_dir is not None or options.passes
 
 
+# Peak memory of a shot, measured with /usr/bin/time at 1024^2 to 4096^2 on Mesa llvmpipe
+# (docs/BENCHMARKS.md, issue 11): a fixed part (Python, GL, the model and its maps) and bytes per
+# image pixel: the GL targets and one RGBA8 read for a screenshot; for the comparison also the
+# three float images, the float reference, the heatmaps and the side-by-side sheet; the pass
+# images and the --out-dir files on top. Rounded up, so the estimate errs on the safe side.
+SHOT_FIXED_BYTES = 300 * 2**20
+SHOT_BYTES_PER_PIXEL = {"screenshot": 20, "comparison": 100, "passes or out-dir": 40}
+
+
+def shot_memory_bytes(options: ShotOptions) -> int:
+    """About the most memory `run_shot(options)` holds at once."""
+    pixels = options.size[0] * options.size[1]
+    per_pixel = SHOT_BYTES_PER_PIXEL["screenshot"]
+    if analysis_wanted(options):
+        per_pixel = SHOT_BYTES_PER_PIXEL["comparison"]
+        if options.passes or options.out_dir is not None:
+            per_pixel += SHOT_BYTES_PER_PIXEL["passes or out-dir"]
+    return SHOT_FIXED_BYTES + pixels * per_pixel
+
+
+def available_memory_bytes() -> int | None:
+    """MemAvailable from /proc/meminfo (what can be had without swapping), or None where unknown."""
+    try:
+        with open("/proc/meminfo") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def check_shot_memory(options: ShotOptions) -> None:
+    """Refuse, before any work, a shot this machine cannot hold."""
+    needed, available = shot_memory_bytes(options), available_memory_bytes()
+    if available is None or needed <= available:
+        return
+    width, height = options.size
+    plain = shot_memory_bytes(replace(options, mode="oim", out_dir=None, passes=False))
+    what = "" if not analysis_wanted(options) else " with the comparison" + (" and the pass images" if options.passes else "")
+    advice = "use a smaller --size"
+    if analysis_wanted(options) and plain <= available:
+        advice += f", or a plain screenshot (--mode oim --out FILE: about {plain / 2**30:.1f} GB)"
+    raise OimError(f"a {width}x{height} shot{what} needs about {needed / 2**30:.1f} GB of memory and "
+                   f"{available / 2**30:.1f} GB is available: {advice}")
+
+
 def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     """Do the whole shot; returns the metrics that metrics.json holds. `status` hears each step."""
+    check_shot_memory(options)
     status("loading and unwrapping")
     if options.scene:
         prepared = prepare_scene(options.scene)
@@ -84,7 +133,8 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
             errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
             times = {name: scenes[name].frame_ms(name, frame) for name in ModeName}
             drawn = drawn_passes(frame.plan)
-            pass_images = [scene.image(ModeName.OIM, _prefix(frame, k)) for k in range(1, len(drawn) + 1)] if options.passes else []
+            # uint8 at once: a float copy of each pass is four times the memory, and the sheet shows 8 bits
+            pass_images = [to_uint8(scene.image(ModeName.OIM, _prefix(frame, k))) for k in range(1, len(drawn) + 1)] if options.passes else []
         finally:
             scene.release()
             if reference_scene is not scene:
@@ -142,6 +192,8 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame,
 
 def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics) -> None:
     heat = {name: error_heatmap(images[name], reference, mask, HEAT_FULL_SCALE_LSB) for name in ModeName}
+    for name in ModeName:  # in place: the float images are needed no more, and at 8192^2 they are 0.8 GB each
+        images[name] = to_uint8(images[name])
     if options.out_dir is not None:
         out_dir = options.out_dir
         for name in ModeName:
@@ -169,7 +221,7 @@ def _side_by_side(frame, images, heat, errors, times, options) -> np.ndarray:
         tiles.append((heat[name], [f"error of {name.label}", f"black 0, white >= {HEAT_FULL_SCALE_LSB:g} LSB"]))
     legend = [f"error scale: 0 (left) to {HEAT_FULL_SCALE_LSB:g} LSB (right)", "LSB = 1/255; grey: background"]
     tiles.append((_heat_legend(images[ModeName.VERTEX].shape[:2]), legend))
-    return labelled_row(tiles, columns=3)
+    return labelled_sheet(tiles, columns=3)
 
 
 def _heat_legend(shape: tuple[int, int]) -> np.ndarray:
@@ -189,4 +241,4 @@ def _contact_sheet(frame: Frame, pass_images: list[np.ndarray]) -> np.ndarray:
         colour = ", ".join(f"{c:.3f}" for c in step.colour)
         tiles.append((to_uint8(image), [f"after pass {index} of {len(drawn)}: {sign} {step.map_name}",
                                         f"colour ({colour})", f"blend {step.blend.value}"]))
-    return labelled_row(tiles, columns=min(3, len(tiles)))
+    return labelled_sheet(tiles, columns=min(3, len(tiles)))

@@ -100,3 +100,37 @@ def test_ctrl_c_exits_130_with_one_line_and_leaves_no_temporary_file(gl_ctx, tmp
     assert stderr.strip().splitlines() == ["oim: interrupted"], stderr
     leftovers = [p for p in tmp_path.rglob("*") if p.suffix in (".tmp", ".partial") or p.name.startswith("oim-unwrap-")]
     assert leftovers == []
+
+
+def _shot_options(size, **fields):
+    from app import defaults
+    from app.gl.scene import Lighting
+    from app.shot import ShotOptions
+
+    return ShotOptions(None, Lighting(defaults.LIGHT_WORLD, defaults.LIGHT_COLOUR, defaults.MATERIAL_COLOUR), size=size, **fields)
+
+
+def test_a_shot_the_machine_cannot_hold_is_refused_before_any_work(monkeypatch):
+    import app.shot as shot
+    from app.errors import OimError
+
+    monkeypatch.setattr(shot, "available_memory_bytes", lambda: 3 * 2**30)
+    monkeypatch.setattr(shot, "prepare_model", lambda *a, **k: pytest.fail("the model was loaded before the refusal"))
+    with pytest.raises(OimError) as caught:
+        shot.run_shot(_shot_options((8192, 8192)))
+    message = str(caught.value)
+    assert "8192x8192" in message and "GB is available" in message and "--size" in message and "--mode oim --out" in message
+    assert shot.shot_memory_bytes(_shot_options((8192, 8192), mode="oim", out=Path("x.png"))) < 3 * 2**30  # that one fits
+
+
+def test_the_shot_memory_estimate_covers_the_measured_peak(gl_ctx, tmp_path):
+    from app.shot import shot_memory_bytes
+
+    measure = ("import resource, runpy, sys; sys.argv = ['oim'] + sys.argv[1:]\n"
+               "try: runpy.run_module('app', run_name='__main__')\nexcept SystemExit: pass\n"
+               "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, file=sys.stderr)")
+    run = subprocess.run([sys.executable, "-c", measure, "shot", "--size", "1024x1024", "--map-size", "256", "--out", tmp_path / "a.png"],
+                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=300)
+    peak = int(run.stderr.strip().splitlines()[-1])
+    estimate = shot_memory_bytes(_shot_options((1024, 1024), out=tmp_path / "a.png"))
+    assert peak <= estimate <= 2 * peak, (peak, estimate)

@@ -29,12 +29,26 @@ def error_lsb(image: np.ndarray, reference: np.ndarray) -> np.ndarray:
     return np.abs(np.asarray(image, np.float64) - np.asarray(reference, np.float64)).max(axis=-1) / LSB
 
 
+BLOCK_PIXELS = 1 << 20  # float64 work arrays are made a block of rows at a time: memory stays flat in the image size
+
+
+def _row_blocks(shape: tuple[int, ...]):
+    rows = max(1, BLOCK_PIXELS // max(shape[1], 1))
+    return (slice(start, start + rows) for start in range(0, shape[0], rows))
+
+
 def error_metrics(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) -> ErrorMetrics:
     if not mask.any():
         raise ValueError("no covered pixel to measure")
-    channels = np.abs(np.asarray(image, np.float64)[mask] - np.asarray(reference, np.float64)[mask]) / LSB
-    per_pixel = channels.max(axis=-1)
-    rmse = float(np.sqrt(np.mean(channels**2)))
+    per_pixel_blocks, square_sum, values = [], 0.0, 0
+    for rows in _row_blocks(mask.shape):
+        covered = mask[rows]
+        channels = np.abs(np.asarray(image[rows], np.float64)[covered] - np.asarray(reference[rows], np.float64)[covered]) / LSB
+        per_pixel_blocks.append(channels.max(axis=-1))
+        square_sum += float(np.square(channels).sum())
+        values += channels.size
+    per_pixel = np.concatenate(per_pixel_blocks)
+    rmse = float(np.sqrt(square_sum / values))
     psnr = math.inf if rmse == 0 else 20 * math.log10(255.0 / rmse)
     return ErrorMetrics(float(per_pixel.max()), rmse, float(np.percentile(per_pixel, 99)), psnr, int(mask.sum()))
 
@@ -51,9 +65,12 @@ def error_heatmap(image: np.ndarray, reference: np.ndarray, mask: np.ndarray, fu
 
     Pixels the model does not cover are mid grey, so a zero-error region is not mistaken for background.
     """
-    scaled = np.clip(error_lsb(image, reference) / full_scale_lsb, 0.0, 1.0) * (len(HEAT_RAMP) - 1)
-    low = np.minimum(scaled.astype(int), len(HEAT_RAMP) - 2)
-    fraction = (scaled - low)[..., None]
-    colours = HEAT_RAMP[low] * (1 - fraction) + HEAT_RAMP[low + 1] * fraction
-    colours[~mask] = HEAT_BACKGROUND
-    return np.round(colours).astype(np.uint8)
+    heat = np.empty((*mask.shape, 3), np.uint8)
+    for rows in _row_blocks(mask.shape):
+        scaled = np.clip(error_lsb(image[rows], reference[rows]) / full_scale_lsb, 0.0, 1.0) * (len(HEAT_RAMP) - 1)
+        low = np.minimum(scaled.astype(int), len(HEAT_RAMP) - 2)
+        fraction = (scaled - low)[..., None]
+        colours = HEAT_RAMP[low] * (1 - fraction) + HEAT_RAMP[low + 1] * fraction
+        colours[~mask[rows]] = HEAT_BACKGROUND
+        heat[rows] = np.round(colours)
+    return heat

@@ -77,6 +77,19 @@ class RenderTarget:
             pixels = raw.reshape(height, width, 4)
         return pixels[::-1].copy()
 
+    def read_rgb(self) -> np.ndarray:
+        """(H, W, 3) float32 of attachment 0, top row first, as `read()[..., :3]` without a 4-channel copy.
+
+        At 8192 x 8192 that is 0.8 GB instead of 1.1 GB kept (and 2.1 GB passing through).
+        """
+        width, height = self.size
+        if self.format is TargetFormat.RGBA8:
+            pixels = self.read_uint8().astype(np.float32)
+            pixels /= np.float32(255.0)  # in place: the same k/255 as read()
+            return pixels
+        raw = np.frombuffer(self.framebuffer.read(components=3, alignment=1, dtype="f4"), np.float32)
+        return raw.reshape(height, width, 3)[::-1].copy()
+
     def read_uint8(self) -> np.ndarray:
         """(H, W, 3) uint8 of an RGBA8 target, top row first."""
         width, height = self.size

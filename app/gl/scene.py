@@ -156,7 +156,7 @@ class SceneRenderer:
 
     def image(self, name: ModeName, frame: Frame) -> np.ndarray:
         """(H, W, 3) float32 8-bit values k/255, top row first."""
-        return self.render(name, frame).read()[..., :3]
+        return self.render(name, frame).read_rgb()
 
     def image_uint8(self, name: ModeName, frame: Frame) -> np.ndarray:
         """(H, W, 3) uint8, top row first: the screenshot, without a float round trip."""
@@ -167,7 +167,8 @@ class SceneRenderer:
         coverage mask (H, W) bool."""
         self.render(ModeName.REFERENCE, frame)
         float_target = self.modes[ModeName.REFERENCE].float_target
-        return np.clip(float_target.read()[..., :3], 0.0, 1.0), float_target.read_coverage()
+        reference = float_target.read_rgb()
+        return np.clip(reference, 0.0, 1.0, out=reference), float_target.read_coverage()
 
     def frame_ms(self, name: ModeName, frame: Frame, frames: int = 9, warmup: int = 2) -> FrameTime:
         """Time drawing this mode: wall clock to glFinish, and the GL timer query, medians in ms.
