@@ -173,21 +173,26 @@ class Viewer:
             except Exception as error:
                 self.error_message = f"bake failed: {error}"
             else:
-                self._use_maps(self._pending_model, maps)
+                self._use_maps(self._baking_model, maps)  # the model these maps were baked for
+                if self.error_message.startswith("bake failed"):
+                    self.error_message = ""
             self.status_message = ""
             self.request_redraw()
 
     def _start_bake(self, prepared) -> None:
         from app.gl.bake import rasterise_surface, read_cached_bake
 
-        self._pending_model = prepared
         size, gutter, source = self.state.map_size, prepared.atlas.gutter_uv, prepared.source
         cached = read_cached_bake(prepared.model, size, gutter, source)
         if cached is not None:
+            # A bake still running for the model shown before is forgotten: its maps must not
+            # arrive later and be put on this model.
+            self.baking = None
             self._use_maps(prepared, cached)
             return
         self.status_message = f"baking {size}x{size} maps" + (" from the original surface..." if source is not None else "...")
         texels, positions = rasterise_surface(self.ctx, prepared.model, size)  # GPU: this thread
+        self._baking_model = prepared
         self.baking = self.worker.submit(_finish_bake_off_thread, texels, positions, prepared.model, gutter, source)
 
     def _use_maps(self, prepared, maps) -> None:

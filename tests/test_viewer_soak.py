@@ -1,0 +1,46 @@
+"""A long session in short, and the window's faults: tiny and minimised, open while baking, a failing bake.
+
+The 10-minute form: `nice -n 19 xvfb-run -a -s "-screen 0 1600x1000x24" .venv/bin/python tests/viewer_soak.py soak 600`.
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from test_viewer import display  # noqa: F401 (the Xvfb fixture)
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def soak_driver(display, *args, cache=None, timeout=300):
+    env = {**os.environ, "DISPLAY": display, "PYTHONPATH": str(ROOT), **({"OIM_CACHE_DIR": str(cache)} if cache else {})}
+    env.pop("WAYLAND_DISPLAY", None)
+    run = subprocess.run([sys.executable, str(ROOT / "tests" / "viewer_soak.py"), *map(str, args)], capture_output=True, text=True,
+                         timeout=timeout, env=env)
+    assert run.returncode == 0, run.stderr[-3000:]
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def test_three_cycles_of_every_setting_and_model_leak_no_gl_object_and_little_memory(display):
+    result = soak_driver(display, "soak", 0, 0.03, "640x360")
+    samples = result["samples"]
+    assert result["gl_errors"] == [] and len(samples) >= 3
+    # After the first cycle (warm-up: caches, fonts, programs), the same state holds the same objects.
+    assert len({s["gl_objects"] for s in samples[1:]}) == 1, samples
+    assert samples[-1]["rss_mb"] <= samples[1]["rss_mb"] * 1.05, samples
+    assert samples[-1]["model"] == "bunny.ply" and "not a valid" in result["last_error_message"] or result["last_error_message"] == ""
+
+
+def test_tiny_window_open_while_baking_and_a_failing_bake_keep_the_viewer_and_its_model(display, tmp_path):
+    result = soak_driver(display, "faults", cache=tmp_path)  # its own cache: the bunny's 128 maps must need a bake
+    assert result["after_resizes"]["gl_error"] == "GL_NO_ERROR" and result["after_resizes"]["error_message"] == ""
+    assert result["after_resizes"]["sizes_seen"][0] == [1, 1]
+    opened = result["open_while_baking"]
+    assert opened["baking_when_opened"] and opened["model"] == "ridged_torus.obj" and opened["maps_size"] == 128
+    assert result["maps_are_the_models_own"]  # not the maps of the bake that was running for the bunny
+    failed = result["failing_bake"]
+    assert "bake failed: simulated failure" in failed["error_message"] and failed["model"] == failed["shown_before"]
+    assert failed["maps_size"] == 128 and failed["gl_error"] == "GL_NO_ERROR"  # the previous maps stay
+    assert result["after_failing_bake"] == {"maps_size": 64, "error_message": ""}
