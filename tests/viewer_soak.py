@@ -1,7 +1,7 @@
 """The viewer under a long session and under faults, in a real window (Xvfb); prints JSON.
 
     python tests/viewer_soak.py soak SECONDS [SECONDS_PER_ACTION [WxH]]   # the light sweeping, a cycle of changes repeating
-    python tests/viewer_soak.py faults           # tiny and minimised window, open while baking, a failing bake
+    python tests/viewer_soak.py faults [OUT.png]  # tiny and minimised window, open while baking, a failing bake
 
 The soak cycles through pane counts and modes, precisions, filterings, map sizes (rebaked), the
 eighth pass, one to three lights, and opens good and bad models in turn. At the end of every
@@ -136,7 +136,7 @@ def soak(seconds: float, seconds_per_action: float = 0.15, size: tuple[int, int]
     return {"samples": samples, "gl_errors": errors, "last_error_message": viewer.error_message}
 
 
-def faults() -> dict:
+def faults(screenshot: str | None = None) -> dict:
     import app.viewer.app as viewer_module
 
     result: dict = {}
@@ -200,6 +200,10 @@ def faults() -> dict:
         viewer.rebake()
         settle(viewer)
         viewer_module._finish_bake_off_thread = original
+        if screenshot:
+            from app.compose import save_png
+
+            save_png(Path(screenshot), viewer.screenshot_pixels(include_ui=True))
         result["failing_bake"] = {"error_message": viewer.error_message, "model": viewer.prepared.model.name, "shown_before": shown,
                                   "maps_size": viewer.maps.size, "gl_error": viewer.ctx.error}
         viewer.rebake()  # the same size again, now working
@@ -216,4 +220,4 @@ if __name__ == "__main__":
         size = tuple(int(n) for n in sys.argv[4].split("x")) if len(sys.argv) > 4 else (1280, 720)
         print(json.dumps(soak(float(sys.argv[2]), float(sys.argv[3]) if len(sys.argv) > 3 else 0.15, size)))
     else:
-        print(json.dumps(faults()))
+        print(json.dumps(faults(*sys.argv[2:3])))
