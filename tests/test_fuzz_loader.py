@@ -107,3 +107,14 @@ def test_a_file_over_the_size_limit_is_refused_naming_the_option(tmp_path):
     with pytest.raises(OimError, match=r"more than the limit of 0\.001 MB \(raise it with --max-file-mb\)"):
         load_model(path, limits=LoadLimits(max_file_mb=0.001))
     assert len(load_model(path, limits=LoadLimits(max_file_mb=1)).faces) == 80
+
+
+@pytest.mark.parametrize("content", [b"", b"\xff\xfe\x00", b"42", b'{"a": 1}', b'[1, null, "kept.ply"]', b"[" * 100_000,
+                                     b'"a string"'], ids=["empty", "not UTF-8", "a number", "an object", "mixed", "deep", "string"])
+def test_a_damaged_recent_files_list_is_ignored(tmp_path, monkeypatch, content):
+    import app.viewer.app as viewer_app
+
+    recent = tmp_path / "recent.json"
+    recent.write_bytes(content)
+    monkeypatch.setattr(viewer_app, "RECENT_FILE", recent)
+    assert viewer_app.Viewer._read_recent(None) == (["kept.ply"] if b"kept" in content else [])

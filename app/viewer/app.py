@@ -226,8 +226,9 @@ class Viewer:
 
     def _read_recent(self) -> list[str]:
         try:
-            return [p for p in json.loads(RECENT_FILE.read_text()) if isinstance(p, str)][:10]
-        except (OSError, ValueError):
+            recent = json.loads(RECENT_FILE.read_text())
+            return [p for p in recent if isinstance(p, str)][:10] if isinstance(recent, list) else []
+        except (OSError, ValueError, RecursionError):  # unreadable, not UTF-8, not JSON, nested too deep
             return []
 
     def _remember(self, path: str) -> None:
