@@ -30,7 +30,7 @@ def test_three_cycles_of_every_setting_and_model_leak_no_gl_object_and_little_me
     # After the first cycle (warm-up: caches, fonts, programs), the same state holds the same objects.
     assert len({s["gl_objects"] for s in samples[1:]}) == 1, samples
     assert samples[-1]["rss_mb"] <= samples[1]["rss_mb"] * 1.05, samples
-    assert samples[-1]["model"] == "bunny.ply" and "not a valid" in result["last_error_message"] or result["last_error_message"] == ""
+    assert samples[-1]["model"] == "bunny.ply" and result["last_error_message"] == ""  # the bad file's message went with the next load
 
 
 def test_tiny_window_open_while_baking_and_a_failing_bake_keep_the_viewer_and_its_model(display, tmp_path):

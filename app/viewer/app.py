@@ -405,7 +405,8 @@ class Viewer:
         if self._thumb_version == key or not self.state.show_pass_strip:
             return
         now = time.perf_counter()
-        if self._thumb_targets and now - self._last_change < 0.15 and now - self._thumb_time < 0.25:
+        enough = len(self._thumb_targets) >= 2 * len(frame.plan)  # a plan grown by a light needs its thumbnails now
+        if enough and now - self._last_change < 0.15 and now - self._thumb_time < 0.25:
             self.request_redraw(1)  # during a drag or a sweep, four times a second is enough
             return
         self._thumb_version, self._thumb_time = key, now
