@@ -106,10 +106,18 @@ def _check_ply(path: Path, stream, size: int, limits: LoadLimits) -> None:
     _beyond_the_file(path, f"the {sum(e[1] for e in elements):,} items its header declares", needed, body, ".ply")
 
 
+FACE_LINE = re.compile(rb"(?m)^[ \t]*f[ \t]")  # each face line is at least one triangle
+
+
 def _check_obj(path: Path, stream, size: int, limits: LoadLimits) -> None:
-    data = stream.read()
-    faces = len(re.findall(rb"(?m)^[ \t]*f[ \t]", data))  # each face line is at least one triangle
-    _too_many_faces(path, faces, limits, "has")
+    faces, carried = 0, b""
+    while chunk := stream.read(1 << 24):  # 16 MB at a time: the count costs no more memory than that
+        lines = carried + chunk
+        end = lines.rfind(b"\n") + 1
+        faces += len(FACE_LINE.findall(lines, 0, end))
+        carried = lines[end:]
+        _too_many_faces(path, faces, limits, "has at least")
+    _too_many_faces(path, faces + len(FACE_LINE.findall(carried)), limits, "has")
 
 
 def _check_off(path: Path, stream, size: int, limits: LoadLimits) -> None:
