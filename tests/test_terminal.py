@@ -89,8 +89,11 @@ def test_ctrl_c_exits_130_with_one_line_and_leaves_no_temporary_file(gl_ctx, tmp
     out = tmp_path / "out"
     out_option = ["--out-dir", out] if command[0] == "shot" else (["--out", out] if command[0] in ("bake", "bench") else [])
     env = {**os.environ, "PYTHONPATH": str(ROOT), "OIM_CACHE_DIR": str(cache)}
+    # SIGINT as a terminal leaves it: a test run started in the background (`&`) has it ignored, and
+    # Python installs no KeyboardInterrupt handler for a signal ignored at its start.
     run = subprocess.Popen([sys.executable, "-m", "app", *command, *map(str, out_option)], env=env, stdout=subprocess.PIPE,
-                           stderr=subprocess.PIPE, text=True, start_new_session=True, cwd=tmp_path)
+                           stderr=subprocess.PIPE, text=True, start_new_session=True, cwd=tmp_path,
+                           preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(4.0)  # past the imports, into the work (xatlas, the bake, the sweep)
     os.killpg(run.pid, signal.SIGINT)  # as the terminal does: the whole process group
     stdout, stderr = run.communicate(timeout=120)
@@ -126,9 +129,10 @@ def test_a_shot_the_machine_cannot_hold_is_refused_before_any_work(monkeypatch):
 def test_the_shot_memory_estimate_covers_the_measured_peak(gl_ctx, tmp_path):
     from app.shot import shot_memory_bytes
 
-    measure = ("import resource, runpy, sys; sys.argv = ['oim'] + sys.argv[1:]\n"
+    # VmHWM, not ru_maxrss: Linux carries the forking parent's (pytest's) high-water mark into ru_maxrss.
+    measure = ("import runpy, sys; sys.argv = ['oim'] + sys.argv[1:]\n"
                "try: runpy.run_module('app', run_name='__main__')\nexcept SystemExit: pass\n"
-               "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, file=sys.stderr)")
+               "print(next(int(l.split()[1]) * 1024 for l in open('/proc/self/status') if l.startswith('VmHWM')), file=sys.stderr)")
     run = subprocess.run([sys.executable, "-c", measure, "shot", "--size", "1024x1024", "--map-size", "256", "--out", tmp_path / "a.png"],
                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=300)
     peak = int(run.stderr.strip().splitlines()[-1])
