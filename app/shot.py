@@ -59,7 +59,7 @@ def analysis_wanted(options: ShotOptions) -> bool:
 # three float images, the float reference, the heatmaps and the side-by-side sheet; the pass
 # images and the --out-dir files on top. Rounded up, so the estimate errs on the safe side.
 SHOT_FIXED_BYTES = 300 * 2**20
-SHOT_BYTES_PER_PIXEL = {"screenshot": 20, "comparison": 100, "passes or out-dir": 40}
+SHOT_BYTES_PER_PIXEL = {"screenshot": 20, "comparison": 105, "passes or out-dir": 40}
 
 
 def shot_memory_bytes(options: ShotOptions) -> int:
