@@ -29,6 +29,7 @@ def test_three_cycles_of_every_setting_and_model_leak_no_gl_object_and_little_me
     assert result["gl_errors"] == [] and len(samples) >= 3
     # After the first cycle (warm-up: caches, fonts, programs), the same state holds the same objects.
     assert len({s["gl_objects"] for s in samples[1:]}) == 1, samples
+    assert len({s["ui_textures"] for s in samples[1:]}) == 1, samples  # the UI's texture table does not grow
     assert samples[-1]["rss_mb"] <= samples[1]["rss_mb"] * 1.05, samples
     assert samples[-1]["model"] == "bunny.ply" and result["last_error_message"] == ""  # the bad file's message went with the next load
 

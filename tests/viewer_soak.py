@@ -127,7 +127,8 @@ def soak(seconds: float, seconds_per_action: float = 0.15, size: tuple[int, int]
                     errors.append(f"{viewer.ctx.error} after {action.__qualname__}")
             cycles += 1
             samples.append({"cycle": cycles, "seconds": round(time.perf_counter() - start, 1), "rss_mb": round(resident_mb(), 1),
-                            "gl_objects": live_gl_objects(), "model": viewer.prepared.model.name})
+                            "gl_objects": live_gl_objects(), "ui_textures": len(viewer.ui_renderer._textures),
+                            "model": viewer.prepared.model.name})
             print(json.dumps(samples[-1]), file=sys.stderr, flush=True)
             if time.perf_counter() - start >= seconds and cycles >= 3:
                 break

@@ -429,7 +429,8 @@ class Viewer:
         if not self._map_images and self.scene is not None:
             from app.gl.bake import atlas_preview
 
-            ids = [self.ui_renderer.register(texture) for texture in self.scene.textures.textures]
+            self._map_textures = list(self.scene.textures.textures)  # to unregister: the scene may be gone by then
+            ids = [self.ui_renderer.register(texture) for texture in self._map_textures]
             preview = atlas_preview(self.maps)[::-1]  # GL rows go bottom up
             atlas = self.ctx.texture((preview.shape[1], preview.shape[0]), 3, np.ascontiguousarray(preview).tobytes())
             self._atlas_texture = atlas
@@ -438,6 +439,10 @@ class Viewer:
 
     def _release_map_images(self) -> None:
         if self._map_images:
+            # The maps too: GL names are not always reused, so the renderer's table would keep
+            # growing with the wrappers of released textures.
+            for texture in self._map_textures:
+                self.ui_renderer.unregister(texture)
             self.ui_renderer.unregister(self._atlas_texture)
             self._atlas_texture.release()
         self._map_images = []
