@@ -32,6 +32,10 @@ def _light(text: str) -> tuple[tuple[float, ...], tuple[float, ...] | None]:
     return _floats(3, "--light")(direction), (_floats(3, "the light colour after @")(colour) if colour else None)
 
 
+def _triple(values: tuple[float, ...]) -> str:
+    return ",".join(f"{value:g}" for value in values)
+
+
 def _image_size(text: str) -> tuple[int, int]:
     try:
         width, height = (int(part) for part in text.lower().split("x"))
@@ -99,6 +103,10 @@ def _add_model_options(parser: argparse.ArgumentParser, several: bool = False) -
     else:
         parser.add_argument("model", nargs="?", help="model file (OBJ, PLY, STL, OFF, GLB/glTF, 3MF, COLLADA .dae, ...); default: the bundled Stanford bunny")
     parser.add_argument("--max-faces", type=int, default=defaults.MAX_FACES, help="refuse models with more faces (default %(default)s)")
+    parser.add_argument("--max-file-mb", type=float, default=defaults.MAX_FILE_MB, metavar="MB",
+                        help="refuse model files (and glTF buffers) larger than this (default %(default)s)")
+    parser.add_argument("--max-texture-size", type=int, default=defaults.MAX_TEXTURE_SIZE, metavar="PIXELS",
+                        help="refuse base-colour textures larger than this a side (default %(default)s)")
     parser.add_argument("--map-size", type=_map_size, default=defaults.MAP_SIZE,
                         help="illumination map size, a power of two from 64 to 4096 (default %(default)s)")
     parser.add_argument("--unwrap-timeout", type=float, default=defaults.UNWRAP_TIMEOUT_S, metavar="SECONDS",
@@ -107,7 +115,7 @@ def _add_model_options(parser: argparse.ArgumentParser, several: bool = False) -
     _add_crease_option(parser)
     parser.add_argument("--simplify", type=int, metavar="FACES",
                         help="decimate the model to about FACES triangles, unwrap that, and bake the maps from the original "
-                             "surface (high-to-low); the reference is then the original, lit per pixel")
+                             "surface (high-to-low); the reference is then the original, lit per pixel (default: off)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -120,22 +128,26 @@ def build_parser() -> argparse.ArgumentParser:
     view = commands.add_parser("view", help="interactive viewer (the default command)")
     _add_model_options(view)
     view.add_argument("--size", type=_image_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
-    view.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL (the original demo's terrain)")
+    view.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL (the original demo's terrain; default: none)")
     view.add_argument("--tour", nargs="?", const="", metavar="FILE",
-                      help="start the teaching tour: the bundled one, or FILE (TOML, docs/tour.md); T toggles it in the viewer")
+                      help="start the teaching tour: the bundled one, or FILE (TOML, docs/tour.md); T toggles it in the viewer "
+                           "(default: no tour)")
     view.add_argument("--benchmark", type=int, default=0, metavar="FRAMES",
-                      help="draw FRAMES frames with the light sweeping, print the frame time and exit")
+                      help="draw FRAMES frames with the light sweeping, print the frame time and exit (default 0: run the viewer)")
 
     shot = commands.add_parser("shot", help="render headless (EGL) to PNG, with error metrics")
     _add_model_options(shot, several=True)
     shot.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL: terrain is the original demo's "
-                      "(a fractal heightfield, full-resolution maps over geometry subsampled by 16)")
+                      "(a fractal heightfield, full-resolution maps over geometry subsampled by 16; default: none)")
     shot.add_argument("--light", type=_light, action="append", metavar="X,Y,Z[@R,G,B]",
                       help=f"direction towards a light in world space, normalised, with its colour after @ (default "
                            f"{','.join(map(str, defaults.LIGHT_WORLD))}, coloured by --light-colour); repeat for up to 4 lights")
-    shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=defaults.LIGHT_COLOUR, metavar="R,G,B")
-    shot.add_argument("--material-colour", type=_floats(3, "--material-colour"), default=defaults.MATERIAL_COLOUR, metavar="R,G,B")
-    shot.add_argument("--intensity", type=float, default=1.0, help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation")
+    shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=defaults.LIGHT_COLOUR, metavar="R,G,B",
+                      help=f"colour Cl of the lights given without @R,G,B (default {_triple(defaults.LIGHT_COLOUR)})")
+    shot.add_argument("--material-colour", type=_floats(3, "--material-colour"), default=defaults.MATERIAL_COLOUR, metavar="R,G,B",
+                      help=f"diffuse material colour Cd (default {_triple(defaults.MATERIAL_COLOUR)})")
+    shot.add_argument("--intensity", type=float, default=1.0,
+                      help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation (default %(default)s)")
     shot.add_argument("--ambient", type=_floats(3, "--ambient"), default=(0.0, 0.0, 0.0), metavar="R,G,B",
                       help="ambient light Ca, added as Ca Cd after the subtractive passes (default 0,0,0)")
     shot.add_argument("--colour-texture", action="store_true",
@@ -147,40 +159,43 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--size", type=_image_size, default=(800, 800), metavar="WxH", help="image size (default 800x800)")
     shot.add_argument("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given)")
     shot.add_argument("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png, mask.png, metrics.json "
-                      "(with several models: one sub-folder each and summary.md)")
+                      "(with several models: one sub-folder each and summary.md; default: none)")
     shot.add_argument("--timing-frames", type=int, default=defaults.TIMING_FRAMES, metavar="N",
                       help="time each mode over N frames after one warm-up, the median goes into the captions and "
                            "metrics.json (default %(default)s); 0 skips the timing runs")
     shot.add_argument("--passes", action="store_true", help="also write a contact sheet of the framebuffer after each OIM pass "
                       "(with --out FILE.gif: an animated GIF of the passes accumulating, one frame per pass)")
     shot.add_argument("--probe", type=_pixel, metavar="X,Y",
-                      help="explain pixel (X from the left, Y from the top of one pane) pass by pass: printed, and in metrics.json")
+                      help="explain pixel (X from the left, Y from the top of one pane) pass by pass: printed, and in metrics.json "
+                           "(default: none)")
     shot.add_argument("--sweep", type=_int_range(2, 720, "--sweep"), metavar="N",
-                      help="with --out FILE.gif: an animated GIF of the light orbiting the model in N frames, the three modes side by side")
+                      help="with --out FILE.gif: an animated GIF of the light orbiting the model in N frames, the three modes side by side "
+                           "(default: none)")
     shot.add_argument("--frame-delay", type=_int_range(10, 60000, "--frame-delay"), metavar="MS",
                       help="GIF frame delay in milliseconds (default 80 for --sweep, 900 for --passes)")
     shot.add_argument("--precision", choices=("8bit", "16f", "32f"), default="8bit",
                       help="8bit: RGBA8 as in 1999 (default); 16f: RGBA16F accumulation; 32f: float maps and target")
     shot.add_argument("--filtering", choices=("nearest", "bilinear", "mipmap"), default="bilinear", help="map filtering (default bilinear)")
     shot.add_argument("--order", choices=("additive-first", "subtractive-first"), default="additive-first",
-                      help="OIM pass order; subtractive-first shows what the clamp does to a naive order")
+                      help="OIM pass order; subtractive-first shows what the clamp does to a naive order (default %(default)s)")
     shot.add_argument("--yaw", type=float, default=defaults.CAMERA_YAW_DEG, help="camera yaw in degrees around +Y (default %(default)s)")
     shot.add_argument("--pitch", type=float, help=f"camera pitch in degrees (default {defaults.CAMERA_PITCH_DEG}; "
                       f"{defaults.TERRAIN_PITCH_DEG} for the terrain, looking across it)")
 
     bake = commands.add_parser("bake", help="bake the six maps to PNGs plus an atlas preview")
     _add_model_options(bake)
-    bake.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder to write the maps into")
-    bake.add_argument("--format", choices=("8", "16f", "32f"), default="8",
-                      help="map storage: 8-bit PNG (default); 16f: 16-bit PNG; 32f: 16-bit PNG plus float32 maps.npz")
+    bake.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder to write the maps into (required)")
+    bake.add_argument("--format", type=lambda text: "8bit" if text == "8" else text, choices=("8bit", "16f", "32f"), default="8bit",
+                      help="map storage, named as --precision: 8bit: 8-bit PNG (default); 16f: 16-bit PNG; "
+                           "32f: 16-bit PNG plus float32 maps.npz")
 
     bench = commands.add_parser("bench", help="sweep run time against error; writes results.csv/json, pareto.png, summary.md")
     bench.add_argument("models", nargs="*", help="model files (default: the bundled bunny)")
-    bench.add_argument("--out", type=Path, required=True, metavar="DIR")
+    bench.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for the results (required)")
     bench.add_argument("--quick", action="store_true", help="a small sweep that finishes in under a minute")
     bench.add_argument("--simplify", type=int, action="append", metavar="FACES",
                        help="the 'OIM on simplified meshes' series at these face counts (repeat; default: 1/32, 1/8 and 1/2 of the faces)")
-    bench.add_argument("--scene", choices=("terrain",), action="append", help="also bench a built-in scene (the terrain)")
+    bench.add_argument("--scene", choices=("terrain",), action="append", help="also bench a built-in scene (the terrain; default: none)")
     bench.add_argument("--hard-edges", action="store_true",
                        help="add the hard-edge series (a flat-shaded icosphere, a cube with its own UVs, a CAD-like part): "
                             "OIM with charts spanning hard edges against charts cut there (on by default without --quick)")
@@ -188,16 +203,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     tour = commands.add_parser("tour", help="render every step of the teaching tour headless into DIR/index.html, a static page")
     tour.add_argument("--tour", type=Path, metavar="FILE", help="a tour file (TOML, docs/tour.md; default: the bundled tour)")
-    tour.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for index.html and images/")
+    tour.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for index.html and images/ (required)")
     tour.add_argument("--size", type=_int_range(64, 2048, "--size"), default=360, metavar="PIXELS",
                       help="side of each picture in pixels (default %(default)s)")
 
     stress = commands.add_parser("stress", help="numerical stress test; exits 1 when an invariant fails")
     stress.add_argument("--quick", action="store_true", help="fewer random lights and cases")
+
+    cache = commands.add_parser("cache", help="where the cache is, its size and entries by kind; `oim cache clear` empties it")
+    cache.add_argument("action", nargs="?", choices=("show", "clear"), default="show",
+                       help="show (default): where, how big, entries by kind; clear: delete every entry")
     return parser
 
 
-COMMANDS = ("view", "shot", "bake", "bench", "stress", "tour")
+COMMANDS = ("view", "shot", "bake", "bench", "stress", "tour", "cache")
 GLOBAL_FLAGS = ("--debug",)
 
 
@@ -223,7 +242,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:  # plain `oim` (with global options only) opens the viewer
         args = parser.parse_args([*argv, "view"])
     try:
-        commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress, "tour": _tour}
+        commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress, "tour": _tour, "cache": _cache}
         return commands[args.command](args)
     except OimError as error:
         if args.debug:
@@ -299,6 +318,7 @@ def _shot_with(args: argparse.Namespace, early) -> int:
         unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
         probe=args.probe, sweep=args.sweep, frame_delay_ms=args.frame_delay, crease_deg=args.crease,
         timing_frames=args.timing_frames,
+        limits=_load_limits(args),
     )
     if len(models) > 1:
         return _shot_batch(models, options, early.take())
@@ -315,13 +335,12 @@ def _shot_with(args: argparse.Namespace, early) -> int:
         written.append(f"{options.out_dir}/")
     for name, values in metrics["modes"].items():  # empty for a plain screenshot
         print(f"{name:>9}: max {values['max_lsb']:6.2f}  RMSE {values['rmse_lsb']:5.2f}  "
-              f"p99 {values['p99_lsb']:5.2f} LSB" + ("" if values["frame_ms"] is None else f"  {values['frame_ms']:6.2f} ms"),
-              file=sys.stderr)
+              f"p99 {values['p99_lsb']:5.2f} LSB" + ("" if values["frame_ms"] is None else f"  {values['frame_ms']:6.2f} ms"))
     if metrics["model"]["uv_note"].startswith("the model's UVs are unusable"):  # the user may wonder why their UVs went
         print(f"note: {metrics['model']['uv_note']}", file=sys.stderr)
     skipped = metrics["oim"]["skipped"]
     print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
-          f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", file=sys.stderr)
+          f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)")
     return 0
 
 
@@ -356,10 +375,21 @@ def _shot_batch(models: list[str], options, ctx) -> int:
     return 2 if failed else 0
 
 
+def _load_limits(args: argparse.Namespace):
+    from app.core.declared_sizes import LoadLimits
+
+    return LoadLimits(args.max_faces, args.max_file_mb, args.max_texture_size)
+
+
 def _pitch(args: argparse.Namespace) -> float:
     if args.pitch is not None:
         return args.pitch
     return defaults.TERRAIN_PITCH_DEG if args.scene == "terrain" else defaults.CAMERA_PITCH_DEG
+
+
+# The one rule for every command: stdout carries the results (what was written, the figures, the
+# tables, JSON), so it can be piped or redirected; stderr carries progress, notes, warnings and
+# errors. Progress is drawn only when stderr is a terminal, so a log or a pipe never holds a bar.
 
 
 @contextlib.contextmanager
@@ -374,12 +404,30 @@ def _spinner(title: str):
         yield lambda message: status.update(f"{title}: {message}")
 
 
+@contextlib.contextmanager
+def _progress_bar(title: str, total: int):
+    """rich's progress bar on stderr when it is a terminal; a callable that does nothing elsewhere."""
+    if not sys.stderr.isatty():
+        yield lambda description: None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+    with Progress(*columns, console=Console(stderr=True), transient=True) as progress:
+        task = progress.add_task(title, total=total)
+        yield lambda description: progress.update(task, advance=1, description=description)
+
+
 def _bake(args: argparse.Namespace) -> int:
     from app.bake_command import run_bake
 
-    run_bake(args.model, args.out, map_size=args.map_size, storage=args.format,
-             max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample,
-             crease_deg=args.crease)
+    with _spinner("oim bake") as status:
+        report = run_bake(args.model, args.out, map_size=args.map_size, storage=args.format, max_faces=args.max_faces,
+                          unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample,
+                          crease_deg=args.crease, limits=_load_limits(args), status=status)
+    print(f"wrote {args.out}/ ({len(report['maps'])} maps, atlas.png, maps.json; bake {report['timings']['bake_s']:.3f} s, "
+          f"{report['uv_source']} UVs)")
     return 0
 
 
@@ -389,8 +437,8 @@ def _stress(args: argparse.Namespace) -> int:
 
     from app.stress import PRECISION_NAMES, run_stress
 
-    console = Console(width=max(Console().width, 150))
-    with console.status("oim stress"):
+    console = Console(width=max(Console().width, 150))  # stdout: the table is the result
+    with _spinner("oim stress"):
         results = run_stress(args.quick)
     table = Table(title="oim stress: worst error / its bound, in LSB")
     for column in ("group", "case", *PRECISION_NAMES, "result", "note"):
@@ -417,31 +465,13 @@ def _tour(args: argparse.Namespace) -> int:
     if args.out.exists() and not args.out.is_dir():
         raise OimError(f"{args.out}: exists and is not a folder")
     start = time.perf_counter()
-    with _progress(f"oim tour: {len(tour.steps)} steps", len(tour.steps)) as advance:
-        rendered = export_tour(tour, args.out, args.size, progress=advance)
-    print(f"wrote {args.out / 'index.html'} ({len(rendered)} steps, {time.perf_counter() - start:.1f} s)", file=sys.stderr)
+    with _progress_bar(f"oim tour: {len(tour.steps)} steps", len(tour.steps)) as advance:
+        rendered = export_tour(tour, args.out, args.size, progress=lambda number, title: advance(f"step {number}: {title}"))
+    print(f"wrote {args.out / 'index.html'} ({len(rendered)} steps, {time.perf_counter() - start:.1f} s)")
     return 0
 
 
-@contextlib.contextmanager
-def _progress(title: str, total: int):
-    """A rich progress bar on a terminal; one plain line a step elsewhere (no bar characters in a pipe)."""
-    if not sys.stderr.isatty():
-        yield lambda number, text: print(f"{title}: {number}/{total} {text}", file=sys.stderr, flush=True)
-        return
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  console=Console(stderr=True), transient=True) as progress:
-        task = progress.add_task(title, total=total)
-        yield lambda number, text: progress.update(task, completed=number - 1, description=f"{title}: {text}")
-        progress.update(task, completed=total)
-
-
 def _bench(args: argparse.Namespace) -> int:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
     from app.bench import BenchPlan, run_bench
 
     from dataclasses import replace
@@ -453,14 +483,33 @@ def _bench(args: argparse.Namespace) -> int:
         plan = replace(plan, hard_edge_map_sizes=(1024,))
     scenes = tuple(args.scene or ())
     models = args.models or ([] if scenes else [None])
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as progress:
-        task = progress.add_task("oim bench", total=plan.count(len(models) + len(scenes)))
-        results = run_bench(models, args.out, plan, lambda text: progress.update(task, advance=1, description=text), scenes,
-                            crease_deg=args.crease)
+    with _progress_bar("oim bench", plan.count(len(models) + len(scenes))) as advance:
+        results = run_bench(models, args.out, plan, advance, scenes, crease_deg=args.crease)
     for ratio in results["oim_pass_ratio"]:
         print(f"{ratio['model']}: OIM frame {ratio['oim_frame_ms']:.2f} ms = {ratio['ratio']:.3f} x "
               f"({ratio['passes']} passes x {ratio['one_textured_pass_ms']:.2f} ms)")
     print(f"wrote {args.out}/results.csv, results.json, pareto.png, summary.md")
+    return 0
+
+
+def _cache(args: argparse.Namespace) -> int:
+    from app.core.cache import cache_directory, cache_limit_bytes, cached_files, clear_cache
+
+    folder = cache_directory()
+    if args.action == "clear":
+        count, freed = clear_cache(folder)
+        print(f"cleared {folder}: {count} files, {freed / 2**20:.1f} MB")
+        return 0
+    files = cached_files(folder)
+    total = sum(f.size for f in files)
+    print(f"cache: {folder}{'' if folder.is_dir() else ' (not made yet)'}")
+    print(f"size: {total / 2**20:.1f} MB in {len(files)} files, limit {cache_limit_bytes() / 2**20:.0f} MB "
+          f"(OIM_CACHE_MAX_MB; least recently used entries go first)")
+    kinds: dict[str, list] = {}
+    for cached in files:
+        kinds.setdefault(cached.kind, []).append(cached)
+    for kind, members in sorted(kinds.items()):
+        print(f"  {kind:<14} {len(members):4d} {'file' if len(members) == 1 else 'files'}  {sum(m.size for m in members) / 2**20:9.1f} MB")
     return 0
 
 

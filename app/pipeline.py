@@ -12,6 +12,7 @@ import numpy as np
 
 from app.core.atlas import DEFAULT_UNWRAP_TIMEOUT_S, AtlasInfo, prepare_atlas
 from app.core.cache import entry_path, read_entry, write_entry
+from app.core.declared_sizes import LoadLimits
 from app.core.model import DEFAULT_CREASE_DEG, DEFAULT_MAX_FACES, Model, load_model
 from app.errors import OimError
 from app.resources import DEFAULT_MODEL, bundled_model
@@ -40,7 +41,7 @@ PREPARED_FORMAT = 5  # bump when loading or unwrapping changes what a cached mod
 
 def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
                   unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, simplify: int | None = None,
-                  crease_deg: float = DEFAULT_CREASE_DEG) -> PreparedModel:
+                  crease_deg: float = DEFAULT_CREASE_DEG, limits: LoadLimits | None = None) -> PreparedModel:
     """Load and unwrap, or take both from the cache when the file has not changed since.
 
     The cache is keyed by the file's path, size and modification time, so a second `oim shot` of
@@ -57,7 +58,7 @@ def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
 
     worker = PrestartedUnwrap() if file.is_file() else None  # starts while trimesh loads; ended if not needed
     try:
-        model = load_model(file, max_faces=max_faces, crease_deg=crease_deg)
+        model = load_model(file, max_faces=max_faces, crease_deg=crease_deg, limits=limits)
         source = None
         if simplify is not None and simplify < len(model.faces):
             from app.core.transfer import simplify as decimate

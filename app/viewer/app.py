@@ -192,16 +192,16 @@ class Viewer:
             except Exception as error:
                 self.error_message = f"bake failed: {error}"
             else:
-                self._use_maps(self._pending_model, maps)
+                self._use_maps(self._baking_model, maps)  # the model these maps were baked for
+                if self.error_message.startswith("bake failed"):
+                    self.error_message = ""
             self.status_message = ""
             self.request_redraw()
 
     def _start_bake(self, prepared) -> None:
+        from app.core.atlas import fallback_notice, map_size_for_atlas
         from app.gl.bake import rasterise_surface, read_cached_bake
 
-        from app.core.atlas import fallback_notice, map_size_for_atlas
-
-        self._pending_model = prepared
         size, gutter, source = self.state.map_size, prepared.atlas.gutter_uv, prepared.source
         try:
             size, size_note = map_size_for_atlas(prepared.atlas, size, prepared.model.path)
@@ -211,10 +211,14 @@ class Viewer:
         self.notice_message = "\n".join(note for note in (fallback_notice(prepared.atlas), size_note) if note)
         cached = read_cached_bake(prepared.model, size, gutter, source)
         if cached is not None:
+            # A bake still running for the model shown before is forgotten: its maps must not
+            # arrive later and be put on this model.
+            self.baking = None
             self._use_maps(prepared, cached)
             return
         self.status_message = f"baking {size}x{size} maps" + (" from the original surface..." if source is not None else "...")
         texels, positions = rasterise_surface(self.ctx, prepared.model, size, positions=source is not None)  # GPU: this thread
+        self._baking_model = prepared
         self.baking = self.worker.submit(_finish_bake_off_thread, texels, positions, prepared.model, gutter, source)
 
     def _use_maps(self, prepared, maps) -> None:
@@ -254,8 +258,9 @@ class Viewer:
 
     def _read_recent(self) -> list[str]:
         try:
-            return [p for p in json.loads(RECENT_FILE.read_text()) if isinstance(p, str)][:10]
-        except (OSError, ValueError):
+            recent = json.loads(RECENT_FILE.read_text())
+            return [p for p in recent if isinstance(p, str)][:10] if isinstance(recent, list) else []
+        except (OSError, ValueError, RecursionError):  # unreadable, not UTF-8, not JSON, nested too deep
             return []
 
     def _remember(self, path: str) -> None:
@@ -467,7 +472,8 @@ class Viewer:
         if self._thumb_shows == shows or not self.state.show_pass_strip:
             return
         now = time.perf_counter()
-        if self._thumb_targets and now - self._last_change < 0.15 and now - self._thumb_time < 0.25:
+        enough = len(self._thumb_targets) >= 2 * len(frame.plan)  # a plan grown by a light needs its thumbnails now
+        if enough and now - self._last_change < 0.15 and now - self._thumb_time < 0.25:
             self.request_redraw(1)  # during a drag or a sweep, four times a second is enough
             return
         self._thumb_shows, self._thumb_time = shows, now
@@ -501,7 +507,8 @@ class Viewer:
         if not self._map_images and self.scene is not None:
             from app.gl.bake import atlas_preview
 
-            ids = [self.ui_renderer.register(texture) for texture in self.scene.textures.textures]
+            self._map_textures = list(self.scene.textures.textures)  # to unregister: the scene may be gone by then
+            ids = [self.ui_renderer.register(texture) for texture in self._map_textures]
             preview = atlas_preview(self.maps)[::-1]  # GL rows go bottom up
             atlas = self.ctx.texture((preview.shape[1], preview.shape[0]), 3, np.ascontiguousarray(preview).tobytes())
             self._atlas_texture = atlas
@@ -510,6 +517,10 @@ class Viewer:
 
     def _release_map_images(self) -> None:
         if self._map_images:
+            # The maps too: GL names are not always reused, so the renderer's table would keep
+            # growing with the wrappers of released textures.
+            for texture in self._map_textures:
+                self.ui_renderer.unregister(texture)
             self.ui_renderer.unregister(self._atlas_texture)
             self._atlas_texture.release()
         self._map_images = []
