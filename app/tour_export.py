@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from app.compose import labelled_row, save_png, to_uint8
+from app.files import write_text
 from app.core.metrics import error_heatmap, error_metrics
 from app.core.passes import Blend, apply_user_choices, drawn_passes
 from app.core.precision import PRECISIONS
@@ -89,7 +90,7 @@ def export_tour(tour: Tour, out_dir: Path, size: int = TILE, progress=lambda num
     finally:
         scenes.release()
         ctx.release()
-    (out_dir / "index.html").write_text(tour_page(tour, rendered), encoding="utf-8")
+    write_text(out_dir / "index.html", tour_page(tour, rendered))  # whole or not at all, even on Ctrl+C
     return rendered
 
 

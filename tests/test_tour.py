@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from app.core.light import unit_light_direction
 from app.core.passes import plan_passes
@@ -165,3 +167,31 @@ def test_equation_numbers_against_values_worked_out_by_hand():
     assert values["passes"] == "4" and values["skipped"] == "0" and values["Ly"] == "-0.800"
     assert values["pass_k"] == "pass 4: framebuffer - 0.400 x Ny+"
     assert fill_equation("OIM {oim_max} / {vertex_rmse}, {faces}", values) == "OIM 3.25 / ..., 1,234"
+
+
+BUNDLED = (ROOT / "assets" / "tour.toml").read_bytes()
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_any_bytes_of_a_tour_load_or_are_refused_in_one_line(tmp_path, data):
+    """The bundled tour with bytes changed, cut or inserted: a Tour, or one TourError line; nothing else."""
+    text = bytearray(BUNDLED)
+    for _ in range(data.draw(st.integers(1, 8))):
+        where = data.draw(st.integers(0, len(text) - 1))
+        action = data.draw(st.sampled_from(["replace", "delete", "insert"]))
+        byte = data.draw(st.sampled_from(list(b'[]{}="\\,.-0123456789e\n #') + [0xFF, 0x00]))
+        if action == "replace":
+            text[where] = byte
+        elif action == "delete":
+            del text[where: where + data.draw(st.integers(1, 40))]
+        else:
+            text.insert(where, byte)
+    path = tmp_path / "fuzzed.toml"
+    path.write_bytes(bytes(text))
+    try:
+        tour = load_tour(path)
+    except TourError as error:
+        assert "\n" not in str(error) and str(error).startswith(str(path))
+    else:
+        assert tour.steps and all(step.title and step.text for step in tour.steps)
