@@ -5,7 +5,10 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
+import os
 import sys
+import warnings
 from pathlib import Path
 
 from app import defaults
@@ -14,22 +17,47 @@ from app.errors import OimError
 MODES = ("vertex", "oim", "reference", "all")
 
 
-def _floats(count: int, what: str):
+def _range_text(low: float, high: float) -> str:
+    return f"from {low:g} to {high:g}" if math.isfinite(high) else f"at least {low:g}"
+
+
+def _floats(count: int, what: str, low: float = -math.inf, high: float = math.inf):
+    """Parse `count` comma-separated finite numbers, each in [low, high] (the message says the range)."""
+    rule = f"{count} finite numbers separated by commas" + (f", each {_range_text(low, high)}" if math.isfinite(low) else "")
+    what = "" if what.startswith("--") else f"{what} "  # argparse names the option already
+
     def parse(text: str) -> tuple[float, ...]:
         try:
             values = tuple(float(part) for part in text.replace(" ", "").split(","))
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{what} must be {count} numbers separated by commas, got '{text}'") from None
-        if len(values) != count:
-            raise argparse.ArgumentTypeError(f"{what} must be {count} numbers separated by commas, got '{text}'")
+            raise argparse.ArgumentTypeError(f"{what}must be {rule}, got '{text}'") from None
+        if len(values) != count or not all(math.isfinite(v) and low <= v <= high for v in values):
+            raise argparse.ArgumentTypeError(f"{what}must be {rule}, got '{text}'")
         return values
+
+    return parse
+
+
+def _number(low: float, high: float = math.inf, integer: bool = False):
+    """Parse one finite number (an integer if asked) in [low, high]; NaN and infinity are refused."""
+    rule = f"must be {'an integer' if integer else 'a finite number'} {_range_text(low, high)}, got"
+
+    def parse(text: str) -> float | int:
+        try:
+            value = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{rule} '{text}'") from None
+        if not (math.isfinite(value) and low <= value <= high):
+            raise argparse.ArgumentTypeError(f"{rule} '{text}'")
+        return value
 
     return parse
 
 
 def _light(text: str) -> tuple[tuple[float, ...], tuple[float, ...] | None]:
     direction, _, colour = text.partition("@")
-    return _floats(3, "--light")(direction), (_floats(3, "the light colour after @")(colour) if colour else None)
+    colour_of = _floats(3, "the light colour after @", 0.0, defaults.MAX_LIGHT_INTENSITY)
+    return _floats(3, "--light")(direction), (colour_of(colour) if colour else None)
 
 
 def _image_size(text: str) -> tuple[int, int]:
@@ -41,6 +69,9 @@ def _image_size(text: str) -> tuple[int, int]:
         raise argparse.ArgumentTypeError(f"size must be from 16 to 8192 pixels a side, got '{text}'")
     return width, height
 
+
+MIN_SIMPLIFIED_FACES = 4  # quadric decimation keeps at least a tetrahedron
+_simplify_faces = _number(MIN_SIMPLIFIED_FACES, integer=True)
 
 MAP_SIZES = tuple(2**k for k in range(6, 13))  # 64 ... 4096
 
@@ -57,13 +88,13 @@ def _map_size(text: str) -> int:
 
 def _add_model_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("model", nargs="?", help="model file (OBJ, PLY, STL, OFF, GLB/glTF, ...); default: the bundled Stanford bunny")
-    parser.add_argument("--max-faces", type=int, default=defaults.MAX_FACES, help="refuse models with more faces (default %(default)s)")
+    parser.add_argument("--max-faces", type=_number(1, integer=True), default=defaults.MAX_FACES, help="refuse models with more faces (default %(default)s)")
     parser.add_argument("--map-size", type=_map_size, default=defaults.MAP_SIZE,
                         help="illumination map size, a power of two from 64 to 4096 (default %(default)s)")
-    parser.add_argument("--unwrap-timeout", type=float, default=defaults.UNWRAP_TIMEOUT_S, metavar="SECONDS",
+    parser.add_argument("--unwrap-timeout", type=_number(0.01, 86400.0), default=defaults.UNWRAP_TIMEOUT_S, metavar="SECONDS",
                         help="give xatlas this long before falling back to a grid atlas (default %(default)s)")
     parser.add_argument("--supersample", action="store_true", help="bake at twice the map size and average 2 x 2 texels into each")
-    parser.add_argument("--simplify", type=int, metavar="FACES",
+    parser.add_argument("--simplify", type=_simplify_faces, metavar="FACES",
                         help="decimate the model to about FACES triangles, unwrap that, and bake the maps from the original "
                              "surface (high-to-low); the reference is then the original, lit per pixel")
 
@@ -77,7 +108,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_options(view)
     view.add_argument("--size", type=_image_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
     view.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL (the original demo's terrain)")
-    view.add_argument("--benchmark", type=int, default=0, metavar="FRAMES",
+    view.add_argument("--benchmark", type=_number(0, integer=True), default=0, metavar="FRAMES",
                       help="draw FRAMES frames with the light sweeping, print the frame time and exit")
 
     shot = commands.add_parser("shot", help="render headless (EGL) to PNG, with error metrics")
@@ -87,10 +118,10 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--light", type=_light, action="append", metavar="X,Y,Z[@R,G,B]",
                       help=f"direction towards a light in world space, normalised, with its colour after @ (default "
                            f"{','.join(map(str, defaults.LIGHT_WORLD))}, coloured by --light-colour); repeat for up to 4 lights")
-    shot.add_argument("--light-colour", type=_floats(3, "--light-colour"), default=defaults.LIGHT_COLOUR, metavar="R,G,B")
-    shot.add_argument("--material-colour", type=_floats(3, "--material-colour"), default=defaults.MATERIAL_COLOUR, metavar="R,G,B")
-    shot.add_argument("--intensity", type=float, default=1.0, help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation")
-    shot.add_argument("--ambient", type=_floats(3, "--ambient"), default=(0.0, 0.0, 0.0), metavar="R,G,B",
+    shot.add_argument("--light-colour", type=_floats(3, "--light-colour", 0.0, defaults.MAX_LIGHT_INTENSITY), default=defaults.LIGHT_COLOUR, metavar="R,G,B")
+    shot.add_argument("--material-colour", type=_floats(3, "--material-colour", 0.0, 1.0), default=defaults.MATERIAL_COLOUR, metavar="R,G,B")
+    shot.add_argument("--intensity", type=_number(0.0, defaults.MAX_LIGHT_INTENSITY), default=1.0, help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation")
+    shot.add_argument("--ambient", type=_floats(3, "--ambient", 0.0, 1.0), default=(0.0, 0.0, 0.0), metavar="R,G,B",
                       help="ambient light Ca, added as Ca Cd after the subtractive passes (default 0,0,0)")
     shot.add_argument("--colour-texture", action="store_true",
                       help="the original's eighth pass: multiply by the model's base-colour texture (a procedural one if it has none)")
@@ -107,8 +138,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--filtering", choices=("nearest", "bilinear", "mipmap"), default="bilinear", help="map filtering (default bilinear)")
     shot.add_argument("--order", choices=("additive-first", "subtractive-first"), default="additive-first",
                       help="OIM pass order; subtractive-first shows what the clamp does to a naive order")
-    shot.add_argument("--yaw", type=float, default=defaults.CAMERA_YAW_DEG, help="camera yaw in degrees around +Y (default %(default)s)")
-    shot.add_argument("--pitch", type=float, help=f"camera pitch in degrees (default {defaults.CAMERA_PITCH_DEG}; "
+    shot.add_argument("--yaw", type=_number(-3600.0, 3600.0), default=defaults.CAMERA_YAW_DEG, help="camera yaw in degrees around +Y (default %(default)s)")
+    shot.add_argument("--pitch", type=_number(-89.0, 89.0), help=f"camera pitch in degrees (default {defaults.CAMERA_PITCH_DEG}; "
                       f"{defaults.TERRAIN_PITCH_DEG} for the terrain, looking across it)")
 
     bake = commands.add_parser("bake", help="bake the six maps to PNGs plus an atlas preview")
@@ -121,7 +152,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("models", nargs="*", help="model files (default: the bundled bunny)")
     bench.add_argument("--out", type=Path, required=True, metavar="DIR")
     bench.add_argument("--quick", action="store_true", help="a small sweep that finishes in under a minute")
-    bench.add_argument("--simplify", type=int, action="append", metavar="FACES",
+    bench.add_argument("--simplify", type=_simplify_faces, action="append", metavar="FACES",
                        help="the 'OIM on simplified meshes' series at these face counts (repeat; default: 1/32, 1/8 and 1/2 of the faces)")
     bench.add_argument("--scene", choices=("terrain",), action="append", help="also bench a built-in scene (the terrain)")
 
@@ -136,16 +167,58 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:  # plain `oim` (with global options only) opens the viewer
         args = parser.parse_args([*(sys.argv[1:] if argv is None else argv), "view"])
     try:
-        commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress}
-        return commands[args.command](args)
+        with warnings.catch_warnings():
+            if not args.debug:  # a library's warning is not the user's business: the error says what went wrong
+                warnings.simplefilter("ignore")
+            commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress}
+            return commands[args.command](args)
     except OimError as error:
         if args.debug:
             raise
         print(f"oim: error: {error}", file=sys.stderr)
         return 2
+    except OSError as error:
+        if args.debug or error.filename is None:
+            raise
+        # Writing an output failed after the checks (a full disk, a permission changed): one line.
+        print(f"oim: error: {error.filename}: {error.strerror}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("oim: interrupted", file=sys.stderr)
         return 130
+
+
+def check_output_file(path: Path) -> None:
+    """Before any work: `path` can be written as a file, in a folder that exists (none is made for it)."""
+    if path.is_dir():
+        raise OimError(f"{path}: is a folder; --out wants a file name such as {path / 'oim-shot.png'}")
+    folder = path.parent
+    if not folder.is_dir():
+        raise OimError(f"{path}: folder {folder} does not exist" if not folder.exists() else f"{path}: {folder} is not a folder")
+    if not os.access(folder, os.W_OK):
+        raise OimError(f"{path}: folder {folder} is not writable")
+
+
+@contextlib.contextmanager
+def output_folder(path: Path, option: str):
+    """Make the output folder before any work (refusing a file or an unwritable place), and remove
+    it again when the command fails and the folder was made here and is still empty."""
+    if path.exists() and not path.is_dir():
+        raise OimError(f"{path}: {option} names an existing file, not a folder")
+    made = [parent for parent in [path, *path.parents] if not parent.exists()]
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise OimError(f"{path}: cannot make the folder ({error.strerror})") from None
+    if not os.access(path, os.W_OK):
+        raise OimError(f"{path}: folder is not writable")
+    try:
+        yield path
+    except BaseException:
+        for folder in made:  # innermost first
+            with contextlib.suppress(OSError):
+                folder.rmdir()  # only when empty: nothing the user had is removed
+        raise
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -188,8 +261,13 @@ def _shot(args: argparse.Namespace) -> int:
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
         unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
     )
-    with _spinner("oim shot") as status:
-        metrics = run_shot(options, status=status)
+    if options.out or not options.out_dir:
+        check_output_file(options.out or Path("oim-shot.png"))
+    with contextlib.ExitStack() as stack:
+        if options.out_dir:
+            stack.enter_context(output_folder(options.out_dir, "--out-dir"))
+        with _spinner("oim shot") as status:
+            metrics = run_shot(options, status=status)
     written = [str(p) for p in ([options.out or Path("oim-shot.png")] if options.out or not options.out_dir else [])]
     if options.out_dir:
         written.append(f"{options.out_dir}/")
@@ -223,8 +301,9 @@ def _spinner(title: str):
 def _bake(args: argparse.Namespace) -> int:
     from app.bake_command import run_bake
 
-    run_bake(args.model, args.out, map_size=args.map_size, storage=args.format,
-             max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample)
+    with output_folder(args.out, "--out"):
+        run_bake(args.model, args.out, map_size=args.map_size, storage=args.format,
+                 max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, supersample=args.supersample)
     return 0
 
 
@@ -264,7 +343,8 @@ def _bench(args: argparse.Namespace) -> int:
         plan = replace(plan, simplified=tuple(float(faces) for faces in args.simplify))
     scenes = tuple(args.scene or ())
     models = args.models or ([] if scenes else [None])
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as progress:
+    with output_folder(args.out, "--out"), \
+            Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as progress:
         task = progress.add_task("oim bench", total=plan.count(len(models) + len(scenes)))
         results = run_bench(models, args.out, plan, lambda text: progress.update(task, advance=1, description=text), scenes)
     for ratio in results["oim_pass_ratio"]:

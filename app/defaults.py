@@ -9,3 +9,6 @@ MAP_SIZE = 1024
 MAX_FACES = 4_000_000
 UNWRAP_TIMEOUT_S = 60.0
 TERRAIN_PITCH_DEG = 30.0  # the terrain is seen from above its edge, looking across it
+# The brightest light, --intensity times a light colour component: each doubling of the peak costs
+# a scale-up pass at 8 bits (docs/precision.md), so this bounds the plan at about 8 of them.
+MAX_LIGHT_INTENSITY = 16.0

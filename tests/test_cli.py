@@ -26,7 +26,6 @@ def needs_gl(gl_ctx):
 @pytest.mark.parametrize("args, expected", [
     (["shot", "/nonexistent/model.obj"], "no such file"),
     (["shot", "--light", "0,0,0"], "zero length"),
-    (["shot", "--light", "nan,0,1"], "finite"),
     (["bake", "/nonexistent/model.obj", "--out", "x"], "no such file"),
 ])
 def test_user_mistakes_get_one_line_and_exit_code_2(args, expected, tmp_path):

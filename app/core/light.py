@@ -14,7 +14,7 @@ def unit_light_direction(direction) -> np.ndarray:
     """The direction as a unit float64 3-vector; zero length, NaN or infinity is the user's error."""
     vector = np.asarray(direction, dtype=np.float64).reshape(-1)
     if vector.shape != (3,) or not np.isfinite(vector).all():
-        raise OimError(f"light direction must be three finite numbers, got {tuple(np.atleast_1d(direction))}")
+        raise OimError(f"light direction must be three finite numbers, got {tuple(float(c) for c in np.atleast_1d(direction))}")
     length = float(np.linalg.norm(vector))
     if length == 0.0:
         raise OimError("light direction has zero length")
