@@ -11,17 +11,14 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from app.core.passes import Blend, PassStep, drawn_passes, light_groups
+from app.core.passes import Blend, PassStep, colour_8bit, drawn_passes, light_groups
 from app.core.precision import PrecisionModel, TargetFormat, quantise_unorm8
 
 
 def pass_colour(step: PassStep, precision: PrecisionModel) -> tuple[float, float, float]:
-    """The colour the GPU is given for this pass: rounded to 8 bits where the precision model says so.
-
-    Plain Python (round() rounds half to even, as numpy does): the render loop calls it per pass.
-    """
+    """The colour the GPU is given for this pass: rounded to 8 bits where the precision model says so."""
     if precision.quantised_colour:
-        return tuple(round(min(max(c, 0.0), 1.0) * 255.0) / 255.0 for c in step.colour)
+        return tuple(colour_8bit(c) for c in step.colour)
     return tuple(float(c) for c in step.colour)
 
 

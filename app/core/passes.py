@@ -84,22 +84,30 @@ def plan_passes(
     map_max: Sequence[float] | None = None,
     ambient: Sequence[float] = (0.0, 0.0, 0.0),
     target_clamps: bool = True,
+    quantised_colour: bool | None = None,
     light_index: int = 0,
 ) -> list[PassStep]:
     """The ordered passes that light a surface from `light_dir_object` (object space, unit length).
 
     A zero component gives no pass. Within each group the passes go x, y, z.
-    map_max: the largest value of each map (MAP_NAMES order). With it, a pass whose largest
-    possible contribution |Li| Cl Cd max(map) is below half an LSB, or whose map is empty, is
-    kept in the plan marked skipped: it could not change any 8-bit pixel.
+    map_max: the largest value each map stores (MAP_NAMES order). With it, a pass that cannot
+    change any pixel is kept in the plan marked skipped: one whose map is empty, and on a
+    fixed-point target one whose fragment rounds to 0 at every texel (its 8-bit colour times the
+    map's maximum below half an LSB). A float target keeps every other pass: there any non-zero
+    fragment can move a sum across a rounding boundary.
     ambient: Ca, added as Ca Cd after the subtractive passes, so they cannot eat into it.
-    target_clamps: True for a fixed-point framebuffer. There a light brighter than 1 can saturate
-    the additive partial sum before the subtractive passes run; the diffuse passes are then scaled
-    down by the peak and the framebuffer scaled back up after them (each SCALE_UP pass at most x2).
+    target_clamps: True for a fixed-point framebuffer. There the additive partial sum must not
+    saturate before the subtractive passes run, and no pass colour may exceed 1 (an 8-bit colour
+    cannot hold it); when either bound is above 1 the diffuse passes are scaled down by it and the
+    framebuffer scaled back up after them (each SCALE_UP pass at most x2).
+    quantised_colour: pass colours are rounded to 8 bits (default: as target_clamps).
     """
     if len(light_dir_object) != 3 or not all(math.isfinite(c) for c in light_dir_object):
-        raise ValueError(f"light direction must be three finite numbers, got {tuple(light_dir_object)}")
+        raise ValueError(f"light direction must be three finite numbers, got {tuple(float(c) for c in light_dir_object)}")
     base = tuple(float(cl) * float(cd) for cl, cd in zip(light_colour, material_colour))
+    if not all(math.isfinite(c) and c >= 0 for c in base):
+        raise ValueError(f"light and material colours must be finite and not negative, got {base}")
+    quantised = target_clamps if quantised_colour is None else quantised_colour
     maxima = tuple(map_max) if map_max is not None else (1.0,) * 6
     additive: list[PassStep] = []
     subtractive: list[PassStep] = []
@@ -115,16 +123,30 @@ def plan_passes(
             reason = f"{name}: {verb} {weight:.3f} {MAP_NAMES[index]}"
             if blend is Blend.REVERSE_SUBTRACT and order is PassOrder.ADDITIVE_FIRST:
                 reason += " after the additive passes"
-            group.append(PassStep(index, colour, blend, reason, _skip_reason(colour, index, maxima, map_max is not None), light_index))
+            empty = f"map {MAP_NAMES[index]} is empty" if map_max is not None and maxima[index] <= 0.0 else ""
+            group.append(PassStep(index, colour, blend, reason, empty, light_index))
 
     peak = _additive_peak([step for step in additive if step.drawn], maxima)
     tail: list[PassStep] = []
-    if target_clamps and peak > 1.0:
-        scale = 1.0 / peak
-        additive, subtractive = ([_scaled(step, scale) for step in group] for group in (additive, subtractive))
-        tail = _scale_up_passes(peak, light_index)
+    if target_clamps:
+        peak = max([peak] + [max(step.colour) for step in additive + subtractive if step.drawn])
+        if peak > 1.0:
+            scale = 1.0 / peak
+            additive, subtractive = ([_scaled(step, scale) for step in group] for group in (additive, subtractive))
+            tail = _scale_up_passes(peak, light_index)
+        if map_max is not None:  # decided on the colours as drawn, after any scaling
+            additive, subtractive = ([_skipped_below_half_lsb(step, maxima, quantised) for step in group]
+                                     for group in (additive, subtractive))
     diffuse = additive + subtractive if order is PassOrder.ADDITIVE_FIRST else subtractive + additive
     return diffuse + tail + ambient_passes(ambient, material_colour, target_clamps)
+
+
+def colour_8bit(value: float) -> float:
+    """A colour component as an 8-bit glColor holds it: clamped to [0, 1], rounded to k/255.
+
+    Plain Python (round() rounds half to even, as numpy does): the render loop calls it per pass.
+    """
+    return round(min(max(value, 0.0), 1.0) * 255.0) / 255.0
 
 
 def plan_lights(
@@ -137,6 +159,7 @@ def plan_lights(
     target_clamps: bool = True,
     colour_texture: bool = False,
     ambient_first: bool = False,
+    quantised_colour: bool | None = None,
 ) -> list[PassStep]:
     """The passes of several lights, (direction in object space, colour) each, then the ambient.
 
@@ -153,10 +176,13 @@ def plan_lights(
         raise ValueError(f"from 1 to {MAX_LIGHTS} lights, got {len(lights)}")
     steps: list[PassStep] = []
     for index, (direction, colour) in enumerate(lights):
-        steps += plan_passes(direction, colour, material_colour, order, map_max=map_max, target_clamps=target_clamps, light_index=index)
+        steps += plan_passes(direction, colour, material_colour, order, map_max=map_max, target_clamps=target_clamps,
+                             quantised_colour=quantised_colour, light_index=index)
     ambient_steps = ambient_passes(ambient, material_colour, target_clamps)
     if ambient_first:
-        ambient_steps = [replace(step, reason="ambient Ca Cd first, as the original did (it laid depth)")
+        gain = math.prod(1.0 + step.colour[0] for step in steps if step.blend is Blend.SCALE_UP and step.light == 0)
+        reason = "ambient Ca Cd first, as the original did (it laid depth)" + (f", scaled by {1 / gain:.3f} with light 1" if gain > 1 else "")
+        ambient_steps = [replace(step, colour=tuple(c / gain for c in step.colour), reason=reason, light=0)
                          for step in ambient_steps if step.blend is Blend.ADD]
         steps = ambient_steps + steps
     else:
@@ -195,15 +221,20 @@ def _additive_peak(additive: list[PassStep], maxima: Sequence[float]) -> float:
     return max(peaks, default=0.0)
 
 
-def _skip_reason(colour: RGB, map_index: int, maxima: Sequence[float], known: bool) -> str:
-    if not known:
-        return ""
-    if maxima[map_index] <= 0.0:
-        return f"map {MAP_NAMES[map_index]} is empty"
-    largest = max(colour) * maxima[map_index]
-    if largest < HALF_LSB:
-        return f"adds at most {largest * 255:.3f} LSB, below half an LSB"
-    return ""
+def _skipped_below_half_lsb(step: PassStep, maxima: Sequence[float], quantised_colour: bool) -> PassStep:
+    """The step marked skipped when its fragment rounds to 0 at every texel of a fixed-point target.
+
+    The fragment is round(255 t c) with t <= max(map) (filtering only averages texels) and c the
+    colour as the GPU gets it: the 8-bit one where colours are quantised, for a colour of 0.6/255
+    rounds up to 1/255 and then a texel of 0.5 adds a whole LSB.
+    """
+    if not step.drawn:
+        return step
+    colour = [colour_8bit(c) if quantised_colour else c for c in step.colour]
+    largest = max(colour) * maxima[step.map_index]
+    if largest >= HALF_LSB:
+        return step
+    return replace(step, skipped=f"adds at most {largest * 255:.3f} LSB before rounding: its fragment rounds to 0")
 
 
 def _scaled(step: PassStep, scale: float) -> PassStep:

@@ -144,6 +144,7 @@ class SceneRenderer:
                        for direction, colour in lighting.lights)
         plan = plan_lights(lights, lighting.material, lighting.order, map_max=self.textures.map_max if lighting.skip_passes else None,
                            ambient=lighting.ambient, target_clamps=self.precision.target.clamps,
+                           quantised_colour=self.precision.quantised_colour,
                            colour_texture=lighting.colour_texture, ambient_first=lighting.ambient_first)
         width, height = self.size
         return Frame(camera.model_view_projection(width / height) * self.model_matrix, lights[0][0], lights[0][1],
