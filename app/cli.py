@@ -226,7 +226,8 @@ def _view(args: argparse.Namespace) -> int:
 
     check_display()  # before importing the window stack: say so in one line
     result = run_viewer(args.model, map_size=args.map_size, benchmark_frames=args.benchmark, size=args.size,
-                        simplify=args.simplify, scene=args.scene)
+                        simplify=args.simplify, scene=args.scene, max_faces=args.max_faces,
+                        unwrap_timeout_s=args.unwrap_timeout, supersample=args.supersample)
     if result:
         print(json.dumps(result))
     return 0

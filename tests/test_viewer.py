@@ -79,6 +79,13 @@ def test_a_bad_file_shows_an_error_and_keeps_the_model(display, tmp_path):
     assert result["red_error_pixels"] > 500  # the red error bar is on screen
 
 
+def test_the_high_to_low_figures_are_those_oim_shot_measures(display, tmp_path):
+    """Review: a 500-face bunny read RMSE 13.3 in the viewer and 9.8 in oim shot (another mask)."""
+    result = drive(display, "simplified", tmp_path / "x.png")
+    assert result["faces"] <= 520
+    assert result["errors"]["oim"] == pytest.approx(result["shot_oim"], abs=1e-6)
+
+
 def test_an_idle_viewer_draws_nothing_and_sleeps(display, tmp_path):
     result = drive(display, "idle", 3)
     assert result["frames_drawn"] <= 2 and result["cpu_fraction"] < 0.1
@@ -92,3 +99,25 @@ def test_without_a_display_the_viewer_says_so_in_one_line(command):
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "no display" in lines[0] and "oim shot" in lines[0] and "xvfb-run" in lines[0]
+
+
+def test_view_prints_a_load_error_on_stderr_and_honours_the_model_options(display, tmp_path):
+    """Review: `oim view missing.obj` printed nothing on stderr; --max-faces was accepted and ignored."""
+    env = {**os.environ, "DISPLAY": display, "PYTHONPATH": str(ROOT)}
+    missing = subprocess.run([sys.executable, "-m", "app", "view", tmp_path / "missing.obj", "--benchmark", "1"],
+                             capture_output=True, text=True, env=env, timeout=120)
+    assert missing.returncode == 2 and "oim: error:" in missing.stderr and "missing.obj" in missing.stderr, missing.stderr
+    too_big = subprocess.run([sys.executable, "-m", "app", "view", "--max-faces", "100", "--benchmark", "1"],
+                             capture_output=True, text=True, env=env, timeout=120)
+    assert too_big.returncode == 2 and "100" in too_big.stderr and "Traceback" not in too_big.stderr, too_big.stderr
+
+
+def test_view_passes_every_model_option_on(monkeypatch):
+    import app.viewer.app as viewer_app
+    from app.cli import main
+
+    seen = {}
+    monkeypatch.setattr(viewer_app, "check_display", lambda: None)
+    monkeypatch.setattr(viewer_app, "run_viewer", lambda model, **options: seen.update(options))
+    assert main(["view", "--supersample", "--max-faces", "7", "--unwrap-timeout", "3", "--simplify", "50"]) == 0
+    assert seen["supersample"] is True and seen["max_faces"] == 7 and seen["unwrap_timeout_s"] == 3.0 and seen["simplify"] == 50

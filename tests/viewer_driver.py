@@ -66,7 +66,7 @@ def drag(viewer: Viewer, button: int, start: tuple[float, float], delta: tuple[f
 
 
 def main(scenario: str, out: str | None) -> dict:
-    viewer = Viewer(None, size=(1280, 720))
+    viewer = Viewer(None, size=(1280, 720), simplify=500 if scenario == "simplified" else None)
     result: dict = {"scenario": scenario}
     try:
         settle(viewer)
@@ -115,6 +115,16 @@ def main(scenario: str, out: str | None) -> dict:
             top = with_ui[: int(60 * viewer.ui_scale)]
             red = (top[..., 0] > 120) & (top[..., 1] < 60) & (top[..., 2] < 60)
             result["red_error_pixels"] = int(red.sum())
+        elif scenario == "simplified":  # the live figures against oim shot's, on the same frame
+            from app.core.metrics import error_metrics
+            from app.gl.modes import ModeName
+            from app.gl.scene import reference_and_mask
+
+            frame, _ = viewer.current_frame()
+            reference, mask = reference_and_mask(viewer.scene, viewer.reference_scene, frame)
+            shot = error_metrics(viewer.scene.image(ModeName.OIM, frame), reference, mask)
+            result["shot_oim"] = [shot.max_lsb, shot.rmse_lsb]
+            result["faces"] = len(viewer.prepared.model.faces)
         elif scenario == "screenshot":
             from app.compose import save_png
 

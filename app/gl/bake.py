@@ -113,11 +113,11 @@ def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_S
     else:
         texels, misses = transfer_texels(ctx, model, size * scale, source, max_distance)
     if supersample:
-        texels = _average_2x2(texels)
+        texels = average_2x2(texels)
     return finish_bake(texels, model, gutter_uv, use_cache, source, max_distance, misses, supersample)
 
 
-def _average_2x2(texels: np.ndarray) -> np.ndarray:
+def average_2x2(texels: np.ndarray) -> np.ndarray:
     """(2S, 2S, 4) -> (S, S, 4): each texel the sum of its four children's covered normals."""
     half = texels.shape[0] // 2
     covered = texels[..., 3:4] > 0.5

@@ -45,10 +45,16 @@ class Lighting:
         return ((self.direction_world, self.colour),) + tuple(self.extra_lights)
 
 
-def reference_and_mask(scene: SceneRenderer, reference_scene: SceneRenderer, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
+def reference_and_mask(scene: SceneRenderer, reference_scene: SceneRenderer, frame: Frame,
+                       reference_drawn: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """The float reference from `reference_scene` and the pixels to measure: where it covers the
-    image, and where `scene` does too when the two draw different surfaces (high-to-low)."""
-    reference, mask = reference_scene.reference_float(frame)
+    image, and where `scene` does too when the two draw different surfaces (high-to-low).
+
+    The one place that decides which pixels are measured: `oim shot`, `oim bench`, the viewer's
+    live figures and the tests all call it. reference_drawn: the reference of this frame is in
+    `reference_scene`'s float target already (the viewer drew it), so it is read, not drawn again.
+    """
+    reference, mask = reference_scene.read_reference_float() if reference_drawn else reference_scene.reference_float(frame)
     if reference_scene is not scene:
         mask &= scene.reference_float(frame)[1]
     return reference, mask
@@ -167,6 +173,10 @@ class SceneRenderer:
         """The unquantised reference (H, W, 3) float32, clamped to what a display shows, and the
         coverage mask (H, W) bool."""
         self.render(ModeName.REFERENCE, frame)
+        return self.read_reference_float()
+
+    def read_reference_float(self) -> tuple[np.ndarray, np.ndarray]:
+        """What `reference_float` returns, for the reference drawn last (without drawing it again)."""
         float_target = self.modes[ModeName.REFERENCE].float_target
         return np.clip(float_target.read()[..., :3], 0.0, 1.0), float_target.read_coverage()
 

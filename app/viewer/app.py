@@ -50,7 +50,8 @@ def check_display() -> None:
 
 class Viewer:
     def __init__(self, model: str | None = None, size: tuple[int, int] = (1280, 720), visible: bool = True,
-                 map_size: int | None = None, simplify: int | None = None, scene: str | None = None):
+                 map_size: int | None = None, simplify: int | None = None, scene: str | None = None,
+                 max_faces: int | None = None, unwrap_timeout_s: float | None = None, supersample: bool = False):
         check_display()
         import glfw
         import moderngl
@@ -115,6 +116,9 @@ class Viewer:
         self._map_images: list = []
         self.recent = self._read_recent()
         self.simplify = simplify
+        # The model options of `oim view`, as `oim shot` takes them (None: the pipeline's default).
+        self.load_options = {k: v for k, v in (("max_faces", max_faces), ("unwrap_timeout_s", unwrap_timeout_s)) if v is not None}
+        self.supersample = supersample
         self.reference_scene = None  # the original surface, when the maps are baked high-to-low
         self._connect_events()
         if scene:
@@ -133,7 +137,7 @@ class Viewer:
             return
         self.loading_path = path or "the bundled bunny"
         self.status_message = f"loading {self.loading_path}..."
-        self.loading = self.worker.submit(prepare_model, path, simplify=self.simplify)
+        self.loading = self.worker.submit(prepare_model, path, simplify=self.simplify, **self.load_options)
         self.request_redraw()
 
     def open_scene(self, name: str) -> None:
@@ -158,6 +162,7 @@ class Viewer:
             except OimError as error:
                 self.error_message = str(error)  # the previous model stays loaded
                 self.status_message = ""
+                print(f"oim: error: {error}", file=sys.stderr)  # the terminal hears it too
             except Exception as error:  # a bug, not the user's mistake: still no crash, and it is shown
                 self.error_message = f"{self.loading_path}: unexpected {type(error).__name__}: {error}"
                 self.status_message = ""
@@ -182,13 +187,13 @@ class Viewer:
 
         self._pending_model = prepared
         size, gutter, source = self.state.map_size, prepared.atlas.gutter_uv, prepared.source
-        cached = read_cached_bake(prepared.model, size, gutter, source)
+        cached = read_cached_bake(prepared.model, size, gutter, source, supersample=self.supersample)
         if cached is not None:
             self._use_maps(prepared, cached)
             return
         self.status_message = f"baking {size}x{size} maps" + (" from the original surface..." if source is not None else "...")
-        texels, positions = rasterise_surface(self.ctx, prepared.model, size)  # GPU: this thread
-        self.baking = self.worker.submit(_finish_bake_off_thread, texels, positions, prepared.model, gutter, source)
+        texels, positions = rasterise_surface(self.ctx, prepared.model, size * (2 if self.supersample else 1))  # GPU: this thread
+        self.baking = self.worker.submit(_finish_bake_off_thread, texels, positions, prepared.model, gutter, source, self.supersample)
 
     def _use_maps(self, prepared, maps) -> None:
         from app.core.precision import PRECISIONS
@@ -379,8 +384,10 @@ class Viewer:
         if now - self._last_change < 0.15 and now - self._errors_time < 0.5:
             self.request_redraw(1)  # come back to measure once the picture settles
             return
-        reference = np.clip(reference_float.read()[..., :3], 0, 1)
-        mask = reference_float.read_coverage()
+        from app.gl.scene import reference_and_mask
+
+        # The pixels `oim shot` measures: with a high-to-low reference, those both surfaces cover.
+        reference, mask = reference_and_mask(self.scene, self.reference_scene or self.scene, frame, reference_drawn=True)
         if mask.any():
             self.pane_errors = {}
             for mode, target in rendered.items():
@@ -631,14 +638,17 @@ class Viewer:
         self.window.destroy()
 
 
-def _finish_bake_off_thread(texels, positions, model, gutter_uv, source):
-    """The CPU half of a bake, on the worker: the rays of a high-to-low transfer, dilation, cache."""
-    from app.gl.bake import finish_bake, transfer_rasterised
+def _finish_bake_off_thread(texels, positions, model, gutter_uv, source, supersample=False):
+    """The CPU half of a bake, on the worker: the rays of a high-to-low transfer, the 2 x 2 average
+    of a supersampled bake, dilation, cache."""
+    from app.gl.bake import average_2x2, finish_bake, transfer_rasterised
 
     misses = None
     if source is not None:
         texels, misses = transfer_rasterised(texels, positions, model, source)
-    return finish_bake(texels, model, gutter_uv, True, source, transfer_misses=misses)
+    if supersample:
+        texels = average_2x2(texels)
+    return finish_bake(texels, model, gutter_uv, True, source, transfer_misses=misses, supersample=supersample)
 
 
 def _imgui_key(imgui, keys, key):
@@ -651,8 +661,9 @@ def _imgui_key(imgui, keys, key):
 
 
 def run_viewer(model: str | None, map_size: int | None = None, benchmark_frames: int = 0, size=(1280, 720),
-               simplify: int | None = None, scene: str | None = None) -> dict | None:
-    viewer = Viewer(model, size=size, map_size=map_size, simplify=simplify, scene=scene)
+               simplify: int | None = None, scene: str | None = None, **model_options) -> dict | None:
+    """model_options: max_faces, unwrap_timeout_s, supersample, as `oim shot` takes them."""
+    viewer = Viewer(model, size=size, map_size=map_size, simplify=simplify, scene=scene, **model_options)
     if not benchmark_frames:
         viewer.run()
         return None
@@ -664,6 +675,9 @@ def benchmark(viewer: Viewer, frames: int) -> dict:
     deadline = time.perf_counter() + 120
     while viewer.scene is None and time.perf_counter() < deadline:
         viewer.step(wait=False)
+        if viewer.scene is None and viewer.loading is None and viewer.baking is None and viewer.error_message:
+            viewer.close()  # the model did not load: its error is on stderr already
+            raise SystemExit(2)
     viewer.state.sweep = True
     times = []
     for _ in range(frames + 5):
