@@ -125,3 +125,45 @@ def test_ambient_first_with_two_lights_stays_first_in_the_first_light():
                             _one_texel(normal), PRECISIONS["8bit"])[0, 0] * 255
     assert np.abs(original - 255 * (max(0.0, 0.3 - 0.8) + 0.6)).max() <= 3
     assert np.abs(corrected - 255 * (0.3 + 0.6)).max() <= 3
+
+
+# --- 3. --simplify with --colour-texture: the reference reads the texture at the true surface point --
+
+def test_the_high_to_low_reference_multiplies_by_the_same_texture(gl_ctx):
+    """Review: the source got all-zero placeholder UVs, so its reference read one texel: OIM RMSE
+    28.6 with the texture against 5.0 without (here 35 against 1.05). What the texture may add is
+    the error of its grid lines and chart edges moving with the surface (measured 5.5), not a
+    different texture."""
+    from app.core.transfer import simplify
+    from scenes import low_against_high
+    from test_high_to_low import sphere
+
+    high = sphere(5)
+    low, atlas = prepare_atlas(simplify(high, 2000))
+    maps = bake_oim_maps(gl_ctx, low, 512, atlas.gutter_uv, source=high, use_cache=False)
+    errors = {}
+    for textured in (False, True):
+        lighting = Lighting((0.3, 0.5, 0.8), colour_texture=textured)
+        _, errors[textured], _, _ = low_against_high(gl_ctx, low, high, maps, OrbitCamera(), lighting, (256, 256))
+    assert errors[True].rmse_lsb < 4 * errors[False].rmse_lsb + 3.0, errors
+
+
+def test_base_colour_uvs_on_the_source_are_the_low_poly_uvs_at_the_same_point():
+    """By hand on a flat square: a finer grid over the same square gets UV = (x, y) mapped linearly."""
+    from app.core.model import build_model
+    from app.core.transfer import base_colour_on_source
+
+    def grid(cells):
+        x, y = np.meshgrid(np.linspace(0, 1, cells + 1), np.linspace(0, 1, cells + 1), indexing="ij")
+        index = np.arange((cells + 1) ** 2).reshape(cells + 1, cells + 1)
+        a, b, c, d = index[:-1, :-1], index[1:, :-1], index[1:, 1:], index[:-1, 1:]
+        faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+        positions = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], -1)
+        return build_model("grid", positions, faces, np.tile([0.0, 0.0, 1.0], (x.size, 1)), None, normalise=False), positions
+
+    low, low_positions = grid(2)
+    low = type(low)(low.path, low.positions, low.normals, low.faces, (0.25 + 0.5 * low_positions[:, :2]).astype(np.float32), "file")
+    high, _ = grid(7)
+    textured = base_colour_on_source(low, high)
+    assert len(textured.positions) == 3 * len(high.faces)
+    assert np.allclose(textured.texture_uvs, 0.25 + 0.5 * textured.positions[:, :2], atol=1e-5)

@@ -80,3 +80,35 @@ def simplify(model: Model, faces: int) -> Model:
     mesh = trimesh.Trimesh(positions, weld.reshape(-1)[model.faces], process=False)
     low = mesh.simplify_quadric_decimation(face_count=max(int(faces), 4))
     return build_model(model.path, np.asarray(low.vertices), np.asarray(low.faces), normalise=False)
+
+
+def base_colour_on_source(low: Model, high: Model) -> Model:
+    """The high-poly surface carrying the low-poly's base-colour texture, for the high-to-low reference.
+
+    The eighth pass multiplies the low-poly by a texture read with its UVs (the file's texture UVs,
+    else the atlas, where the procedural checker lives); the reference must read the same texture
+    at the same surface point. For each high-poly triangle a ray along its normal, both ways, finds
+    the low-poly triangle under it, and each corner takes the UV of its projection onto that
+    triangle's plane. The result is unwelded (three vertices a triangle), so a triangle that
+    straddles a chart seam still reads one chart, not a smear across the atlas.
+    """
+    low_uvs = np.asarray(low.texture_uvs if low.texture_uvs is not None else low.uvs, np.float64)
+    corners = high.positions[high.faces].astype(np.float64)  # (F, 3, 3)
+    centroids = corners.mean(axis=1)
+    face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    face_normals /= np.maximum(np.linalg.norm(face_normals, axis=1, keepdims=True), 1e-20)
+    diagonal = float(np.linalg.norm(low.positions.max(axis=0) - low.positions.min(axis=0)))
+    triangle, _, _, distance = HighPolySurface(low).nearest_hits(centroids, face_normals, diagonal)
+    triangle = np.where(np.isfinite(distance), triangle, 0)  # a miss (none on a closed surface) reads triangle 0
+    a, b, c = (low.positions[low.faces[triangle, k]].astype(np.float64)[:, None] for k in range(3))  # (F, 1, 3)
+    e1, e2, w = b - a, c - a, corners - a
+    d00, d01, d11 = (np.sum(x * y, axis=-1) for x, y in ((e1, e1), (e1, e2), (e2, e2)))
+    d20, d21 = np.sum(w * e1, axis=-1), np.sum(w * e2, axis=-1)
+    denominator = np.where(np.abs(d00 * d11 - d01 * d01) > 1e-30, d00 * d11 - d01 * d01, 1.0)
+    s, t = (d11 * d20 - d01 * d21) / denominator, (d00 * d21 - d01 * d20) / denominator  # (F, 3)
+    uv_a, uv_b, uv_c = (low_uvs[low.faces[triangle, k]][:, None] for k in range(3))
+    uvs = uv_a + s[..., None] * (uv_b - uv_a) + t[..., None] * (uv_c - uv_a)
+    count = 3 * len(high.faces)
+    return Model(high.path, corners.reshape(-1, 3).astype(np.float32), high.normals[high.faces].reshape(-1, 3),
+                 np.arange(count, dtype=np.uint32).reshape(-1, 3), np.zeros((count, 2), np.float32), high.normals_source,
+                 base_colour=low.base_colour, texture_uvs=uvs.reshape(-1, 2).astype(np.float32))

@@ -116,8 +116,14 @@ class SceneRenderer:
 
     def drawing(self, model: Model) -> SceneRenderer:
         """A renderer of `model` with these maps, precision, filtering, size and model matrix: the
-        original surface of a high-to-low bake, drawn as the reference (it reads no map)."""
-        return SceneRenderer(self.ctx, model.with_placeholder_uvs(), self.maps, self.precision, self.textures.filtering,
+        original surface of a high-to-low bake, drawn as the reference (it reads no map). Without UVs
+        of its own it gets this model's base-colour texture and UVs at its surface points, so that
+        the eighth pass and the reference multiply by the same texture."""
+        if model.uvs is None:
+            from app.core.transfer import base_colour_on_source
+
+            model = base_colour_on_source(self.model, model)
+        return SceneRenderer(self.ctx, model, self.maps, self.precision, self.textures.filtering,
                              self.size, self._model_matrix_given)
 
     def base_colour(self) -> moderngl.Texture:
