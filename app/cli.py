@@ -275,6 +275,10 @@ def _shot(args: argparse.Namespace) -> int:
     for name, values in metrics["modes"].items():  # empty for a plain screenshot
         print(f"{name:>9}: max {values['max_lsb']:6.2f}  RMSE {values['rmse_lsb']:5.2f}  "
               f"p99 {values['p99_lsb']:5.2f} LSB  {values['frame_ms']:6.2f} ms", file=sys.stderr)
+        if "against_clamp_first_reference" in values:
+            clamped = values["against_clamp_first_reference"]
+            print(f"{'':>9}  against a reference clamped at 1 before the texture, as the 8-bit framebuffer is: "
+                  f"max {clamped['max_lsb']:.2f}  RMSE {clamped['rmse_lsb']:.2f}", file=sys.stderr)
     skipped = metrics["oim"]["skipped"]
     print(f"wrote {', '.join(written)}  ({metrics['model']['uv_source']} UVs, "
           f"{len(metrics['oim']['passes'])} OIM passes drawn, {len(skipped)} skipped)", file=sys.stderr)

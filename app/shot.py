@@ -80,6 +80,12 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
             images = {name: scenes[name].image(name, frame) for name in ModeName}
             errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
             times = {name: scenes[name].frame_ms(name, frame) for name in ModeName}
+            clamp_first = None
+            if frame.base_colour and precision.target.clamps:
+                # The fixed-point framebuffer holds min(1, A + L.N) when the texture multiplies it, as
+                # 1999 hardware did: measure OIM against a reference with that clamp too.
+                clamped, _ = reference_scene.reference_float(replace(frame, clamp_before_base_colour=True))
+                clamp_first = error_metrics(images[ModeName.OIM], clamped, mask)
             drawn = drawn_passes(frame.plan)
             pass_images = [scene.image(ModeName.OIM, _prefix(frame, k)) for k in range(1, len(drawn) + 1)] if options.passes else []
         finally:
@@ -93,8 +99,10 @@ def run_shot(options: ShotOptions, status=lambda message: None) -> dict:
     metrics = _metrics(options, prepared, frame, bake_s, gl_renderer, maps)
     metrics["modes"] = {name.value: {**errors[name].as_json(), "frame_ms": times[name].median_ms, "frame_ms_spread": times[name].spread_ms,
                                      "gl_timer_ms": times[name].gl_timer_ms} for name in ModeName}
+    if clamp_first is not None:
+        metrics["modes"]["oim"]["against_clamp_first_reference"] = clamp_first.as_json()
     metrics["image"]["covered_pixels"] = int(mask.sum())
-    _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics)
+    _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics, clamp_first)
     return metrics
 
 
@@ -128,8 +136,12 @@ def _prefix(frame: Frame, passes: int) -> Frame:
     return replace(frame, plan=tuple(apply_user_choices(frame.plan, shown=passes)))
 
 
-def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame, options: ShotOptions) -> list[str]:
+def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame, options: ShotOptions,
+             clamp_first: ErrorMetrics | None = None) -> list[str]:
     lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", f"{frame_ms:.2f} ms/frame"]
+    if name is ModeName.OIM and clamp_first is not None:
+        lines += ["8-bit clamps A + L.N at 1 before the texture;",
+                  f"against a reference that does: max {clamp_first.max_lsb:.2f}  RMSE {clamp_first.rmse_lsb:.2f}"]
     if name is ModeName.OIM:
         drawn = drawn_passes(frame.plan)
         skipped = f" ({len(frame.plan) - len(drawn)} skipped)" if len(drawn) < len(frame.plan) else ""
@@ -137,7 +149,7 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float, frame: Frame,
     return lines
 
 
-def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics) -> None:
+def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics, clamp_first=None) -> None:
     heat = {name: error_heatmap(images[name], reference, mask, HEAT_FULL_SCALE_LSB) for name in ModeName}
     if options.out_dir is not None:
         out_dir = options.out_dir
@@ -146,22 +158,23 @@ def _write_outputs(options, frame, images, reference, mask, errors, times, pass_
         save_png(out_dir / "heatmap.png", heat[ModeName.OIM])
         save_png(out_dir / "heatmap_vertex.png", heat[ModeName.VERTEX])
         save_png(out_dir / "mask.png", np.where(mask[..., None], 255, 0).astype(np.uint8).repeat(3, axis=-1))
-        save_png(out_dir / "all.png", _side_by_side(frame, images, heat, errors, times, options))
+        save_png(out_dir / "all.png", _side_by_side(frame, images, heat, errors, times, options, clamp_first))
         (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
         if pass_images:
             save_png(out_dir / "passes.png", _contact_sheet(frame, pass_images))
     if options.out is not None or options.out_dir is None:
         out = options.out or Path("oim-shot.png")
         if options.mode == "all":
-            save_png(out, _side_by_side(frame, images, heat, errors, times, options))
+            save_png(out, _side_by_side(frame, images, heat, errors, times, options, clamp_first))
         else:
             save_png(out, images[ModeName(options.mode)])
         if pass_images:
             save_png(out.with_name(out.stem + "-passes.png"), _contact_sheet(frame, pass_images))
 
 
-def _side_by_side(frame, images, heat, errors, times, options) -> np.ndarray:
-    tiles = [(to_uint8(images[name]), _caption(name, errors[name], times[name].median_ms, frame, options)) for name in ModeName]
+def _side_by_side(frame, images, heat, errors, times, options, clamp_first=None) -> np.ndarray:
+    tiles = [(to_uint8(images[name]), _caption(name, errors[name], times[name].median_ms, frame, options, clamp_first))
+             for name in ModeName]
     for name in (ModeName.VERTEX, ModeName.OIM):
         tiles.append((heat[name], [f"error of {name.label}", f"black 0, white >= {HEAT_FULL_SCALE_LSB:g} LSB"]))
     legend = [f"error scale: 0 (left) to {HEAT_FULL_SCALE_LSB:g} LSB (right)", "LSB = 1/255; grey: background"]

@@ -6,7 +6,7 @@ Each case checks invariants and reports its worst error; the command exits 1 whe
   max(0, L.N) Cl Cd + Ca Cd clamped to [0, 1], within the bound of each precision model
   (docs/precision.md).
 - Geometry cases run the GPU: no NaN or infinity in any mode; OIM within the arithmetic bound of
-  maps-dot (the same maps, lit in one float pass); per-vertex and reference equal at the vertices.
+  maps-dot (the same maps, lit in one float pass); per-vertex at the vertices equal to N.L computed on the CPU.
 """
 
 from __future__ import annotations
@@ -106,6 +106,14 @@ def run_light_cases(quick: bool) -> list[CaseResult]:
         _check_light(result, unit_light_direction(light), normals, colour, colour, ambient=np.full(3, 0.25))
     results.append(result)
 
+    result = CaseResult("ambient", "ambient 0.3 and the base-colour texture",
+                        note="8bit against a reference clamped at 1 before the texture, as its framebuffer is; "
+                             "float targets against the exact one")
+    cost = max(_check_texture_and_ambient(result, unit_light_direction(light), normals, ambient=0.3)
+               for light in np.random.default_rng(4).normal(size=(40 if quick else 300, 3)))
+    result.note += f" (8bit against the exact product: up to {cost:.1f} LSB)"
+    results.append(result)
+
     result = CaseResult("light", "zero length, NaN, infinity", note="must be refused with a clear error")
     for bad in ((0, 0, 0), (math.nan, 0, 1), (0, math.inf, 0)):
         try:
@@ -135,6 +143,39 @@ def _check_light(result: CaseResult, light, normals, light_colour, material, amb
         result.bound_lsb[name] = max(result.bound_lsb.get(name, 0.0), bound)
         if error > bound:
             result.failures.append(f"{name}: {error:.2f} LSB > bound {bound:.2f} for L={np.round(light, 4).tolist()}")
+
+
+def _check_texture_and_ambient(result: CaseResult, light, normals, ambient: float) -> float:
+    """The eighth pass after an ambient: A + L.N can exceed 1 before the texture multiplies it.
+
+    An 8-bit framebuffer holds min(1, A + L.N) at that moment (as 1999 hardware did), so its bound
+    holds against min(1, A + L.N) x texture, plus the multiply's own rounding (0.5 LSB); a float
+    target clamps only at the end, so it is held to (A + L.N) x texture. The worst 8-bit error
+    against the exact product is returned: what the clamp costs.
+    """
+    from app.core.passes import plan_lights
+
+    texture = np.random.default_rng(len(normals)).integers(0, 256, size=(3, len(normals))) / 255.0
+    lit = ambient + np.maximum(normals @ light, 0.0)[:, None] * np.ones(3)
+    exact = np.clip(lit * texture.T, 0.0, 1.0)
+    clamp_first = np.minimum(lit, 1.0) * texture.T
+    for name in PRECISION_NAMES:
+        precision = PRECISIONS[name]
+        plan = plan_lights([(light, (1.0, 1.0, 1.0))], ambient=(ambient,) * 3, target_clamps=precision.target.clamps,
+                           colour_texture=True)
+        texels = np.concatenate([texels_from_normals(normals, precision.map_dtype).reshape(6, -1), texture])
+        with np.errstate(all="ignore"):
+            image = emulate_oim(plan, texels, precision)
+        wanted = clamp_first if precision.target.clamps else exact
+        error = float(np.abs(image - wanted).max() * 255)
+        bound = arithmetic_bound_lsb(name, plan) + 0.5
+        result.worst_lsb[name] = max(result.worst_lsb.get(name, 0.0), error)
+        result.bound_lsb[name] = max(result.bound_lsb.get(name, 0.0), bound)
+        if error > bound:
+            result.failures.append(f"{name}: {error:.2f} LSB > bound {bound:.2f} for L={np.round(light, 4).tolist()}")
+        if precision.target.clamps:
+            cost = float(np.abs(image - exact).max() * 255)
+    return cost
 
 
 def run_geometry_cases(quick: bool) -> list[CaseResult]:
@@ -235,30 +276,66 @@ def _check_geometry(ctx, result: CaseResult, model, gutter_uv: float, precision:
 
 
 def _check_vertices(ctx, scene, frame, result: CaseResult) -> None:
-    """Per-vertex and reference lighting evaluated exactly at the vertices (drawn as points) agree."""
+    """Per-vertex lighting on the GPU, drawn as points, equals max(0, N.L) Cl Cd + Ca Cd computed
+    on the CPU from the model's normals, at every pixel that exactly one vertex lands in.
+
+    The two share no code (GLSL against numpy), so a wrong normal attribute, light uniform or
+    vertex layout shows here; the reference and per-vertex programs share lighting.glsl and
+    agreeing with each other at the vertices would prove nothing.
+    """
     import moderngl
 
     from app.core.precision import TargetFormat
     from app.gl.modes import ModeName, set_light_uniforms
     from app.gl.resources import RenderTarget
 
-    values = []
-    for name in (ModeName.VERTEX, ModeName.REFERENCE):
-        mode = scene.modes[name]
-        target = RenderTarget(ctx, scene.size, TargetFormat.RGBA32F)
-        try:
-            target.use_and_clear()
-            ctx.enable_only(moderngl.NOTHING)
-            mode.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
-            set_light_uniforms(mode.program, frame)
-            mode.vao.render(moderngl.POINTS)
-            values.append(target.read())
-        finally:
-            target.release()
-    drawn = values[0][..., 3] > 0
-    difference = float(np.abs(values[0] - values[1])[drawn].max()) if drawn.any() else 0.0
+    mode = scene.modes[ModeName.VERTEX]
+    target = RenderTarget(ctx, scene.size, TargetFormat.RGBA32F)
+    try:
+        target.use_and_clear()
+        ctx.enable_only(moderngl.NOTHING)
+        mode.program["model_view_projection"].write(frame.model_view_projection.to_bytes())
+        set_light_uniforms(mode.program, frame)
+        mode.vao.render(moderngl.POINTS)
+        drawn = target.read()  # (H, W, 4), top row first
+    finally:
+        target.release()
+    width, height = scene.size
+    model = scene.model
+    clip = np.hstack([model.positions, np.ones((len(model.positions), 1))]) @ np.array(frame.model_view_projection.to_list())
+    inside = clip[:, 3] > 1e-9
+    ndc = clip[:, :3] / np.where(inside, clip[:, 3], 1.0)[:, None]
+    x, y = (ndc[:, 0] + 1) / 2 * width, (ndc[:, 1] + 1) / 2 * height
+    used = np.zeros(len(model.positions), bool)
+    used[model.faces.ravel()] = True  # the indexed draw reaches only vertices a face uses
+    # Vertices repeated with the same normal (the seams of an atlas) draw the same colour: once.
+    _, first = np.unique(np.hstack([model.positions, model.normals]), axis=0, return_index=True)
+    used &= np.isin(np.arange(len(used)), first)
+    drawn_here = inside & used & (np.abs(ndc) < 1).all(axis=1)
+    # Every pixel a drawn vertex may land in (either neighbour, near a pixel edge) counts it once.
+    counts = np.zeros(width * height, int)
+    for dx, dy in ((-0.1, -0.1), (-0.1, 0.1), (0.1, -0.1), (0.1, 0.1)):
+        column = np.clip(np.floor(x + dx).astype(int), 0, width - 1)
+        row = np.clip(height - 1 - np.floor(y + dy).astype(int), 0, height - 1)
+        pixel_near = row * width + column
+        np.add.at(counts, pixel_near[drawn_here], 1)
+    corners_same = np.floor(x - 0.1) == np.floor(x + 0.1)
+    corners_same &= np.floor(y - 0.1) == np.floor(y + 0.1)
+    pixel = (height - 1 - np.floor(y).astype(int)).clip(0, height - 1) * width + np.floor(x).astype(int).clip(0, width - 1)
+    # Alone: no other vertex may land in its pixel, and it is not near a pixel edge itself.
+    single = drawn_here & corners_same & (np.abs(ndc[:, :2]) < 0.999).all(axis=1) & (counts[pixel] == 4)
+    if single.sum() < 10:
+        result.failures.append(f"per-vertex at the vertices: only {int(single.sum())} vertices land alone in a pixel")
+        return
+    normals = model.normals[single].astype(np.float64)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    material, ambient = np.asarray(frame.material_colour), np.asarray(frame.ambient)
+    expected = ambient * material + sum(np.maximum(normals @ np.asarray(direction), 0.0)[:, None] * np.asarray(colour) * material
+                                        for direction, colour in frame.all_lights)
+    gpu = drawn.reshape(-1, 4)[pixel[single], :3]
+    difference = float(np.abs(gpu - expected).max())
     if difference > 1e-5:
-        result.failures.append(f"per-vertex and reference differ by {difference:.2e} at the vertices")
+        result.failures.append(f"per-vertex on the GPU and N.L on the CPU differ by {difference:.2e} at the vertices")
 
 
 def _mipmap_case(ctx, case) -> CaseResult:

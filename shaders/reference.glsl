@@ -18,11 +18,16 @@ void main() {
 #elif defined FRAGMENT_SHADER
 uniform vec3 material_colour;
 uniform vec3 ambient_colour;
+// What an 8-bit framebuffer does before the eighth pass: it holds min(1, A + L.N) when the
+// texture multiplies it. Off for the exact reference; on for the one that models that clamp.
+uniform bool clamp_before_base_colour;
 in vec3 surface_normal;
 in vec2 texture_uv;
 out vec4 frag_colour;
 void main() {
     vec3 normal = normalize(surface_normal);
-    frag_colour = vec4(lit_colour(normal, material_colour, ambient_colour) * base_colour_at(texture_uv), 1.0);
+    vec3 lit = lit_colour(normal, material_colour, ambient_colour);
+    if (clamp_before_base_colour) lit = min(lit, vec3(1.0));
+    frag_colour = vec4(lit * base_colour_at(texture_uv), 1.0);
 }
 #endif

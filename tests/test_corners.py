@@ -167,3 +167,28 @@ def test_base_colour_uvs_on_the_source_are_the_low_poly_uvs_at_the_same_point():
     textured = base_colour_on_source(low, high)
     assert len(textured.positions) == 3 * len(high.faces)
     assert np.allclose(textured.texture_uvs, 0.25 + 0.5 * textured.positions[:, :2], atol=1e-5)
+
+
+# --- 6. the eighth pass after an ambient: the 8-bit framebuffer clamps before the multiply -------
+
+@pytest.mark.parametrize("precision", ["8bit", "32f"])
+def test_texture_and_ambient_against_the_reference_that_clamps_as_the_framebuffer_does(gl_ctx, terrain, precision):
+    """Review: max 18.9 LSB with both, 4.3 with either alone. At 8 bits the framebuffer holds
+    min(1, A + L.N) when the texture multiplies it; float targets clamp only at the end."""
+    from dataclasses import replace
+
+    scene = _scene(gl_ctx, terrain, precision, size=(192, 192))
+    try:
+        frame = scene.frame(TOP, Lighting((0.2, 0.3, 0.93), ambient=(0.35,) * 3, colour_texture=True))
+        exact, mask = scene.reference_float(frame)
+        clamped, _ = scene.reference_float(replace(frame, clamp_before_base_colour=True))
+        oim = scene.image(ModeName.OIM, frame)
+    finally:
+        scene.release()
+    assert np.abs(exact - clamped)[mask].max() * 255 > 20  # the case really saturates before the texture
+    bound = 1.5 + math.sqrt(3) + 0.5 + 0.5  # 8-bit diffuse, the ambient's and the multiply's rounding
+    if precision == "8bit":
+        assert error_metrics(oim, clamped, mask).max_lsb <= bound
+        assert error_metrics(oim, exact, mask).max_lsb > 20
+    else:
+        assert error_metrics(oim, exact, mask).max_lsb <= 0.5 + 0.5 + 0.01

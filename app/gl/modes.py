@@ -50,6 +50,9 @@ class Frame:
     ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
     lights: tuple = ()  # every light as (direction in object space, colour); empty: just the one above
     base_colour: bool = False  # multiply by the base-colour texture (the original's eighth pass)
+    # The reference clamps the light at 1 before the texture, as an 8-bit framebuffer must
+    # (docs/precision.md, "The eighth pass at 8 bits"); False for the exact reference.
+    clamp_before_base_colour: bool = False
 
     @property
     def all_lights(self) -> tuple:
@@ -107,6 +110,8 @@ def set_light_uniforms(program: moderngl.Program, frame: Frame) -> None:
     if "use_base_colour" in program:
         program["use_base_colour"].value = frame.base_colour
         program["base_colour"].value = BASE_COLOUR_UNIT
+    if "clamp_before_base_colour" in program:
+        program["clamp_before_base_colour"].value = frame.clamp_before_base_colour
 
 
 BASE_COLOUR_UNIT = 7  # the texture unit of the base colour in the lit programs
