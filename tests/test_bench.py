@@ -2,6 +2,7 @@
 
 import csv
 import json
+import math
 
 from app.bench import BenchPlan, BenchPoint, pareto_front, run_bench
 
@@ -41,5 +42,10 @@ def test_tiny_sweep_writes_every_output_and_per_vertex_improves_with_subdivision
     oim = [r for r in rows if r["method"] in ("OIM 8bit", "OIM 32f")]
     assert all(int(r["passes_drawn"]) == 6 for r in oim)
     ratio = json.loads((tmp_path / "results.json").read_text())["oim_pass_ratio"][0]
-    assert ratio["passes"] == 6 and ratio["ratio"] > 0
+    # The ratio is what it says, the OIM frame over (passes x one textured pass), and summary.md
+    # reports those same figures (no timing threshold: speed is the benchmark's business).
+    assert ratio["passes"] == 6 and 0 < ratio["one_textured_pass_ms"] < float("inf")
+    assert math.isclose(ratio["ratio"], ratio["oim_frame_ms"] / (6 * ratio["one_textured_pass_ms"]), rel_tol=1e-9)
+    row = f"| {ratio['passes']} | {ratio['oim_frame_ms']:.2f} | {ratio['one_textured_pass_ms']:.2f} | {ratio['ratio']:.3f} |"
+    assert row in (tmp_path / "summary.md").read_text()
     assert results["gl_renderer"]

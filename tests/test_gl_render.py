@@ -52,14 +52,22 @@ def test_gpu_oim_equals_the_cpu_emulator(gl_ctx, bunny, precision, filtering):
     The bunny occludes itself (ears over head), so this also checks that only the nearest surface
     is accumulated, whichever triangle the first pass happened to draw first.
     """
+    from app.core.emulate import HALF_ROUNDINGS
+
     for light in LIGHTS:
         frame, _, mask, images, texels, _ = render_all(gl_ctx, *bunny, precision, filtering, light,
                                                        material=(0.9, 0.7, 0.5))
-        emulated = emulate_oim(frame.plan, texels, PRECISIONS[precision])
-        difference = np.abs(images[ModeName.OIM] - emulated)[mask] * 255
-        assert difference.max() <= 1.0 + 1e-3, (light, difference.max())
-        # 16f: the emulator rounds to half toward zero as llvmpipe does; a few pixels still differ by 1.
-        assert (difference < 0.5).mean() > (0.95 if precision == "16f" else 0.999)
+        # GL leaves the rounding to half float to the driver (llvmpipe truncates; others may round to
+        # nearest): at 16f the GPU must be within 1 LSB of the emulator in either mode, and match
+        # one of them on most pixels (all three channels: per pixel, not per channel).
+        roundings = HALF_ROUNDINGS if precision == "16f" else HALF_ROUNDINGS[:1]
+        exact_pixels = []
+        for rounding in roundings:
+            emulated = emulate_oim(frame.plan, texels, PRECISIONS[precision], half_rounding=rounding)
+            difference = np.abs(images[ModeName.OIM] - emulated)[mask] * 255
+            assert difference.max() <= 1.0 + 1e-3, (light, rounding, difference.max())
+            exact_pixels.append((difference < 0.5).all(axis=-1).mean())
+        assert max(exact_pixels) > (0.85 if precision == "16f" else 0.999), (light, exact_pixels)
 
 
 def test_naive_order_on_gpu_matches_emulator_and_is_worse(gl_ctx, bunny):

@@ -191,3 +191,33 @@ def test_a_textured_model_keeps_its_texture_and_uvs_through_unwrap_and_subdivisi
     assert unwrapped.texture_uvs.shape == unwrapped.uvs.shape
     finer = subdivide_midpoint(unwrapped)
     assert finer.texture_uvs.shape == finer.uvs.shape == (len(finer.positions), 2)
+
+
+def test_a_tiny_model_far_from_the_origin_stored_as_text_renders_like_the_unit_model(gl_ctx, tmp_path):
+    """The stress cases scaled to 1e-6 / 1e6 are normalised before the GPU sees them, so they test
+    the renderer on a unit model; this tests the loader itself on such a file: size 1e-5 at 3e6,
+    every coordinate written out as text (17 digits), must render like the unit sphere."""
+    from app.core.atlas import prepare_atlas
+    from app.core.metrics import error_metrics
+    from app.gl.bake import bake_oim_maps
+    from app.gl.modes import ModeName
+    from app.gl.scene import Lighting
+    from scenes import render_oim
+
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    images = {}
+    for name, positions in (("unit", sphere.vertices), ("far", sphere.vertices * 1e-5 + 3e6)):
+        path = tmp_path / f"{name}.obj"
+        path.write_text("".join(f"v {float(x)!r} {float(y)!r} {float(z)!r}\n" for x, y, z in positions)
+                        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in sphere.faces))
+        model, atlas = prepare_atlas(load_model(path))
+        maps = bake_oim_maps(gl_ctx, model, 256, atlas.gutter_uv, use_cache=False)
+        frame, oim, reference, mask, _ = render_oim(gl_ctx, model, maps, Lighting((0.3, 0.5, 0.8)), size=(160, 160))
+        images[name] = (oim, reference, mask)
+    (oim_unit, ref_unit, mask_unit), (oim_far, ref_far, mask_far) = images["unit"], images["far"]
+    assert mask_unit.mean() > 0.2 and np.array_equal(mask_unit, mask_far)
+    assert np.abs(ref_far - ref_unit)[mask_unit].max() * 255 <= 1.0
+    # OIM: each within the 8-bit bound of its own reference (their atlases may differ, and with them
+    # which pixels round which way), and equally good.
+    far, unit = error_metrics(oim_far, ref_far, mask_far), error_metrics(oim_unit, ref_unit, mask_unit)
+    assert far.max_lsb <= 1.5 + 3 ** 0.5 + 0.5 and abs(far.rmse_lsb - unit.rmse_lsb) < 0.1, (far, unit)

@@ -36,13 +36,40 @@ def test_at_most_four_lights():
         plan_lights([((0, 0, 1), (1, 1, 1))] * 5)
 
 
+def several_lights_bound_lsb(precision: str, plan) -> tuple[float, float]:
+    """(max, RMSE) in LSB of OIM's arithmetic against the same maps lit exactly (maps-dot, whose
+    own output rounds once more), from each precision model (docs/precision.md).
+
+    8bit and 16f: each light accumulates apart, so the bounds of the lights add (their results
+    are added exactly at 8 bits, with one half-float rounding each at 16f); then the ambient pass
+    rounds once (8bit). RMSE: independent uniform roundings, 5/12 LSB^2 a light at 8 bits, the
+    maps' k_i^2/12 a light at 16f, and the final rounding of both images (1/12 each).
+    32f: the final rounding only.
+    """
+    from app.core.passes import Blend, light_groups
+    from app.stress import arithmetic_bound_lsb
+
+    groups, tail = light_groups(plan)
+    ambient = 0.5 * sum(1 for step in tail if step.blend is Blend.ADD)
+    if precision == "32f":
+        return 0.5 + 1e-3 + 0.5, (2 / 12) ** 0.5
+    if precision == "8bit":
+        return sum(arithmetic_bound_lsb("8bit", group) for group in groups) + ambient + 0.5, (len(groups) * 5 / 12 + 2 / 12) ** 0.5
+    maps = sum(max(s.colour) ** 2 for group in groups for s in group if s.blend is Blend.ADD) / 12
+    return sum(arithmetic_bound_lsb("16f", group) for group in groups) + 0.125 * len(groups) + 0.5, (maps + 2 / 12) ** 0.5 + 0.1
+
+
 @pytest.mark.parametrize("precision", ["8bit", "16f", "32f"])
 def test_gpu_several_lights_equal_the_emulator_and_the_reference(gl_ctx, precision):
+    """Each precision within its own derived bound (it was one loose 10.7 / 1.2 LSB for all three:
+    measured 3.0 / 0.66 at 8bit and 0.60 / 0.28 at 32f)."""
     from app.core.atlas import prepare_atlas
+    from app.core.camera import OrbitCamera
     from app.core.metrics import error_metrics
     from app.core.precision import PRECISIONS
     from app.gl.bake import bake_oim_maps
-    from app.gl.scene import Lighting
+    from app.gl.modes import MAPS_DOT
+    from app.gl.scene import Lighting, SceneRenderer
     from scenes import render_oim, uv_sphere
 
     model, _ = prepare_atlas(uv_sphere(128, 64))
@@ -50,8 +77,18 @@ def test_gpu_several_lights_equal_the_emulator_and_the_reference(gl_ctx, precisi
     lighting = Lighting(LIGHTS[0][0], LIGHTS[0][1], (1.0, 0.9, 0.8), ambient=(0.1, 0.1, 0.1), extra_lights=tuple(LIGHTS[1:]))
     frame, oim, reference, mask, texels = render_oim(gl_ctx, model, maps, lighting, precision=precision)
     assert np.abs(oim - emulate_oim(frame.plan, texels, PRECISIONS[precision]))[mask].max() * 255 <= 1.0 + 1e-3
+    scene = SceneRenderer(gl_ctx, model, maps, PRECISIONS[precision], "bilinear", (256, 256))
+    try:
+        maps_dot = scene.image(MAPS_DOT, scene.frame(OrbitCamera(), lighting))
+    finally:
+        scene.release()
+    max_bound, rmse_bound = several_lights_bound_lsb(precision, frame.plan)
+    arithmetic = error_metrics(oim, maps_dot, mask)
+    assert arithmetic.max_lsb <= max_bound and arithmetic.rmse_lsb <= rmse_bound, (arithmetic, max_bound, rmse_bound)
+    # Against the reference, the maps' own error (bilinear texels, not renormalised normals) adds on.
+    maps_error = error_metrics(maps_dot, reference, mask)
     error = error_metrics(oim, reference, mask)
-    assert error.max_lsb <= 3 * 3.24 + 1 and error.rmse_lsb < 1.2, error
+    assert error.max_lsb <= max_bound + maps_error.max_lsb and error.rmse_lsb <= rmse_bound + maps_error.rmse_lsb, error
 
 
 def test_two_renderers_drawing_several_lights_in_turn_stay_right(gl_ctx):

@@ -22,8 +22,12 @@ def pass_colour(step: PassStep, precision: PrecisionModel) -> tuple[float, float
     return tuple(float(c) for c in step.colour)
 
 
+HALF_ROUNDINGS = ("toward-zero", "nearest")  # GL leaves float-to-half rounding to the driver: llvmpipe's first
+
+
 def accumulate_passes(
-    plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel, initial: np.ndarray | None = None
+    plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel, initial: np.ndarray | None = None,
+    half_rounding: str = "toward-zero",
 ) -> Iterator[np.ndarray]:
     """Yield the framebuffer (..., 3) after each pass, before any final resolve.
 
@@ -32,8 +36,11 @@ def accumulate_passes(
     Skipped steps are not drawn; a step without a map reads 1 (a constant colour).
     RGBA8: the fragment is rounded to 8 bits and the blend result clamped to [0, 1] (kept in integer
     LSB, so no float drift). Float targets: the fragment and the blend result are rounded to the
-    target's float format and never clamped.
+    target's float format and never clamped; half_rounding says how a value is rounded to half
+    float (one of HALF_ROUNDINGS; only RGBA16F rounds to half).
     """
+    if half_rounding not in HALF_ROUNDINGS:
+        raise ValueError(f"half_rounding must be one of {HALF_ROUNDINGS}, got {half_rounding!r}")
     texels = np.asarray(texels, dtype=np.float64)
     shape = texels.shape[1:] + (3,)
     fixed_point = precision.target is TargetFormat.RGBA8
@@ -60,7 +67,10 @@ def accumulate_passes(
                 else:
                     framebuffer = np.clip(framebuffer + step.blend.sign * fragment, 0, 255)
             else:
-                store = _half_toward_zero if storage is np.float16 else (lambda values: values.astype(np.float32))
+                if storage is np.float16:
+                    store = _half_toward_zero if half_rounding == "toward-zero" else (lambda values: values.astype(np.float16))
+                else:
+                    store = lambda values: values.astype(np.float32)  # noqa: E731
                 fragment = store(fragment)
                 if step.blend is Blend.SCALE_UP:
                     fragment = store(fragment.astype(np.float64) * framebuffer)
@@ -87,7 +97,8 @@ def resolve(framebuffer: np.ndarray) -> np.ndarray:
     return quantise_unorm8(framebuffer)
 
 
-def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel) -> np.ndarray:
+def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel,
+                half_rounding: str = "toward-zero") -> np.ndarray:
     """The 8-bit OIM image (..., 3), as floats k/255, that the GPU should produce from these texels.
 
     Several lights: each light's passes accumulate in a framebuffer of their own, clamped at 0 on
@@ -96,14 +107,14 @@ def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: Precisi
     groups, tail = light_groups(plan)
     empty = np.zeros(np.shape(texels)[1:] + (3,))
     if len(groups) <= 1:
-        return resolve(_last(accumulate_passes(plan, texels, precision), empty))
+        return resolve(_last(accumulate_passes(plan, texels, precision, half_rounding=half_rounding), empty))
     fixed_point = precision.target is TargetFormat.RGBA8
     total = empty
     for group in groups:
-        light = np.maximum(_last(accumulate_passes(group, texels, precision), empty), 0.0)
+        light = np.maximum(_last(accumulate_passes(group, texels, precision, half_rounding=half_rounding), empty), 0.0)
         total = np.clip(total + light, 0.0, 1.0) if fixed_point else (total + light).astype(
             np.float16 if precision.target is TargetFormat.RGBA16F else np.float32).astype(np.float64)
-    return resolve(_last(accumulate_passes(tail, texels, precision, initial=total), total))
+    return resolve(_last(accumulate_passes(tail, texels, precision, initial=total, half_rounding=half_rounding), total))
 
 
 def _last(states: Iterator[np.ndarray], empty: np.ndarray) -> np.ndarray:
