@@ -127,7 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="the original's eighth pass: multiply by the model's base-colour texture (a procedural one if it has none)")
     shot.add_argument("--ambient-first", action="store_true",
                       help="the original's pass order, ambient first: shows how the subtractive passes eat into it")
-    shot.add_argument("--no-skip", action="store_true", help="draw every pass, even those that cannot change an 8-bit pixel")
+    shot.add_argument("--no-skip", action="store_true", help="draw every pass, even those that cannot change a pixel")
     shot.add_argument("--mode", choices=MODES, default="all", help="which render to write to --out (default all, side by side)")
     shot.add_argument("--size", type=_image_size, default=(800, 800), metavar="WxH", help="image size (default 800x800)")
     shot.add_argument("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given)")

@@ -65,3 +65,17 @@ def test_float_target_keeps_negative_values_until_resolved():
     assert emulate_oim(plan_passes(light), texels, PRECISIONS["32f"])[0, 0] == 0.0
     *_, last8 = accumulate_passes(plan_passes(light), texels_from_normals(normal[None]), PRECISIONS["8bit"])
     assert last8[0, 0] == 0.0  # fixed point clamps as the subtraction lands
+
+
+def test_texels_by_hand_for_each_map_storage():
+    """Equation 3 by hand: (0.6, -0.8, 0) gives Nx+ = 0.6 and Ny- = 0.8, 8-bit maps by default."""
+    normal = np.array([[0.6, -0.8, 0.0]])
+    eight = texels_from_normals(normal)[:, 0]
+    assert np.array_equal(eight * 255, [153, 0, 0, 204, 0, 0])
+    half = texels_from_normals(normal, "f2")[:, 0]
+    assert np.array_equal(half, np.array([0.6, 0, 0, 0.8, 0, 0], np.float16).astype(np.float64))
+    single = texels_from_normals(normal, "f4")[:, 0]
+    assert np.array_equal(single, np.array([0.6, 0, 0, 0.8, 0, 0], np.float32).astype(np.float64))
+    # A component beyond 1 (an unnormalised input) is clamped, as the texture would be.
+    assert texels_from_normals(np.array([[1.5, 0, 0]]), "f4")[0, 0] == 1.0
+    assert texels_from_normals(np.array([[0.6, -0.8, 0.0]], np.float32)).dtype == np.float64  # the emulator works in float64

@@ -39,3 +39,27 @@ def test_heatmap_brightens_with_error_and_greys_the_background():
     assert (np.diff(heat[:8]) > 0).all()  # monotonic in the error
     assert heat[0] < 10 and heat[7] == 3 * 255
     assert (error_heatmap(image, reference, mask, 7)[0, 8] == 96).all()
+
+
+def test_error_is_the_absolute_difference_by_hand():
+    image, reference = np.full((1, 2, 3), 0.5), np.full((1, 2, 3), 0.25)
+    reference[0, 1, 2] = 0.75  # the image darker than the reference counts the same
+    assert np.allclose(error_metrics(image, reference, np.ones((1, 2), bool)).max_lsb, 63.75)
+    from app.core.metrics import error_lsb
+
+    assert np.allclose(error_lsb(image, reference), [[63.75, 63.75]])
+
+
+def test_json_keeps_a_finite_psnr_and_writes_none_for_an_exact_match():
+    mask = np.ones((2, 2), bool)
+    off = error_metrics(np.full((2, 2, 3), 0.5), np.full((2, 2, 3), 0.5 + 1 / 255), mask)
+    assert off.as_json()["psnr_db"] == pytest.approx(20 * np.log10(255))
+    assert error_metrics(np.zeros((2, 2, 3)), np.zeros((2, 2, 3)), mask).as_json()["psnr_db"] is None
+
+
+def test_an_error_beyond_full_scale_is_white_and_the_heatmap_is_8_bit():
+    reference = np.zeros((1, 3, 3))
+    image = np.array([0.0, 8.0, 24.0])[None, :, None].repeat(3, axis=-1) / 255  # 0, 1 and 3 times full scale
+    heat = error_heatmap(image, reference, np.ones((1, 3), bool), full_scale_lsb=8)
+    assert heat.dtype == np.uint8
+    assert (heat[0, 1] == 255).all() and (heat[0, 2] == 255).all() and (heat[0, 0] == [0, 0, 4]).all()

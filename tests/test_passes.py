@@ -81,3 +81,15 @@ def test_user_choices_turn_passes_off_and_cut_after_pass_k():
     both = apply_user_choices(plan, turned_off={0}, shown=2)
     assert [s.map_name for s in drawn_passes(both)] == [plan[1].map_name, plan[2].map_name]
     assert drawn_passes(apply_user_choices(plan, shown=0)) == []
+
+
+def test_after_pass_one_shows_exactly_the_first_and_keeps_every_step_in_the_plan():
+    from app.core.passes import apply_user_choices, drawn_passes
+
+    plan = plan_passes((0.3, -0.5, 0.8))
+    first = apply_user_choices(plan, shown=1)
+    assert [s.map_name for s in drawn_passes(first)] == [plan[0].map_name]
+    for shown in (0, 1, 3, 5):
+        cut = apply_user_choices(plan, shown=shown)
+        assert [s.map_name for s in cut] == [s.map_name for s in plan]  # the UI lists every pass
+        assert [s.skipped for s in cut[shown:]] == ["after the pass shown"] * (6 - shown)
