@@ -4,7 +4,10 @@
 # pyproject.toml). mutmut copies the tree into mutants/, mutates those four files there one
 # change at a time, and runs only the tests that reach the changed function, chosen from the
 # fast pure tests and the GL tests that cover these files. Survivors and why they are left:
-# docs/mutation.md. CPU-hungry: about 40-60 minutes on 2 cores with Mesa llvmpipe; not in .ci/run.
+# docs/mutation.md. Two tiers: mutmut runs every mutant against the fast pure tests (about 15
+# minutes on a shared 2-core machine), then docs/scripts/mutation_gl_tier.py runs the survivors
+# against the GL tests that cover these files (with them in mutmut's own selection every mutant
+# of the plan renders, which took hours). Not in .ci/run.
 #
 #   docs/scripts/mutation.sh            # run (resumes an interrupted run), then print the summary
 #   .venv/bin/mutmut show NAME          # the diff of one mutant
@@ -17,3 +20,4 @@ export LP_NUM_THREADS=1
 export OIM_CACHE_DIR="$PWD/mutants/.oim-cache"
 .venv/bin/mutmut run --max-children "${JOBS:-1}" > mutants-run.log 2>&1 || { tail -c 2000 mutants-run.log; exit 1; }
 .venv/bin/python docs/scripts/mutation_summary.py mutants
+.venv/bin/python docs/scripts/mutation_gl_tier.py mutants

@@ -1,0 +1,47 @@
+"""Second tier of the mutation run: every mutant that survived the pure tests, against the GL tests.
+
+    python docs/scripts/mutation_gl_tier.py [MUTANTS_DIR]
+
+mutmut's own run (docs/scripts/mutation.sh) uses the fast pure tests only: with GL tests in its
+selection every mutant of the pass plan also renders (the plan is made for every frame), which
+took hours on a shared 2-core machine. The few mutants those tests leave alive are then run here
+against the GL tests that cover the four files, one child process each, with mutmut's switch
+MUTANT_UNDER_TEST naming the mutant. Writes MUTANTS_DIR/gl-tier.json: {mutant: "killed" | "survived"}.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+GL_TESTS = ["tests/test_gl_passes.py", "tests/test_full_pipeline.py", "tests/test_several_lights.py",
+            "tests/test_corners.py", "tests/test_gl_render.py"]
+
+
+def survivors(mutants: Path) -> list[str]:
+    names = []
+    for meta in sorted(mutants.glob("app/core/*.py.meta")):
+        names += [name for name, code in json.loads(meta.read_text())["exit_code_by_key"].items() if code == 0]
+    return names
+
+
+def main(mutants: Path) -> int:
+    tests = [test for test in GL_TESTS if (mutants / test).exists()]
+    results = {}
+    for name in survivors(mutants):
+        env = {**os.environ, "MUTANT_UNDER_TEST": name, "LP_NUM_THREADS": "1"}
+        run = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests],
+                             cwd=mutants, env=env, capture_output=True, text=True, timeout=900)
+        results[name] = "killed" if run.returncode == 1 else "survived" if run.returncode == 0 else f"exit {run.returncode}"
+        print(f"{results[name]:>8}  {name}", flush=True)
+    (mutants / "gl-tier.json").write_text(json.dumps(results, indent=1) + "\n")
+    alive = [name for name, verdict in results.items() if verdict != "killed"]
+    print(f"{len(results)} survivors of the pure tests: {len(results) - len(alive)} killed by the GL tests, {len(alive)} left")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(Path(sys.argv[1] if len(sys.argv) > 1 else "mutants").resolve()))
