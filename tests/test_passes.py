@@ -93,3 +93,14 @@ def test_after_pass_one_shows_exactly_the_first_and_keeps_every_step_in_the_plan
         cut = apply_user_choices(plan, shown=shown)
         assert [s.map_name for s in cut] == [s.map_name for s in plan]  # the UI lists every pass
         assert [s.skipped for s in cut[shown:]] == ["after the pass shown"] * (6 - shown)
+
+
+@pytest.mark.parametrize("peak, factors", [(1.5, [1.5]), (2.0, [2.0]), (3.7, [2.0, 1.85]), (8.0, [2.0, 2.0, 2.0]),
+                                           (9.0, [2.0, 2.0, 2.0, 1.125])])
+def test_scale_up_passes_by_hand(peak, factors):
+    """A light of colour `peak` along +x on full maps: the passes scale by 1/peak, then back by
+    doublings and the rest; the product of the factors is the peak."""
+    plan = plan_passes((1.0, 0.0, 0.0), (peak,) * 3)
+    scale_up = [1.0 + step.colour[0] for step in plan if step.blend is Blend.SCALE_UP]
+    assert scale_up == pytest.approx(factors)
+    assert [step.colour for step in plan if step.map_index is not None] == [pytest.approx((1.0,) * 3)] * 2

@@ -243,15 +243,19 @@ def _scaled(step: PassStep, scale: float) -> PassStep:
 
 
 def _scale_up_passes(factor: float, light_index: int = 0) -> list[PassStep]:
-    """Passes multiplying the framebuffer by `factor` in total, each by (1 + c) with c <= 1."""
-    steps = []
-    remaining = factor
-    while remaining > 1.0 + 1e-9:
-        step_factor = min(2.0, remaining)
-        steps.append(PassStep(None, (step_factor - 1.0,) * 3, Blend.SCALE_UP,
-                              f"scale the framebuffer by {step_factor:.3f} (the additive sum peaked at {factor:.3f} > 1)", light=light_index))
-        remaining /= step_factor
-    return steps
+    """Passes multiplying the framebuffer by `factor` in total, each by (1 + c) with c <= 1.
+
+    As many doublings as fit, then the rest: counted, not looped, so no factor (an infinite one
+    included, should one get past the CLI) can make the plan endless.
+    """
+    if not math.isfinite(factor):
+        raise ValueError(f"cannot scale the framebuffer by {factor}")
+    doublings = max(0, math.floor(math.log2(factor))) if factor > 1.0 else 0
+    rest = factor / 2.0**doublings
+    factors = [2.0] * doublings + ([rest] if rest > 1.0 + 1e-9 else [])
+    return [PassStep(None, (step_factor - 1.0,) * 3, Blend.SCALE_UP,
+                     f"scale the framebuffer by {step_factor:.3f} (the additive sum peaked at {factor:.3f} > 1)", light=light_index)
+            for step_factor in factors]
 
 
 def apply_user_choices(plan: Sequence[PassStep], turned_off: set[int] = frozenset(), shown: int | None = None) -> list[PassStep]:

@@ -17,8 +17,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-GL_TESTS = ["tests/test_gl_passes.py", "tests/test_full_pipeline.py", "tests/test_several_lights.py",
-            "tests/test_corners.py", "tests/test_gl_render.py"]
+# The GL tests of the plan and the emulator: skipping, scaling, ambient, every pass kind and several
+# lights at every precision on the GPU against the emulator and the reference, the corners of issue 9.
+# (tests/test_gl_render.py repeats the GPU-emulator comparison on the bunny at 36 settings: left out
+# for time.)
+GL_TESTS = ["tests/test_gl_passes.py", "tests/test_full_pipeline.py", "tests/test_several_lights.py", "tests/test_corners.py"]
 
 
 def survivors(mutants: Path) -> list[str]:
@@ -30,6 +33,11 @@ def survivors(mutants: Path) -> list[str]:
 
 def main(mutants: Path) -> int:
     tests = [test for test in GL_TESTS if (mutants / test).exists()]
+    clean = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *tests], cwd=mutants,
+                           env={**os.environ, "MUTANT_UNDER_TEST": "", "LP_NUM_THREADS": "1"}, capture_output=True, text=True)
+    if clean.returncode != 0:  # a failure would otherwise count as a kill
+        print(clean.stdout[-3000:])
+        raise SystemExit("the GL tests fail without any mutant: fix that first")
     results = {}
     for name in survivors(mutants):
         env = {**os.environ, "MUTANT_UNDER_TEST": name, "LP_NUM_THREADS": "1"}
