@@ -63,3 +63,14 @@ def test_an_error_beyond_full_scale_is_white_and_the_heatmap_is_8_bit():
     heat = error_heatmap(image, reference, np.ones((1, 3), bool), full_scale_lsb=8)
     assert heat.dtype == np.uint8
     assert (heat[0, 1] == 255).all() and (heat[0, 2] == 255).all() and (heat[0, 0] == [0, 0, 4]).all()
+
+
+def test_p99_is_of_each_pixels_worst_channel_and_an_empty_mask_says_so():
+    reference = np.zeros((1, 100, 3))
+    image = reference.copy()
+    image[0, :, 0] = np.arange(100) / 255  # pixel k is off by k LSB in one channel
+    image[0, 50, 2] = 60 / 255  # a second channel that is not the pixel's worst
+    metrics = error_metrics(image, reference, np.ones((1, 100), bool))
+    assert metrics.max_lsb == pytest.approx(99) and metrics.p99_lsb == pytest.approx(np.percentile(np.arange(100), 99))
+    with pytest.raises(ValueError, match="no covered pixel to measure"):
+        error_metrics(image, reference, np.zeros((1, 100), bool))

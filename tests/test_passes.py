@@ -1,6 +1,7 @@
 """The pass plan, as plain data: which maps, which colours, which blend, in which order."""
 
 import itertools
+import math
 
 import pytest
 
@@ -104,3 +105,50 @@ def test_scale_up_passes_by_hand(peak, factors):
     scale_up = [1.0 + step.colour[0] for step in plan if step.blend is Blend.SCALE_UP]
     assert scale_up == pytest.approx(factors)
     assert [step.colour for step in plan if step.map_index is not None] == [pytest.approx((1.0,) * 3)] * 2
+
+
+def test_skipping_by_hand_at_8_bits():
+    """The fragment round(255 t c8) is 0 at every texel only when c8 x max(map) < half an LSB,
+    c8 the colour as rounded to 8 bits (hand-worked: 0.6/255 rounds to 1/255)."""
+    maxima = (0.6, 0.0, 0.5, 0.0, 1.0, 0.0)
+    lx = 0.6 / 255  # colour 0.6/255: 8-bit 1/255; times 0.6 is 0.6 LSB, a texel of 0.6 adds 1
+    light = (lx, 0.0, math.sqrt(1 - lx * lx))
+    plan = plan_passes(light, map_max=maxima)
+    by_map = {step.map_name: step for step in plan}
+    assert by_map["Nx+"].drawn and "empty" in by_map["Nx-"].skipped and "empty" in by_map["Nz-"].skipped
+    unrounded = {s.map_name: s for s in plan_passes(light, map_max=maxima, quantised_colour=False)}
+    assert "rounds to 0" in unrounded["Nx+"].skipped  # 0.36 LSB before rounding: no texel reaches half
+    ly = 1 / 255  # on Ny+ (max 0.5): 1/255 x 0.5 is exactly half an LSB, which round() may take up
+    on_y = {s.map_name: s for s in plan_passes((0.0, ly, math.sqrt(1 - ly * ly)), map_max=maxima)}
+    assert on_y["Ny+"].drawn
+    tiny = {s.map_name: s for s in plan_passes((0.4 / 255, 0.0, 1.0), map_max=maxima)}
+    assert "rounds to 0" in tiny["Nx+"].skipped and tiny["Nx+"].map_index == 0  # 8-bit colour 0
+    assert all(s.drawn for s in plan_passes(light, map_max=maxima, target_clamps=False) if s.map_index in (0, 2))
+
+
+def test_plan_lights_passes_every_choice_on_to_each_light():
+    from app.core.passes import GLOBAL, plan_lights
+
+    lights = [((1.0, 0.0, 0.0), (1.0, 1.0, 1.0)), ((0.0, 0.0, 1.0), (3.0, 3.0, 3.0))]
+    assert len({s.light for s in plan_lights(lights * 2)}) == 4  # four lights are allowed
+    with pytest.raises(ValueError, match="from 1 to 4 lights, got 5"):
+        plan_lights(lights * 2 + lights[:1])
+    naive = plan_lights(lights, order=PassOrder.NAIVE)
+    assert naive[0].blend is Blend.REVERSE_SUBTRACT
+    empty = plan_lights(lights, map_max=(1.0, 0.0, 1.0, 1.0, 1.0, 1.0))
+    assert any("empty" in s.skipped for s in empty)
+    assert not any(s.blend is Blend.SCALE_UP for s in plan_lights(lights, target_clamps=False))
+    unrounded = plan_lights([((0.6 / 255, 0.0, 1.0), (1.0,) * 3)], map_max=(0.6,) + (1.0,) * 5, quantised_colour=False)
+    assert "rounds to 0" in unrounded[0].skipped
+    textured = plan_lights(lights, colour_texture=True)
+    assert textured[-1].light == GLOBAL and "eighth pass" in textured[-1].reason
+
+
+def test_the_ambient_first_pass_says_how_it_was_scaled():
+    from app.core.passes import plan_lights
+
+    plain = plan_lights([((0.0, 0.0, 1.0), (1.0,) * 3)], ambient=(0.2,) * 3, ambient_first=True)[0]
+    assert plain.reason == "ambient Ca Cd first, as the original did (it laid depth)"
+    bright = plan_lights([((0.0, 0.0, 1.0), (2.0,) * 3)], ambient=(0.2,) * 3, ambient_first=True)[0]
+    assert bright.reason == "ambient Ca Cd first, as the original did (it laid depth), scaled by 0.500 with light 1"
+    assert bright.colour == pytest.approx((0.1,) * 3)

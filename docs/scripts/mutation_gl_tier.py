@@ -22,6 +22,8 @@ from pathlib import Path
 # (tests/test_gl_render.py repeats the GPU-emulator comparison on the bunny at 36 settings: left out
 # for time.)
 GL_TESTS = ["tests/test_gl_passes.py", "tests/test_full_pipeline.py", "tests/test_several_lights.py", "tests/test_corners.py"]
+# The pure test files again, whole: a run resumed after tests were added there sees them too.
+PURE_TESTS = ["tests/test_passes.py", "tests/test_emulator.py", "tests/test_metrics.py"]
 
 
 def survivors(mutants: Path) -> list[str]:
@@ -32,7 +34,7 @@ def survivors(mutants: Path) -> list[str]:
 
 
 def main(mutants: Path) -> int:
-    tests = [test for test in GL_TESTS if (mutants / test).exists()]
+    tests = [test for test in PURE_TESTS + GL_TESTS if (mutants / test).exists()]
     clean = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *tests], cwd=mutants,
                            env={**os.environ, "MUTANT_UNDER_TEST": "", "LP_NUM_THREADS": "1"}, capture_output=True, text=True)
     if clean.returncode != 0:  # a failure would otherwise count as a kill
