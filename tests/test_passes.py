@@ -152,3 +152,20 @@ def test_the_ambient_first_pass_says_how_it_was_scaled():
     bright = plan_lights([((0.0, 0.0, 1.0), (2.0,) * 3)], ambient=(0.2,) * 3, ambient_first=True)[0]
     assert bright.reason == "ambient Ca Cd first, as the original did (it laid depth), scaled by 0.500 with light 1"
     assert bright.colour == pytest.approx((0.1,) * 3)
+
+
+def test_scaling_keeps_each_passs_light_skip_and_reason():
+    from app.core.passes import colour_8bit, plan_lights
+
+    lights = [((0.0, 0.0, 1.0), (1.0,) * 3), ((1.0, 0.0, 0.0), (3.0,) * 3)]
+    plan = plan_lights(lights, map_max=(1.0, 0.0, 1.0, 1.0, 1.0, 1.0))
+    second = [step for step in plan if step.light == 1]
+    assert [s.blend for s in second] == [Blend.ADD, Blend.REVERSE_SUBTRACT, Blend.SCALE_UP, Blend.SCALE_UP]
+    assert second[0].reason == "Lx=+1.000: add 1.000 Nx+, scaled by 0.333 against saturation"
+    assert "empty" in second[1].skipped and second[1].colour == pytest.approx((1.0,) * 3)  # skipped, still scaled
+    assert second[2].reason == "scale the framebuffer by 2.000 (the additive sum peaked at 3.000 > 1)"
+    with pytest.raises(ValueError, match="cannot scale the framebuffer by inf"):
+        from app.core.passes import _scale_up_passes
+
+        _scale_up_passes(float("inf"))
+    assert colour_8bit(1.5) == 1.0 and colour_8bit(-0.2) == 0.0 and colour_8bit(0.6 / 255) == 1 / 255

@@ -40,14 +40,17 @@ def main(mutants: Path) -> int:
     if clean.returncode != 0:  # a failure would otherwise count as a kill
         print(clean.stdout[-3000:])
         raise SystemExit("the GL tests fail without any mutant: fix that first")
-    results = {}
+    done = mutants / "gl-tier.json"
+    results = json.loads(done.read_text()) if done.exists() else {}  # a second call goes on where one stopped
     for name in survivors(mutants):
+        if name in results:
+            continue
         env = {**os.environ, "MUTANT_UNDER_TEST": name, "LP_NUM_THREADS": "1"}
         run = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests],
                              cwd=mutants, env=env, capture_output=True, text=True, timeout=900)
         results[name] = "killed" if run.returncode == 1 else "survived" if run.returncode == 0 else f"exit {run.returncode}"
         print(f"{results[name]:>8}  {name}", flush=True)
-    (mutants / "gl-tier.json").write_text(json.dumps(results, indent=1) + "\n")
+        done.write_text(json.dumps(results, indent=1) + "\n")
     alive = [name for name, verdict in results.items() if verdict != "killed"]
     print(f"{len(results)} survivors of the pure tests: {len(results) - len(alive)} killed by the GL tests, {len(alive)} left")
     return 0
