@@ -1,6 +1,9 @@
 """Second tier of the mutation run: every mutant that survived the pure tests, against the GL tests.
 
-    python docs/scripts/mutation_gl_tier.py [MUTANTS_DIR]
+    python docs/scripts/mutation_gl_tier.py [MUTANTS_DIR] [--pure]
+
+--pure: only the pure test files (minutes, not an hour): for rerunning the survivors of a run
+whose tests have grown since it started.
 
 mutmut's own run (docs/scripts/mutation.sh) uses the fast pure tests only: with GL tests in its
 selection every mutant of the pass plan also renders (the plan is made for every frame), which
@@ -33,14 +36,14 @@ def survivors(mutants: Path) -> list[str]:
     return names
 
 
-def main(mutants: Path) -> int:
-    tests = [test for test in PURE_TESTS + GL_TESTS if (mutants / test).exists()]
+def main(mutants: Path, pure_only: bool = False) -> int:
+    tests = [test for test in PURE_TESTS + ([] if pure_only else GL_TESTS) if (mutants / test).exists()]
     clean = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *tests], cwd=mutants,
                            env={**os.environ, "MUTANT_UNDER_TEST": "", "LP_NUM_THREADS": "1"}, capture_output=True, text=True)
     if clean.returncode != 0:  # a failure would otherwise count as a kill
         print(clean.stdout[-3000:])
         raise SystemExit("the GL tests fail without any mutant: fix that first")
-    done = mutants / "gl-tier.json"
+    done = mutants / ("pure-tier.json" if pure_only else "gl-tier.json")
     results = json.loads(done.read_text()) if done.exists() else {}  # a second call goes on where one stopped
     for name in survivors(mutants):
         if name in results:
@@ -52,9 +55,11 @@ def main(mutants: Path) -> int:
         print(f"{results[name]:>8}  {name}", flush=True)
         done.write_text(json.dumps(results, indent=1) + "\n")
     alive = [name for name, verdict in results.items() if verdict != "killed"]
-    print(f"{len(results)} survivors of the pure tests: {len(results) - len(alive)} killed by the GL tests, {len(alive)} left")
+    print(f"{len(results)} survivors: {len(results) - len(alive)} killed by {'the pure tests' if pure_only else 'the GL tests'}, "
+          f"{len(alive)} left")
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(Path(sys.argv[1] if len(sys.argv) > 1 else "mutants").resolve()))
+    arguments = [a for a in sys.argv[1:] if a != "--pure"]
+    sys.exit(main(Path(arguments[0] if arguments else "mutants").resolve(), pure_only="--pure" in sys.argv))
