@@ -158,6 +158,12 @@ def run_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> dic
             errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
             times = {name: (scenes[name].frame_ms(name, frame, options.timing_frames, warmup=1) if options.timing_frames else None)
                      for name in ModeName}
+            clamp_first = None
+            if frame.base_colour and precision.target.clamps:
+                # The fixed-point framebuffer holds min(1, A + L.N) when the texture multiplies it, as
+                # 1999 hardware did: measure OIM against a reference with that clamp too.
+                clamped, _ = reference_scene.reference_float(replace(frame, clamp_before_base_colour=True))
+                clamp_first = error_metrics(images[ModeName.OIM], clamped, mask)
             drawn = drawn_passes(frame.plan)
             # uint8 at once: a float copy of each pass is four times the memory, and the sheet shows 8 bits
             pass_images = [to_uint8(scene.image(ModeName.OIM, _prefix(frame, k))) for k in range(1, len(drawn) + 1)] if options.passes else []
@@ -181,11 +187,13 @@ def run_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> dic
     below_floor = vertex_below_oim_floor(errors[ModeName.VERTEX].rmse_lsb, options.precision)
     metrics["notes"] = notes + (["per-vertex " + " ".join(below_floor)] if below_floor else [])
     metrics["modes"] = {name.value: {**errors[name].as_json(), **_timing_json(times[name])} for name in ModeName}
+    if clamp_first is not None:
+        metrics["modes"]["oim"]["against_clamp_first_reference"] = clamp_first.as_json()
     metrics["image"]["covered_pixels"] = int(mask.sum())
     if probe is not None:
         metrics["probe"] = probe
     metrics["model"]["atlas"] = {**chart_statistics(prepared.model, options.map_size).as_json(), "texel_use": float(maps.covered.mean())}
-    _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics)
+    _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics, clamp_first)
     return metrics
 
 
@@ -310,12 +318,16 @@ def _prefix(frame: Frame, passes: int) -> Frame:
     return replace(frame, plan=tuple(apply_user_choices(frame.plan, shown=passes)))
 
 
-def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, frame: Frame, options: ShotOptions) -> list[str]:
+def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, frame: Frame, options: ShotOptions,
+             clamp_first: ErrorMetrics | None = None) -> list[str]:
     timing = "not timed" if frame_ms is None else f"{frame_ms:.2f} ms/frame"
     lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", timing]
     below_floor = vertex_below_oim_floor(error.rmse_lsb, options.precision) if name is ModeName.VERTEX else None
     if below_floor:
         lines += below_floor
+    if name is ModeName.OIM and clamp_first is not None:
+        lines += ["8-bit clamps A + L.N at 1 before the texture;",
+                  f"against a reference that does: max {clamp_first.max_lsb:.2f}  RMSE {clamp_first.rmse_lsb:.2f}"]
     if name is ModeName.OIM:
         drawn = drawn_passes(frame.plan)
         skipped = f" ({len(frame.plan) - len(drawn)} skipped)" if len(drawn) < len(frame.plan) else ""
@@ -323,7 +335,7 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, frame:
     return lines
 
 
-def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics) -> None:
+def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics, clamp_first=None) -> None:
     heat = {name: error_heatmap(images[name], reference, mask, HEAT_FULL_SCALE_LSB) for name in (ModeName.VERTEX, ModeName.OIM)}
     for name in ModeName:  # in place: the float images are needed no more, and at 8192^2 they are 0.8 GB each
         images[name] = to_uint8(images[name])
@@ -332,7 +344,7 @@ def _write_outputs(options, frame, images, reference, mask, errors, times, pass_
     def all_in_one() -> np.ndarray:
         nonlocal side_by_side
         if side_by_side is None:
-            side_by_side = _side_by_side(frame, images, heat, errors, times, options)
+            side_by_side = _side_by_side(frame, images, heat, errors, times, options, clamp_first)
         return side_by_side
 
     # PNGs are deflated on a second thread (zlib lets go of the GIL) while the next picture is made.
@@ -362,8 +374,8 @@ def _write_outputs(options, frame, images, reference, mask, errors, times, pass_
             done.result()  # the first error, as a plain call would have raised it
 
 
-def _side_by_side(frame, images, heat, errors, times, options) -> np.ndarray:
-    tiles = [(to_uint8(images[name]), _caption(name, errors[name], times[name] and times[name].median_ms, frame, options))
+def _side_by_side(frame, images, heat, errors, times, options, clamp_first=None) -> np.ndarray:
+    tiles = [(to_uint8(images[name]), _caption(name, errors[name], times[name] and times[name].median_ms, frame, options, clamp_first))
              for name in ModeName]
     for name in (ModeName.VERTEX, ModeName.OIM):
         tiles.append((heat[name], [f"error of {name.label}", f"black 0, white >= {HEAT_FULL_SCALE_LSB:g} LSB"]))

@@ -93,7 +93,7 @@ def main(scenario: str, out: str | None) -> dict:
         from app.core.tour import load_tour
 
         tour = load_tour()
-    viewer = Viewer(None, size=(1280, 720), tour=tour)
+    viewer = Viewer(None, size=(1280, 720), tour=tour, simplify=500 if scenario == "simplified" else None)
     result: dict = {"scenario": scenario}
     try:
         settle(viewer)
@@ -198,6 +198,16 @@ def main(scenario: str, out: str | None) -> dict:
             top = with_ui[: int(90 * viewer.ui_scale)]
             amber = (top[..., 0] > 120) & (top[..., 1] > 70) & (top[..., 1] < 120) & (top[..., 2] < 40)
             result["amber_notice_pixels"] = int(amber.sum())
+        elif scenario == "simplified":  # the live figures against oim shot's, on the same frame
+            from app.core.metrics import error_metrics
+            from app.gl.modes import ModeName
+            from app.gl.scene import reference_and_mask
+
+            frame, _ = viewer.current_frame()
+            reference, mask = reference_and_mask(viewer.scene, viewer.reference_scene, frame)
+            shot = error_metrics(viewer.scene.image(ModeName.OIM, frame), reference, mask)
+            result["shot_oim"] = [shot.max_lsb, shot.rmse_lsb]
+            result["faces"] = len(viewer.prepared.model.faces)
         elif scenario == "screenshot":
             from app.compose import save_png
 

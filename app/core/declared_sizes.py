@@ -62,7 +62,7 @@ def _too_many_faces(path: Path, faces: int, limits: LoadLimits, what: str = "dec
 def _too_many_vertices(path: Path, vertices: int, limits: LoadLimits) -> None:
     if vertices > limits.max_vertices:
         raise OimError(f"{path}: declares {vertices:,} vertices, more than the limit of {limits.max_vertices:,} "
-                       "(three per face of --max-faces; raise it with --max-faces)")
+                       f"(three per face of --max-faces {limits.max_faces:,}; raise it with --max-faces)")
 
 
 def _beyond_the_file(path: Path, what: str, needed: int, size: int, kind: str) -> None:

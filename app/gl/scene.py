@@ -45,10 +45,16 @@ class Lighting:
         return ((self.direction_world, self.colour),) + tuple(self.extra_lights)
 
 
-def reference_and_mask(scene: SceneRenderer, reference_scene: SceneRenderer, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
+def reference_and_mask(scene: SceneRenderer, reference_scene: SceneRenderer, frame: Frame,
+                       reference_drawn: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """The float reference from `reference_scene` and the pixels to measure: where it covers the
-    image, and where `scene` does too when the two draw different surfaces (high-to-low)."""
-    reference, mask = reference_scene.reference_float(frame)
+    image, and where `scene` does too when the two draw different surfaces (high-to-low).
+
+    The one place that decides which pixels are measured: `oim shot`, `oim bench`, the viewer's
+    live figures and the tests all call it. reference_drawn: the reference of this frame is in
+    `reference_scene`'s float target already (the viewer drew it), so it is read, not drawn again.
+    """
+    reference, mask = reference_scene.read_reference_float() if reference_drawn else reference_scene.reference_float(frame)
     if reference_scene is not scene:
         mask &= scene.reference_float(frame)[1]
     return reference, mask
@@ -110,8 +116,14 @@ class SceneRenderer:
 
     def drawing(self, model: Model) -> SceneRenderer:
         """A renderer of `model` with these maps, precision, filtering, size and model matrix: the
-        original surface of a high-to-low bake, drawn as the reference (it reads no map)."""
-        return SceneRenderer(self.ctx, model.with_placeholder_uvs(), self.maps, self.precision, self.textures.filtering,
+        original surface of a high-to-low bake, drawn as the reference (it reads no map). Without UVs
+        of its own it gets this model's base-colour texture and UVs at its surface points, so that
+        the eighth pass and the reference multiply by the same texture."""
+        if model.uvs is None:
+            from app.core.transfer import base_colour_on_source
+
+            model = base_colour_on_source(self.model, model)
+        return SceneRenderer(self.ctx, model, self.maps, self.precision, self.textures.filtering,
                              self.size, self._model_matrix_given)
 
     def base_colour(self) -> moderngl.Texture:
@@ -144,6 +156,7 @@ class SceneRenderer:
                        for direction, colour in lighting.lights)
         plan = plan_lights(lights, lighting.material, lighting.order, map_max=self.textures.map_max if lighting.skip_passes else None,
                            ambient=lighting.ambient, target_clamps=self.precision.target.clamps,
+                           quantised_colour=self.precision.quantised_colour,
                            colour_texture=lighting.colour_texture, ambient_first=lighting.ambient_first)
         width, height = self.size
         return Frame(camera.model_view_projection(width / height) * self.model_matrix, lights[0][0], lights[0][1],
@@ -166,6 +179,10 @@ class SceneRenderer:
         """The unquantised reference (H, W, 3) float32, clamped to what a display shows, and the
         coverage mask (H, W) bool."""
         self.render(ModeName.REFERENCE, frame)
+        return self.read_reference_float()
+
+    def read_reference_float(self) -> tuple[np.ndarray, np.ndarray]:
+        """What `reference_float` returns, for the reference drawn last (without drawing it again)."""
         float_target = self.modes[ModeName.REFERENCE].float_target
         reference = float_target.read_rgb()
         return np.clip(reference, 0.0, 1.0, out=reference), float_target.read_coverage()

@@ -37,7 +37,8 @@ def check_display() -> None:
 class Viewer:
     def __init__(self, model: str | None = None, size: tuple[int, int] = (1280, 720), visible: bool = True,
                  map_size: int | None = None, simplify: int | None = None, scene: str | None = None,
-                 crease_deg: float | None = None, tour=None):
+                 crease_deg: float | None = None, tour=None, max_faces: int | None = None,
+                 unwrap_timeout_s: float | None = None, supersample: bool = False):
         check_display()
         import glfw
         import moderngl
@@ -123,6 +124,9 @@ class Viewer:
         self._queued_open = None  # ("model", path) or ("scene", name), opened when the current load ends
         self._text_scale = 1.0
         self.file_browser = FileBrowser.remembered()  # File > Open when no native dialog tool is installed
+        # The model options of `oim view`, as `oim shot` takes them (None: the pipeline's default).
+        self.load_options = {k: v for k, v in (("max_faces", max_faces), ("unwrap_timeout_s", unwrap_timeout_s)) if v is not None}
+        self.supersample = supersample
         self.reference_scene = None  # the original surface, when the maps are baked high-to-low
         self._connect_events()
         if scene:
@@ -145,7 +149,8 @@ class Viewer:
         self.state.model_path, self.state.scene = path, None
         self.loading_path = path or "the bundled bunny"
         self.status_message = f"loading {self.loading_path}..."
-        self.loading = self.worker.submit(prepare_model, path, simplify=self.state.simplify, crease_deg=self.state.crease_deg)
+        self.loading = self.worker.submit(prepare_model, path, simplify=self.state.simplify, crease_deg=self.state.crease_deg,
+                                          **self.load_options)
         self.request_redraw()
 
     def open_scene(self, name: str) -> None:
@@ -174,6 +179,7 @@ class Viewer:
             except OimError as error:
                 self.error_message = str(error)  # the previous model stays loaded
                 self.status_message = ""
+                print(f"oim: error: {error}", file=sys.stderr)  # the terminal hears it too
             except Exception as error:  # a bug, not the user's mistake: still no crash, and it is shown
                 self.error_message = f"{self.loading_path}: unexpected {type(error).__name__}: {error}"
                 self.status_message = ""
@@ -209,7 +215,7 @@ class Viewer:
             self.error_message = str(error)  # the previous model stays loaded
             return
         self.notice_message = "\n".join(note for note in (fallback_notice(prepared.atlas), size_note) if note)
-        cached = read_cached_bake(prepared.model, size, gutter, source)
+        cached = read_cached_bake(prepared.model, size, gutter, source, supersample=self.supersample)
         if cached is not None:
             # A bake still running for the model shown before is forgotten: its maps must not
             # arrive later and be put on this model.
@@ -217,9 +223,10 @@ class Viewer:
             self._use_maps(prepared, cached)
             return
         self.status_message = f"baking {size}x{size} maps" + (" from the original surface..." if source is not None else "...")
-        texels, positions = rasterise_surface(self.ctx, prepared.model, size, positions=source is not None)  # GPU: this thread
+        texels, positions = rasterise_surface(self.ctx, prepared.model, size * (2 if self.supersample else 1),
+                                              positions=source is not None)  # GPU: this thread
         self._baking_model = prepared
-        self.baking = self.worker.submit(_finish_bake_off_thread, texels, positions, prepared.model, gutter, source)
+        self.baking = self.worker.submit(_finish_bake_off_thread, texels, positions, prepared.model, gutter, source, self.supersample)
 
     def _use_maps(self, prepared, maps) -> None:
         from app.core.precision import PRECISIONS
@@ -458,10 +465,23 @@ class Viewer:
         if now - self._last_change < 0.15 and now - self._errors_time < 0.5:
             self.request_redraw(1)  # come back to measure once the picture settles
             return
-        errors = {mode: self.error_reduction.measure(target.colour[0], reference_float.colour[0]) for mode, target in rendered.items()}
-        if all(errors.values()):  # None: the reference covers no pixel
-            self.pane_errors = {mode: (error.max_lsb, error.rmse_lsb) for mode, error in errors.items()}
-        self.ctx.screen.use()
+        if self.reference_scene is None:  # one surface: the reference's coverage is the measured pixels
+            errors = {mode: self.error_reduction.measure(target.colour[0], reference_float.colour[0]) for mode, target in rendered.items()}
+            if all(errors.values()):  # None: the reference covers no pixel
+                self.pane_errors = {mode: (error.max_lsb, error.rmse_lsb) for mode, error in errors.items()}
+            self.ctx.screen.use()
+        else:
+            from app.core.metrics import error_metrics
+            from app.gl.scene import reference_and_mask
+
+            # High-to-low: the pixels both surfaces cover, as `oim shot` measures them (read back on the CPU).
+            reference, mask = reference_and_mask(self.scene, self.reference_scene, frame, reference_drawn=True)
+            if mask.any():
+                self.pane_errors = {}
+                for mode, target in rendered.items():
+                    metrics = error_metrics(target.read()[..., :3], reference, mask)
+                    self.pane_errors[mode] = (metrics.max_lsb, metrics.rmse_lsb)
+            self.ctx.screen.use()
         self._errors_version, self._errors_time = self.state.version, now
 
     def _render_thumbnails(self, frame) -> None:
@@ -781,14 +801,17 @@ class Viewer:
         self.window.destroy()
 
 
-def _finish_bake_off_thread(texels, positions, model, gutter_uv, source):
-    """The CPU half of a bake, on the worker: the rays of a high-to-low transfer, dilation, cache."""
-    from app.gl.bake import finish_bake, transfer_rasterised
+def _finish_bake_off_thread(texels, positions, model, gutter_uv, source, supersample=False):
+    """The CPU half of a bake, on the worker: the rays of a high-to-low transfer, the 2 x 2 average
+    of a supersampled bake, dilation, cache."""
+    from app.gl.bake import average_2x2, finish_bake, transfer_rasterised
 
     misses = None
     if source is not None:
         texels, misses = transfer_rasterised(texels, positions, model, source)
-    return finish_bake(texels, model, gutter_uv, True, source, transfer_misses=misses)
+    if supersample:
+        texels = average_2x2(texels)
+    return finish_bake(texels, model, gutter_uv, True, source, transfer_misses=misses, supersample=supersample)
 
 
 def _imgui_key(imgui, keys, key):
@@ -802,8 +825,10 @@ def _imgui_key(imgui, keys, key):
 
 def run_viewer(model: str | None, map_size: int | None = None, benchmark_frames: int = 0, size=(1280, 720),
                simplify: int | None = None, scene: str | None = None, crease_deg: float | None = None,
-               tour=None) -> dict | None:
-    viewer = Viewer(model, size=size, map_size=map_size, simplify=simplify, scene=scene, crease_deg=crease_deg, tour=tour)
+               tour=None, **model_options) -> dict | None:
+    """model_options: max_faces, unwrap_timeout_s, supersample, as `oim shot` takes them."""
+    viewer = Viewer(model, size=size, map_size=map_size, simplify=simplify, scene=scene, crease_deg=crease_deg, tour=tour,
+                    **model_options)
     if not benchmark_frames:
         viewer.run()
         return None
@@ -822,6 +847,9 @@ def benchmark(viewer: Viewer, frames: int) -> dict:
     deadline = time.perf_counter() + 120
     while viewer.scene is None and time.perf_counter() < deadline:
         viewer.step(wait=False)
+        if viewer.scene is None and viewer.loading is None and viewer.baking is None and viewer.error_message:
+            viewer.close()  # the model did not load: its error is on stderr already
+            raise SystemExit(2)
     viewer.state.sweep = True
 
     cpu_times: list[float] = []
