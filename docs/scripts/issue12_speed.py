@@ -43,6 +43,7 @@ class Tree:
         self.name, self.folder = name, folder
         self.cache = scratch / f"cache-{name}"
         self.out = scratch / f"out-{name}"
+        self.out.mkdir(parents=True, exist_ok=True)  # `--out` makes no folder for its file
         self.env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
         self.env.update(PYTHONPATH=str(folder), OIM_CACHE_DIR=str(self.cache))
         if display:
