@@ -5,13 +5,17 @@ from __future__ import annotations
 import struct
 import zlib
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from app.files import replacing
+
+if TYPE_CHECKING:  # Pillow is imported where captions are drawn: a plain screenshot does not load it
+    from PIL import Image
+
 PNG_COLOUR_TYPES = {1: 0, 3: 2, 4: 6}  # channels -> PNG colour type: grey, RGB, RGBA
 PNG_DEFLATE_LEVEL = 1
-
-from app.files import replacing
 
 
 def to_uint8(image: np.ndarray) -> np.ndarray:

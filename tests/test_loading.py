@@ -200,7 +200,6 @@ def test_a_tiny_model_far_from_the_origin_stored_as_text_renders_like_the_unit_m
     from app.core.atlas import prepare_atlas
     from app.core.metrics import error_metrics
     from app.gl.bake import bake_oim_maps
-    from app.gl.modes import ModeName
     from app.gl.scene import Lighting
     from scenes import render_oim
 
