@@ -234,7 +234,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     tour = commands.add_parser("tour", help="render every step of the teaching tour headless into DIR/index.html, a static page")
     tour.add_argument("--tour", type=Path, metavar="FILE", help="a tour file (TOML, docs/tour.md; default: the bundled tour)")
-    tour.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for index.html and images/ (required)")
+    tour.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for index.html and images/ (required); interrupted, the finished steps' images stay and "
+                           "index.html, written last, is not there")
     tour.add_argument("--size", type=_int_range(64, 2048, "--size"), default=360, metavar="PIXELS",
                       help="side of each picture in pixels (default %(default)s)")
 
