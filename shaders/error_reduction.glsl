@@ -8,8 +8,9 @@
 // BLOCK and LSB_PER_UNIT come from app/gl/error_reduction.py.
 
 #if defined VERTEX_SHADER
+#include "fullscreen_triangle.glsl"
 void main() {
-    vec2 corner = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
+    vec2 corner = fullscreen_corner();
     gl_Position = vec4(corner, 0.0, 1.0);
 }
 

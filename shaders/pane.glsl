@@ -5,9 +5,10 @@
 // uniform still costs every pixel, and this shader fills the window's panes every frame.
 
 #if defined VERTEX_SHADER
+#include "fullscreen_triangle.glsl"
 out vec2 uv;
 void main() {
-    vec2 corner = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
+    vec2 corner = fullscreen_corner();
     uv = corner * 0.5 + 0.5;
     gl_Position = vec4(corner, 0.0, 1.0);
 }

@@ -5,9 +5,9 @@
 // then lets values above 1 through; the final resolve clamps them).
 
 #if defined VERTEX_SHADER
+#include "fullscreen_triangle.glsl"
 void main() {
-    // One triangle that covers the viewport.
-    vec2 corner = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
+    vec2 corner = fullscreen_corner();
     gl_Position = vec4(corner, 0.0, 1.0);
 }
 
