@@ -69,7 +69,7 @@ def probe_pixel(plan: Sequence[PassStep], texels: np.ndarray, precision: Precisi
         return PixelProbe(x, y, False, (), (0.0, 0.0, 0.0), vertex, reference)
     groups, tail = light_groups(plan)
     if len(groups) <= 1:
-        final = _replay(plan, texels, precision, None, "framebuffer", records)
+        _replay(plan, texels, precision, None, "framebuffer", records)
     else:
         fixed_point = precision.target is TargetFormat.RGBA8
         total = np.zeros((1, 3))
@@ -82,9 +82,9 @@ def probe_pixel(plan: Sequence[PassStep], texels: np.ndarray, precision: Precisi
                                       _rgb(total[0] * 255), _rgb(summed[0] * 255), "sum of the lights",
                                       "at 1" if fixed_point and (total + light > 1.0).any() else ""))
             total = summed
-        final = _replay(tail, texels, precision, total, "sum of the lights", records) if tail else total
-    del final  # the records hold it; the result is the emulator's, resolved (clamped to [0, 1], rounded)
-    oim = emulate_oim(plan, texels, precision)[0] * 255
+        if tail:
+            _replay(tail, texels, precision, total, "sum of the lights", records)
+    oim = emulate_oim(plan, texels, precision)[0] * 255  # the records hold the unresolved framebuffers
     return PixelProbe(x, y, True, tuple(records), _rgb(oim), vertex, reference)
 
 
