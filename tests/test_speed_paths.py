@@ -158,3 +158,26 @@ def test_the_plain_screenshot_equals_the_full_shots_image(gl_ctx, tmp_path, mode
     run_shot(_options(tmp_path, mode=mode, out=tmp_path / "plain.png"))  # one mode, no reference, no metrics
     run_shot(_options(tmp_path, out_dir=tmp_path / "full"))
     assert np.array_equal(_pixels(tmp_path / "plain.png"), _pixels(tmp_path / "full" / f"{mode}.png"))
+
+
+def test_the_numpy_connected_components_label_as_scipy_does():
+    """Crease fans, texel-density patches and chart counts no longer import scipy.sparse (0.25 s):
+    the labels must be scipy's exactly, or the fans' order, hence the atlas and the maps, would move."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components as scipy_components
+
+    from app.core.graph import connected_components
+
+    rng = np.random.default_rng(12)
+    cases = [(1, [], []), (5, [4, 3], [3, 0]), (6, [5, 5, 5], [5, 2, 1])]  # no edge, a chain hooked twice, a loop
+    for _ in range(200):
+        count = int(rng.integers(1, 400))
+        edges = int(rng.integers(0, 2 * count))
+        cases.append((count, rng.integers(0, count, edges), rng.integers(0, count, edges)))
+    order = rng.permutation(5000)  # a long path in shuffled order: the most rounds of hooking
+    cases.append((5000, order[:-1], order[1:]))
+    for count, first, second in cases:
+        graph = coo_matrix((np.ones(len(first)), (np.asarray(first, int), np.asarray(second, int))), shape=(count, count))
+        expected_count, expected = scipy_components(graph, directed=False)
+        found_count, found = connected_components(count, first, second)
+        assert found_count == expected_count and np.array_equal(found, expected)

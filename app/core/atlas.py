@@ -360,8 +360,7 @@ class ChartStatistics:
 
 def chart_statistics(model: Model, map_size: int) -> ChartStatistics:
     """Charts, UV area and the smallest chart's and triangle's size in texels, of `model`'s atlas."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    from app.core.graph import connected_components
 
     # Vertices equal in position and UV are one (a file or an unwrap may repeat them with other normals).
     corner_key = np.concatenate([model.positions, model.uvs], axis=1)
@@ -372,8 +371,7 @@ def chart_statistics(model: Model, map_size: int) -> ChartStatistics:
     # Faces and vertices as one graph: a face joins its three vertices, so charts are its components.
     count = len(faces)
     rows = np.repeat(np.arange(count), 3)
-    graph = coo_matrix((np.ones(3 * count), (rows, count + faces.reshape(-1))), shape=(count + int(vertex.max()) + 1,) * 2)
-    _, component = connected_components(graph, directed=False)
+    _, component = connected_components(count + int(vertex.max()) + 1, rows, count + faces.reshape(-1))
     chart_of_face = np.unique(component[:count], return_inverse=True)[1].reshape(-1)
     chart_area = np.bincount(chart_of_face, area)
     texels = float(map_size) ** 2
@@ -427,17 +425,14 @@ def scale_patches_by_need(model: Model) -> np.ndarray:
     largest corner-normal angle over its size) over the median curvature of the curved faces,
     clamped to [PATCH_SCALE_MIN, PATCH_SCALE_MAX]; a model that is one patch is left as it is.
     """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    from app.core.graph import connected_components
 
     positions = model.positions.astype(np.float64)
     faces = model.faces.astype(np.int64)
     corner_key = np.concatenate([model.positions, model.normals], axis=1)
     vertex = np.unique(corner_key, axis=0, return_inverse=True)[1].reshape(-1)
     count = len(faces)
-    graph = coo_matrix((np.ones(3 * count), (np.repeat(np.arange(count), 3), count + vertex[faces].reshape(-1))),
-                       shape=(count + int(vertex.max()) + 1,) * 2)
-    _, component = connected_components(graph, directed=False)
+    _, component = connected_components(count + int(vertex.max()) + 1, np.repeat(np.arange(count), 3), count + vertex[faces].reshape(-1))
     patch = np.unique(component[:count], return_inverse=True)[1].reshape(-1)
     patches = int(patch.max()) + 1
     if patches == 1:

@@ -196,8 +196,7 @@ def crease_normals(positions: np.ndarray, faces: np.ndarray, crease_deg: float) 
     normals. New vertex i copies original vertex vertex_map[i]: one per (original vertex, fan), so
     UV seams are kept and nothing is split that need not be.
     """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    from app.core.graph import connected_components
 
     faces = np.asarray(faces, dtype=np.int64)
     weld = np.unique(positions, axis=0, return_inverse=True)[1].reshape(-1)[faces]  # (F, 3) welded vertex per corner
@@ -228,8 +227,7 @@ def crease_normals(positions: np.ndarray, faces: np.ndarray, crease_deg: float) 
         links.append((corner_f, corner_g))
     rows = np.concatenate([a for a, _ in links])
     cols = np.concatenate([b for _, b in links])
-    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(3 * count, 3 * count))
-    _, fan = connected_components(graph, directed=False)
+    _, fan = connected_components(3 * count, rows, cols)
 
     weighted = face_normals[face_of] * angles.reshape(-1, 1)
     summed = np.stack([np.bincount(fan, weighted[:, axis]) for axis in range(3)], axis=1)
