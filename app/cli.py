@@ -193,7 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
                       "(with several models: one sub-folder each and summary.md; default: none)")
     shot.add_argument("--timing-frames", type=int, default=defaults.TIMING_FRAMES, metavar="N",
                       help="time each mode over N frames after one warm-up, the median goes into the captions and "
-                           "metrics.json (default %(default)s); 0 skips the timing runs")
+                           "metrics.json (default %(default)s: no timing runs, frame_ms is null; `oim bench` times frames)")
     shot.add_argument("--passes", action="store_true", help="also write a contact sheet of the framebuffer after each OIM pass "
                       "(with --out FILE.gif: an animated GIF of the passes accumulating, one frame per pass)")
     shot.add_argument("--probe", type=_pixel, metavar="X,Y",
@@ -349,13 +349,19 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _shot(args: argparse.Namespace) -> int:
+    from app.core.prestarted_unwrap import cancel_early, start_early
     from app.gl.context import EarlyContext
+    from app.resources import model_path
 
+    if not args.scene:  # a cold start: xatlas's child loads on the other core while this process imports
+        start_early(model_path((args.model or [None])[0]), max_faces=args.max_faces, simplify=args.simplify,
+                    crease_deg=args.crease)
     early = EarlyContext()  # EGL starts on another thread while the modules below load
     try:
         return _shot_with(args, early)
     finally:
         early.release()
+        cancel_early()
 
 
 def _shot_with(args: argparse.Namespace, early) -> int:

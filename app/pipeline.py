@@ -6,16 +6,16 @@ import importlib
 import threading
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from app.core.atlas import DEFAULT_UNWRAP_TIMEOUT_S, AtlasInfo, prepare_atlas
-from app.core.cache import entry_path, read_entry, write_entry
+from app.core.cache import read_entry, write_entry
+from app.core.cache_keys import prepared_model_key
 from app.core.declared_sizes import LoadLimits
 from app.core.model import DEFAULT_CREASE_DEG, DEFAULT_MAX_FACES, Model, load_model
 from app.errors import OimError
-from app.resources import DEFAULT_MODEL, bundled_model
+from app.resources import model_path
 
 
 @dataclass(frozen=True)
@@ -31,14 +31,6 @@ class PreparedModel:
         return self.atlas.seconds
 
 
-def resolve_model_path(path: str | None) -> Path:
-    """The user's path, or the bundled default model when none is given."""
-    return Path(path) if path else bundled_model(DEFAULT_MODEL)
-
-
-PREPARED_FORMAT = 5  # bump when loading or unwrapping changes what a cached model holds
-
-
 def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
                   unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, simplify: int | None = None,
                   crease_deg: float = DEFAULT_CREASE_DEG, limits: LoadLimits | None = None) -> PreparedModel:
@@ -49,14 +41,15 @@ def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
     decides the normals, and with them where the atlas is cut.
     """
     start = time.perf_counter()
-    file = resolve_model_path(path)
-    key = _prepared_key(file, max_faces, simplify, crease_deg)
+    file = model_path(path)
+    key = prepared_model_key(file, max_faces, simplify, crease_deg)
     cached = read_entry(key, _valid_prepared) if key is not None else None
     if cached is not None:
         return _prepared_from_entry(cached, time.perf_counter() - start)
-    from app.core.prestarted_unwrap import PrestartedUnwrap
+    from app.core.prestarted_unwrap import PrestartedUnwrap, take_early
 
-    worker = PrestartedUnwrap() if file.is_file() else None  # starts while trimesh loads; ended if not needed
+    # The child `oim shot` started first of all, or one started now, while the file loads; ended if not needed.
+    worker = take_early() or (PrestartedUnwrap() if file.is_file() else None)
     try:
         model = load_model(file, max_faces=max_faces, crease_deg=crease_deg, limits=limits)
         source = None
@@ -97,16 +90,6 @@ def prepare_scene(name: str) -> PreparedModel:
     high, low = terrain_models()
     atlas = AtlasInfo("model", "the heightfield's own (x, y)", 0.0, False, OWN_UV_GUTTER)
     return PreparedModel(low, atlas, time.perf_counter() - start, high, Z_UP_TO_Y_UP)
-
-
-def _prepared_key(file: Path, max_faces: int, simplify: int | None, crease_deg: float):
-    try:
-        stat = file.stat()
-    except OSError:
-        return None  # load_model reports the problem
-    if not file.is_file():
-        return None
-    return entry_path("model", [str(file.resolve()), stat.st_size, stat.st_mtime_ns, max_faces, simplify, float(crease_deg), PREPARED_FORMAT])
 
 
 def _valid_prepared(entry) -> bool:

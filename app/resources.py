@@ -20,3 +20,8 @@ def bundled_model(name: str = "bunny.ply") -> Path:
 
 
 DEFAULT_MODEL = "bunny.ply"
+
+
+def model_path(path: str | None) -> Path:
+    """The user's path, or the bundled default model when none is given."""
+    return Path(path) if path else bundled_model(DEFAULT_MODEL)

@@ -118,6 +118,33 @@ def run_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> dic
 
     `ctx`: a context to draw with (a batch shares one); without it one is made and released.
     """
+    drawn = draw_shot(options, status, ctx)
+    return drawn if isinstance(drawn, dict) else finish_shot(drawn)
+
+
+@dataclass
+class DrawnShot:
+    """What the GL part of a comparison shot leaves for the CPU part (metrics, heatmaps, PNGs), so
+    that a batch can measure and write one model while it draws the next."""
+
+    options: ShotOptions
+    prepared: object  # PreparedModel
+    frame: Frame
+    maps: object  # IlluminationMaps (CPU side: coverage and notes)
+    metrics: dict  # _metrics' part, known once drawn
+    notes: list
+    images: dict  # ModeName -> (H, W, 3) float32 8-bit values
+    reference: np.ndarray
+    mask: np.ndarray
+    times: dict
+    clamped_reference: np.ndarray | None  # the reference with the framebuffer's clamp before the texture
+    pass_images: list
+    probe: dict | None
+
+
+def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> DrawnShot | dict:
+    """The GL part of a shot: a DrawnShot, or for a plain screenshot or an animation (written
+    already) its metrics."""
     check_shot_memory(options)
     status("loading and unwrapping")
     if options.scene:
@@ -148,22 +175,19 @@ def run_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> dic
             if options.gif:
                 _write_animation(options, scene, reference_scene, frame)
             if not analysis_wanted(options):
-                if options.gif:
-                    return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps) | {"notes": notes}
-                out = options.out or Path("oim-shot.png")
-                save_png(out, scenes[ModeName(options.mode)].image_uint8(ModeName(options.mode), frame))
+                if not options.gif:
+                    out = options.out or Path("oim-shot.png")
+                    save_png(out, scenes[ModeName(options.mode)].image_uint8(ModeName(options.mode), frame))
                 return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps) | {"notes": notes}
             reference, mask = reference_and_mask(scene, reference_scene, frame)
             images = {name: scenes[name].image(name, frame) for name in ModeName}
-            errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
             times = {name: (scenes[name].frame_ms(name, frame, options.timing_frames, warmup=1) if options.timing_frames else None)
                      for name in ModeName}
-            clamp_first = None
+            clamped = None
             if frame.base_colour and precision.target.clamps:
                 # The fixed-point framebuffer holds min(1, A + L.N) when the texture multiplies it, as
-                # 1999 hardware did: measure OIM against a reference with that clamp too.
+                # 1999 hardware did: OIM is measured against a reference with that clamp too.
                 clamped, _ = reference_scene.reference_float(replace(frame, clamp_before_base_colour=True))
-                clamp_first = error_metrics(images[ModeName.OIM], clamped, mask)
             drawn = drawn_passes(frame.plan)
             # uint8 at once: a float copy of each pass is four times the memory, and the sheet shows 8 bits
             pass_images = [to_uint8(scene.image(ModeName.OIM, _prefix(frame, k))) for k in range(1, len(drawn) + 1)] if options.passes else []
@@ -178,22 +202,30 @@ def run_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> dic
             scene.release()
             if reference_scene is not scene:
                 reference_scene.release()
-        gl_renderer = renderer_name(ctx)
+        metrics = _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps)
     finally:
         if own_context:
             ctx.release()
+    return DrawnShot(options, prepared, frame, maps, metrics, notes, images, reference, mask, times, clamped, pass_images, probe)
 
-    metrics = _metrics(options, prepared, frame, bake_s, gl_renderer, maps)
+
+def finish_shot(shot: DrawnShot) -> dict:
+    """The CPU part of a comparison shot: the errors, heatmaps and pictures, written; returns the metrics."""
+    options, images, reference, mask = shot.options, shot.images, shot.reference, shot.mask
+    errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
+    clamp_first = None if shot.clamped_reference is None else error_metrics(images[ModeName.OIM], shot.clamped_reference, mask)
+    metrics = shot.metrics
     below_floor = vertex_below_oim_floor(errors[ModeName.VERTEX].rmse_lsb, options.precision)
-    metrics["notes"] = notes + (["per-vertex " + " ".join(below_floor)] if below_floor else [])
-    metrics["modes"] = {name.value: {**errors[name].as_json(), **_timing_json(times[name])} for name in ModeName}
+    metrics["notes"] = shot.notes + (["per-vertex " + " ".join(below_floor)] if below_floor else [])
+    metrics["modes"] = {name.value: {**errors[name].as_json(), **_timing_json(shot.times[name])} for name in ModeName}
     if clamp_first is not None:
         metrics["modes"]["oim"]["against_clamp_first_reference"] = clamp_first.as_json()
     metrics["image"]["covered_pixels"] = int(mask.sum())
-    if probe is not None:
-        metrics["probe"] = probe
-    metrics["model"]["atlas"] = {**chart_statistics(prepared.model, options.map_size).as_json(), "texel_use": float(maps.covered.mean())}
-    _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics, clamp_first)
+    if shot.probe is not None:
+        metrics["probe"] = shot.probe
+    metrics["model"]["atlas"] = {**chart_statistics(shot.prepared.model, options.map_size).as_json(),
+                                 "texel_use": float(shot.maps.covered.mean())}
+    _write_outputs(options, shot.frame, images, reference, mask, errors, shot.times, shot.pass_images, metrics, clamp_first)
     return metrics
 
 
@@ -210,25 +242,48 @@ class BatchEntry:
 
 def run_batch(models: list[str | None], options: ShotOptions, status=lambda message: None, ctx=None) -> list[BatchEntry]:
     """Shoot each model into its own sub-folder of `options.out_dir`, in this process and one GL
-    context (imports and the context are paid once), and write summary.md there. A model that
-    fails gets its error in the summary and the others still run. `ctx`: as for run_shot."""
-    entries = []
+    context (imports and the context are paid once), and write summary.md there. A model is
+    measured and written on a second thread while the next one is drawn (numpy, zlib and llvmpipe's
+    rasteriser all let go of the GIL). A model that fails gets its error in the summary and the
+    others still run. `ctx`: as for run_shot."""
+    entries: list[BatchEntry] = []
     own_context = ctx is None
     ctx = create_headless_context() if own_context else ctx
+
+    def failure(name: str, error: Exception) -> str:
+        if isinstance(error, OimError):
+            return str(error)
+        return f"{name}: unexpected {type(error).__name__}: {error}"  # a bug shown for this model; the batch goes on
+
+    def settle(pending) -> None:
+        name, folder, start, future = pending
+        try:
+            metrics = future.result()
+        except Exception as error:
+            entries.append(BatchEntry(name, folder, time.perf_counter() - start, error=failure(name, error)))
+        else:
+            entries.append(BatchEntry(name, folder, time.perf_counter() - start, metrics))
+
     try:
-        for model, folder in zip(models, batch_folders(models)):
-            name = model or "the bundled bunny"
-            start = time.perf_counter()
-            shot = replace(options, model=model, out=None, out_dir=options.out_dir / folder)
-            try:
-                metrics = run_shot(shot, lambda message: status(f"{name}: {message}"), ctx)
-            except OimError as error:
-                entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, error=str(error)))
-            except Exception as error:  # a bug shown for this model; the batch goes on (--debug is for one model)
-                entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start,
-                                          error=f"{name}: unexpected {type(error).__name__}: {error}"))
-            else:
-                entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, metrics))
+        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-measure") as measuring:
+            pending = None  # the model being measured and written while the next is drawn
+            for model, folder in zip(models, batch_folders(models)):
+                name = model or "the bundled bunny"
+                start = time.perf_counter()
+                shot = replace(options, model=model, out=None, out_dir=options.out_dir / folder)
+                try:
+                    drawn = draw_shot(shot, lambda message: status(f"{name}: {message}"), ctx)
+                except Exception as error:
+                    drawn = error
+                if pending is not None:
+                    settle(pending)  # at most one model waits: memory stays that of two shots
+                    pending = None
+                if isinstance(drawn, Exception):
+                    entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, error=failure(name, drawn)))
+                else:
+                    pending = (name, shot.out_dir, start, measuring.submit(finish_shot, drawn))
+            if pending is not None:
+                settle(pending)
     finally:
         if own_context:
             ctx.release()

@@ -138,3 +138,22 @@ def test_xatlas_timeout_falls_back_to_the_grid(tmp_path):
     # Not cached: with time enough, the next run gets the real unwrap.
     _, patient = prepare_atlas(model, cache_dir=tmp_path, timeout_s=120)
     assert patient.source == "xatlas" and not patient.cached
+
+
+def test_coverage_equals_testing_every_texel_centre_against_every_triangle():
+    """The scan conversion against the definition: a centre is counted by each triangle whose three
+    edge functions are all of one strict sign there (random triangles, some beyond the borders)."""
+    rng = np.random.default_rng(5)
+    size = 24
+    uvs = rng.uniform(-0.2, 1.2, (90, 2))
+    faces = rng.integers(0, len(uvs), (60, 3))
+    faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])]
+    y, x = np.mgrid[0:size, 0:size] + 0.5
+    expected = np.zeros((size, size), int)
+    for a, b, c in uvs[faces] * size:
+        def edge(p, q):
+            return (q[0] - p[0]) * (y - p[1]) - (q[1] - p[1]) * (x - p[0])
+        w = np.stack([edge(a, b), edge(b, c), edge(c, a)])
+        expected += (w > 0).all(axis=0) | (w < 0).all(axis=0)
+    assert expected.max() >= 3  # the triangles do overlap
+    assert np.array_equal(uv_coverage(uvs, faces, size), expected)

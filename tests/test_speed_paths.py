@@ -181,3 +181,26 @@ def test_the_numpy_connected_components_label_as_scipy_does():
         expected_count, expected = scipy_components(graph, directed=False)
         found_count, found = connected_components(count, first, second)
         assert found_count == expected_count and np.array_equal(found, expected)
+
+
+def test_the_early_unwrap_child_starts_only_for_an_uncached_model_and_is_used(tmp_path, monkeypatch):
+    import shutil
+
+    from app.core import prestarted_unwrap
+    from app.core.model import DEFAULT_CREASE_DEG, DEFAULT_MAX_FACES
+    from app.pipeline import prepare_model
+
+    monkeypatch.setenv("OIM_CACHE_DIR", str(tmp_path / "cache"))
+    model = tmp_path / "bunny.ply"
+    shutil.copy(bundled_model("bunny.ply"), model)
+    options = {"max_faces": DEFAULT_MAX_FACES, "simplify": None, "crease_deg": DEFAULT_CREASE_DEG}
+    prestarted_unwrap.start_early(model, **options)
+    early = prestarted_unwrap._early
+    assert early is not None
+    prepared = prepare_model(str(model))
+    assert prestarted_unwrap.take_early() is None and early.process.poll() == 0  # it did the unwrap and ended
+    assert prepared.atlas.source == "xatlas"
+    prestarted_unwrap.start_early(model, **options)  # cached now: nothing to start
+    assert prestarted_unwrap.take_early() is None
+    prestarted_unwrap.start_early(tmp_path / "missing.ply", **options)
+    assert prestarted_unwrap.take_early() is None

@@ -8,7 +8,6 @@ parametrization that always succeeds. Results are cached on disk as `.npz` witho
 from __future__ import annotations
 
 import subprocess
-import sys
 import tempfile
 import time
 from dataclasses import dataclass, replace
@@ -207,8 +206,10 @@ def xatlas_work_split(model: Model, extra_levels: int = 0) -> tuple[np.ndarray, 
 
 
 def _worker_command(*arguments) -> list[str]:
-    """The xatlas child's command line: `MESH.npz ATLAS.npz`, or `--stdin` for a prestarted one."""
-    return [sys.executable, "-m", "app.core.unwrap_worker", *map(str, arguments)]
+    """The xatlas child's command line (tests replace this one to make xatlas crash)."""
+    from app.core.prestarted_unwrap import worker_command
+
+    return worker_command(*arguments)
 
 
 def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT,
@@ -314,34 +315,41 @@ def uv_atlas_problem(uvs: np.ndarray, faces: np.ndarray) -> str | None:
 
 
 def uv_coverage(uvs: np.ndarray, faces: np.ndarray, size: int) -> np.ndarray:
-    """How many triangles strictly contain each texel centre of a size x size grid: (size, size) int32.
+    """How many triangles strictly contain each texel centre of a size x size grid: (size, size) int32, [row, column].
 
-    Vectorised by bucketing triangles on the size of their bounding box, so a mesh of 100k small
-    triangles costs a few numpy operations rather than 100k Python iterations.
+    Scan conversion, vectorised over (triangle, texel row) pairs: a row's centre line crosses a
+    triangle between its long edge (lowest to highest corner) and one short edge, and the centres
+    strictly between the two crossings are inside. Each span is added to a difference array and a
+    cumulative sum along the rows counts them: the work is one step a row a triangle, where testing
+    every texel of each bounding box cost a tenth of a second on the bunny's atlas.
     """
     triangles = uvs[faces].astype(np.float64) * size  # (F, 3, 2) in texels
-    low = np.floor(triangles.min(axis=1) - 0.5).astype(np.int64)
-    high = np.ceil(triangles.max(axis=1) - 0.5).astype(np.int64)
-    # Bucket by the bounding box rounded up to powers of two in x and in y separately, so long thin
-    # triangles do not pay for a square window.
-    extent_bits = np.ceil(np.log2(np.maximum(high - low + 1, 1))).astype(np.int64)  # (F, 2)
-    counts = np.zeros(size * size, dtype=np.int64)
-    buckets, bucket_of = np.unique(extent_bits, axis=0, return_inverse=True)
-    for bucket_index, (bits_x, bits_y) in enumerate(buckets):
-        chosen = np.flatnonzero(bucket_of.reshape(-1) == bucket_index)
-        offsets = np.stack(np.meshgrid(np.arange(1 << bits_x), np.arange(1 << bits_y), indexing="ij"), -1).reshape(-1, 2)
-        chunk = max(1, (1 << 21) // len(offsets))
-        for begin in range(0, len(chosen), chunk):
-            part = chosen[begin:begin + chunk]
-            texel = low[part, None, :] + offsets[None]  # (n, k, 2)
-            centre = texel + 0.5
-            a, b, c = (triangles[part, i, None, :] for i in range(3))
-            w0, w1, w2 = _cross2(b - a, centre - a), _cross2(c - b, centre - b), _cross2(a - c, centre - c)
-            inside = ((w0 > 0) & (w1 > 0) & (w2 > 0)) | ((w0 < 0) & (w1 < 0) & (w2 < 0))
-            inside &= (texel >= 0).all(-1) & (texel < size).all(-1)
-            flat = texel[..., 1] * size + texel[..., 0]
-            counts += np.bincount(flat[inside], minlength=size * size)
-    return counts.reshape(size, size).astype(np.int32)
+    order = np.argsort(triangles[:, :, 1], axis=1, kind="stable")
+    low, middle, high = np.moveaxis(np.take_along_axis(triangles, order[:, :, None], axis=1), 1, 0)  # by y
+    # Rows whose centre y + 0.5 lies strictly between the lowest and highest corner.
+    first = np.maximum(np.floor(low[:, 1] - 0.5).astype(np.int64) + 1, 0)
+    last = np.minimum(np.ceil(high[:, 1] - 0.5).astype(np.int64) - 1, size - 1)
+    rows_of = np.maximum(last - first + 1, 0)
+    triangle = np.repeat(np.arange(len(triangles)), rows_of)
+    row = first[triangle] + np.arange(len(triangle)) - np.repeat(np.cumsum(rows_of) - rows_of, rows_of)
+    centre_y = row + 0.5
+    low, middle, high = low[triangle], middle[triangle], high[triangle]
+
+    def crossing(p: np.ndarray, q: np.ndarray) -> np.ndarray:  # x where the centre line meets edge p-q
+        with np.errstate(divide="ignore", invalid="ignore"):  # a flat short edge is never the one used
+            return p[:, 0] + (centre_y - p[:, 1]) * (q[:, 0] - p[:, 0]) / (q[:, 1] - p[:, 1])
+
+    long_x = crossing(low, high)
+    short_x = np.where(centre_y < middle[:, 1], crossing(low, middle), crossing(middle, high))
+    left, right = np.minimum(long_x, short_x), np.maximum(long_x, short_x)
+    start = np.maximum(np.floor(left - 0.5).astype(np.int64) + 1, 0)  # first centre x + 0.5 > left
+    stop = np.minimum(np.ceil(right - 0.5).astype(np.int64) - 1, size - 1)  # last centre x + 0.5 < right
+    spans = start <= stop
+    row, start, stop = row[spans], start[spans], stop[spans]
+    width = size + 1  # a spare column takes the -1 of spans that reach the right border
+    marks = np.bincount(np.concatenate([row * width + start, row * width + stop + 1]),
+                        np.concatenate([np.ones(len(row)), -np.ones(len(row))]), minlength=size * width)
+    return np.cumsum(marks.reshape(size, width), axis=1)[:, :size].round().astype(np.int32)
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,6 @@ place, so a reader sees a whole entry or none, and the last writer of the same k
 
 from __future__ import annotations
 
-import hashlib
 import os
 import sys
 import tempfile
@@ -23,23 +22,17 @@ from typing import Callable
 
 import numpy as np
 
+# Entry names are worked out without numpy (cache_keys); every other user names entries through here.
+from app.core.cache_keys import ENTRY_SUFFIX, cache_directory, entry_path  # noqa: F401
+
 DEFAULT_MAX_MB = 1024
 # Stored in every entry: an entry written by another layout of the cache is a miss, not a wrong image.
 CACHE_FORMAT = 1
 FORMAT_KEY = "_oim_cache_format"
-ENTRY_SUFFIX = ".npz"
 TEMPORARY_SUFFIX = ".tmp"
 STALE_TEMPORARY_S = 3600.0  # a temporary file this old belongs to a process that was killed mid-write
 
 _said: set[str] = set()  # one line per problem and process, not one per entry
-
-
-def cache_directory() -> Path:
-    """`$OIM_CACHE_DIR`, else `$XDG_CACHE_HOME/oim-viewer`, else `~/.cache/oim-viewer`."""
-    if os.environ.get("OIM_CACHE_DIR"):
-        return Path(os.environ["OIM_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "oim-viewer"
 
 
 def cache_limit_bytes() -> int:
@@ -54,19 +47,6 @@ def cache_limit_bytes() -> int:
             pass
         _note_once("limit", f"OIM_CACHE_MAX_MB must be a number of megabytes >= 0, got '{text}'; using {DEFAULT_MAX_MB}")
     return DEFAULT_MAX_MB * 2**20
-
-
-def entry_path(kind: str, parts: list, cache_dir: Path | None = None) -> Path:
-    """The file for this kind of entry and this key (arrays, strings and numbers, hashed in order)."""
-    digest = hashlib.sha256()
-    for part in parts:
-        if isinstance(part, np.ndarray):
-            digest.update(str((part.dtype.str, part.shape)).encode())
-            digest.update(np.ascontiguousarray(part).tobytes())
-        else:
-            digest.update(repr(part).encode())
-        digest.update(b"\0")
-    return (cache_dir or cache_directory()) / f"{kind}-{digest.hexdigest()[:32]}{ENTRY_SUFFIX}"
 
 
 def read_entry(path: Path, valid: Callable[[dict[str, np.ndarray]], bool] = lambda entry: True) -> dict[str, np.ndarray] | None:

@@ -1,26 +1,38 @@
-"""An xatlas child started before the mesh is known (a cold `oim shot` overlaps its start with loading).
+"""An xatlas child started before the mesh is known, so that its start overlaps other work.
 
 The child (`python -m app.core.unwrap_worker --stdin`) spends a quarter of a second starting
-Python and importing numpy and xatlas; started first, that happens on the other core while this
-process imports trimesh and reads the file. It then waits on its standard input for the request.
+Python and importing numpy and xatlas, then waits on its standard input for the request. A cold
+`oim shot` starts it first of all (`start_early`, before this process imports numpy), when the
+model's unwrap is not in the cache; elsewhere `prepare_model` starts one before loading the file.
 """
 
 from __future__ import annotations
 
 import subprocess
+import sys
 from pathlib import Path
 
+from app.core.cache_keys import prepared_model_key
+
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def worker_command(*arguments) -> list[str]:
+    """The xatlas child's command line: `MESH.npz ATLAS.npz`, or `--stdin` for a prestarted one."""
+    return [sys.executable, "-m", "app.core.unwrap_worker", *map(str, arguments)]
 
 
 class PrestartedUnwrap:
     """One child, used at most once (`run`), ended by `cancel` if it was not needed."""
 
-    def __init__(self) -> None:
-        from app.core.atlas import _worker_command  # one command line for every way xatlas runs
+    def __init__(self, command: list[str] | None = None) -> None:
+        if command is None:
+            # atlas's own name for the command: tests replace it there to make xatlas crash
+            from app.core.atlas import _worker_command
 
-        self.process = subprocess.Popen(_worker_command("--stdin"), cwd=ROOT,
-                                        stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+            command = _worker_command("--stdin")
+        self.process = subprocess.Popen(command, cwd=ROOT, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                        stderr=subprocess.PIPE)
 
     def run(self, request: Path, answer: Path, timeout_s: float) -> tuple[int, bytes]:
         """Unwrap `request` into `answer`: the child's exit status and standard error, as subprocess.run gives them.
@@ -36,3 +48,29 @@ class PrestartedUnwrap:
         if self.process.poll() is None:
             self.process.kill()
         self.process.communicate()  # reap it and close the pipes
+
+
+_early: PrestartedUnwrap | None = None
+
+
+def start_early(file: Path, *, max_faces: int, simplify: int | None, crease_deg: float) -> None:
+    """Start the child now if `file`'s unwrap is not cached (the next `prepare_model` of it takes it).
+    A cached entry that turns out damaged is recomputed with a child started then, as without this."""
+    global _early
+    key = prepared_model_key(file, max_faces, simplify, crease_deg)
+    if _early is None and key is not None and not key.exists():
+        _early = PrestartedUnwrap(worker_command("--stdin"))
+
+
+def take_early() -> PrestartedUnwrap | None:
+    """The child `start_early` started, once; None when there is none."""
+    global _early
+    worker, _early = _early, None
+    return worker
+
+
+def cancel_early() -> None:
+    """End a child that `start_early` started and nothing took (the command failed before its unwrap)."""
+    worker = take_early()
+    if worker is not None:
+        worker.cancel()
