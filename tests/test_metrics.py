@@ -72,5 +72,38 @@ def test_p99_is_of_each_pixels_worst_channel_and_an_empty_mask_says_so():
     image[0, 50, 2] = 60 / 255  # a second channel that is not the pixel's worst
     metrics = error_metrics(image, reference, np.ones((1, 100), bool))
     assert metrics.max_lsb == pytest.approx(99) and metrics.p99_lsb == pytest.approx(np.percentile(np.arange(100), 99))
-    with pytest.raises(ValueError, match="no covered pixel to measure"):
+    with pytest.raises(ValueError, match="^no covered pixel to measure$"):
         error_metrics(image, reference, np.zeros((1, 100), bool))
+
+
+@pytest.mark.parametrize("shape", [(7, 3), (3, 7)], ids=["tall", "wide"])
+def test_metrics_and_heatmap_made_a_few_rows_at_a_time_equal_the_whole_image_by_hand(shape, monkeypatch):
+    """Large images are measured a block of rows at a time; blocks of 2 rows here (BLOCK_PIXELS 7),
+    against sums written out over the whole image."""
+    import app.core.metrics as metrics
+
+    rows, columns = shape
+    rng = np.random.default_rng(3)
+    reference = rng.integers(0, 256, (rows, columns, 3)) / 255
+    image = np.clip(reference + rng.integers(-9, 10, (rows, columns, 3)) / 255, 0, 1)
+    mask = rng.random((rows, columns)) < 0.7
+    whole = metrics.error_metrics(image, reference, mask), metrics.error_heatmap(image, reference, mask, 8.0)
+    monkeypatch.setattr(metrics, "BLOCK_PIXELS", 7)
+    assert len(list(metrics._row_blocks(mask.shape))) > 1
+    blocked = metrics.error_metrics(image, reference, mask)
+    channels = np.round(np.abs(image - reference)[mask] * 255)  # whole LSB here: exact integers
+    assert blocked.max_lsb == pytest.approx(channels.max())
+    assert blocked.rmse_lsb == pytest.approx(np.sqrt((channels**2).sum() / channels.size))
+    assert blocked.p99_lsb == pytest.approx(np.percentile(channels.max(axis=1), 99)) and blocked.pixels == mask.sum()
+    assert blocked == whole[0]
+    assert np.array_equal(metrics.error_heatmap(image, reference, mask, 8.0), whole[1])
+
+
+def test_the_label_for_per_vertex_below_the_8_bit_floor_by_hand():
+    from app.core.metrics import OIM_8BIT_RMSE_FLOOR_LSB, vertex_below_oim_floor
+
+    assert OIM_8BIT_RMSE_FLOOR_LSB == pytest.approx(0.6455, abs=1e-4)  # sqrt(5 / 12)
+    assert vertex_below_oim_floor(0.6, "8bit") == ("already below OIM's 8-bit floor", "of 0.65 LSB RMSE: OIM pays off",
+                                                   "on coarse geometry")
+    assert vertex_below_oim_floor(OIM_8BIT_RMSE_FLOOR_LSB, "8bit") is None  # at the floor, OIM can still match it
+    assert vertex_below_oim_floor(0.1, "16f") is None and vertex_below_oim_floor(0.1, "32f") is None
