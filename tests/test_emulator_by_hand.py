@@ -74,9 +74,39 @@ def test_8bit_multiply_by_the_base_colour_texture_or_by_the_colour_alone():
 
 
 def test_8bit_continues_from_a_given_framebuffer_and_draws_no_skipped_pass():
-    initial = np.array([[51, 102, 250]]) / 255
+    initial = np.array([[51, 200, 250]]) / 255
     plan = [step(Blend.ADD, None, (10 / 255,) * 3), step(Blend.ADD, None, WHITE, skipped="below half an LSB")]
-    assert lsb(accumulate_passes(plan, texels(), EIGHT, initial=initial)) == [[[61, 112, 255]]]
+    assert lsb(accumulate_passes(plan, texels(), EIGHT, initial=initial)) == [[[61, 210, 255]]]
+
+
+def test_8bit_scale_up_rounds_the_product_once():
+    # 120 x 131 / 255 = 61.65 -> 62, so 120 + 62 = 182 (a product over 256 would give 61.4 -> 61)
+    plan = [step(Blend.ADD, 0), step(Blend.SCALE_UP, None, (131 / 255,) * 3)]
+    assert lsb(accumulate_passes(plan, texels((0, [120 / 255])), EIGHT))[-1] == [[182] * 3]
+
+
+def test_8bit_clamp_pass_leaves_a_fixed_point_framebuffer_as_it_is():
+    plan = [step(Blend.ADD, 0), step(Blend.CLAMP, None, (0.0, 0.0, 0.0))]
+    assert lsb(accumulate_passes(plan, texels((0, [77 / 255])), EIGHT)) == [[[77] * 3], [[77] * 3]]
+
+
+def test_8bit_colour_is_a_float32_uniform_so_half_of_one_lsb_rounds_up():
+    # float32(1/255) = 0.0039215688593..., a hair above 1/255: a texel of 0.5 gives 0.50000003 LSB,
+    # which rounds to 1 (in float64 it would be exactly 0.5, rounded to even: 0)
+    assert lsb(accumulate_passes([step(Blend.ADD, 0, (1 / 255,) * 3)], texels((0, [0.5])), EIGHT)) == [[[1] * 3]]
+
+
+def test_a_grid_of_pixels_multiplies_each_by_its_own_base_colour_texel():
+    # (9, 2, 3) texels: a 2 x 3 image; base colour red rises along x, green along y
+    maps = np.zeros((9, 2, 3))
+    maps[0] = 1.0
+    maps[6] = [[0.0, 0.5, 1.0], [0.0, 0.5, 1.0]]
+    maps[7] = [[0.25, 0.25, 0.25], [1.0, 1.0, 1.0]]
+    plan = [step(Blend.ADD, 0), step(Blend.MODULATE, None, WHITE, GLOBAL)]
+    result = list(accumulate_passes(plan, maps, SINGLE))[-1]
+    assert result.shape == (2, 3, 3)
+    assert result[..., 0].tolist() == [[0.0, 0.5, 1.0], [0.0, 0.5, 1.0]] and result[..., 1].tolist() == [[0.25] * 3, [1.0] * 3]
+    assert (result[..., 2] == 0).all()
 
 
 @pytest.mark.parametrize("precision", [HALF, SINGLE], ids=["16f", "32f"])
@@ -97,11 +127,17 @@ def test_float_targets_multiply_by_the_base_colour_texture():
     assert list(accumulate_passes(plan, maps, SINGLE))[-1].reshape(3).tolist() == [0.25, 0.125, 0.75]
 
 
-def test_float_targets_continue_from_a_given_framebuffer():
+def test_float_targets_continue_from_a_given_framebuffer_stored_in_their_format():
     initial = np.array([[0.5, -0.25, 2.0]])
     plan = [step(Blend.REVERSE_SUBTRACT, None, (0.25, 0.25, 0.5))]
     for precision in (HALF, SINGLE):
         assert list(accumulate_passes(plan, texels(), precision, initial=initial))[-1].reshape(3).tolist() == [0.25, -0.5, 1.5]
+    # 1/3 is first stored as the target holds it: half 1365/4096 (1.0101010101 x 2^-2, the next bit
+    # 0), single float32(1/3); a clamp pass then keeps that value
+    clamp = [step(Blend.CLAMP, None, (0.0, 0.0, 0.0))]
+    third = np.full((1, 3), 1 / 3)
+    assert list(accumulate_passes(clamp, texels(), HALF, initial=third))[-1].tolist() == [[1365 / 4096] * 3]
+    assert list(accumulate_passes(clamp, texels(), SINGLE, initial=third))[-1].tolist() == [[float(np.float32(1 / 3))] * 3]
 
 
 def test_half_floats_round_toward_zero_or_to_nearest_as_asked():
@@ -123,14 +159,16 @@ def test_half_floats_round_toward_zero_or_to_nearest_as_asked():
 
 def test_each_light_is_clamped_at_zero_before_the_lights_are_added_at_8_bits():
     # Light 1's pass comes first in the plan. Pixel 0: light 0 = 102 - 153 -> 0 in its own
-    # framebuffer, light 1 = 51, the ambient adds 10: 61. One shared framebuffer would hold
-    # 51 + 102 - 153 + 10 = 10: light 0's shadow would eat light 1's light.
+    # framebuffer, light 1 = 51; then the texture 128/255: 51 x 128 / 255 = 25.6 -> 26, and an
+    # ambient of 10: 36. One shared framebuffer would hold 51 + 102 - 153 = 0: light 0's shadow
+    # would eat light 1's light.
     maps = texels((0, [102 / 255, 200 / 255]), (3, [153 / 255, 0.0]), (4, [51 / 255, 200 / 255]), pixels=2)
     plan = [step(Blend.ADD, 4, light=1), step(Blend.ADD, 0, light=0), step(Blend.REVERSE_SUBTRACT, 3, light=0),
-            step(Blend.ADD, None, (10 / 255,) * 3, GLOBAL)]
+            step(Blend.MODULATE, None, (0.5, 0.5, 0.5), GLOBAL), step(Blend.ADD, None, (10 / 255,) * 3, GLOBAL)]
     image = np.round(emulate_oim(plan, maps, EIGHT) * 255).astype(int)
-    # pixel 1: 200 + 200 = 400, clamped at 255 when the lights are added, and the ambient cannot raise it
-    assert image.tolist() == [[61] * 3, [255] * 3]
+    # pixel 1: 200 + 200 = 400, clamped at 255 when the lights are added: 255 x 128 / 255 = 128, + 10
+    # (unclamped, 400 x 128 / 255 would give 201)
+    assert image.tolist() == [[36] * 3, [138] * 3]
 
 
 @pytest.mark.parametrize("precision", [HALF, SINGLE], ids=["16f", "32f"])
@@ -152,6 +190,13 @@ def test_one_light_or_none():
     # one light: no per-light framebuffer; 0.4 x 255 = 102 at every precision
     for precision in (EIGHT, HALF, SINGLE):
         assert (np.round(emulate_oim([step(Blend.ADD, 0)], maps, precision) * 255) == 102).all()
+    # one light at 16f rounds to half as asked: 0.7 is 0.69970703125 toward zero (178.4 LSB: 178)
+    # and 0.7001953125 to nearest (178.55: 179)
+    assert (np.round(emulate_oim([step(Blend.ADD, 0)], texels((0, [0.7])), HALF) * 255) == 178).all()
+    assert (np.round(emulate_oim([step(Blend.ADD, 0)], texels((0, [0.7])), HALF, half_rounding="nearest") * 255) == 179).all()
+    two_lights = [step(Blend.ADD, 0, light=0), step(Blend.ADD, 1, light=1)]  # the second light adds 0
+    assert (np.round(emulate_oim(two_lights, texels((0, [0.7])), HALF) * 255) == 178).all()
+    assert (np.round(emulate_oim(two_lights, texels((0, [0.7])), HALF, half_rounding="nearest") * 255) == 179).all()
     # a light's passes and then only the ambient: still one group, the ambient added on top
     assert np.round(emulate_oim([step(Blend.ADD, 0), step(Blend.ADD, None, (0.2,) * 3, GLOBAL)], maps, SINGLE) * 255).tolist() == [[153.0] * 3]
 

@@ -26,7 +26,8 @@ from pathlib import Path
 # for time.)
 GL_TESTS = ["tests/test_gl_passes.py", "tests/test_full_pipeline.py", "tests/test_several_lights.py", "tests/test_corners.py"]
 # The pure test files again, whole: a run resumed after tests were added there sees them too.
-PURE_TESTS = ["tests/test_passes.py", "tests/test_emulator.py", "tests/test_emulator_by_hand.py", "tests/test_metrics.py"]
+PURE_TESTS = ["tests/test_passes.py", "tests/test_emulator.py", "tests/test_emulator_by_hand.py", "tests/test_metrics.py",
+              "tests/test_plan_by_hand.py"]
 
 
 def survivors(mutants: Path) -> list[str]:
