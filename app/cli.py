@@ -267,7 +267,30 @@ def with_view_command(argv: list[str]) -> list[str]:
     return [*argv[:first], "view", *argv[first:]]
 
 
-def main(argv: list[str] | None = None) -> int:
+def run() -> None:
+    """The `oim` command (and `python -m app`): main, then out.
+
+    A command that has finished leaves through os._exit once its output is flushed: Python's
+    finalisation and the exit handlers of the GL libraries (LLVM's, under llvmpipe) took 35 ms,
+    a tenth of a warm screenshot, and by then every file is written and closed and every thread
+    and child joined. The viewer leaves the usual way, for its window toolkit's own clean-up.
+    """
+    code = main(exit_when_done=True)
+    sys.exit(code)
+
+
+def main(argv: list[str] | None = None, *, exit_when_done: bool = False) -> int:
+    """Run one `oim` command line; returns the exit code. `exit_when_done`: see run."""
+    code, command = _main(argv)
+    if exit_when_done and command != "view":
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(OSError, ValueError):  # a reader that has gone (`| head`) loses nothing of ours
+                stream.flush()
+        os._exit(code)
+    return code
+
+
+def _main(argv: list[str] | None) -> tuple[int, str]:
     parser = build_parser()
     argv = with_view_command(list(sys.argv[1:] if argv is None else argv))
     args = parser.parse_args(argv)
@@ -279,21 +302,21 @@ def main(argv: list[str] | None = None) -> int:
                 warnings.simplefilter("ignore")
             commands = {"view": _view, "shot": _shot, "bake": _bake, "bench": _bench, "stress": _stress, "tour": _tour,
                         "cache": _cache}
-            return commands[args.command](args)
+            return commands[args.command](args), args.command
     except OimError as error:
         if args.debug:
             raise
         print(f"oim: error: {error}", file=sys.stderr)
-        return 2
+        return 2, args.command
     except OSError as error:
         if args.debug or error.filename is None:
             raise
         # Writing an output failed after the checks (a full disk, a permission changed): one line.
         print(f"oim: error: {error.filename}: {error.strerror}", file=sys.stderr)
-        return 2
+        return 2, args.command
     except KeyboardInterrupt:
         print("oim: interrupted", file=sys.stderr)
-        return 130
+        return 130, args.command
 
 
 def check_output_file(path: Path) -> None:

@@ -130,8 +130,7 @@ def test_the_shot_memory_estimate_covers_the_measured_peak(gl_ctx, tmp_path):
     from app.shot import shot_memory_bytes
 
     # VmHWM, not ru_maxrss: Linux carries the forking parent's (pytest's) high-water mark into ru_maxrss.
-    measure = ("import runpy, sys; sys.argv = ['oim'] + sys.argv[1:]\n"
-               "try: runpy.run_module('app', run_name='__main__')\nexcept SystemExit: pass\n"
+    measure = ("import sys; from app.cli import main; main(sys.argv[1:])\n"  # main, not `oim`: that leaves at once
                "print(next(int(l.split()[1]) * 1024 for l in open('/proc/self/status') if l.startswith('VmHWM')), file=sys.stderr)")
     run = subprocess.run([sys.executable, "-c", measure, "shot", "--size", "1024x1024", "--map-size", "256", "--out", tmp_path / "a.png"],
                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=300)
