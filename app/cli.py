@@ -282,6 +282,9 @@ def run() -> None:
 def main(argv: list[str] | None = None, *, exit_when_done: bool = False) -> int:
     """Run one `oim` command line; returns the exit code. `exit_when_done`: see run."""
     code, command = _main(argv)
+    cache = sys.modules.get("app.core.cache")
+    if cache is not None:  # cache entries written in the background are whole before the process leaves
+        cache.finish_writes()
     if exit_when_done and command != "view":
         for stream in (sys.stdout, sys.stderr):
             with contextlib.suppress(OSError, ValueError):  # a reader that has gone (`| head`) loses nothing of ours

@@ -16,6 +16,8 @@ if TYPE_CHECKING:  # Pillow is imported where captions are drawn: a plain screen
 
 PNG_COLOUR_TYPES = {1: 0, 3: 2, 4: 6}  # channels -> PNG colour type: grey, RGB, RGBA
 PNG_DEFLATE_LEVEL = 1
+DEFLATE_IN_TWO_ABOVE = 1 << 20  # bytes of filtered rows; below it a second thread costs more than it saves
+DEFLATE_WINDOW = 32768
 
 
 def to_uint8(image: np.ndarray) -> np.ndarray:
@@ -66,8 +68,36 @@ def encode_png(pixels: np.ndarray) -> bytes:
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
 
     header = struct.pack(">IIBBBBB", width, height, 8, PNG_COLOUR_TYPES[channels], 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows.tobytes(), PNG_DEFLATE_LEVEL))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", deflate(rows.tobytes(), PNG_DEFLATE_LEVEL))
             + chunk(b"IEND", b""))
+
+
+def deflate(data: bytes, level: int) -> bytes:
+    """A zlib stream of `data`, as zlib.compress makes one, deflated in two halves at once.
+
+    zlib lets go of the GIL, so on a second core the halves take half the time (a 1024 x 1024
+    screenshot: 20 ms, a fifteenth of the whole run). They join as pigz joins its blocks: the
+    first half ends with a sync flush (byte-aligned, not final), the second is primed with the 32 KB
+    before it so matches reach across, and the Adler-32 of the whole closes the stream.
+    """
+    if len(data) < DEFLATE_IN_TWO_ABOVE:
+        return zlib.compress(data, level)
+    import threading
+
+    middle = len(data) // 2
+    parts: list[bytes] = [b"", b""]
+
+    def first_half() -> None:
+        compressor = zlib.compressobj(level, zlib.DEFLATED, -15)
+        parts[0] = compressor.compress(data[:middle]) + compressor.flush(zlib.Z_SYNC_FLUSH)
+
+    helper = threading.Thread(target=first_half, name="oim-deflate")
+    helper.start()
+    compressor = zlib.compressobj(level, zlib.DEFLATED, -15, zdict=data[middle - DEFLATE_WINDOW:middle])
+    parts[1] = compressor.compress(data[middle:]) + compressor.flush(zlib.Z_FINISH)
+    helper.join()
+    header = b"\x78\x01"  # deflate with a 32 KB window, the fastest level (as zlib.compress at level 1 writes)
+    return header + parts[0] + parts[1] + struct.pack(">I", zlib.adler32(data) & 0xFFFFFFFF)
 
 
 def _font(size: int):

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from app.core import cache
-from app.core.cache import (CACHE_FORMAT, FORMAT_KEY, cached_files, clear_cache, enforce_limit, entry_path, read_entry,
-                            write_entry)
+from app.core.cache import (CACHE_FORMAT, FORMAT_KEY, cached_files, clear_cache, enforce_limit, entry_path, finish_writes,
+                            read_entry, write_entry)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -153,6 +153,8 @@ def test_damaged_bake_entries_are_recomputed_to_the_same_maps(gl_ctx, tmp_path, 
     monkeypatch.setenv("OIM_CACHE_DIR", str(tmp_path))
     model, gutter = uv_sphere(16, 8), OWN_UV_GUTTER
     fresh = bake_oim_maps(gl_ctx, model, 64, gutter).stored("f1")
+    finish_writes()  # the bake stores its entries on a background thread
+    assert len(list(tmp_path.glob("bake-*.npz"))) == 2
     for file in tmp_path.glob("bake-*.npz"):
         _flip_a_data_byte(file)
     again = bake_oim_maps(gl_ctx, model, 64, gutter)

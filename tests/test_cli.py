@@ -139,3 +139,18 @@ def test_oim_model_reaches_the_viewer_and_a_typo_is_named(tmp_path):
     assert run.returncode == 2 and "no display" in run.stderr and "invalid choice" not in run.stderr
     typo = oim("shto", cwd=tmp_path)
     assert typo.returncode == 2 and "shto: no such file (and not a command: view, shot" in typo.stderr
+
+
+def test_a_cold_shot_leaves_every_cache_entry_whole_though_it_exits_at_once(tmp_path):
+    """`oim` leaves through os._exit, and the bake's entries are written on a background thread:
+    they must be finished first (each entry reads back; 2048 maps: 48 MB of normals outlast the draw)."""
+    from app.core.cache import read_entry
+
+    cache = tmp_path / "cache"
+    done = subprocess.run([sys.executable, "-m", "app", "shot", "--mode", "oim", "--size", "64x64", "--map-size", "2048",
+                           "--out", str(tmp_path / "a.png")], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "PYTHONPATH": str(ROOT), "OIM_CACHE_DIR": str(cache)})
+    assert done.returncode == 0, done.stderr
+    names = sorted(path.name.split("-")[0] for path in cache.iterdir())
+    assert names == ["atlas", "bake", "bake", "model"]  # bake and bake-normals
+    assert all(read_entry(path) is not None for path in cache.iterdir())

@@ -1,6 +1,7 @@
 """The PNG writer (app/compose.py) against Pillow's decoder: every pixel comes back."""
 
 import io
+import zlib
 
 import numpy as np
 import pytest
@@ -41,3 +42,15 @@ def test_floats_are_rounded_and_16_bit_goes_through_pillow(tmp_path):
 def test_other_arrays_are_refused():
     with pytest.raises(ValueError, match="uint8"):
         encode_png(np.zeros((4, 4, 2), np.uint8))
+
+
+def test_a_large_image_deflated_in_two_halves_is_one_valid_zlib_stream():
+    from app.compose import DEFLATE_IN_TWO_ABOVE, deflate
+
+    rng = np.random.default_rng(9)
+    data = (np.repeat(rng.integers(0, 4, DEFLATE_IN_TWO_ABOVE // 8, dtype=np.uint8), 9)).tobytes()  # compressible, above the split
+    stream = deflate(data, 1)
+    assert zlib.decompress(stream) == data  # zlib checks the header and the Adler-32 of the whole
+    assert len(stream) <= 1.02 * len(zlib.compress(data, 1))  # priming the second half keeps the size
+    pixels = rng.integers(0, 256, (700, 800, 3), dtype=np.uint8)  # 1.7 MB of rows: split
+    assert np.array_equal(np.asarray(Image.open(io.BytesIO(encode_png(pixels)))), pixels)

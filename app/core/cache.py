@@ -52,8 +52,10 @@ def cache_limit_bytes() -> int:
 def read_entry(path: Path, valid: Callable[[dict[str, np.ndarray]], bool] = lambda entry: True) -> dict[str, np.ndarray] | None:
     """The arrays of an entry, or None when it is missing, damaged, of another format or fails `valid`.
 
-    A damaged entry is deleted (so it is recomputed and rewritten) and said in one line.
+    A damaged entry is deleted (so it is recomputed and rewritten) and said in one line. Entries
+    this process is still writing in the background are finished first, so it reads what it wrote.
     """
+    finish_writes()
     try:
         with np.load(path, allow_pickle=False) as stored:
             entry = {name: stored[name] for name in stored.files}  # reads every member: zip checks its CRC
@@ -99,6 +101,30 @@ def write_entry(file: Path, **arrays) -> None:
         _remove_quietly(stream)
         raise
     enforce_limit(file.parent, keep=file)
+
+
+_writer = None  # a thread for write_entry_soon, started at the first call
+_pending: list = []
+
+
+def write_entry_soon(file: Path, **arrays) -> None:
+    """write_entry on a background thread, so a cold start draws while its bake is being stored
+    (53 ms of a one-second start); the arrays must not change afterwards. `finish_writes` waits
+    for every one: `oim` calls it before it leaves, and it runs at exit for any other caller."""
+    global _writer
+    if _writer is None:
+        import atexit
+        from concurrent.futures import ThreadPoolExecutor
+
+        _writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-cache")
+        atexit.register(finish_writes)
+    _pending.append(_writer.submit(write_entry, file, **arrays))
+
+
+def finish_writes() -> None:
+    """Wait for the entries write_entry_soon has queued (a failed write has said so in one line)."""
+    while _pending:
+        _pending.pop(0).result()
 
 
 def _remove_quietly(stream) -> None:

@@ -11,7 +11,7 @@ import numpy as np
 
 from app import defaults
 from app.core.atlas import OWN_UV_GUTTER
-from app.core.cache import entry_path, read_entry, touch, write_entry
+from app.core.cache import entry_path, read_entry, touch, write_entry_soon
 from app.core.model import Model
 from app.core.transfer import DEFAULT_MAX_DISTANCE
 from app.core.passes import MAP_NAMES
@@ -206,7 +206,9 @@ def rasterise_surface(ctx: moderngl.Context, model: Model, size: int, positions:
     program = load_program(ctx, "bake_normals.glsl")
     buffer = ctx.buffer(corners.tobytes())
     vao = ctx.vertex_array(program, [(buffer, "2f 3f 3f 3f", "in_uv", "in_normal", "in_face_normal", "in_position")])
-    target = RenderTarget(ctx, (size, size), TargetFormat.RGBA32F, attachments=2)
+    # The position attachment costs a fifth of the bake when unused: a fragment output with no
+    # attachment behind it is dropped.
+    target = RenderTarget(ctx, (size, size), TargetFormat.RGBA32F, attachments=2 if positions else 1)
     try:
         target.use_and_clear()
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
@@ -237,8 +239,8 @@ def finish_bake(texels: np.ndarray, model: Model, gutter_uv: float, use_cache: b
         maps.notes["transfer_misses"] = transfer_misses
     if use_cache:
         maps8_file, normals_file = _bake_files(model, size, gutter_uv, source, max_distance, supersample)
-        write_entry(normals_file, normals=normals)
-        write_entry(maps8_file, covered=np.packbits(covered), maps8=maps.stored("f1"), **extra)
+        write_entry_soon(normals_file, normals=normals)  # stored while the caller draws with the maps
+        write_entry_soon(maps8_file, covered=np.packbits(covered), maps8=maps.stored("f1"), **extra)
     return maps
 
 
