@@ -54,7 +54,8 @@ def error_metrics(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) ->
     per_pixel_blocks, square_sum, values = [], 0.0, 0
     for rows in _row_blocks(mask.shape):
         covered = mask[rows]
-        channels = np.abs(np.asarray(image[rows], np.float64)[covered] - np.asarray(reference[rows], np.float64)[covered]) / LSB
+        # Covered pixels first, then float64: the same numbers, a third of the conversion.
+        channels = np.abs(np.asarray(image[rows][covered], np.float64) - np.asarray(reference[rows][covered], np.float64)) / LSB
         per_pixel_blocks.append(channels.max(axis=-1))
         square_sum += float(np.square(channels).sum())
         values += channels.size
