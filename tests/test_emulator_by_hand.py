@@ -207,3 +207,26 @@ def test_the_six_map_values_of_a_normal_by_hand():
     assert np.round(texels_from_normals(normal) * 255).tolist() == [153, 0, 0, 204, 0, 0]
     assert texels_from_normals(normal, "f4").tolist() == [float(np.float32(0.6)), 0.0, 0.0, float(np.float32(0.8)), 0.0, 0.0]
     assert texels_from_normals(normal, "f2").tolist() == [float(np.float16(0.6)), 0.0, 0.0, float(np.float16(0.8)), 0.0, 0.0]
+
+
+def test_half_float_sums_and_products_are_worked_exactly_then_rounded_toward_zero():
+    # Above 1 a half float steps by 2^-10. 1 + 3/4096 = 1 + 0.75 step: toward zero 1.0 (half
+    # arithmetic rounding to nearest would give 1 + 2^-10).
+    maps = texels((0, [1.0]))
+    plan = [step(Blend.ADD, 0), step(Blend.ADD, None, (3 / 4096,) * 3)]
+    assert [s.reshape(3).tolist() for s in accumulate_passes(plan, maps, HALF)] == [[1.0] * 3, [1.0] * 3]
+    # 1.75 x (1 + 2^-10) = 1.75 + 1.75 steps: toward zero 1.75 + 1 step = 1.7509765625 (nearest: 1.751953125)
+    multiply = [step(Blend.ADD, 0, (1.75,) * 3), step(Blend.MODULATE, None, (1 + 2**-10,) * 3, GLOBAL)]
+    assert list(accumulate_passes(multiply, maps, HALF))[-1].reshape(3).tolist() == [1.7509765625] * 3
+    # scale-up: d + (d x c) = 1.75 + 1.7509765625 = 3.5009765625, half a step (2^-9 above 2) over 3.5: 3.5
+    scale = [step(Blend.ADD, 0, (1.75,) * 3), step(Blend.SCALE_UP, None, (1 + 2**-10,) * 3)]
+    states = list(accumulate_passes(scale, maps, HALF))
+    assert states[-1].reshape(3).tolist() == [3.5] * 3
+    assert all(state.dtype == np.float64 for state in states)  # yielded as float64 at every precision
+
+
+def test_texels_read_as_float32_are_worked_in_float64():
+    # The GPU's texel reads come as float32; 0.5 x float32(1/255) x 255 = 0.50000003 in float64
+    # rounds to 1 LSB, where float32 arithmetic would land on 0.5 and round to even, 0.
+    maps = texels((0, [0.5])).astype(np.float32)
+    assert lsb(accumulate_passes([step(Blend.ADD, 0, (1 / 255,) * 3)], maps, EIGHT)) == [[[1] * 3]]
