@@ -178,3 +178,25 @@ def test_several_shots_on_an_empty_cache_all_succeed_and_leave_one_valid_entry_e
     assert all(read_entry(f.path) is not None for f in cached_files(tmp_path / "cache"))
     images = [(tmp_path / f"{k}.png").read_bytes() for k in range(4)]
     assert all(image == images[0] for image in images)
+
+
+def test_a_damaged_normals_entry_beside_good_8_bit_maps_is_baked_again_when_the_normals_are_wanted(gl_ctx, tmp_path, monkeypatch, capsys):
+    """The 8-bit maps are read at once and the normals only when a float precision asks: a damaged
+    normals entry found then is baked again (it used to raise), and the entry is repaired."""
+    from scenes import uv_sphere
+
+    from app.core.atlas import OWN_UV_GUTTER
+    from app.gl.bake import bake_oim_maps
+
+    monkeypatch.setenv("OIM_CACHE_DIR", str(tmp_path))
+    model = uv_sphere(16, 8)
+    fresh = bake_oim_maps(gl_ctx, model, 64, OWN_UV_GUTTER)
+    expected = fresh.normals.copy()
+    finish_writes()
+    (normals_file,) = tmp_path.glob("bake-normals-*.npz")
+    _flip_a_data_byte(normals_file)
+    again = bake_oim_maps(gl_ctx, model, 64, OWN_UV_GUTTER)
+    assert np.array_equal(again.stored("f4"), fresh.stored("f4")) and np.array_equal(again.normals, expected)
+    assert "damaged" in capsys.readouterr().err
+    finish_writes()
+    assert read_entry(normals_file) is not None  # written again

@@ -107,9 +107,17 @@ def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_S
     texels (their covered ones) into each, against aliasing of detail finer than a texel.
     """
     key = (source, max_distance, supersample)
-    cached = read_cached_bake(model, size, gutter_uv, *key) if use_cache else None
-    if cached is not None:
-        return cached
+
+    def bake() -> OimMaps:
+        return _bake(ctx, model, size, gutter_uv, use_cache, source, max_distance, supersample)
+
+    # A cached pair whose normals turn out damaged when first asked for is baked again then.
+    cached = read_cached_bake(model, size, gutter_uv, *key, rebake=lambda: bake().normals) if use_cache else None
+    return cached if cached is not None else bake()
+
+
+def _bake(ctx: moderngl.Context, model: Model, size: int, gutter_uv: float, use_cache: bool, source: Model | None,
+          max_distance: float, supersample: bool) -> OimMaps:
     scale = 2 if supersample else 1
     if source is None:
         texels, misses = rasterise_normals(ctx, model, size * scale), None
@@ -158,8 +166,10 @@ def _bake_files(model: Model, size: int, gutter_uv: float, source: Model | None 
 
 
 def read_cached_bake(model: Model, size: int, gutter_uv: float, source: Model | None = None,
-                     max_distance: float = DEFAULT_MAX_DISTANCE, supersample: bool = False) -> OimMaps | None:
-    """The maps from the cache, or None. The 8-bit maps come ready; the normals load when asked for."""
+                     max_distance: float = DEFAULT_MAX_DISTANCE, supersample: bool = False,
+                     rebake: Callable[[], np.ndarray] | None = None) -> OimMaps | None:
+    """The maps from the cache, or None. The 8-bit maps come ready; the normals load when asked for,
+    from `rebake` if their entry is found damaged or gone by then."""
     maps8_file, normals_file = _bake_files(model, size, gutter_uv, source, max_distance, supersample)
     cached = read_entry(maps8_file, lambda e: e["maps8"].shape == (6, size, size) and e["covered"].size * 8 >= size * size)
     if cached is None or not normals_file.exists():
@@ -168,9 +178,11 @@ def read_cached_bake(model: Model, size: int, gutter_uv: float, source: Model | 
 
     def load_normals() -> np.ndarray:
         entry = read_entry(normals_file, lambda e: e["normals"].shape == (size, size, 3))
-        if entry is None:
-            raise ValueError(f"the bake cache lost {normals_file}")  # only if deleted between the two reads
-        return entry["normals"]
+        if entry is not None:
+            return entry["normals"]
+        if rebake is None:
+            raise ValueError(f"the bake cache lost {normals_file}")
+        return rebake()
 
     covered = np.unpackbits(cached["covered"])[: size * size].reshape(size, size).astype(bool)
     maps = OimMaps(covered, _max_mip_level(size, gutter_uv), load_normals)

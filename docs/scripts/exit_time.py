@@ -29,7 +29,8 @@ CHILD = ("import os, sys, time\nfrom app.cli import main\n"
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    runs = parser.add_argument("--runs", type=int, default=5) and parser.parse_args().runs
+    parser.add_argument("--runs", type=int, default=5)
+    runs = parser.parse_args().runs
     after = {"normal": [], "fast": []}
     whole = {"normal": [], "fast": []}
     with tempfile.TemporaryDirectory() as scratch:
