@@ -119,7 +119,13 @@ def run_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> dic
     `ctx`: a context to draw with (a batch shares one); without it one is made and released.
     """
     drawn = draw_shot(options, status, ctx)
-    return drawn if isinstance(drawn, dict) else finish_shot(drawn)
+    if isinstance(drawn, dict):
+        return drawn
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as png:
+        metrics, writes = finish_shot(drawn, png)
+        for done in writes:
+            done.result()  # the first error, as a plain call would have raised it
+    return metrics
 
 
 @dataclass
@@ -209,8 +215,10 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
     return DrawnShot(options, prepared, frame, maps, metrics, notes, images, reference, mask, times, clamped, pass_images, probe)
 
 
-def finish_shot(shot: DrawnShot) -> dict:
-    """The CPU part of a comparison shot: the errors, heatmaps and pictures, written; returns the metrics."""
+def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
+    """The CPU part of a comparison shot: the errors, heatmaps and pictures. Returns the metrics and
+    the futures of the PNGs, which are deflated on `png`'s thread (zlib lets go of the GIL) while
+    the caller goes on; metrics.json is written here."""
     options, images, reference, mask = shot.options, shot.images, shot.reference, shot.mask
     errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
     clamp_first = None if shot.clamped_reference is None else error_metrics(images[ModeName.OIM], shot.clamped_reference, mask)
@@ -225,8 +233,9 @@ def finish_shot(shot: DrawnShot) -> dict:
         metrics["probe"] = shot.probe
     metrics["model"]["atlas"] = {**chart_statistics(shot.prepared.model, options.map_size).as_json(),
                                  "texel_use": float(shot.maps.covered.mean())}
-    _write_outputs(options, shot.frame, images, reference, mask, errors, shot.times, shot.pass_images, metrics, clamp_first)
-    return metrics
+    writes = _write_outputs(options, shot.frame, images, reference, mask, errors, shot.times, shot.pass_images, metrics, png,
+                            clamp_first)
+    return metrics, writes
 
 
 @dataclass(frozen=True)
@@ -242,31 +251,48 @@ class BatchEntry:
 
 def run_batch(models: list[str | None], options: ShotOptions, status=lambda message: None, ctx=None) -> list[BatchEntry]:
     """Shoot each model into its own sub-folder of `options.out_dir`, in this process and one GL
-    context (imports and the context are paid once), and write summary.md there. A model is
-    measured and written on a second thread while the next one is drawn (numpy, zlib and llvmpipe's
-    rasteriser all let go of the GIL). A model that fails gets its error in the summary and the
-    others still run. `ctx`: as for run_shot."""
+    context (imports and the context are paid once), and write summary.md there. Three threads
+    share the work: this one draws model k + 1 while a second measures model k and a third deflates
+    the PNGs of k and k - 1 (numpy, zlib and llvmpipe's rasteriser all let go of the GIL); at most
+    two models' pictures wait to be written. A model that fails gets its error in the summary and
+    the others still run. `ctx`: as for run_shot."""
     entries: list[BatchEntry] = []
     own_context = ctx is None
     ctx = create_headless_context() if own_context else ctx
+    unwritten: list[tuple[int, list]] = []  # (entry index, PNG futures), oldest first
 
-    def failure(name: str, error: Exception) -> str:
+    def failure(name: str, error: BaseException) -> str:
         if isinstance(error, OimError):
             return str(error)
+        if isinstance(error, OSError) and error.filename is not None:  # writing failed: a full disk, a permission
+            return f"{error.filename}: {error.strerror}"
         return f"{name}: unexpected {type(error).__name__}: {error}"  # a bug shown for this model; the batch goes on
 
     def settle(pending) -> None:
         name, folder, start, future = pending
         try:
-            metrics = future.result()
+            metrics, writes = future.result()
         except Exception as error:
             entries.append(BatchEntry(name, folder, time.perf_counter() - start, error=failure(name, error)))
         else:
             entries.append(BatchEntry(name, folder, time.perf_counter() - start, metrics))
+            unwritten.append((len(entries) - 1, writes))
+
+    def written(keep: int) -> None:
+        """Wait until at most `keep` models' PNGs are still to be written; a failed write fails its model."""
+        while len(unwritten) > keep:
+            index, writes = unwritten.pop(0)
+            for done in writes:
+                try:
+                    done.result()
+                except Exception as error:
+                    entries[index] = replace(entries[index], metrics=None, error=failure(entries[index].model, error))
+                    break
 
     try:
-        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-measure") as measuring:
-            pending = None  # the model being measured and written while the next is drawn
+        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-measure") as measuring, \
+                ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as png:
+            pending = None  # the model being measured while the next is drawn
             for model, folder in zip(models, batch_folders(models)):
                 name = model or "the bundled bunny"
                 start = time.perf_counter()
@@ -276,14 +302,16 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
                 except Exception as error:
                     drawn = error
                 if pending is not None:
-                    settle(pending)  # at most one model waits: memory stays that of two shots
+                    settle(pending)
                     pending = None
+                    written(keep=1)
                 if isinstance(drawn, Exception):
                     entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, error=failure(name, drawn)))
                 else:
-                    pending = (name, shot.out_dir, start, measuring.submit(finish_shot, drawn))
+                    pending = (name, shot.out_dir, start, measuring.submit(finish_shot, drawn, png))
             if pending is not None:
                 settle(pending)
+            written(keep=0)
     finally:
         if own_context:
             ctx.release()
@@ -390,7 +418,7 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, frame:
     return lines
 
 
-def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics, clamp_first=None) -> None:
+def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics, png, clamp_first=None) -> list:
     heat = {name: error_heatmap(images[name], reference, mask, HEAT_FULL_SCALE_LSB) for name in (ModeName.VERTEX, ModeName.OIM)}
     for name in ModeName:  # in place: the float images are needed no more, and at 8192^2 they are 0.8 GB each
         images[name] = to_uint8(images[name])
@@ -402,31 +430,28 @@ def _write_outputs(options, frame, images, reference, mask, errors, times, pass_
             side_by_side = _side_by_side(frame, images, heat, errors, times, options, clamp_first)
         return side_by_side
 
-    # PNGs are deflated on a second thread (zlib lets go of the GIL) while the next picture is made.
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as pool:
-        writes = []
+    writes = []
 
-        def write(path: Path, pixels: np.ndarray) -> None:
-            writes.append(pool.submit(save_png, path, pixels))
+    def write(path: Path, pixels: np.ndarray) -> None:  # deflated on png's thread while the next picture is made
+        writes.append(png.submit(save_png, path, pixels))
 
-        if options.out_dir is not None:
-            out_dir = options.out_dir
-            for name in ModeName:
-                write(out_dir / f"{name.value}.png", images[name])
-            write(out_dir / "heatmap.png", heat[ModeName.OIM])
-            write(out_dir / "heatmap_vertex.png", heat[ModeName.VERTEX])
-            write(out_dir / "mask.png", np.where(mask[..., None], 255, 0).astype(np.uint8).repeat(3, axis=-1))
-            write(out_dir / "all.png", all_in_one())
-            write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
-            if pass_images:
-                write(out_dir / "passes.png", _contact_sheet(frame, pass_images))
-        if (options.out is not None or options.out_dir is None) and not options.gif:
-            out = options.out or Path("oim-shot.png")
-            write(out, all_in_one() if options.mode == "all" else images[ModeName(options.mode)])
-            if pass_images:
-                write(out.with_name(out.stem + "-passes.png"), _contact_sheet(frame, pass_images))
-        for done in writes:
-            done.result()  # the first error, as a plain call would have raised it
+    if options.out_dir is not None:
+        out_dir = options.out_dir
+        for name in ModeName:
+            write(out_dir / f"{name.value}.png", images[name])
+        write(out_dir / "heatmap.png", heat[ModeName.OIM])
+        write(out_dir / "heatmap_vertex.png", heat[ModeName.VERTEX])
+        write(out_dir / "mask.png", np.where(mask[..., None], 255, 0).astype(np.uint8).repeat(3, axis=-1))
+        write(out_dir / "all.png", all_in_one())
+        write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
+        if pass_images:
+            write(out_dir / "passes.png", _contact_sheet(frame, pass_images))
+    if (options.out is not None or options.out_dir is None) and not options.gif:
+        out = options.out or Path("oim-shot.png")
+        write(out, all_in_one() if options.mode == "all" else images[ModeName(options.mode)])
+        if pass_images:
+            write(out.with_name(out.stem + "-passes.png"), _contact_sheet(frame, pass_images))
+    return writes
 
 
 def _side_by_side(frame, images, heat, errors, times, options, clamp_first=None) -> np.ndarray:
