@@ -230,3 +230,20 @@ def test_texels_read_as_float32_are_worked_in_float64():
     # rounds to 1 LSB, where float32 arithmetic would land on 0.5 and round to even, 0.
     maps = texels((0, [0.5])).astype(np.float32)
     assert lsb(accumulate_passes([step(Blend.ADD, 0, (1 / 255,) * 3)], maps, EIGHT)) == [[[1] * 3]]
+
+
+def test_the_lights_are_summed_at_the_targets_precision_and_the_ambient_rounded_as_asked():
+    # light 0 gives 0.5 - 2^-11, light 1 gives 3 x 2^-13 (both half floats); their sum 0.5 - 2^-13
+    # lies halfway between two half floats. 32f: exact in a float32, 127.47 LSB: 127.
+    maps = texels((0, [0.5 - 2**-11]), (2, [3 * 2**-13]))
+    two_lights = [step(Blend.ADD, 0, light=0), step(Blend.ADD, 2, light=1)]
+    assert (np.round(emulate_oim(two_lights, maps, SINGLE) * 255) == 127).all()
+    # 16f: the sum is a blend into a half-float target, rounded as the passes are: toward zero
+    # 0.5 - 2^-12 (127.44 LSB: 127), to nearest the tie goes to the even 0.5 (127.5: 128)
+    assert (np.round(emulate_oim(two_lights, maps, HALF) * 255) == 127).all()
+    assert (np.round(emulate_oim(two_lights, maps, HALF, half_rounding="nearest") * 255) == 128).all()
+    # 16f: the ambient after two dark lights, 0.7, is rounded as asked: toward zero 0.69970703125
+    # (178.4 LSB: 178), to nearest 0.7001953125 (178.55: 179)
+    dark = [step(Blend.ADD, 1, light=0), step(Blend.ADD, 1, light=1), step(Blend.ADD, None, (0.7,) * 3, GLOBAL)]
+    assert (np.round(emulate_oim(dark, maps, HALF) * 255) == 178).all()
+    assert (np.round(emulate_oim(dark, maps, HALF, half_rounding="nearest") * 255) == 179).all()

@@ -77,6 +77,14 @@ def test_gpu_several_lights_equal_the_emulator_and_the_reference(gl_ctx, precisi
     lighting = Lighting(LIGHTS[0][0], LIGHTS[0][1], (1.0, 0.9, 0.8), ambient=(0.1, 0.1, 0.1), extra_lights=tuple(LIGHTS[1:]))
     frame, oim, reference, mask, texels = render_oim(gl_ctx, model, maps, lighting, precision=precision)
     assert np.abs(oim - emulate_oim(frame.plan, texels, PRECISIONS[precision]))[mask].max() * 255 <= 1.0 + 1e-3
+    if precision == "16f":
+        # The lights' sum is a blend into the half-float target, rounded as the driver rounds every
+        # blend (llvmpipe toward zero, another driver maybe to nearest): modelled so, the emulator
+        # misses the GPU by 1 LSB at 0.4 % of the channels; the sum rounded to nearest regardless
+        # missed at 4.1 %.
+        missed = min(float((np.round(np.abs(oim - emulate_oim(frame.plan, texels, PRECISIONS[precision], half_rounding=rounding))
+                                     * 255)[mask] > 0).mean()) for rounding in ("toward-zero", "nearest"))
+        assert missed <= 0.01, missed
     scene = SceneRenderer(gl_ctx, model, maps, PRECISIONS[precision], "bilinear", (256, 256))
     try:
         maps_dot = scene.image(MAPS_DOT, scene.frame(OrbitCamera(), lighting))

@@ -67,10 +67,7 @@ def accumulate_passes(
                 else:
                     framebuffer = np.clip(framebuffer + step.blend.sign * fragment, 0, 255)
             else:
-                if storage is np.float16:
-                    store = _half_toward_zero if half_rounding == "toward-zero" else (lambda values: values.astype(np.float16))
-                else:
-                    store = lambda values: values.astype(np.float32)  # noqa: E731
+                store = _float_store(precision.target, half_rounding)
                 fragment = store(fragment)
                 if step.blend is Blend.SCALE_UP:
                     fragment = store(fragment.astype(np.float64) * framebuffer)
@@ -81,6 +78,13 @@ def accumulate_passes(
                 else:
                     framebuffer = store(framebuffer.astype(np.float64) + step.blend.sign * fragment)
         yield framebuffer / 255.0 if fixed_point else framebuffer.astype(np.float64)
+
+
+def _float_store(target: TargetFormat, half_rounding: str):
+    """How a float target stores a value: a half float rounded as `half_rounding` says, or a float32."""
+    if target is TargetFormat.RGBA16F:
+        return _half_toward_zero if half_rounding == "toward-zero" else (lambda values: np.asarray(values).astype(np.float16))
+    return lambda values: np.asarray(values).astype(np.float32)
 
 
 def _half_toward_zero(values: np.ndarray) -> np.ndarray:
@@ -102,18 +106,19 @@ def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: Precisi
     """The 8-bit OIM image (..., 3), as floats k/255, that the GPU should produce from these texels.
 
     Several lights: each light's passes accumulate in a framebuffer of their own, clamped at 0 on
-    its own, and the results are added (at the target's precision) before the ambient passes.
+    its own, and the results are added (a blend, so rounded as a pass's result is) before the
+    ambient passes.
     """
     groups, tail = light_groups(plan)
     empty = np.zeros(np.shape(texels)[1:] + (3,))
     if len(groups) <= 1:
         return resolve(_last(accumulate_passes(plan, texels, precision, half_rounding=half_rounding), empty))
     fixed_point = precision.target is TargetFormat.RGBA8
+    store = None if fixed_point else _float_store(precision.target, half_rounding)
     total = empty
     for group in groups:
         light = np.maximum(_last(accumulate_passes(group, texels, precision, half_rounding=half_rounding), empty), 0.0)
-        total = np.clip(total + light, 0.0, 1.0) if fixed_point else (total + light).astype(
-            np.float16 if precision.target is TargetFormat.RGBA16F else np.float32).astype(np.float64)
+        total = np.clip(total + light, 0.0, 1.0) if fixed_point else store(total + light).astype(np.float64)
     return resolve(_last(accumulate_passes(tail, texels, precision, initial=total, half_rounding=half_rounding), total))
 
 
