@@ -4,8 +4,8 @@
 # pyproject.toml). mutmut copies the tree into mutants/, mutates those four files there one
 # change at a time, and runs only the tests that reach the changed function, chosen from the
 # fast pure tests and the GL tests that cover these files. Survivors and why they are left:
-# docs/mutation.md. Two tiers: mutmut runs every mutant against the fast pure tests (about 15
-# minutes on a shared 2-core machine), then docs/scripts/mutation_gl_tier.py runs the survivors
+# docs/mutation.md. Two tiers: mutmut runs every mutant against the fast pure tests (19
+# minutes on a quiet 2-core machine, one child), then docs/scripts/mutation_gl_tier.py runs the survivors
 # against the GL tests that cover these files (with them in mutmut's own selection every mutant
 # of the plan renders, which took hours). Not in .ci/run.
 #
