@@ -17,7 +17,7 @@ from app.core.atlas import chart_statistics, fallback_notice, map_size_for_atlas
 from app.core.camera import OrbitCamera
 from app.core.declared_sizes import LoadLimits
 from app.core.passes import Blend, apply_user_choices, drawn_passes
-from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics, vertex_below_oim_floor
+from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics, measure_images, vertex_below_oim_floor
 from app.core.precision import PRECISIONS
 from app.errors import OimError
 from app.files import write_text
@@ -220,7 +220,8 @@ def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
     the futures of the PNGs, which are deflated on `png`'s thread (zlib lets go of the GIL) while
     the caller goes on; metrics.json is written here."""
     options, images, reference, mask = shot.options, shot.images, shot.reference, shot.mask
-    errors = {name: error_metrics(images[name], reference, mask) for name in ModeName}
+    errors, heat = measure_images(images, reference, mask, heatmaps_of=(ModeName.VERTEX, ModeName.OIM),
+                                  full_scale_lsb=HEAT_FULL_SCALE_LSB)
     clamp_first = None if shot.clamped_reference is None else error_metrics(images[ModeName.OIM], shot.clamped_reference, mask)
     metrics = shot.metrics
     below_floor = vertex_below_oim_floor(errors[ModeName.VERTEX].rmse_lsb, options.precision)
@@ -233,7 +234,7 @@ def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
         metrics["probe"] = shot.probe
     metrics["model"]["atlas"] = {**chart_statistics(shot.prepared.model, options.map_size).as_json(),
                                  "texel_use": float(shot.maps.covered.mean())}
-    writes = _write_outputs(options, shot.frame, images, reference, mask, errors, shot.times, shot.pass_images, metrics, png,
+    writes = _write_outputs(options, shot.frame, images, heat, mask, errors, shot.times, shot.pass_images, metrics, png,
                             clamp_first)
     return metrics, writes
 
@@ -418,8 +419,7 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, frame:
     return lines
 
 
-def _write_outputs(options, frame, images, reference, mask, errors, times, pass_images, metrics, png, clamp_first=None) -> list:
-    heat = {name: error_heatmap(images[name], reference, mask, HEAT_FULL_SCALE_LSB) for name in (ModeName.VERTEX, ModeName.OIM)}
+def _write_outputs(options, frame, images, heat, mask, errors, times, pass_images, metrics, png, clamp_first=None) -> list:
     for name in ModeName:  # in place: the float images are needed no more, and at 8192^2 they are 0.8 GB each
         images[name] = to_uint8(images[name])
     side_by_side = None

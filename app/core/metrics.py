@@ -49,20 +49,38 @@ def _row_blocks(shape: tuple[int, ...]):
 
 
 def error_metrics(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) -> ErrorMetrics:
+    return measure_images({"image": image}, reference, mask)[0]["image"]
+
+
+def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray, heatmaps_of=(),
+                   full_scale_lsb: float = 8.0) -> tuple[dict, dict]:
+    """error_metrics of every image (a dict), and error_heatmap of those named in `heatmaps_of`,
+    from one pass over the covered pixels: a shot measures three modes against one reference, and
+    taking the covered pixels out of an image costs as much as measuring them."""
     if not mask.any():
         raise ValueError("no covered pixel to measure")
-    per_pixel_blocks, square_sum, values = [], 0.0, 0
+    per_pixel_blocks = {key: [] for key in images}
+    square_sums, values = dict.fromkeys(images, 0.0), dict.fromkeys(images, 0)
+    heat = {key: np.full((*mask.shape, 3), HEAT_BACKGROUND, np.uint8) for key in heatmaps_of}
     for rows in _row_blocks(mask.shape):
         covered = mask[rows]
         # Covered pixels first, then float64: the same numbers, a third of the conversion.
-        channels = np.abs(np.asarray(image[rows][covered], np.float64) - np.asarray(reference[rows][covered], np.float64)) / LSB
-        per_pixel_blocks.append(channels.max(axis=-1))
-        square_sum += float(np.square(channels).sum())
-        values += channels.size
-    per_pixel = np.concatenate(per_pixel_blocks)
-    rmse = float(np.sqrt(square_sum / values))
-    psnr = math.inf if rmse == 0 else 20 * math.log10(255.0 / rmse)
-    return ErrorMetrics(float(per_pixel.max()), rmse, float(np.percentile(per_pixel, 99)), psnr, int(mask.sum()))
+        reference_covered = np.asarray(reference[rows][covered], np.float64)
+        for key, image in images.items():
+            channels = np.abs(np.asarray(image[rows][covered], np.float64) - reference_covered) / LSB
+            worst = channels.max(axis=-1)
+            per_pixel_blocks[key].append(worst)
+            square_sums[key] += float(np.square(channels).sum())
+            values[key] += channels.size
+            if key in heat:
+                heat[key][rows][covered] = _heat_colours(worst, full_scale_lsb)
+    metrics = {}
+    for key in images:
+        per_pixel = np.concatenate(per_pixel_blocks[key])
+        rmse = float(np.sqrt(square_sums[key] / values[key]))
+        psnr = math.inf if rmse == 0 else 20 * math.log10(255.0 / rmse)
+        metrics[key] = ErrorMetrics(float(per_pixel.max()), rmse, float(np.percentile(per_pixel, 99)), psnr, int(mask.sum()))
+    return metrics, heat
 
 
 # A perceptually ordered ramp (black, purple, red, orange, yellow, white), like matplotlib's inferno.
@@ -81,8 +99,13 @@ def error_heatmap(image: np.ndarray, reference: np.ndarray, mask: np.ndarray, fu
     heat = np.full((*mask.shape, 3), HEAT_BACKGROUND, np.uint8)
     for rows in _row_blocks(mask.shape):  # in blocks of rows: an 8192^2 image needs no full-size float copies
         covered = mask[rows]
-        scaled = np.clip(error_lsb(image[rows][covered], reference[rows][covered]) / full_scale_lsb, 0.0, 1.0) * (len(HEAT_RAMP) - 1)
-        low = np.minimum(scaled.astype(int), len(HEAT_RAMP) - 2)
-        fraction = (scaled - low)[..., None]
-        heat[rows][covered] = np.round(HEAT_RAMP[low] * (1 - fraction) + HEAT_RAMP[low + 1] * fraction).astype(np.uint8)
+        heat[rows][covered] = _heat_colours(error_lsb(image[rows][covered], reference[rows][covered]), full_scale_lsb)
     return heat
+
+
+def _heat_colours(error: np.ndarray, full_scale_lsb: float) -> np.ndarray:
+    """The ramp's colour (N, 3) uint8 for each worst-channel error in LSB (N,)."""
+    scaled = np.clip(error / full_scale_lsb, 0.0, 1.0) * (len(HEAT_RAMP) - 1)
+    low = np.minimum(scaled.astype(int), len(HEAT_RAMP) - 2)
+    fraction = (scaled - low)[..., None]
+    return np.round(HEAT_RAMP[low] * (1 - fraction) + HEAT_RAMP[low + 1] * fraction).astype(np.uint8)
