@@ -220,8 +220,7 @@ def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
     the futures of the PNGs, which are deflated on `png`'s thread (zlib lets go of the GIL) while
     the caller goes on; metrics.json is written here."""
     options, images, reference, mask = shot.options, shot.images, shot.reference, shot.mask
-    errors, heat = measure_images(images, reference, mask, heatmaps_of=(ModeName.VERTEX, ModeName.OIM),
-                                  full_scale_lsb=HEAT_FULL_SCALE_LSB)
+    errors, heat = measure_images(images, reference, mask, {ModeName.VERTEX: HEAT_FULL_SCALE_LSB, ModeName.OIM: HEAT_FULL_SCALE_LSB})
     clamp_first = None if shot.clamped_reference is None else error_metrics(images[ModeName.OIM], shot.clamped_reference, mask)
     metrics = shot.metrics
     below_floor = vertex_below_oim_floor(errors[ModeName.VERTEX].rmse_lsb, options.precision)

@@ -107,3 +107,25 @@ def test_the_label_for_per_vertex_below_the_8_bit_floor_by_hand():
                                                    "on coarse geometry")
     assert vertex_below_oim_floor(OIM_8BIT_RMSE_FLOOR_LSB, "8bit") is None  # at the floor, OIM can still match it
     assert vertex_below_oim_floor(0.1, "16f") is None and vertex_below_oim_floor(0.1, "32f") is None
+
+
+def test_several_images_measured_in_one_pass_equal_each_measured_alone(monkeypatch):
+    """measure_images (what a shot uses) against error_metrics and error_heatmap of each image, a
+    few rows at a time, with a heatmap only where one is asked for and at its own full scale."""
+    import app.core.metrics as metrics
+
+    rng = np.random.default_rng(8)
+    reference = rng.integers(0, 256, (6, 5, 3)) / 255
+    images = {name: np.clip(reference + rng.integers(-spread, spread + 1, (6, 5, 3)) / 255, 0, 1)
+              for name, spread in (("near", 2), ("far", 12), ("exact", 0))}
+    mask = rng.random((6, 5)) < 0.6
+    monkeypatch.setattr(metrics, "BLOCK_PIXELS", 10)  # blocks of 2 rows
+    measured, heat = metrics.measure_images(images, reference, mask, {"far": 8.0, "exact": 3.0})
+    assert measured == {name: metrics.error_metrics(image, reference, mask) for name, image in images.items()}
+    assert measured["exact"].max_lsb == 0 and measured["far"].max_lsb > measured["near"].max_lsb
+    assert heat.keys() == {"far", "exact"}
+    assert np.array_equal(heat["far"], metrics.error_heatmap(images["far"], reference, mask, 8.0))
+    assert np.array_equal(heat["exact"], metrics.error_heatmap(images["exact"], reference, mask, 3.0))
+    assert heat["far"].shape == (6, 5, 3) and heat["far"].dtype == np.uint8 and (heat["far"][~mask] == 96).all()
+    with pytest.raises(ValueError, match="^no covered pixel to measure$"):
+        metrics.measure_images(images, reference, np.zeros((6, 5), bool))

@@ -52,16 +52,17 @@ def error_metrics(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) ->
     return measure_images({"image": image}, reference, mask)[0]["image"]
 
 
-def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray, heatmaps_of=(),
-                   full_scale_lsb: float = 8.0) -> tuple[dict, dict]:
-    """error_metrics of every image (a dict), and error_heatmap of those named in `heatmaps_of`,
-    from one pass over the covered pixels: a shot measures three modes against one reference, and
-    taking the covered pixels out of an image costs as much as measuring them."""
+def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray, heatmaps: dict | None = None) -> tuple[dict, dict]:
+    """error_metrics of every image (a dict), and error_heatmap of those that `heatmaps` names
+    ({key: full scale in LSB}), from one pass over the covered pixels: a shot measures three modes
+    against one reference, and taking the covered pixels out of an image costs as much as
+    measuring them."""
     if not mask.any():
         raise ValueError("no covered pixel to measure")
     per_pixel_blocks = {key: [] for key in images}
     square_sums, values = dict.fromkeys(images, 0.0), dict.fromkeys(images, 0)
-    heat = {key: np.full((*mask.shape, 3), HEAT_BACKGROUND, np.uint8) for key in heatmaps_of}
+    heatmaps = heatmaps or {}
+    heat = {key: np.full((*mask.shape, 3), HEAT_BACKGROUND, np.uint8) for key in heatmaps}
     for rows in _row_blocks(mask.shape):
         covered = mask[rows]
         # Covered pixels first, then float64: the same numbers, a third of the conversion.
@@ -73,7 +74,7 @@ def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray, heatma
             square_sums[key] += float(np.square(channels).sum())
             values[key] += channels.size
             if key in heat:
-                heat[key][rows][covered] = _heat_colours(worst, full_scale_lsb)
+                heat[key][rows][covered] = _heat_colours(worst, heatmaps[key])
     metrics = {}
     for key in images:
         per_pixel = np.concatenate(per_pixel_blocks[key])
