@@ -123,8 +123,12 @@ def write_entry_soon(file: Path, **arrays) -> None:
 
 def finish_writes() -> None:
     """Wait for the entries write_entry_soon has queued (a failed write has said so in one line)."""
-    while _pending:
-        _pending.pop(0).result()
+    while True:  # pop, not test-then-pop: the viewer's threads may both be here
+        try:
+            pending = _pending.pop(0)
+        except IndexError:
+            return
+        pending.result()
 
 
 def _remove_quietly(stream) -> None:
