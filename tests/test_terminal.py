@@ -81,7 +81,7 @@ def test_piped_bake_and_shot_print_results_on_stdout_and_no_bar(gl_ctx, tmp_path
 @pytest.mark.parametrize("command, wait_for", [
     (["bake", "--map-size", "4096", "--supersample"], "baking"),
     (["shot", "--size", "2048x2048", "--map-size", "2048", "--passes"], "rendering"),
-    (["bench", "--quick"], "bench"),
+    (["bench"], "bench"),  # the whole bench: --quick now ends within the 4 s before the interrupt
     (["stress"], "stress"),
 ], ids=["bake", "shot", "bench", "stress"])
 def test_ctrl_c_exits_130_with_one_line_and_leaves_no_temporary_file(gl_ctx, tmp_path, command, wait_for):
