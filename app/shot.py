@@ -403,7 +403,7 @@ def _prefix(frame: Frame, passes: int) -> Frame:
 
 def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, frame: Frame, options: ShotOptions,
              clamp_first: ErrorMetrics | None = None) -> list[str]:
-    timing = "not timed (--timing-frames N)" if frame_ms is None else f"{frame_ms:.2f} ms/frame"
+    timing = "not timed" if frame_ms is None else f"{frame_ms:.2f} ms/frame"
     lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", timing]
     below_floor = vertex_below_oim_floor(error.rmse_lsb, options.precision) if name is ModeName.VERTEX else None
     if below_floor:
