@@ -9,10 +9,6 @@
 
 #if defined VERTEX_SHADER
 #include "fullscreen_triangle.glsl"
-void main() {
-    vec2 corner = fullscreen_corner();
-    gl_Position = vec4(corner, 0.0, 1.0);
-}
 
 #elif defined FRAGMENT_SHADER
 uniform sampler2D source;     // FROM_IMAGES: the 8-bit render; otherwise the previous level

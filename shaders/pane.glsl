@@ -6,12 +6,6 @@
 
 #if defined VERTEX_SHADER
 #include "fullscreen_triangle.glsl"
-out vec2 uv;
-void main() {
-    vec2 corner = fullscreen_corner();
-    uv = corner * 0.5 + 0.5;
-    gl_Position = vec4(corner, 0.0, 1.0);
-}
 
 #elif defined FRAGMENT_SHADER
 uniform sampler2D left_image;
