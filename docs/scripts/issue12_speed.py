@@ -106,29 +106,28 @@ def startup(trees, runs, scratch, display):
 
 
 def cold(trees, runs, scratch, display):
-    times = {tree.name: [] for tree in trees}
-    cpu = {tree.name: [] for tree in trees}
-    for _ in range(runs):
-        for tree in trees:
-            tree.empty_cache()
-            times[tree.name].append(tree.run("shot", "--mode", "oim", "--size", "1024x1024", "--out", str(tree.out / "cold.png"))[0])
-            cpu[tree.name].append(timed.last_cpu)
-    print("\n## cold: the same shot with an empty cache, alternating")
-    for name, values in times.items():
-        print(describe(name, values) + f"; CPU {statistics.median(cpu[name]):.3f} s")
-    _ratios(trees, times)
+    _alternate(trees, runs, "cold: the same shot with an empty cache, alternating",
+               lambda tree: ("shot", "--mode", "oim", "--size", "1024x1024", "--out", str(tree.out / "cold.png")),
+               before_each=lambda tree: tree.empty_cache())
 
 
 def outdir(trees, runs, scratch, display):
+    shot = lambda tree: ("shot", "--out-dir", str(tree.out / "dir"))  # noqa: E731
+    for tree in trees:
+        tree.run(*shot(tree))  # warm
+    _alternate(trees, runs, "outdir: oim shot --out-dir DIR (all modes, metrics, heatmaps), warm, alternating", shot)
+
+
+def _alternate(trees, runs, title, arguments, before_each=lambda tree: None):
+    """`runs` rounds of `oim ARGUMENTS(tree)` in each tree in turn; wall and CPU medians, ratios."""
     times = {tree.name: [] for tree in trees}
     cpu = {tree.name: [] for tree in trees}
-    for tree in trees:
-        tree.run("shot", "--out-dir", str(tree.out / "dir"))
     for _ in range(runs):
         for tree in trees:
-            times[tree.name].append(tree.run("shot", "--out-dir", str(tree.out / "dir"))[0])
+            before_each(tree)
+            times[tree.name].append(tree.run(*arguments(tree))[0])
             cpu[tree.name].append(timed.last_cpu)
-    print("\n## outdir: oim shot --out-dir DIR (all modes, metrics, heatmaps), warm, alternating")
+    print(f"\n## {title}")
     for name, values in times.items():
         print(describe(name, values) + f"; CPU {statistics.median(cpu[name]):.3f} s")
     _ratios(trees, times)
