@@ -13,8 +13,8 @@ from PIL import Image
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def oim(*args, cwd=None):
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+def oim(*args, cwd=None, env=None):
+    env = {**os.environ, "PYTHONPATH": str(ROOT), **(env or {})}
     return subprocess.run([sys.executable, "-m", "app", *map(str, args)], capture_output=True, text=True, cwd=cwd, env=env, timeout=300)
 
 
@@ -147,9 +147,8 @@ def test_a_cold_shot_leaves_every_cache_entry_whole_though_it_exits_at_once(tmp_
     from app.core.cache import read_entry
 
     cache = tmp_path / "cache"
-    done = subprocess.run([sys.executable, "-m", "app", "shot", "--mode", "oim", "--size", "64x64", "--map-size", "2048",
-                           "--out", str(tmp_path / "a.png")], capture_output=True, text=True, timeout=300,
-                          env={**os.environ, "PYTHONPATH": str(ROOT), "OIM_CACHE_DIR": str(cache)})
+    done = oim("shot", "--mode", "oim", "--size", "64x64", "--map-size", "2048", "--out", tmp_path / "a.png",
+               env={"OIM_CACHE_DIR": str(cache)})
     assert done.returncode == 0, done.stderr
     names = sorted(path.name.split("-")[0] for path in cache.iterdir())
     assert names == ["atlas", "bake", "bake", "model"]  # bake and bake-normals
