@@ -44,13 +44,13 @@ def test_other_arrays_are_refused():
         encode_png(np.zeros((4, 4, 2), np.uint8))
 
 
-def test_a_large_image_deflated_in_two_halves_is_one_valid_zlib_stream():
-    from app.compose import DEFLATE_IN_TWO_ABOVE, deflate
-
+def test_a_large_image_is_one_valid_zlib_stream():
     rng = np.random.default_rng(9)
-    data = (np.repeat(rng.integers(0, 4, DEFLATE_IN_TWO_ABOVE // 8, dtype=np.uint8), 9)).tobytes()  # compressible, above the split
-    stream = deflate(data, 1)
-    assert zlib.decompress(stream) == data  # zlib checks the header and the Adler-32 of the whole
-    assert len(stream) <= 1.02 * len(zlib.compress(data, 1))  # priming the second half keeps the size
-    pixels = rng.integers(0, 256, (700, 800, 3), dtype=np.uint8)  # 1.7 MB of rows: split
-    assert np.array_equal(np.asarray(Image.open(io.BytesIO(encode_png(pixels)))), pixels)
+    pixels = np.repeat(rng.integers(0, 256, (700, 800, 1), dtype=np.uint8), 3, axis=-1)  # 1.7 MB of rows
+    png = encode_png(pixels)
+    assert png[12:16] == b"IHDR" and png[-8:-4] == b"IEND"
+    idat_length = int.from_bytes(png[33:37], "big")
+    assert png[37:41] == b"IDAT"
+    rows = zlib.decompress(png[41:41 + idat_length])  # zlib checks the header and the Adler-32 of the whole
+    assert len(rows) == 700 * (800 * 3 + 1) and rows[0] == 2  # every row filtered "up"
+    assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), pixels)
