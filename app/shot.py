@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from app import defaults
-from app.compose import labelled_sheet, save_png, to_uint8
+from app.compose import labelled_row, save_png
 from app.core.atlas import chart_statistics, fallback_notice, map_size_for_atlas
 from app.core.camera import OrbitCamera
 from app.core.declared_sizes import LoadLimits
@@ -119,13 +119,7 @@ def run_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> dic
     `ctx`: a context to draw with (a batch shares one); without it one is made and released.
     """
     drawn = draw_shot(options, status, ctx)
-    if isinstance(drawn, dict):
-        return drawn
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as png:
-        metrics, writes = finish_shot(drawn, png)
-        for done in writes:
-            done.result()  # the first error, as a plain call would have raised it
-    return metrics
+    return drawn if isinstance(drawn, dict) else finish_and_write(drawn)
 
 
 @dataclass
@@ -134,12 +128,10 @@ class DrawnShot:
     that a batch can measure and write one model while it draws the next."""
 
     options: ShotOptions
-    prepared: object  # PreparedModel
-    frame: Frame
-    maps: object  # IlluminationMaps (CPU side: coverage and notes)
+    plan: tuple  # the frame's OIM passes, for the captions (the frame's matrix stays here)
     metrics: dict  # _metrics' part, known once drawn
     notes: list
-    images: dict  # ModeName -> (H, W, 3) float32 8-bit values
+    images: dict  # ModeName -> (H, W, 3) uint8
     reference: np.ndarray
     mask: np.ndarray
     times: dict
@@ -186,7 +178,8 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
                     save_png(out, scenes[ModeName(options.mode)].image_uint8(ModeName(options.mode), frame))
                 return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps) | {"notes": notes}
             reference, mask = reference_and_mask(scene, reference_scene, frame)
-            images = {name: scenes[name].image(name, frame) for name in ModeName}
+            # uint8 as read: measure_images makes float of the covered pixels only, and the PNGs need no round trip
+            images = {name: scenes[name].image_uint8(name, frame) for name in ModeName}
             times = {name: (scenes[name].frame_ms(name, frame, options.timing_frames, warmup=1) if options.timing_frames else None)
                      for name in ModeName}
             clamped = None
@@ -196,23 +189,25 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
                 clamped, _ = reference_scene.reference_float(replace(frame, clamp_before_base_colour=True))
             drawn = drawn_passes(frame.plan)
             # uint8 at once: a float copy of each pass is four times the memory, and the sheet shows 8 bits
-            pass_images = [to_uint8(scene.image(ModeName.OIM, _prefix(frame, k))) for k in range(1, len(drawn) + 1)] if options.passes else []
+            pass_images = [scene.image_uint8(ModeName.OIM, _prefix(frame, k)) for k in range(1, len(drawn) + 1)] if options.passes else []
             probe = None
             if options.probe is not None:
                 from app.gl.probe import probe_frame
 
                 x, y = options.probe
-                probe = probe_frame(scene, frame, x, y, vertex=tuple(images[ModeName.VERTEX][y, x] * 255.0),
+                probe = probe_frame(scene, frame, x, y, vertex=tuple(float(v) for v in images[ModeName.VERTEX][y, x]),
                                     reference=tuple(reference[y, x] * 255.0)).as_json()
         finally:
             scene.release()
             if reference_scene is not scene:
                 reference_scene.release()
         metrics = _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps)
+        metrics["model"]["atlas"] = {**chart_statistics(prepared.model, options.map_size).as_json(),
+                                     "texel_use": float(maps.covered.mean())}
     finally:
         if own_context:
             ctx.release()
-    return DrawnShot(options, prepared, frame, maps, metrics, notes, images, reference, mask, times, clamped, pass_images, probe)
+    return DrawnShot(options, frame.plan, metrics, notes, images, reference, mask, times, clamped, pass_images, probe)
 
 
 def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
@@ -231,11 +226,19 @@ def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
     metrics["image"]["covered_pixels"] = int(mask.sum())
     if shot.probe is not None:
         metrics["probe"] = shot.probe
-    metrics["model"]["atlas"] = {**chart_statistics(shot.prepared.model, options.map_size).as_json(),
-                                 "texel_use": float(shot.maps.covered.mean())}
-    writes = _write_outputs(options, shot.frame, images, heat, mask, errors, shot.times, shot.pass_images, metrics, png,
+    writes = _write_outputs(options, shot.plan, images, heat, mask, errors, shot.times, shot.pass_images, metrics, png,
                             clamp_first)
     return metrics, writes
+
+
+def finish_and_write(shot: DrawnShot) -> dict:
+    """finish_shot, returning once every PNG is written: the first failed write raises, as a plain
+    call would have. A batch runs this in its measuring process."""
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as png:
+        metrics, writes = finish_shot(shot, png)
+        for done in writes:
+            done.result()
+    return metrics
 
 
 @dataclass(frozen=True)
@@ -251,68 +254,50 @@ class BatchEntry:
 
 def run_batch(models: list[str | None], options: ShotOptions, status=lambda message: None, ctx=None) -> list[BatchEntry]:
     """Shoot each model into its own sub-folder of `options.out_dir`, in this process and one GL
-    context (imports and the context are paid once), and write summary.md there. Three threads
-    share the work: this one draws model k + 1 while a second measures model k and a third deflates
-    the PNGs of k and k - 1 (numpy, zlib and llvmpipe's rasteriser all let go of the GIL); at most
-    two models' pictures wait to be written. A model that fails gets its error in the summary and
-    the others still run. `ctx`: as for run_shot."""
+    context (imports and the context are paid once), and write summary.md there. A second thread
+    measures and writes model k (finish_and_write) while this one draws model k + 1: numpy and
+    ISA-L let go of the GIL (moderngl does not, while llvmpipe draws). A model that fails gets its
+    error in the summary and the others still run. `ctx`: as for run_shot."""
     entries: list[BatchEntry] = []
     own_context = ctx is None
     ctx = create_headless_context() if own_context else ctx
-    unwritten: list[tuple[int, list]] = []  # (entry index, PNG futures), oldest first
+    measuring = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-measure")
 
     def failure(name: str, error: BaseException) -> str:
         if isinstance(error, OimError):
             return str(error)
         if isinstance(error, OSError) and error.filename is not None:  # writing failed: a full disk, a permission
-            return f"{error.filename}: {error.strerror}"
+            return f"{error.filename2 or error.filename}: {error.strerror}"  # os.replace's second name is the output
         return f"{name}: unexpected {type(error).__name__}: {error}"  # a bug shown for this model; the batch goes on
 
     def settle(pending) -> None:
         name, folder, start, future = pending
         try:
-            metrics, writes = future.result()
+            entries.append(BatchEntry(name, folder, time.perf_counter() - start, future.result()))
         except Exception as error:
             entries.append(BatchEntry(name, folder, time.perf_counter() - start, error=failure(name, error)))
-        else:
-            entries.append(BatchEntry(name, folder, time.perf_counter() - start, metrics))
-            unwritten.append((len(entries) - 1, writes))
-
-    def written(keep: int) -> None:
-        """Wait until at most `keep` models' PNGs are still to be written; a failed write fails its model."""
-        while len(unwritten) > keep:
-            index, writes = unwritten.pop(0)
-            for done in writes:
-                try:
-                    done.result()
-                except Exception as error:
-                    entries[index] = replace(entries[index], metrics=None, error=failure(entries[index].model, error))
-                    break
 
     try:
-        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-measure") as measuring, \
-                ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as png:
-            pending = None  # the model being measured while the next is drawn
-            for model, folder in zip(models, batch_folders(models)):
-                name = model or "the bundled bunny"
-                start = time.perf_counter()
-                shot = replace(options, model=model, out=None, out_dir=options.out_dir / folder)
-                try:
-                    drawn = draw_shot(shot, lambda message: status(f"{name}: {message}"), ctx)
-                except Exception as error:
-                    drawn = error
-                if pending is not None:
-                    settle(pending)
-                    pending = None
-                    written(keep=1)
-                if isinstance(drawn, Exception):
-                    entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, error=failure(name, drawn)))
-                else:
-                    pending = (name, shot.out_dir, start, measuring.submit(finish_shot, drawn, png))
+        pending = None  # the model being measured while the next is drawn
+        for model, folder in zip(models, batch_folders(models)):
+            name = model or "the bundled bunny"
+            start = time.perf_counter()
+            shot = replace(options, model=model, out=None, out_dir=options.out_dir / folder)
+            try:
+                drawn = draw_shot(shot, lambda message: status(f"{name}: {message}"), ctx)
+            except Exception as error:
+                drawn = error
             if pending is not None:
                 settle(pending)
-            written(keep=0)
+                pending = None
+            if isinstance(drawn, Exception):
+                entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, error=failure(name, drawn)))
+            else:
+                pending = (name, shot.out_dir, start, measuring.submit(finish_and_write, drawn))
+        if pending is not None:
+            settle(pending)
     finally:
+        measuring.shutdown()
         if own_context:
             ctx.release()
     options.out_dir.mkdir(parents=True, exist_ok=True)
@@ -401,7 +386,7 @@ def _prefix(frame: Frame, passes: int) -> Frame:
     return replace(frame, plan=tuple(apply_user_choices(frame.plan, shown=passes)))
 
 
-def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, frame: Frame, options: ShotOptions,
+def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, plan: tuple, options: ShotOptions,
              clamp_first: ErrorMetrics | None = None) -> list[str]:
     timing = "not timed" if frame_ms is None else f"{frame_ms:.2f} ms/frame"
     lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", timing]
@@ -412,21 +397,19 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, frame:
         lines += ["8-bit clamps A + L.N at 1 before the texture;",
                   f"against a reference that does: max {clamp_first.max_lsb:.2f}  RMSE {clamp_first.rmse_lsb:.2f}"]
     if name is ModeName.OIM:
-        drawn = drawn_passes(frame.plan)
-        skipped = f" ({len(frame.plan) - len(drawn)} skipped)" if len(drawn) < len(frame.plan) else ""
+        drawn = drawn_passes(plan)
+        skipped = f" ({len(plan) - len(drawn)} skipped)" if len(drawn) < len(plan) else ""
         lines.append(f"{len(drawn)} passes{skipped}, {options.precision}, {options.filtering}, {options.map_size}x{options.map_size} maps")
     return lines
 
 
-def _write_outputs(options, frame, images, heat, mask, errors, times, pass_images, metrics, png, clamp_first=None) -> list:
-    for name in ModeName:  # in place: the float images are needed no more, and at 8192^2 they are 0.8 GB each
-        images[name] = to_uint8(images[name])
+def _write_outputs(options, plan, images, heat, mask, errors, times, pass_images, metrics, png, clamp_first=None) -> list:
     side_by_side = None
 
     def all_in_one() -> np.ndarray:
         nonlocal side_by_side
         if side_by_side is None:
-            side_by_side = _side_by_side(frame, images, heat, errors, times, options, clamp_first)
+            side_by_side = _side_by_side(plan, images, heat, errors, times, options, clamp_first)
         return side_by_side
 
     writes = []
@@ -444,23 +427,23 @@ def _write_outputs(options, frame, images, heat, mask, errors, times, pass_image
         write(out_dir / "all.png", all_in_one())
         write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
         if pass_images:
-            write(out_dir / "passes.png", _contact_sheet(frame, pass_images))
+            write(out_dir / "passes.png", _contact_sheet(plan, pass_images))
     if (options.out is not None or options.out_dir is None) and not options.gif:
         out = options.out or Path("oim-shot.png")
         write(out, all_in_one() if options.mode == "all" else images[ModeName(options.mode)])
         if pass_images:
-            write(out.with_name(out.stem + "-passes.png"), _contact_sheet(frame, pass_images))
+            write(out.with_name(out.stem + "-passes.png"), _contact_sheet(plan, pass_images))
     return writes
 
 
-def _side_by_side(frame, images, heat, errors, times, options, clamp_first=None) -> np.ndarray:
-    tiles = [(to_uint8(images[name]), _caption(name, errors[name], times[name] and times[name].median_ms, frame, options, clamp_first))
+def _side_by_side(plan, images, heat, errors, times, options, clamp_first=None) -> np.ndarray:
+    tiles = [(images[name], _caption(name, errors[name], times[name] and times[name].median_ms, plan, options, clamp_first))
              for name in ModeName]
     for name in (ModeName.VERTEX, ModeName.OIM):
         tiles.append((heat[name], [f"error of {name.label}", f"black 0, white >= {HEAT_FULL_SCALE_LSB:g} LSB"]))
     legend = [f"error scale: 0 (left) to {HEAT_FULL_SCALE_LSB:g} LSB (right)", "LSB = 1/255; grey: background"]
     tiles.append((_heat_legend(images[ModeName.VERTEX].shape[:2]), legend))
-    return labelled_sheet(tiles, columns=3)
+    return labelled_row(tiles, columns=3)
 
 
 def _heat_legend(shape: tuple[int, int]) -> np.ndarray:
@@ -472,12 +455,12 @@ def _heat_legend(shape: tuple[int, int]) -> np.ndarray:
     return legend
 
 
-def _contact_sheet(frame: Frame, pass_images: list[np.ndarray]) -> np.ndarray:
+def _contact_sheet(plan: tuple, pass_images: list[np.ndarray]) -> np.ndarray:
     tiles = []
-    drawn = drawn_passes(frame.plan)
+    drawn = drawn_passes(plan)
     for index, (step, image) in enumerate(zip(drawn, pass_images), start=1):
         sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max 0,", Blend.MODULATE: "x"}[step.blend]
         colour = ", ".join(f"{c:.3f}" for c in step.colour)
-        tiles.append((to_uint8(image), [f"after pass {index} of {len(drawn)}: {sign} {step.map_name}",
+        tiles.append((image, [f"after pass {index} of {len(drawn)}: {sign} {step.map_name}",
                                         f"colour ({colour})", f"blend {step.blend.value}"]))
-    return labelled_sheet(tiles, columns=min(3, len(tiles)))
+    return labelled_row(tiles, columns=min(3, len(tiles)))

@@ -22,6 +22,9 @@ def _private_cache(tmp_path_factory):
     mp.undo()
 
 
+_SESSION_CONTEXT = []  # gl_ctx's context, once made
+
+
 @pytest.fixture(scope="session")
 def gl_ctx():
     from app.errors import OimError
@@ -31,8 +34,20 @@ def gl_ctx():
         ctx = create_headless_context()
     except OimError as error:
         pytest.skip(f"no OpenGL context: {error}")
+    _SESSION_CONTEXT.append(ctx)
     yield ctx
+    _SESSION_CONTEXT.clear()
     ctx.release()
+
+
+@pytest.fixture(autouse=True)
+def _session_context_current_again():
+    """A test that runs `oim` in this process makes and releases a context of its own, and EGL
+    keeps a released context alive while it is current: later tests drew into that one, and the
+    programs gl_ctx keeps (app.gl.programs) are not there. gl_ctx's is made current again."""
+    yield
+    for ctx in _SESSION_CONTEXT:
+        ctx.__enter__()  # eglMakeCurrent; moderngl keeps no stack to undo
 
 
 @pytest.fixture(autouse=True)

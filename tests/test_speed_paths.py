@@ -151,28 +151,24 @@ def test_a_failed_model_in_a_batch_is_reported_and_the_others_are_shot(gl_ctx, t
     assert "failed: " in summary and "1 of 2 models shot, 1 failed" in summary
 
 
-def test_a_picture_that_cannot_be_written_fails_its_model_and_not_the_batch(gl_ctx, tmp_path, monkeypatch):
-    """The PNGs are deflated on their own thread while the next model is drawn: a write that fails
-    later (a full disk) must still fail its own model, in the summary, and no other."""
-    import app.shot as shot
+def test_a_picture_that_cannot_be_written_fails_its_model_and_not_the_batch(gl_ctx, tmp_path):
+    """Each model is measured and written in a second process while the next is drawn: a write
+    that fails there must still fail its own model, in the summary, and no other. Here a folder
+    stands where the second model's all.png goes, so the rename over it fails, as a full disk
+    would fail the write."""
     from app.shot import run_batch
 
-    real_save = shot.save_png
-
-    def save(path, pixels):
-        if path.parent.name == "second" and path.name == "all.png":
-            raise OSError(28, "No space left on device", str(path))
-        return real_save(path, pixels)
-
-    monkeypatch.setattr(shot, "save_png", save)
     model = str(bundled_model("bunny.ply"))
     first, second, third = (tmp_path / f"{name}.ply" for name in ("first", "second", "third"))
     for copy in (first, second, third):
         copy.write_bytes(Path(model).read_bytes())
+    blocked = tmp_path / "out" / "second" / "all.png"
+    (blocked / "in the way").mkdir(parents=True)
     entries = run_batch([str(first), str(second), str(third)], _options(tmp_path, out_dir=tmp_path / "out"))
     assert [entry.error is None for entry in entries] == [True, False, True]
-    assert entries[1].error == f"{entries[1].folder / 'all.png'}: No space left on device" and entries[1].metrics is None
-    assert (entries[2].folder / "all.png").is_file()
+    assert entries[1].error == f"{blocked}: Is a directory" and entries[1].metrics is None
+    assert (entries[2].folder / "all.png").is_file() and (entries[1].folder / "oim.png").is_file()
+    assert not list(blocked.parent.glob(".*partial"))  # no temporary file left behind
     assert "2 of 3 models shot, 1 failed" in (tmp_path / "out" / "summary.md").read_text()
 
 

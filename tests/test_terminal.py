@@ -80,10 +80,11 @@ def test_piped_bake_and_shot_print_results_on_stdout_and_no_bar(gl_ctx, tmp_path
 
 @pytest.mark.parametrize("command, wait_for", [
     (["bake", "--map-size", "4096", "--supersample"], "baking"),
-    (["shot", "--size", "2048x2048", "--map-size", "2048", "--passes"], "rendering"),
+    (["shot", "--size", "4096x4096", "--map-size", "2048", "--passes"], "rendering"),  # 2048 x 2048 now ends within 4 s
+    (["shot", *[ROOT / "assets" / "bunny.ply"] * 40, "--size", "1024x1024"], "batch"),  # its measuring thread too
     (["bench"], "bench"),  # the whole bench: --quick now ends within the 4 s before the interrupt
     (["stress"], "stress"),
-], ids=["bake", "shot", "bench", "stress"])
+], ids=["bake", "shot", "batch", "bench", "stress"])
 def test_ctrl_c_exits_130_with_one_line_and_leaves_no_temporary_file(gl_ctx, tmp_path, command, wait_for):
     cache = tmp_path / "cache"
     out = tmp_path / "out"

@@ -53,10 +53,10 @@ def error_metrics(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) ->
 
 
 def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray, heatmaps: dict | None = None) -> tuple[dict, dict]:
-    """error_metrics of every image (a dict), and error_heatmap of those that `heatmaps` names
-    ({key: full scale in LSB}), from one pass over the covered pixels: a shot measures three modes
-    against one reference, and taking the covered pixels out of an image costs as much as
-    measuring them."""
+    """error_metrics of every image (a dict of (H, W, 3) floats in [0, 1] or uint8 renders), and
+    error_heatmap of those that `heatmaps` names ({key: full scale in LSB}), from one pass over the
+    covered pixels: a shot measures three modes against one reference, and taking the covered
+    pixels out of an image costs as much as measuring them."""
     if not mask.any():
         raise ValueError("no covered pixel to measure")
     per_pixel_blocks = {key: [] for key in images}
@@ -64,17 +64,22 @@ def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray, heatma
     heatmaps = heatmaps or {}
     heat = {key: np.full((*mask.shape, 3), HEAT_BACKGROUND, np.uint8) for key in heatmaps}
     for rows in _row_blocks(mask.shape):
-        covered = mask[rows]
-        # Covered pixels first, then float64: the same numbers, a third of the conversion.
-        reference_covered = np.asarray(reference[rows][covered], np.float64)
+        # The covered pixels' indices once, taken from every image: a boolean mask is turned into
+        # indices again on each use. Then float64 only for those, a third of the conversion.
+        covered = np.flatnonzero(mask[rows])
+        reference_covered = _covered_float64(reference[rows], covered)
         for key, image in images.items():
-            channels = np.abs(np.asarray(image[rows][covered], np.float64) - reference_covered) / LSB
-            worst = channels.max(axis=-1)
+            channels = _covered_float64(image[rows], covered)
+            channels -= reference_covered
+            np.abs(channels, out=channels)
+            channels /= LSB
+            # The worst channel, as max(axis=-1) gives it, without numpy's slow three-wide reduction.
+            worst = np.maximum(np.maximum(channels[:, 0], channels[:, 1]), channels[:, 2])
             per_pixel_blocks[key].append(worst)
             square_sums[key] += float(np.square(channels).sum())
             values[key] += channels.size
             if key in heat:
-                heat[key][rows][covered] = _heat_colours(worst, heatmaps[key])
+                heat[key][rows].reshape(-1, 3)[covered] = _heat_colours(worst, heatmaps[key])
     metrics = {}
     for key in images:
         per_pixel = np.concatenate(per_pixel_blocks[key])
@@ -104,9 +109,27 @@ def error_heatmap(image: np.ndarray, reference: np.ndarray, mask: np.ndarray, fu
     return heat
 
 
+def _covered_float64(block: np.ndarray, covered: np.ndarray) -> np.ndarray:
+    """(N, 3) float64 of an (R, W, 3) block's pixels at the flat indices `covered`. uint8 pixels k
+    become float32 k/255 first, as a render read back as float is, so that both give one figure."""
+    pixels = np.take(block.reshape(-1, block.shape[-1]), covered, axis=0)
+    if pixels.dtype == np.uint8:
+        pixels = pixels.astype(np.float32)
+        pixels /= np.float32(255.0)
+    return pixels.astype(np.float64)
+
+
 def _heat_colours(error: np.ndarray, full_scale_lsb: float) -> np.ndarray:
     """The ramp's colour (N, 3) uint8 for each worst-channel error in LSB (N,)."""
-    scaled = np.clip(error / full_scale_lsb, 0.0, 1.0) * (len(HEAT_RAMP) - 1)
-    low = np.minimum(scaled.astype(int), len(HEAT_RAMP) - 2)
-    fraction = (scaled - low)[..., None]
-    return np.round(HEAT_RAMP[low] * (1 - fraction) + HEAT_RAMP[low + 1] * fraction).astype(np.uint8)
+    scaled = np.clip(error / full_scale_lsb, 0.0, 1.0)
+    scaled *= len(HEAT_RAMP) - 1
+    low = np.minimum(scaled.astype(np.intp), len(HEAT_RAMP) - 2)
+    fraction = scaled - low
+    kept = 1 - fraction
+    colours = np.empty((len(error), 3), np.uint8)
+    for channel in range(3):  # one channel at a time: a third of the memory traffic of (N, 3) gathers
+        ramp = HEAT_RAMP[:, channel]
+        value = ramp[low] * kept
+        value += ramp[low + 1] * fraction
+        colours[:, channel] = np.round(value)
+    return colours

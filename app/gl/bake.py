@@ -77,11 +77,19 @@ class OimMaps:
                 self._stored[dtype] = self.values.astype(np.float16 if dtype == "f2" else np.float32)
         return self._stored[dtype]
 
-    def statistics(self, dtype: str = "f1", stored: np.ndarray | None = None) -> list[MapStatistics]:
-        """Per-map maximum and mean of the values as stored (`stored`, if given, is `self.stored(dtype)`)."""
+    def maxima(self, dtype: str = "f1", stored: np.ndarray | None = None) -> tuple[float, ...]:
+        """Each map's largest value as stored (`stored`, if given, is `self.stored(dtype)`): what
+        skipping a pass needs, without the means (a float64 pass over every texel)."""
         stored = self.stored(dtype) if stored is None else stored
         scale = 255.0 if dtype == "f1" else 1.0
-        return [MapStatistics(name, float(m.max()) / scale, float(m.mean(dtype=np.float64)) / scale) for name, m in zip(MAP_NAMES, stored)]
+        return tuple(float(m.max()) / scale for m in stored)
+
+    def statistics(self, dtype: str = "f1") -> list[MapStatistics]:
+        """Per-map maximum and mean of the values as stored."""
+        stored = self.stored(dtype)
+        scale = 255.0 if dtype == "f1" else 1.0
+        return [MapStatistics(name, top, float(m.mean(dtype=np.float64)) / scale)
+                for name, top, m in zip(MAP_NAMES, self.maxima(dtype, stored), stored)]
 
 
 BAKE_FORMAT = 1  # bump when the bake changes what a cached entry holds
@@ -228,7 +236,7 @@ def rasterise_surface(ctx: moderngl.Context, model: Model, size: int, positions:
         # Back to row 0 at v = 0, as the textures are addressed; positions only for a high-to-low transfer.
         return target.read(0)[::-1], (target.read(1)[::-1] if positions else None)
     finally:
-        for resource in (vao, buffer, program, target):
+        for resource in (vao, buffer, target):
             resource.release()
 
 
@@ -304,7 +312,7 @@ class IlluminationTextures:
     def __init__(self, ctx: moderngl.Context, maps: OimMaps, dtype: str = "f1", filtering: str = Filtering.BILINEAR):
         stored = maps.stored(dtype)
         self.dtype, self.filtering = dtype, filtering
-        self.statistics = maps.statistics(dtype, stored)
+        self.map_max = maps.maxima(dtype, stored)
         self.textures = []
         for plane in stored:
             texture = ctx.texture((maps.size, maps.size), 1, np.ascontiguousarray(plane), dtype=dtype)  # no bytes copy
@@ -320,10 +328,6 @@ class IlluminationTextures:
             self.textures.append(texture)
         self.white = ctx.texture((1, 1), 1, b"\xff", dtype="f1")
         self.white.swizzle = "RRR1"  # the pass shader reads .rgb
-
-    @property
-    def map_max(self) -> tuple[float, ...]:
-        return tuple(stat.max_value for stat in self.statistics)
 
     def release(self) -> None:
         for texture in self.textures:

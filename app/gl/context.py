@@ -82,3 +82,33 @@ def _release_current_egl_context() -> None:
     egl.eglGetCurrentDisplay.restype = ctypes.c_void_p
     egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
     egl.eglMakeCurrent(egl.eglGetCurrentDisplay(), None, None, None)
+
+
+def finish_drawing(ctx: moderngl.Context) -> None:
+    """Wait until the GPU has drawn what was asked, letting other threads run meanwhile.
+
+    moderngl holds the GIL in every call, and llvmpipe draws only when a read-back waits for it:
+    a batch's measuring thread stood still for the whole of it. glFinish called through ctypes
+    lets go of the GIL (ctypes does for every foreign call), so the read that follows only copies.
+    Where EGL's glFinish cannot be had, moderngl's finish does the same but holds the GIL.
+    """
+    gl_finish = _gl_finish()
+    if gl_finish is None:
+        ctx.finish()
+    else:
+        gl_finish()
+
+
+def _gl_finish():
+    if not hasattr(_gl_finish, "function"):
+        import ctypes
+
+        try:
+            egl = ctypes.CDLL("libEGL.so.1")
+            egl.eglGetProcAddress.restype = ctypes.c_void_p
+            egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
+            address = egl.eglGetProcAddress(b"glFinish")
+        except (OSError, AttributeError):  # no EGL here (macOS, Windows)
+            address = None
+        _gl_finish.function = ctypes.CFUNCTYPE(None)(address) if address else None
+    return _gl_finish.function

@@ -89,6 +89,5 @@ class ErrorReduction:
 
     def release(self) -> None:
         self._release_levels()
-        for program, vao in self._vaos.items():
+        for vao in self._vaos.values():
             vao.release()
-            program.release()

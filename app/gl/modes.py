@@ -95,7 +95,7 @@ class _LitMode(RenderMode):
         """Anything else the program reads (textures)."""
 
     def release(self) -> None:
-        self.program.release()
+        """Nothing: the program is the context's, and the vertex array the mesh's."""
 
 
 def set_light_uniforms(program: moderngl.Program, frame: Frame) -> None:
@@ -156,7 +156,6 @@ class FloatResolve:
 
     def release(self) -> None:
         self.vao.release()
-        self.program.release()
 
 
 def matching_target(ctx: moderngl.Context, current: RenderTarget | None, fmt: TargetFormat, size) -> RenderTarget:
@@ -346,7 +345,6 @@ class OimMode(RenderMode):
         ctx.blend_equation = moderngl.FUNC_ADD
 
     def release(self) -> None:
-        self.program.release()
         for target in (self.float_target, self.light_target, self.sweep_target):
             if target is not None:
                 target.release()

@@ -53,7 +53,7 @@ class TexelProbe:
         return np.concatenate([read[0], read[1][:2], read[2][:3]]).astype(np.float64), bool(depth[0] < 1.0)
 
     def release(self) -> None:
-        self.program.release()  # the vertex array belongs to the scene's mesh, which releases it
+        # The program is the context's and the vertex array the scene's mesh's: neither is released here.
         if self.target is not None:
             self.target.release()
 

@@ -34,7 +34,17 @@ def stage_source(name: str, stage: str, defines: dict[str, object] | None = None
 
 
 def load_program(ctx: moderngl.Context, name: str, defines: dict[str, object] | None = None) -> moderngl.Program:
-    return ctx.program(
-        vertex_shader=stage_source(name, "VERTEX_SHADER", defines),
-        fragment_shader=stage_source(name, "FRAGMENT_SHADER", defines),
-    )
+    """The program of this file and defines, compiled once per context and shared by every caller,
+    who sets each uniform it uses before it draws. Never release one: the context does.
+
+    llvmpipe compiles a program's machine code at its first draws, about 30 ms for a scene's
+    modes, which every model of a batch and every model the viewer opens paid again.
+    """
+    if ctx.extra is None:
+        ctx.extra = {}  # moderngl's slot for its users' data; moderngl-window keeps a dict there too
+    programs = ctx.extra.setdefault("oim.programs", {})
+    key = (name, tuple(sorted((defines or {}).items())))
+    if key not in programs:
+        programs[key] = ctx.program(vertex_shader=stage_source(name, "VERTEX_SHADER", defines),
+                                    fragment_shader=stage_source(name, "FRAGMENT_SHADER", defines))
+    return programs[key]

@@ -7,6 +7,7 @@ import numpy as np
 
 from app.core.model import Model
 from app.core.precision import TargetFormat
+from app.gl.context import finish_drawing
 
 # (attribute name in the shaders, float components), interleaved in this order.
 VERTEX_LAYOUT = (("in_position", 3), ("in_normal", 3), ("in_uv", 2), ("in_texture_uv", 2))
@@ -66,14 +67,19 @@ class RenderTarget:
         self.framebuffer.viewport = (0, 0, *self.size)
         self.framebuffer.use()
 
+    def _drawn(self) -> moderngl.Framebuffer:
+        """The framebuffer, once everything asked of it is drawn (without holding the GIL)."""
+        finish_drawing(self.framebuffer.ctx)
+        return self.framebuffer
+
     def read(self, attachment: int = 0) -> np.ndarray:
         """(H, W, 4) float32; 8-bit targets come back as k/255."""
         width, height = self.size
         if self.format is TargetFormat.RGBA8:
-            raw = np.frombuffer(self.framebuffer.read(components=4, attachment=attachment), np.uint8)
+            raw = np.frombuffer(self._drawn().read(components=4, attachment=attachment), np.uint8)
             pixels = raw.reshape(height, width, 4).astype(np.float32) / 255.0
         else:
-            raw = np.frombuffer(self.framebuffer.read(components=4, attachment=attachment, dtype="f4"), np.float32)
+            raw = np.frombuffer(self._drawn().read(components=4, attachment=attachment, dtype="f4"), np.float32)
             pixels = raw.reshape(height, width, 4)
         return pixels[::-1].copy()
 
@@ -87,19 +93,19 @@ class RenderTarget:
             pixels = self.read_uint8().astype(np.float32)
             pixels /= np.float32(255.0)  # in place: the same k/255 as read()
             return pixels
-        raw = np.frombuffer(self.framebuffer.read(components=3, alignment=1, dtype="f4"), np.float32)
+        raw = np.frombuffer(self._drawn().read(components=3, alignment=1, dtype="f4"), np.float32)
         return raw.reshape(height, width, 3)[::-1].copy()
 
     def read_uint8(self) -> np.ndarray:
         """(H, W, 3) uint8 of an RGBA8 target, top row first."""
         width, height = self.size
-        raw = np.frombuffer(self.framebuffer.read(components=3, alignment=1), np.uint8)
+        raw = np.frombuffer(self._drawn().read(components=3, alignment=1), np.uint8)
         return raw.reshape(height, width, 3)[::-1]
 
     def read_coverage(self) -> np.ndarray:
         """(H, W) bool: where something was drawn (depth below the cleared 1.0)."""
         width, height = self.size
-        depth = np.frombuffer(self.framebuffer.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(height, width)
+        depth = np.frombuffer(self._drawn().read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(height, width)
         return depth[::-1] < 1.0
 
     def release(self) -> None:

@@ -227,7 +227,6 @@ class SceneRenderer:
             first, second, third = target.read(0), target.read(1), target.read(2)
         finally:
             target.release()
-            program.release()
         return np.concatenate([first.transpose(2, 0, 1), second.transpose(2, 0, 1)[:2], third.transpose(2, 0, 1)[:3]])
 
     def release(self) -> None:

@@ -138,4 +138,3 @@ class ImguiRenderer:
         self.vao.release()
         self.vertex_buffer.release()
         self.index_buffer.release()
-        self.program.release()
