@@ -17,7 +17,7 @@ from app.core.atlas import chart_statistics, fallback_notice, map_size_for_atlas
 from app.core.camera import OrbitCamera
 from app.core.declared_sizes import LoadLimits
 from app.core.passes import Blend, apply_user_choices, drawn_passes
-from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics, measure_images, vertex_below_oim_floor
+from app.core.metrics import ErrorMetrics, error_heatmap, error_metrics, measure_images, paint_heatmap, vertex_below_oim_floor
 from app.core.precision import PRECISIONS
 from app.errors import OimError
 from app.files import write_text
@@ -119,7 +119,13 @@ def run_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> dic
     `ctx`: a context to draw with (a batch shares one); without it one is made and released.
     """
     drawn = draw_shot(options, status, ctx)
-    return drawn if isinstance(drawn, dict) else finish_and_write(drawn)
+    if isinstance(drawn, dict):
+        return drawn
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as png:
+        metrics, writes = finish_shot(drawn, png)
+        for done in writes:
+            done.result()  # the first error, as a plain call would have raised it
+    return metrics
 
 
 @dataclass
@@ -179,7 +185,8 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
                 return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps) | {"notes": notes}
             reference, mask = reference_and_mask(scene, reference_scene, frame)
             # uint8 as read: measure_images makes float of the covered pixels only, and the PNGs need no round trip
-            images = {name: scenes[name].image_uint8(name, frame) for name in ModeName}
+            images = {name: scenes[name].image_uint8(name, frame) for name in (ModeName.VERTEX, ModeName.OIM)}
+            images[ModeName.REFERENCE] = reference_scene.drawn_uint8(ModeName.REFERENCE)  # drawn for `reference` above
             times = {name: (scenes[name].frame_ms(name, frame, options.timing_frames, warmup=1) if options.timing_frames else None)
                      for name in ModeName}
             clamped = None
@@ -212,10 +219,10 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
 
 def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
     """The CPU part of a comparison shot: the errors, heatmaps and pictures. Returns the metrics and
-    the futures of the PNGs, which are deflated on `png`'s thread (zlib lets go of the GIL) while
+    the futures of the PNGs, which are made (heatmaps, sheets) and deflated on `png`'s thread while
     the caller goes on; metrics.json is written here."""
     options, images, reference, mask = shot.options, shot.images, shot.reference, shot.mask
-    errors, heat = measure_images(images, reference, mask, {ModeName.VERTEX: HEAT_FULL_SCALE_LSB, ModeName.OIM: HEAT_FULL_SCALE_LSB})
+    errors, worst = measure_images(images, reference, mask)
     clamp_first = None if shot.clamped_reference is None else error_metrics(images[ModeName.OIM], shot.clamped_reference, mask)
     metrics = shot.metrics
     below_floor = vertex_below_oim_floor(errors[ModeName.VERTEX].rmse_lsb, options.precision)
@@ -226,19 +233,9 @@ def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
     metrics["image"]["covered_pixels"] = int(mask.sum())
     if shot.probe is not None:
         metrics["probe"] = shot.probe
-    writes = _write_outputs(options, shot.plan, images, heat, mask, errors, shot.times, shot.pass_images, metrics, png,
+    writes = _write_outputs(options, shot.plan, images, worst, mask, errors, shot.times, shot.pass_images, metrics, png,
                             clamp_first)
     return metrics, writes
-
-
-def finish_and_write(shot: DrawnShot) -> dict:
-    """finish_shot, returning once every PNG is written: the first failed write raises, as a plain
-    call would have. A batch runs this in its measuring process."""
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as png:
-        metrics, writes = finish_shot(shot, png)
-        for done in writes:
-            done.result()
-    return metrics
 
 
 @dataclass(frozen=True)
@@ -254,14 +251,15 @@ class BatchEntry:
 
 def run_batch(models: list[str | None], options: ShotOptions, status=lambda message: None, ctx=None) -> list[BatchEntry]:
     """Shoot each model into its own sub-folder of `options.out_dir`, in this process and one GL
-    context (imports and the context are paid once), and write summary.md there. A second thread
-    measures and writes model k (finish_and_write) while this one draws model k + 1: numpy and
-    ISA-L let go of the GIL (moderngl does not, while llvmpipe draws). A model that fails gets its
-    error in the summary and the others still run. `ctx`: as for run_shot."""
+    context (imports and the context are paid once), and write summary.md there. Three threads
+    share the work: this one draws model k + 1 while a second measures model k and a third makes
+    and deflates the pictures of k and k - 1 (numpy and ISA-L let go of the GIL; moderngl does not,
+    but glFinish is waited for without it). A model that fails gets its error in the summary and
+    the others still run. `ctx`: as for run_shot."""
     entries: list[BatchEntry] = []
+    unwritten: list[tuple[int, list]] = []  # (entry index, PNG futures), oldest first
     own_context = ctx is None
     ctx = create_headless_context() if own_context else ctx
-    measuring = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-measure")
 
     def failure(name: str, error: BaseException) -> str:
         if isinstance(error, OimError):
@@ -273,31 +271,49 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
     def settle(pending) -> None:
         name, folder, start, future = pending
         try:
-            entries.append(BatchEntry(name, folder, time.perf_counter() - start, future.result()))
+            metrics, writes = future.result()
         except Exception as error:
             entries.append(BatchEntry(name, folder, time.perf_counter() - start, error=failure(name, error)))
+        else:
+            entries.append(BatchEntry(name, folder, time.perf_counter() - start, metrics))
+            unwritten.append((len(entries) - 1, writes))
+
+    def written(keep: int) -> None:
+        """Wait until at most `keep` models' pictures are still to be written (each holds its
+        images); a failed write fails its own model."""
+        while len(unwritten) > keep:
+            index, writes = unwritten.pop(0)
+            for done in writes:
+                try:
+                    done.result()
+                except Exception as error:
+                    entries[index] = replace(entries[index], metrics=None, error=failure(entries[index].model, error))
+                    break
 
     try:
-        pending = None  # the model being measured while the next is drawn
-        for model, folder in zip(models, batch_folders(models)):
-            name = model or "the bundled bunny"
-            start = time.perf_counter()
-            shot = replace(options, model=model, out=None, out_dir=options.out_dir / folder)
-            try:
-                drawn = draw_shot(shot, lambda message: status(f"{name}: {message}"), ctx)
-            except Exception as error:
-                drawn = error
+        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-measure") as measuring, \
+                ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as png:
+            pending = None  # the model being measured while the next is drawn
+            for model, folder in zip(models, batch_folders(models)):
+                name = model or "the bundled bunny"
+                start = time.perf_counter()
+                shot = replace(options, model=model, out=None, out_dir=options.out_dir / folder)
+                try:
+                    drawn = draw_shot(shot, lambda message: status(f"{name}: {message}"), ctx)
+                except Exception as error:
+                    drawn = error
+                if pending is not None:
+                    settle(pending)
+                    pending = None
+                    written(keep=1)
+                if isinstance(drawn, Exception):
+                    entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, error=failure(name, drawn)))
+                else:
+                    pending = (name, shot.out_dir, start, measuring.submit(finish_shot, drawn, png))
             if pending is not None:
                 settle(pending)
-                pending = None
-            if isinstance(drawn, Exception):
-                entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, error=failure(name, drawn)))
-            else:
-                pending = (name, shot.out_dir, start, measuring.submit(finish_and_write, drawn))
-        if pending is not None:
-            settle(pending)
+            written(keep=0)
     finally:
-        measuring.shutdown()
         if own_context:
             ctx.release()
     options.out_dir.mkdir(parents=True, exist_ok=True)
@@ -403,37 +419,48 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, plan: 
     return lines
 
 
-def _write_outputs(options, plan, images, heat, mask, errors, times, pass_images, metrics, png, clamp_first=None) -> list:
-    side_by_side = None
+def _write_outputs(options, plan, images, worst, mask, errors, times, pass_images, metrics, png, clamp_first=None) -> list:
+    made = {}  # pictures made once, on png's thread, for the files and the sheet alike
+
+    def heatmap(name: ModeName) -> np.ndarray:
+        if name not in made:
+            made[name] = paint_heatmap(worst[name], mask, HEAT_FULL_SCALE_LSB)
+        return made[name]
 
     def all_in_one() -> np.ndarray:
-        nonlocal side_by_side
-        if side_by_side is None:
-            side_by_side = _side_by_side(plan, images, heat, errors, times, options, clamp_first)
-        return side_by_side
+        if "sheet" not in made:
+            heat = {name: heatmap(name) for name in (ModeName.VERTEX, ModeName.OIM)}
+            made["sheet"] = _side_by_side(plan, images, heat, errors, times, options, clamp_first)
+        return made["sheet"]
 
     writes = []
 
-    def write(path: Path, pixels: np.ndarray) -> None:  # deflated on png's thread while the next picture is made
-        writes.append(png.submit(save_png, path, pixels))
+    def write(path: Path, pixels) -> None:
+        """Pixels, or a function that makes them (heatmaps, sheets, the mask): made and deflated on png's
+        one thread, in order, while this one goes on (a batch's measuring thread, to the next model)."""
+        writes.append(png.submit(_save, path, pixels))
 
     if options.out_dir is not None:
         out_dir = options.out_dir
         for name in ModeName:
             write(out_dir / f"{name.value}.png", images[name])
-        write(out_dir / "heatmap.png", heat[ModeName.OIM])
-        write(out_dir / "heatmap_vertex.png", heat[ModeName.VERTEX])
-        write(out_dir / "mask.png", np.where(mask[..., None], 255, 0).astype(np.uint8).repeat(3, axis=-1))
-        write(out_dir / "all.png", all_in_one())
+        write(out_dir / "heatmap.png", lambda: heatmap(ModeName.OIM))
+        write(out_dir / "heatmap_vertex.png", lambda: heatmap(ModeName.VERTEX))
+        write(out_dir / "mask.png", lambda: np.where(mask[..., None], 255, 0).astype(np.uint8).repeat(3, axis=-1))
+        write(out_dir / "all.png", all_in_one)
         write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
         if pass_images:
-            write(out_dir / "passes.png", _contact_sheet(plan, pass_images))
+            write(out_dir / "passes.png", lambda: _contact_sheet(plan, pass_images))
     if (options.out is not None or options.out_dir is None) and not options.gif:
         out = options.out or Path("oim-shot.png")
-        write(out, all_in_one() if options.mode == "all" else images[ModeName(options.mode)])
+        write(out, all_in_one if options.mode == "all" else images[ModeName(options.mode)])
         if pass_images:
-            write(out.with_name(out.stem + "-passes.png"), _contact_sheet(plan, pass_images))
+            write(out.with_name(out.stem + "-passes.png"), lambda: _contact_sheet(plan, pass_images))
     return writes
+
+
+def _save(path: Path, pixels) -> Path:
+    return save_png(path, pixels() if callable(pixels) else pixels)
 
 
 def _side_by_side(plan, images, heat, errors, times, options, clamp_first=None) -> np.ndarray:

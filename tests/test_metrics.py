@@ -110,8 +110,9 @@ def test_the_label_for_per_vertex_below_the_8_bit_floor_by_hand():
 
 
 def test_several_images_measured_in_one_pass_equal_each_measured_alone(monkeypatch):
-    """measure_images (what a shot uses) against error_metrics and error_heatmap of each image, a
-    few rows at a time, with a heatmap only where one is asked for and at its own full scale."""
+    """measure_images (what a shot uses) against error_metrics of each image, and its worst errors
+    painted by paint_heatmap against error_heatmap (its own loop), a few rows at a time, each at
+    its own full scale."""
     import app.core.metrics as metrics
 
     rng = np.random.default_rng(8)
@@ -120,12 +121,30 @@ def test_several_images_measured_in_one_pass_equal_each_measured_alone(monkeypat
               for name, spread in (("near", 2), ("far", 12), ("exact", 0))}
     mask = rng.random((6, 5)) < 0.6
     monkeypatch.setattr(metrics, "BLOCK_PIXELS", 10)  # blocks of 2 rows
-    measured, heat = metrics.measure_images(images, reference, mask, {"far": 8.0, "exact": 3.0})
+    measured, worst = metrics.measure_images(images, reference, mask)
     assert measured == {name: metrics.error_metrics(image, reference, mask) for name, image in images.items()}
     assert measured["exact"].max_lsb == 0 and measured["far"].max_lsb > measured["near"].max_lsb
-    assert heat.keys() == {"far", "exact"}
+    assert worst.keys() == images.keys() and all(len(errors) == mask.sum() for errors in worst.values())
+    heat = {"far": metrics.paint_heatmap(worst["far"], mask, 8.0), "exact": metrics.paint_heatmap(worst["exact"], mask, 3.0)}
     assert np.array_equal(heat["far"], metrics.error_heatmap(images["far"], reference, mask, 8.0))
     assert np.array_equal(heat["exact"], metrics.error_heatmap(images["exact"], reference, mask, 3.0))
     assert heat["far"].shape == (6, 5, 3) and heat["far"].dtype == np.uint8 and (heat["far"][~mask] == 96).all()
     with pytest.raises(ValueError, match="^no covered pixel to measure$"):
         metrics.measure_images(images, reference, np.zeros((6, 5), bool))
+
+
+def test_a_uint8_render_measures_as_its_float_read_does():
+    """A shot keeps its renders as uint8: each value k must count as the float32 k/255 a float read
+    gives, to the last bit of every figure (not the float64 k/255, which differs in the last bits)."""
+    import app.core.metrics as metrics
+
+    rng = np.random.default_rng(12)
+    render = rng.integers(0, 256, (40, 30, 3), dtype=np.uint8)
+    as_read = render.astype(np.float32) / np.float32(255.0)
+    reference = np.clip(as_read + rng.normal(0, 0.01, as_read.shape), 0, 1).astype(np.float32)
+    mask = rng.random((40, 30)) < 0.7
+    (from_uint8, from_float), (worst_uint8, worst_float) = zip(*(
+        (figures["render"], worst["render"]) for figures, worst in
+        (metrics.measure_images({"render": image}, reference, mask) for image in (render, as_read))))
+    assert from_uint8 == from_float and np.array_equal(worst_uint8, worst_float)
+    assert metrics.UINT8_AS_FLOAT64[51] == np.float64(np.float32(0.2)) != 0.2

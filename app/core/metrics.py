@@ -52,17 +52,15 @@ def error_metrics(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) ->
     return measure_images({"image": image}, reference, mask)[0]["image"]
 
 
-def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray, heatmaps: dict | None = None) -> tuple[dict, dict]:
-    """error_metrics of every image (a dict of (H, W, 3) floats in [0, 1] or uint8 renders), and
-    error_heatmap of those that `heatmaps` names ({key: full scale in LSB}), from one pass over the
-    covered pixels: a shot measures three modes against one reference, and taking the covered
-    pixels out of an image costs as much as measuring them."""
+def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray) -> tuple[dict, dict]:
+    """error_metrics of every image (a dict of (H, W, 3) floats in [0, 1] or uint8 renders) from
+    one pass over the covered pixels, and each image's worst-channel error (N,) in LSB at the
+    covered pixels, row by row, for `paint_heatmap`: a shot measures three modes against one
+    reference, and taking the covered pixels out of an image costs as much as measuring them."""
     if not mask.any():
         raise ValueError("no covered pixel to measure")
     per_pixel_blocks = {key: [] for key in images}
     square_sums, values = dict.fromkeys(images, 0.0), dict.fromkeys(images, 0)
-    heatmaps = heatmaps or {}
-    heat = {key: np.full((*mask.shape, 3), HEAT_BACKGROUND, np.uint8) for key in heatmaps}
     for rows in _row_blocks(mask.shape):
         # The covered pixels' indices once, taken from every image: a boolean mask is turned into
         # indices again on each use. Then float64 only for those, a third of the conversion.
@@ -74,19 +72,28 @@ def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray, heatma
             np.abs(channels, out=channels)
             channels /= LSB
             # The worst channel, as max(axis=-1) gives it, without numpy's slow three-wide reduction.
-            worst = np.maximum(np.maximum(channels[:, 0], channels[:, 1]), channels[:, 2])
-            per_pixel_blocks[key].append(worst)
+            per_pixel_blocks[key].append(np.maximum(np.maximum(channels[:, 0], channels[:, 1]), channels[:, 2]))
             square_sums[key] += float(np.square(channels).sum())
             values[key] += channels.size
-            if key in heat:
-                heat[key][rows].reshape(-1, 3)[covered] = _heat_colours(worst, heatmaps[key])
-    metrics = {}
+    metrics, worst = {}, {}
     for key in images:
-        per_pixel = np.concatenate(per_pixel_blocks[key])
+        worst[key] = per_pixel = np.concatenate(per_pixel_blocks[key])
         rmse = float(np.sqrt(square_sums[key] / values[key]))
         psnr = math.inf if rmse == 0 else 20 * math.log10(255.0 / rmse)
         metrics[key] = ErrorMetrics(float(per_pixel.max()), rmse, float(np.percentile(per_pixel, 99)), psnr, int(mask.sum()))
-    return metrics, heat
+    return metrics, worst
+
+
+def paint_heatmap(worst: np.ndarray, mask: np.ndarray, full_scale_lsb: float) -> np.ndarray:
+    """error_heatmap from measure_images' worst errors (N,) of the covered pixels of `mask`: a
+    shot paints its heatmaps on the thread that writes them, after the figures are known."""
+    heat = np.full((*mask.shape, 3), HEAT_BACKGROUND, np.uint8)
+    start = 0
+    for rows in _row_blocks(mask.shape):  # in blocks of rows: the ramp's float work stays a block's size
+        covered = np.flatnonzero(mask[rows])
+        heat[rows].reshape(-1, 3)[covered] = _heat_colours(worst[start:start + len(covered)], full_scale_lsb)
+        start += len(covered)
+    return heat
 
 
 # A perceptually ordered ramp (black, purple, red, orange, yellow, white), like matplotlib's inferno.
@@ -109,14 +116,15 @@ def error_heatmap(image: np.ndarray, reference: np.ndarray, mask: np.ndarray, fu
     return heat
 
 
+# uint8 k as a render read back as float gives it (float32 k/255), in float64: one look-up a value
+UINT8_AS_FLOAT64 = (np.arange(256, dtype=np.float32) / np.float32(255.0)).astype(np.float64)
+
+
 def _covered_float64(block: np.ndarray, covered: np.ndarray) -> np.ndarray:
-    """(N, 3) float64 of an (R, W, 3) block's pixels at the flat indices `covered`. uint8 pixels k
-    become float32 k/255 first, as a render read back as float is, so that both give one figure."""
+    """(N, 3) float64 of an (R, W, 3) block's pixels at the flat indices `covered`; uint8 pixels
+    as UINT8_AS_FLOAT64 has them, so that a uint8 and a float read give the same figures."""
     pixels = np.take(block.reshape(-1, block.shape[-1]), covered, axis=0)
-    if pixels.dtype == np.uint8:
-        pixels = pixels.astype(np.float32)
-        pixels /= np.float32(255.0)
-    return pixels.astype(np.float64)
+    return np.take(UINT8_AS_FLOAT64, pixels) if pixels.dtype == np.uint8 else pixels.astype(np.float64)
 
 
 def _heat_colours(error: np.ndarray, full_scale_lsb: float) -> np.ndarray:

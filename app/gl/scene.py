@@ -175,6 +175,11 @@ class SceneRenderer:
         """(H, W, 3) uint8, top row first: the screenshot, without a float round trip."""
         return self.render(name, frame).read_uint8()
 
+    def drawn_uint8(self, name: ModeName) -> np.ndarray:
+        """What `image_uint8` gives, of the picture this mode drew last (not drawn again): the
+        reference's 8-bit resolve is there once `reference_float` has drawn it."""
+        return self.targets[name].read_uint8()
+
     def reference_float(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
         """The unquantised reference (H, W, 3) float32, clamped to what a display shows, and the
         coverage mask (H, W) bool."""
