@@ -219,10 +219,12 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
 
 def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
     """The CPU part of a comparison shot: the errors, heatmaps and pictures. Returns the metrics and
-    the futures of the PNGs, which are made (heatmaps, sheets) and deflated on `png`'s thread while
+    the futures of the PNGs, which are made (the sheets) and deflated on `png`'s thread while
     the caller goes on; metrics.json is written here."""
     options, images, reference, mask = shot.options, shot.images, shot.reference, shot.mask
     errors, worst = measure_images(images, reference, mask)
+    # Painted here, not on the PNG thread with the sheets: a batch of 10 took 1.6 s so, against 1.9.
+    heat = {name: paint_heatmap(worst[name], mask, HEAT_FULL_SCALE_LSB) for name in (ModeName.VERTEX, ModeName.OIM)}
     clamp_first = None if shot.clamped_reference is None else error_metrics(images[ModeName.OIM], shot.clamped_reference, mask)
     metrics = shot.metrics
     below_floor = vertex_below_oim_floor(errors[ModeName.VERTEX].rmse_lsb, options.precision)
@@ -233,7 +235,7 @@ def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
     metrics["image"]["covered_pixels"] = int(mask.sum())
     if shot.probe is not None:
         metrics["probe"] = shot.probe
-    writes = _write_outputs(options, shot.plan, images, worst, mask, errors, shot.times, shot.pass_images, metrics, png,
+    writes = _write_outputs(options, shot.plan, images, heat, mask, errors, shot.times, shot.pass_images, metrics, png,
                             clamp_first)
     return metrics, writes
 
@@ -252,9 +254,9 @@ class BatchEntry:
 def run_batch(models: list[str | None], options: ShotOptions, status=lambda message: None, ctx=None) -> list[BatchEntry]:
     """Shoot each model into its own sub-folder of `options.out_dir`, in this process and one GL
     context (imports and the context are paid once), and write summary.md there. Three threads
-    share the work: this one draws model k + 1 while a second measures model k and a third makes
-    and deflates the pictures of k and k - 1 (numpy and ISA-L let go of the GIL; moderngl does not,
-    but glFinish is waited for without it). A model that fails gets its error in the summary and
+    share the work: this one draws model k + 1 while a second measures model k and paints its
+    heatmaps, and a third makes the sheets and deflates the pictures of k and k - 1 (numpy and
+    ISA-L let go of the GIL; moderngl does not, but glFinish is waited for without it). A model that fails gets its error in the summary and
     the others still run. `ctx`: as for run_shot."""
     entries: list[BatchEntry] = []
     unwritten: list[tuple[int, list]] = []  # (entry index, PNG futures), oldest first
@@ -419,24 +421,19 @@ def _caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, plan: 
     return lines
 
 
-def _write_outputs(options, plan, images, worst, mask, errors, times, pass_images, metrics, png, clamp_first=None) -> list:
-    made = {}  # pictures made once, on png's thread, for the files and the sheet alike
+def _write_outputs(options, plan, images, heat, mask, errors, times, pass_images, metrics, png, clamp_first=None) -> list:
+    side_by_side = None
 
-    def heatmap(name: ModeName) -> np.ndarray:
-        if name not in made:
-            made[name] = paint_heatmap(worst[name], mask, HEAT_FULL_SCALE_LSB)
-        return made[name]
-
-    def all_in_one() -> np.ndarray:
-        if "sheet" not in made:
-            heat = {name: heatmap(name) for name in (ModeName.VERTEX, ModeName.OIM)}
-            made["sheet"] = _side_by_side(plan, images, heat, errors, times, options, clamp_first)
-        return made["sheet"]
+    def all_in_one() -> np.ndarray:  # made once, on png's thread, for all.png and --out alike
+        nonlocal side_by_side
+        if side_by_side is None:
+            side_by_side = _side_by_side(plan, images, heat, errors, times, options, clamp_first)
+        return side_by_side
 
     writes = []
 
     def write(path: Path, pixels) -> None:
-        """Pixels, or a function that makes them (heatmaps, sheets, the mask): made and deflated on png's
+        """Pixels, or a function that makes them (the sheets, the mask): made and deflated on png's
         one thread, in order, while this one goes on (a batch's measuring thread, to the next model)."""
         writes.append(png.submit(_save, path, pixels))
 
@@ -444,8 +441,8 @@ def _write_outputs(options, plan, images, worst, mask, errors, times, pass_image
         out_dir = options.out_dir
         for name in ModeName:
             write(out_dir / f"{name.value}.png", images[name])
-        write(out_dir / "heatmap.png", lambda: heatmap(ModeName.OIM))
-        write(out_dir / "heatmap_vertex.png", lambda: heatmap(ModeName.VERTEX))
+        write(out_dir / "heatmap.png", heat[ModeName.OIM])
+        write(out_dir / "heatmap_vertex.png", heat[ModeName.VERTEX])
         write(out_dir / "mask.png", lambda: np.where(mask[..., None], 255, 0).astype(np.uint8).repeat(3, axis=-1))
         write(out_dir / "all.png", all_in_one)
         write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
