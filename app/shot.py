@@ -256,12 +256,12 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
     context (imports and the context are paid once), and write summary.md there. Three threads
     share the work: this one draws model k + 1 while a second measures model k and paints its
     heatmaps, and a third makes the sheets and deflates the pictures of k and k - 1 (numpy and
-    ISA-L let go of the GIL; moderngl does not, but glFinish is waited for without it). A model that fails gets its error in the summary and
-    the others still run. `ctx`: as for run_shot."""
+    ISA-L let go of the GIL; moderngl does not, but glFinish is waited for without it). A model
+    that fails gets its error in the summary and the others still run. `ctx`: as for run_shot."""
     entries: list[BatchEntry] = []
-    unwritten: list[tuple[int, list]] = []  # (entry index, PNG futures), oldest first
     own_context = ctx is None
     ctx = create_headless_context() if own_context else ctx
+    unwritten: list[tuple[int, list]] = []  # (entry index, PNG futures), oldest first
 
     def failure(name: str, error: BaseException) -> str:
         if isinstance(error, OimError):

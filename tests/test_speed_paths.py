@@ -152,10 +152,10 @@ def test_a_failed_model_in_a_batch_is_reported_and_the_others_are_shot(gl_ctx, t
 
 
 def test_a_picture_that_cannot_be_written_fails_its_model_and_not_the_batch(gl_ctx, tmp_path):
-    """Each model is measured and written in a second process while the next is drawn: a write
-    that fails there must still fail its own model, in the summary, and no other. Here a folder
-    stands where the second model's all.png goes, so the rename over it fails, as a full disk
-    would fail the write."""
+    """Each model is measured and written on other threads while the next is drawn: a write that
+    fails there must still fail its own model, in the summary, and no other. Here a folder stands
+    where the second model's all.png goes, so the rename over it fails, as a full disk would fail
+    the write."""
     from app.shot import run_batch
 
     model = str(bundled_model("bunny.ply"))

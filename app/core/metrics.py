@@ -86,7 +86,7 @@ def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray) -> tup
 
 def paint_heatmap(worst: np.ndarray, mask: np.ndarray, full_scale_lsb: float) -> np.ndarray:
     """error_heatmap from measure_images' worst errors (N,) of the covered pixels of `mask`: a
-    shot paints its heatmaps on the thread that writes them, after the figures are known."""
+    shot paints its heatmaps from the errors it measured, without taking them out of the images again."""
     heat = np.full((*mask.shape, 3), HEAT_BACKGROUND, np.uint8)
     start = 0
     for rows in _row_blocks(mask.shape):  # in blocks of rows: the ramp's float work stays a block's size
