@@ -233,8 +233,8 @@ def rasterise_surface(ctx: moderngl.Context, model: Model, size: int, positions:
         target.use_and_clear()
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
         vao.render(moderngl.TRIANGLES)
-        # Back to row 0 at v = 0, as the textures are addressed; positions only for a high-to-low transfer.
-        return target.read(0)[::-1], (target.read(1)[::-1] if positions else None)
+        # Row 0 at v = 0, as the textures are addressed; positions only for a high-to-low transfer.
+        return target.read_bottom_first(0), (target.read_bottom_first(1) if positions else None)
     finally:
         for resource in (vao, buffer, target):
             resource.release()

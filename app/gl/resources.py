@@ -83,6 +83,15 @@ class RenderTarget:
             pixels = raw.reshape(height, width, 4)
         return pixels[::-1].copy()
 
+    def read_bottom_first(self, attachment: int = 0) -> np.ndarray:
+        """(H, W, 4) float32 of a float target in GL's own row order, row 0 at the bottom: read
+        into one array, without the flip and copy of `read` (the bake wants this order, and at
+        1024 x 1024 that was two 16 MB copies on a cold start)."""
+        width, height = self.size
+        pixels = np.empty((height, width, 4), np.float32)
+        self._drawn().read_into(pixels, components=4, attachment=attachment, dtype="f4")
+        return pixels
+
     def read_rgb(self) -> np.ndarray:
         """(H, W, 3) float32 of attachment 0, top row first, as `read()[..., :3]` without a 4-channel copy.
 
