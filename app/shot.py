@@ -304,12 +304,13 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
                     drawn = draw_shot(shot, lambda message: status(f"{name}: {message}"), ctx)
                 except Exception as error:
                     drawn = error
+                failed_after = time.perf_counter() - start  # not counting the wait for the model before
                 if pending is not None:
                     settle(pending)
                     pending = None
                     written(keep=1)
                 if isinstance(drawn, Exception):
-                    entries.append(BatchEntry(name, shot.out_dir, time.perf_counter() - start, error=failure(name, drawn)))
+                    entries.append(BatchEntry(name, shot.out_dir, failed_after, error=failure(name, drawn)))
                 else:
                     pending = (name, shot.out_dir, start, measuring.submit(finish_shot, drawn, png))
             if pending is not None:
