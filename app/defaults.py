@@ -12,7 +12,7 @@ MAX_TEXTURE_SIZE = 16384  # pixels a side of a base-colour texture (16384^2 RGB 
 UNWRAP_TIMEOUT_S = 60.0
 CREASE_DEG = 30.0  # computed normals split where faces meet at more than this (as Blender's auto smooth, VTK)
 TERRAIN_PITCH_DEG = 30.0  # the terrain is seen from above its edge, looking across it
-# oim shot: frames timed per mode after one warm-up (median). None by default: timing the three modes
+# oim shot: frames timed per mode after one warm-up (median). No timing runs by default: timing the three modes
 # took a third of a comparison shot and more than half of a batch's time a model, and `oim bench` is
 # the command that measures frame time against error.
 TIMING_FRAMES = 0

@@ -479,7 +479,7 @@ class Viewer:
             if mask.any():
                 self.pane_errors = {}
                 for mode, target in rendered.items():
-                    metrics = error_metrics(target.read()[..., :3], reference, mask)
+                    metrics = error_metrics(target.read_uint8(), reference, mask)  # uint8 k counts as the float read's k/255
                     self.pane_errors[mode] = (metrics.max_lsb, metrics.rmse_lsb)
             self.ctx.screen.use()
         self._errors_version, self._errors_time = self.state.version, now
