@@ -183,7 +183,7 @@ def campaign(examples: int, seed: int) -> int:
     """Run `examples` inputs in child processes; a child that dies or hangs loses only its current input."""
     current = Path(tempfile.mkdtemp(prefix="oim-fuzz-current-")) / "current"
     start, failures, index, loaded, refused = time.time(), 0, 0, 0, 0
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "app")}
     while index < examples:
         run = subprocess.run([sys.executable, __file__, "--worker", str(index), str(examples - index), str(seed), str(current)],
                              env=env, capture_output=True, text=True)

@@ -1,11 +1,11 @@
-"""The rooms of app/ and which may import which (docs/architecture.md), read from the source with ast."""
+"""The rooms of app/oim/ and which may import which (docs/architecture.md), read from the source with ast."""
 
 import ast
 from pathlib import Path
 
 import pytest
 
-APP = Path(__file__).resolve().parents[1] / "app"
+APP = Path(__file__).resolve().parents[1] / "app" / "oim"
 
 
 def module_name(path: Path) -> str:

@@ -127,8 +127,8 @@ def test_enforce_limit_with_nothing_to_do_frees_nothing(tmp_path):
 
 
 def _oim(*args, env):
-    return subprocess.run([sys.executable, "-m", "app", *map(str, args)], capture_output=True, text=True, timeout=300,
-                          env={**os.environ, "PYTHONPATH": str(ROOT), **env})
+    return subprocess.run([sys.executable, "-m", "oim", *map(str, args)], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "PYTHONPATH": str(ROOT / "app"), **env})
 
 
 def test_oim_cache_shows_where_how_big_and_what_and_clear_empties_it(tmp_path):
@@ -167,8 +167,8 @@ def test_several_shots_on_an_empty_cache_all_succeed_and_leave_one_valid_entry_e
 
     model = tmp_path / "capsule.ply"
     model.write_bytes(trimesh.creation.capsule(height=1.0, radius=0.5, count=(16, 16)).export(file_type="ply"))
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "OIM_CACHE_DIR": str(tmp_path / "cache")}
-    runs = [subprocess.Popen([sys.executable, "-m", "app", "shot", str(model), "--mode", "oim", "--size", "64x64", "--map-size", "64",
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "app"), "OIM_CACHE_DIR": str(tmp_path / "cache")}
+    runs = [subprocess.Popen([sys.executable, "-m", "oim", "shot", str(model), "--mode", "oim", "--size", "64x64", "--map-size", "64",
                               "--out", str(tmp_path / f"{k}.png")], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             for k in range(4)]
     outcomes = [(run.wait(timeout=300), run.stderr.read()) for run in runs]

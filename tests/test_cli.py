@@ -14,8 +14,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def oim(*args, cwd=None, env=None):
-    env = {**os.environ, "PYTHONPATH": str(ROOT), **(env or {})}
-    return subprocess.run([sys.executable, "-m", "app", *map(str, args)], capture_output=True, text=True, cwd=cwd, env=env, timeout=300)
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "app"), **(env or {})}
+    return subprocess.run([sys.executable, "-m", "oim", *map(str, args)], capture_output=True, text=True, cwd=cwd, env=env, timeout=300)
 
 
 @pytest.fixture(scope="module")
@@ -134,8 +134,8 @@ def test_a_first_word_that_is_not_a_command_is_a_model_for_the_viewer(argv, expe
 
 def test_oim_model_reaches_the_viewer_and_a_typo_is_named(tmp_path):
     env_without_display = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    run = subprocess.run([sys.executable, "-m", "app", str(ROOT / "assets" / "bunny.ply")], capture_output=True, text=True,
-                         env={**env_without_display, "PYTHONPATH": str(ROOT)}, timeout=60)
+    run = subprocess.run([sys.executable, "-m", "oim", str(ROOT / "assets" / "bunny.ply")], capture_output=True, text=True,
+                         env={**env_without_display, "PYTHONPATH": str(ROOT / "app")}, timeout=60)
     assert run.returncode == 2 and "no display" in run.stderr and "invalid choice" not in run.stderr
     typo = oim("shto", cwd=tmp_path)
     assert typo.returncode == 2 and "shto: no such file (and not a command: view, shot" in typo.stderr

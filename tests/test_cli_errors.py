@@ -155,7 +155,7 @@ def test_passes_names_its_contact_sheet_in_the_wrote_line_on_stdout(gl_ctx, tmp_
 
 
 def test_python_m_app_version_is_the_same_command():
-    run = subprocess.run([sys.executable, "-m", "app", "--version"], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    run = subprocess.run([sys.executable, "-m", "oim", "--version"], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert run.returncode == 0 and run.stdout.startswith("oim ")
 
 

@@ -81,6 +81,6 @@ def test_a_library_warning_does_not_reach_the_terminal(tmp_path):
 
 
 def test_python_m_app_runs_the_same_checks():
-    result = subprocess.run([sys.executable, "-m", "app", "shot", "--intensity", "inf"], capture_output=True, text=True,
+    result = subprocess.run([sys.executable, "-m", "oim", "shot", "--intensity", "inf"], capture_output=True, text=True,
                             cwd=ROOT, timeout=60)
     assert result.returncode == 2 and "Traceback" not in result.stderr

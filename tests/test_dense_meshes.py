@@ -68,9 +68,9 @@ def test_dense_sphere_with_xatlas_off_gets_larger_maps_and_a_right_image(tmp_pat
 
 def test_dense_sphere_with_xatlas_timing_out_is_announced_and_right(tmp_path, gl_ctx):
     path = icosphere_file(tmp_path, 4)
-    run = subprocess.run([sys.executable, "-m", "app", "shot", str(path), "--map-size", "256", "--unwrap-timeout", "0.01",
+    run = subprocess.run([sys.executable, "-m", "oim", "shot", str(path), "--map-size", "256", "--unwrap-timeout", "0.01",
                           "--size", "200x200", "--out-dir", str(tmp_path / "out")],
-                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=300)
+                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "app")}, timeout=300)
     assert run.returncode == 0, run.stderr
     assert "note: UV atlas: xatlas took longer than 0.01 s" in run.stderr and "map size 2048 instead of 256" in run.stderr
     oim = json.loads((tmp_path / "out" / "metrics.json").read_text())["modes"]["oim"]

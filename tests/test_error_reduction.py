@@ -1,4 +1,4 @@
-"""The viewer's GPU error reduction against the CPU metrics (app/core/metrics.py), on EGL."""
+"""The viewer's GPU error reduction against the CPU metrics (app/oim/core/metrics.py), on EGL."""
 
 import numpy as np
 import pytest

@@ -26,7 +26,7 @@ import pytest
 from oim.tour.steps import load_tour
 
 ROOT = Path(__file__).resolve().parents[1]
-PLAN_JS = ROOT / "app" / "web" / "plan.js"
+PLAN_JS = ROOT / "app" / "oim" / "web" / "plan.js"
 NODE = shutil.which("node")
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 PAGE_SIZE = 360  # the page's default picture size; the canvas is drawn at it
@@ -143,7 +143,7 @@ def test_plan_js_brings_the_light_into_object_space_as_the_renderer_does():
 @pytest.fixture(scope="module")
 def page(tmp_path_factory, gl_ctx):
     out = tmp_path_factory.mktemp("live")
-    run = subprocess.run([sys.executable, "-m", "app", "tour", "--out", str(out), "--size", str(PAGE_SIZE)], capture_output=True,
+    run = subprocess.run([sys.executable, "-m", "oim", "tour", "--out", str(out), "--size", str(PAGE_SIZE)], capture_output=True,
                          text=True, cwd=ROOT, timeout=600)
     assert run.returncode == 0, run.stderr[-3000:]
     return out
@@ -198,7 +198,7 @@ def test_the_live_canvas_is_oim_shot_within_one_lsb(page, tmp_path, step, light)
         assert state["light_world"] == [float(c) for c in light.split(",")]
         assert any(arg.startswith(f"--light={light}@") for arg in state["shot_args"])
     width, height = state["size"]
-    run = subprocess.run([sys.executable, "-m", "app", "shot", *state["shot_args"], "--mode", "oim", "--size", f"{width}x{height}",
+    run = subprocess.run([sys.executable, "-m", "oim", "shot", *state["shot_args"], "--mode", "oim", "--size", f"{width}x{height}",
                           "--out-dir", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     metrics = json.loads((tmp_path / "metrics.json").read_text())
@@ -221,7 +221,7 @@ def test_the_probe_table_is_oim_shots_probe_and_the_slider_cuts_after_pass_k(pag
     ours = state["probe"]["after_each_pass"]
     assert state["probe"]["pixel"] == [x, y] and len(ours) == state["passes"]
     assert canvas[y, x].tolist() == ours[2]  # the canvas after pass 3 is the probe's third row
-    run = subprocess.run([sys.executable, "-m", "app", "shot", *state["shot_args"], "--mode", "oim", "--size", "x".join(map(str, state["size"])),
+    run = subprocess.run([sys.executable, "-m", "oim", "shot", *state["shot_args"], "--mode", "oim", "--size", "x".join(map(str, state["size"])),
                           "--probe", f"{x},{y}", "--out-dir", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     theirs = [step["after"] for step in json.loads((tmp_path / "metrics.json").read_text())["probe"]["passes"]]

@@ -1,4 +1,4 @@
-"""The PNG writer (app/compose.py) against Pillow's decoder: every pixel comes back."""
+"""The PNG writer (app/oim/compose.py) against Pillow's decoder: every pixel comes back."""
 
 import io
 import zlib

@@ -37,9 +37,9 @@ def test_the_wheel_is_the_package_oim_with_its_files_and_runs_outside_the_checko
     names = set(zipfile.ZipFile(wheel).namelist())
     assert {"oim/shaders/lighting.glsl", "oim/shaders/oim_pass.glsl", "oim/assets/bunny.ply", "oim/assets/tour.toml"} <= names
     assert not any(name.startswith("app/") for name in names)
-    # Every folder of the source is a package of the wheel (pyproject.toml lists them by name).
-    folders = {"oim/" + str(init.parent.relative_to(ROOT / "app")).replace(".", "") for init in (ROOT / "app").rglob("__init__.py")}
-    assert {folder.rstrip("/") for folder in folders} <= {str(Path(name).parent) for name in names}
+    # Every package of the source is in the wheel (found by ordinary discovery under app/).
+    folders = {str(init.parent.relative_to(ROOT / "app")) for init in (ROOT / "app" / "oim").rglob("__init__.py")}
+    assert folders <= {str(Path(name).parent) for name in names}
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", target, wheel], check=True, timeout=300)
     outside = tmp_path / "elsewhere"

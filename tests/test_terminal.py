@@ -62,8 +62,8 @@ def test_the_readme_shot_table_matches_the_help():
 
 
 def oim(*args, env=None, **options):
-    environment = {**os.environ, "PYTHONPATH": str(ROOT), **(env or {})}
-    return subprocess.run([sys.executable, "-m", "app", *map(str, args)], capture_output=True, text=True, env=environment,
+    environment = {**os.environ, "PYTHONPATH": str(ROOT / "app"), **(env or {})}
+    return subprocess.run([sys.executable, "-m", "oim", *map(str, args)], capture_output=True, text=True, env=environment,
                           timeout=300, **options)
 
 
@@ -90,10 +90,10 @@ def test_ctrl_c_exits_130_with_one_line_and_leaves_no_temporary_file(gl_ctx, tmp
     cache = tmp_path / "cache"
     out = tmp_path / "out"
     out_option = ["--out-dir", out] if command[0] == "shot" else (["--out-dir", out] if command[0] in ("bake", "bench") else [])
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "OIM_CACHE_DIR": str(cache)}
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "app"), "OIM_CACHE_DIR": str(cache)}
     # SIGINT as a terminal leaves it: a test run started in the background (`&`) has it ignored, and
     # Python installs no KeyboardInterrupt handler for a signal ignored at its start.
-    run = subprocess.Popen([sys.executable, "-m", "app", *command, *map(str, out_option)], env=env, stdout=subprocess.PIPE,
+    run = subprocess.Popen([sys.executable, "-m", "oim", *command, *map(str, out_option)], env=env, stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True, start_new_session=True, cwd=tmp_path,
                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(4.0)  # past the imports, into the work (xatlas, the bake, the sweep)
@@ -135,7 +135,7 @@ def test_the_shot_memory_estimate_covers_the_measured_peak(gl_ctx, tmp_path):
     measure = ("import sys; from oim.cli import main; main(sys.argv[1:])\n"  # main, not `oim`: that leaves at once
                "print(next(int(l.split()[1]) * 1024 for l in open('/proc/self/status') if l.startswith('VmHWM')), file=sys.stderr)")
     run = subprocess.run([sys.executable, "-c", measure, "shot", "--size", "1024x1024", "--map-size", "256", "--out", tmp_path / "a.png"],
-                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=300)
+                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "app")}, timeout=300)
     peak = int(run.stderr.strip().splitlines()[-1])
     estimate = shot_memory_bytes(_shot_options((1024, 1024), out=tmp_path / "a.png"))
     assert peak <= estimate <= 2 * peak, (peak, estimate)

@@ -128,9 +128,9 @@ def test_the_eighth_pass_multiplies_by_the_files_texture(tmp_path, kind, gl_ctx)
     path = (write_draco_glb(tmp_path / "draco.glb", sphere, half_red_half_blue()) if kind == "draco glb"
             else write_obj_with_mtl(tmp_path, sphere, half_red_half_blue()))
     out = tmp_path / "oim.png"
-    run = subprocess.run([sys.executable, "-m", "app", "shot", str(path), "--colour-texture", "--mode", "oim", "--out", str(out),
+    run = subprocess.run([sys.executable, "-m", "oim", "shot", str(path), "--colour-texture", "--mode", "oim", "--out", str(out),
                           "--size", "160x160", "--map-size", "256", "--light=-1,0,0", "--yaw=-90", "--pitch", "0"],
-                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=300)
+                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "app")}, timeout=300)
     assert run.returncode == 0, run.stderr
     pixels = np.asarray(Image.open(out).convert("RGB")).astype(int)
     reddish = (pixels[..., 0] > 2 * pixels[..., 2] + 20).sum()

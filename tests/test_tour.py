@@ -81,7 +81,7 @@ def test_a_missing_or_binary_tour_is_one_line(tmp_path):
 def test_the_cli_refuses_a_bad_tour_with_exit_2_and_one_line(tmp_path, command):
     bad = write(tmp_path, GOOD_STEP + '[step.set]\nfiltering = "cubic"\n')
     args = [str(tmp_path / "out") if a == "OUT" else a for a in command]
-    run = subprocess.run([sys.executable, "-m", "app", *args, *(["--tour", str(bad)] if command[0] == "tour" else [str(bad)])],
+    run = subprocess.run([sys.executable, "-m", "oim", *args, *(["--tour", str(bad)] if command[0] == "tour" else [str(bad)])],
                          capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()

@@ -29,7 +29,7 @@ CHECK_SCRIPT = """<script>window.addEventListener("load", function () {
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory, gl_ctx):
     out = tmp_path_factory.mktemp("tour")
-    run = subprocess.run([sys.executable, "-m", "app", "tour", "--out-dir", str(out), "--size", "128"], capture_output=True,
+    run = subprocess.run([sys.executable, "-m", "oim", "tour", "--out-dir", str(out), "--size", "128"], capture_output=True,
                          text=True, cwd=ROOT, timeout=600)
     assert run.returncode == 0, run.stderr[-3000:]
     return out, run

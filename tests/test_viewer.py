@@ -40,7 +40,7 @@ def display():
 
 def drive(display, scenario, *args, timeout=180, driver=DRIVER):
     """Run a scenario of a window driver (tests/viewer_driver.py by default) on the display; its last line, as JSON."""
-    env = {**os.environ, "DISPLAY": display, "PYTHONPATH": str(ROOT)}
+    env = {**os.environ, "DISPLAY": display, "PYTHONPATH": str(ROOT / "app")}
     env.pop("WAYLAND_DISPLAY", None)
     run = subprocess.run([sys.executable, str(driver), scenario, *map(str, args)], capture_output=True, text=True,
                          timeout=timeout, env=env)
@@ -130,7 +130,7 @@ def test_the_viewer_shows_what_the_loader_repaired_and_the_facing_away_warning(d
 
 def test_panes_heatmap_and_live_errors_equal_the_cpu_computation(display, tmp_path):
     """The window shows each render unchanged, the GPU heatmap is error_heatmap's, and the figures
-    reduced on the GPU are error_metrics' (app/core/metrics.py), on the same frame."""
+    reduced on the GPU are error_metrics' (app/oim/core/metrics.py), on the same frame."""
     result = drive(display, "pixels", tmp_path / "x.png")
     assert result["pane_differs"] == [0, 0, 0]
     # The pass strip is drawn again when the light moves, not when the layout or heatmap scale does.
@@ -156,8 +156,8 @@ def test_an_idle_viewer_draws_nothing_and_sleeps(display, tmp_path):
 @pytest.mark.parametrize("command", [["view"], []], ids=["oim view", "plain oim"])
 def test_without_a_display_the_viewer_says_so_in_one_line(command):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    env["PYTHONPATH"] = str(ROOT)
-    run = subprocess.run([sys.executable, "-m", "app", *command], capture_output=True, text=True, env=env, timeout=60)
+    env["PYTHONPATH"] = str(ROOT / "app")
+    run = subprocess.run([sys.executable, "-m", "oim", *command], capture_output=True, text=True, env=env, timeout=60)
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "no display" in lines[0] and "oim shot" in lines[0] and "xvfb-run" in lines[0]
@@ -208,11 +208,11 @@ def test_the_crease_slider_reloads_the_model_with_its_normals(display, tmp_path)
 
 def test_view_prints_a_load_error_on_stderr_and_honours_the_model_options(display, tmp_path):
     """`oim view missing.obj` printed nothing on stderr; --max-faces was accepted and ignored."""
-    env = {**os.environ, "DISPLAY": display, "PYTHONPATH": str(ROOT)}
-    missing = subprocess.run([sys.executable, "-m", "app", "view", tmp_path / "missing.obj", "--benchmark", "1"],
+    env = {**os.environ, "DISPLAY": display, "PYTHONPATH": str(ROOT / "app")}
+    missing = subprocess.run([sys.executable, "-m", "oim", "view", tmp_path / "missing.obj", "--benchmark", "1"],
                              capture_output=True, text=True, env=env, timeout=120)
     assert missing.returncode == 2 and "oim: error:" in missing.stderr and "missing.obj" in missing.stderr, missing.stderr
-    too_big = subprocess.run([sys.executable, "-m", "app", "view", "--max-faces", "100", "--benchmark", "1"],
+    too_big = subprocess.run([sys.executable, "-m", "oim", "view", "--max-faces", "100", "--benchmark", "1"],
                              capture_output=True, text=True, env=env, timeout=120)
     assert too_big.returncode == 2 and "100" in too_big.stderr and "Traceback" not in too_big.stderr, too_big.stderr
 

@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def soak_driver(display_name, *args, cache=None, timeout=300):
-    env = {**os.environ, "DISPLAY": display_name, "PYTHONPATH": str(ROOT), **({"OIM_CACHE_DIR": str(cache)} if cache else {})}
+    env = {**os.environ, "DISPLAY": display_name, "PYTHONPATH": str(ROOT / "app"), **({"OIM_CACHE_DIR": str(cache)} if cache else {})}
     env.pop("WAYLAND_DISPLAY", None)
     run = subprocess.run([sys.executable, str(ROOT / "tests" / "viewer_soak.py"), *map(str, args)], capture_output=True, text=True,
                          timeout=timeout, env=env)

@@ -72,7 +72,7 @@ def main() -> int:
             cache = Path(scratch) / "cache"
             shutil.rmtree(cache, ignore_errors=True)
             env = {**{k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}, "OIM_CACHE_DIR": str(cache),
-                   "PYTHONPATH": str(ROOT)}
+                   "PYTHONPATH": str(ROOT / "app")}
             started = time.perf_counter()
             done = subprocess.run([sys.executable, "-c", CHILD, str(Path(scratch) / "shot.png")], env=env, cwd=ROOT,
                                   capture_output=True, text=True, check=True)

@@ -34,7 +34,7 @@ def main() -> int:
     after = {"normal": [], "fast": []}
     whole = {"normal": [], "fast": []}
     with tempfile.TemporaryDirectory() as scratch:
-        env = {**os.environ, "OIM_CACHE_DIR": str(Path(scratch) / "cache"), "PYTHONPATH": str(ROOT)}
+        env = {**os.environ, "OIM_CACHE_DIR": str(Path(scratch) / "cache"), "PYTHONPATH": str(ROOT / "app")}
         out = str(Path(scratch) / "shot.png")
         subprocess.run([sys.executable, "-c", CHILD, "normal", out], env=env, capture_output=True, check=True)  # warm
         for _ in range(runs):

@@ -45,14 +45,14 @@ class Tree:
         self.out = scratch / f"out-{name}"
         self.out.mkdir(parents=True, exist_ok=True)  # `--out` makes no folder for its file
         self.env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-        self.env.update(PYTHONPATH=str(folder), OIM_CACHE_DIR=str(self.cache))
+        self.env.update(PYTHONPATH=str(folder / "app"), OIM_CACHE_DIR=str(self.cache))
         if display:
             self.env["DISPLAY"] = display
-        subprocess.run([sys.executable, "-m", "compileall", "-q", str(folder / "app")], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(folder / "app" / "oim")], check=True, stdout=subprocess.DEVNULL)
 
     def run(self, *args: str) -> tuple[float, str]:
         """Wall seconds and stdout; the CPU seconds of the process and its children go to `cpu`."""
-        seconds, done = timed([sys.executable, "-m", "app", *args], cwd=self.folder, env=self.env)
+        seconds, done = timed([sys.executable, "-m", "oim", *args], cwd=self.folder, env=self.env)
         if done.returncode != 0:
             raise SystemExit(f"{self.name}: oim {' '.join(args)} failed: {done.stderr.strip()[-400:]}")
         return seconds, done.stdout

@@ -69,8 +69,8 @@ def main() -> None:
     args = parser.parse_args()
     scratch = Path(tempfile.mkdtemp(prefix="oim-phases-"))
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-    env.update(PYTHONPATH=str(ROOT), OIM_CACHE_DIR=str(scratch / "cache"))
-    subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "app")], check=True, stdout=subprocess.DEVNULL)
+    env.update(PYTHONPATH=str(ROOT / "app"), OIM_CACHE_DIR=str(scratch / "cache"))
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "app" / "oim")], check=True, stdout=subprocess.DEVNULL)
     try:
         print(f"load average: {os.getloadavg()}; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
         for label, cold in (("cold (empty cache)", True), ("warm", False)):

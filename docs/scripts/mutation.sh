@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
 # Mutation testing of the GL-free core that decides and checks the OIM arithmetic:
-# app/core/lighting/passes.py, emulate.py, precision.py, executor.py, sampling.py, maps.py, probe.py
-# and app/core/metrics.py (configuration: [tool.mutmut] in pyproject.toml). mutmut mutates those files
+# app/oim/core/lighting/passes.py, emulate.py, precision.py, executor.py, sampling.py, maps.py, probe.py
+# and app/oim/core/metrics.py (configuration: [tool.mutmut] in pyproject.toml). mutmut mutates those files
 # one change at a time and runs only the tests that reach the changed function, chosen from the
 # fast pure tests. Survivors and why they are left: docs/mutation.md. Two tiers: mutmut runs every
 # mutant against the fast pure tests, then docs/scripts/mutation_gl_tier.py runs the survivors
 # against the GL tests that cover these files (with them in mutmut's own selection every mutant
 # of the plan renders, which took hours). Not in .ci/run.
 #
-# mutmut names a mutant after its file's path (app/core/... gives app.core...) and activates it
+# mutmut names a mutant after its file's path (app/oim/core/... gives app.oim.core...) and activates it
 # only in a module of that __name__, but the tests import the package as oim. So it runs in a
-# staging tree, build/mutation/, where the package folder is oim/ (app/, with shaders/ and
-# assets/ inside it as oim.shaders and oim.assets) and mutmut's mutants/ are imported before the
+# staging tree, build/mutation/, where the package folder is oim/ (a copy of app/oim/) and
+# mutmut's mutants/ are imported before the
 # editable install. The stage is copied afresh each time (times kept, so a resumed run is not
 # made anew); its mutants/ are kept.
 #
@@ -26,9 +26,7 @@ root=$PWD
 stage=build/mutation
 rm -rf "$stage/oim" "$stage/tests"
 mkdir -p "$stage"
-cp -a app "$stage/oim"
-cp -a shaders "$stage/oim/shaders"
-cp -a assets "$stage/oim/assets"
+cp -a app/oim "$stage/oim"
 cp -a tests "$stage/tests"
 cp -a pyproject.toml "$stage/"
 find "$stage/oim" "$stage/tests" -name __pycache__ -prune -exec rm -rf {} +

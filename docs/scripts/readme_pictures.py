@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 def oim(*args) -> None:
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "app", *map(str, args)], check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+    subprocess.run([sys.executable, "-m", "oim", *map(str, args)], check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
     print(f"oim {' '.join(map(str, args))}: {time.perf_counter() - start:.1f} s", file=sys.stderr)
 
 

@@ -25,7 +25,7 @@ BUNNY = ROOT / "assets" / "bunny.ply"
 
 def seconds(*args, env=None) -> float:
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "app", *map(str, args)], check=True, cwd=ROOT, capture_output=True,
+    subprocess.run([sys.executable, "-m", "oim", *map(str, args)], check=True, cwd=ROOT, capture_output=True,
                    env={**os.environ, **(env or {})})
     return time.perf_counter() - start
 
@@ -55,13 +55,13 @@ def main(runs: int) -> None:
     single = median(runs, "shot", BUNNY, "--out-dir", out / "s")
     rows.append((f"one of them alone (10 x = {10 * single:.2f} s; the batch is {batch / (10 * single):.2f} of it)", single))
     if os.environ.get("DISPLAY"):
-        run = subprocess.run([sys.executable, "-m", "app", "view", "--benchmark", "100"], cwd=ROOT, capture_output=True, text=True,
+        run = subprocess.run([sys.executable, "-m", "oim", "view", "--benchmark", "100"], cwd=ROOT, capture_output=True, text=True,
                              check=True)
         frame = json.loads(run.stdout.strip().splitlines()[-1])
         rows.append(("viewer frame, 3 panes, 1280x720 (`oim view --benchmark 100`), ms", round(frame["median_ms"], 1)))
     renderer = subprocess.run([sys.executable, "-c", "from oim.gl.context import create_headless_context as c; "
                                "i = c().info; print(i['GL_RENDERER'], i['GL_VERSION'])"], cwd=ROOT, capture_output=True, text=True,
-                              env={**os.environ, "PYTHONPATH": str(ROOT)}).stdout.strip()
+                              env={**os.environ, "PYTHONPATH": str(ROOT / "app")}).stdout.strip()
     print(f"{cpu_name()}, {os.cpu_count()} cores, {renderer}; "
           f"load average {os.getloadavg()[0]:.1f} at the end; {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC; "
           f"medians of {runs} runs\n")

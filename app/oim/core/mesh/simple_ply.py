@@ -6,7 +6,7 @@ among x, y, z, nx, ny, nz (x, y, z present), and `element face` with the single 
 trimesh, Blender and MeshLab write for a plain mesh, and what the bundled models are. Anything
 else, or anything odd in the data (truncated, non-finite, an index out of range), returns None and
 the file goes to trimesh, whose errors the loader turns into its one-line messages. The arrays
-are what app/core/mesh/model.py's `_read_scene` gets from trimesh for such a file, bit for bit
+are what app/oim/core/mesh/model.py's `_read_scene` gets from trimesh for such a file, bit for bit
 (tests/test_speed_paths.py compares the two on the bundled models).
 """
 

@@ -2,7 +2,7 @@
 
 `oim shot` asks whether the model's unwrap is cached before it imports numpy: when it is not, the
 xatlas child starts at once and loads Python, numpy and xatlas on the other core while this process
-does the same (app/core/unwrap/prestarted.py).
+does the same (app/oim/core/unwrap/prestarted.py).
 """
 
 from __future__ import annotations

@@ -56,7 +56,7 @@ class BenchPoint:
     rmse_lsb: float
     p99_lsb: float
     psnr_db: float | None
-    # The hard-edge series (app/commands/bench_hard_edges.py): how the atlas spends its texels.
+    # The hard-edge series (app/oim/commands/bench_hard_edges.py): how the atlas spends its texels.
     charts: int | None = None
     texel_use: float | None = None  # fraction of the map's texels the bake covered
     smallest_chart_texels: float | None = None

@@ -7,7 +7,7 @@ The request says how to split the work (`piece`, one index per face, and `max_ch
 no limit; chosen by `oim.core.unwrap.atlas.xatlas_work_split`): each piece is added to the atlas as a
 mesh of its own, so xatlas's own task scheduler segments the pieces on all cores and packs the
 charts of every piece into one atlas. With `--stdin` it is started before the mesh exists
-(app/core/unwrap/prestarted.py) and reads "MESH.npz<TAB>ATLAS.npz" from its standard input, so
+(app/oim/core/unwrap/prestarted.py) and reads "MESH.npz<TAB>ATLAS.npz" from its standard input, so
 Python, numpy and xatlas load while the parent loads the model.
 """
 

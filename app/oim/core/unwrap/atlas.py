@@ -85,7 +85,7 @@ def prepare_atlas(
     cut_hard_edges=False is the atlas as it was before charts were cut at hard edges (own UVs that
     span them kept, xatlas's default normal-seam weight): `oim bench` measures what the cut buys.
 
-    `worker`: a PrestartedUnwrap (app/core/unwrap/prestarted.py) for the first xatlas run, if one is needed.
+    `worker`: a PrestartedUnwrap (app/oim/core/unwrap/prestarted.py) for the first xatlas run, if one is needed.
     """
     start = time.perf_counter()
     if model.uvs is not None:

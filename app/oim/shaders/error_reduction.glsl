@@ -5,7 +5,7 @@
 //   FROM_IMAGES: the source is the render and the reference; the error is per channel in LSB,
 //                over the pixels the reference covers (alpha > 0.5, as the heatmap in pane.glsl);
 //   otherwise:   the source is the previous level: max of .r, sums of .g and .b.
-// BLOCK and LSB_PER_UNIT come from app/gl/error_reduction.py.
+// BLOCK and LSB_PER_UNIT come from app/oim/gl/error_reduction.py.
 
 #if defined VERTEX_SHADER
 #include "fullscreen_triangle.glsl"

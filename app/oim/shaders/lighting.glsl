@@ -2,7 +2,7 @@
 // draft, one term per light, each clamped on its own), plus an ambient term Ca Cd. Included by the
 // per-vertex, the per-pixel reference and the maps-dot programs, so they differ only in where
 // this is evaluated. The OIM programs never include it: they have no dot product at all.
-// MAX_LIGHTS comes from Python (app/core/passes.py).
+// MAX_LIGHTS comes from Python (app/oim/core/passes.py).
 uniform vec3 light_directions[MAX_LIGHTS];  // unit, in object space
 uniform vec3 light_colours[MAX_LIGHTS];
 uniform int light_count;

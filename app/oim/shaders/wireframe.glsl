@@ -1,7 +1,7 @@
 #version 330 core
 // The tessellation drawn over a render: the mesh once as depth only (pushed back by a polygon
 // offset), then its triangles' edges as lines that pass the depth test where they are in front.
-// LINE_COLOUR (r, g, b, a) comes from Python (app/gl/wireframe.py).
+// LINE_COLOUR (r, g, b, a) comes from Python (app/oim/gl/wireframe.py).
 
 #if defined VERTEX_SHADER
 uniform mat4 model_view_projection;

@@ -110,7 +110,7 @@ def bake_oim_maps(ctx: moderngl.Context, model: Model, size: int = DEFAULT_MAP_S
     reach across half the gutter (`gutter_uv`, the narrowest gap between charts).
 
     With a `source` (high-to-low), each covered texel takes instead the normal of the source
-    surface found by a ray along the model's normal (app/core/mesh/transfer.py), up to `max_distance`
+    surface found by a ray along the model's normal (app/oim/core/mesh/transfer.py), up to `max_distance`
     times the model's bounding-box diagonal. supersample: bake at twice the size and average 2 x 2
     texels (their covered ones) into each, against aliasing of detail finer than a texel.
     """

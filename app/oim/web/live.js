@@ -1,5 +1,5 @@
 // The live tour page: each step's OIM passes drawn with WebGL2 blending, as the GL back end draws
-// them (app/gl/modes.py, OimMode): the mesh once per map, textured with it and coloured |Li| Cl Cd,
+// them (app/oim/gl/modes.py, OimMode): the mesh once per map, textured with it and coloured |Li| Cl Cd,
 // blended ONE, ONE with FUNC_ADD or FUNC_REVERSE_SUBTRACT into an 8-bit framebuffer (the float
 // steps into a float one, clamped once at the end). Drag on the picture to move the light, move
 // the "after pass k" slider, click a pixel for its probe table.

@@ -12,7 +12,7 @@ uniform sampler2D left_image;
 uniform sampler2D right_image;   // the wipe's second mode; the reference (float) for a heatmap
 uniform float divider;           // wipe: fraction of the pane width
 uniform float full_scale_lsb;    // heatmap: error shown white
-uniform vec3 ramp[RAMP_SIZE];    // heatmap colours, black to white, from app/core/metrics.py
+uniform vec3 ramp[RAMP_SIZE];    // heatmap colours, black to white, from app/oim/core/metrics.py
 uniform vec3 background;
 in vec2 uv;
 out vec4 frag_colour;
