@@ -1,4 +1,5 @@
-"""Test tiers: pure (always), GL on EGL (skipped with the reason when no context can be made)."""
+"""Test tiers: pure (always), GL on EGL (skipped with the reason when no context can be made, a
+failure under OIM_REQUIRE_ALL=1 as .ci/run sets it: tests/required.py)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,8 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))  # for tests/scenes.py
+
+from required import program, unavailable  # noqa: E402 (tests/ is on the path from the line above)
 
 np.seterr(all="raise")  # a silent NaN or overflow anywhere fails the test that caused it
 
@@ -33,7 +36,7 @@ def gl_ctx():
     try:
         ctx = create_headless_context()
     except OimError as error:
-        pytest.skip(f"no OpenGL context: {error}")
+        unavailable(f"no OpenGL context: {error}")
     _SESSION_CONTEXT.append(ctx)
     yield ctx
     _SESSION_CONTEXT.clear()
@@ -59,8 +62,19 @@ def _gl_errors_clean(request):
         assert ctx.error == "GL_NO_ERROR"
 
 
+@pytest.fixture(scope="session")
+def node():
+    return program("node", why="plan.js, the live page's plan, is checked in node (apt-get install nodejs)")
+
+
+@pytest.fixture(scope="session")
+def chromium():
+    return program("chromium", "chromium-browser", why="the live page's canvas is checked in a real browser (apt-get install chromium)")
+
+
 def pytest_collection_modifyitems(items):
-    """A test in a real window (the Xvfb `display` fixture) is slow: seconds each, out of the quick lane."""
+    """A test in a real window (the Xvfb `display` fixture) or a real browser (`chromium`) is slow:
+    seconds each, out of the quick lane."""
     for item in items:
-        if "display" in getattr(item, "fixturenames", ()):
+        if {"display", "chromium"} & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.slow)

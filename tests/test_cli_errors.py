@@ -46,6 +46,14 @@ def test_an_unknown_option_gets_the_nearest_known_one(typo, meant, capsys):
     assert "unrecognized argument" in error and f"{typo} (did you mean {meant}?)" in error, error
 
 
+@pytest.mark.parametrize("typo, meant", [("--ligth=-0.6,0.2,0.4@0.8,0.6,0.4", "--light"), ("--sise=320x200", "--size")])
+def test_a_mistyped_option_with_its_value_after_an_equals_sign_gets_the_nearest_known_one(typo, meant, capsys):
+    """The name is matched without its value: `--ligth=...` is near --light, the whole word is not."""
+    assert unrecognized([typo], ["--light", "--size"]) == f"unrecognized argument {typo} (did you mean {meant}?)"
+    error = _refused(["shot", typo], capsys)[0]
+    assert error == f"oim: error: unrecognized argument {typo} (did you mean {meant}?)", error
+
+
 def test_a_word_far_from_every_option_gets_no_suggestion():
     assert unrecognized(["--zzzzzz"], ["--light", "--size"]) == "unrecognized argument --zzzzzz"
     assert unrecognized(["a", "--sise"], ["--light", "--size"]) == "unrecognized arguments a --sise (did you mean --size?)"

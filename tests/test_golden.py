@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
+from required import unavailable
 
 GOLDEN = Path(__file__).parent / "golden"
 REGENERATE = os.environ.get("OIM_REGENERATE_GOLDEN") == "1"
@@ -69,7 +70,7 @@ def llvmpipe(gl_ctx):
 
     renderer = renderer_name(gl_ctx)
     if "llvmpipe" not in renderer and not REGENERATE:
-        pytest.skip(f"golden images are pinned on Mesa llvmpipe, this is {renderer}")
+        unavailable(f"golden images are pinned on Mesa llvmpipe, this is {renderer}")
     return gl_ctx
 
 

@@ -1,9 +1,8 @@
 """The project's moderngl renderer for ImGui 1.92: a UI frame drawn offscreen shows its text."""
 
 import numpy as np
-import pytest
 
-imgui = pytest.importorskip("imgui_bundle").imgui
+from imgui_bundle import imgui  # a dependency: missing, the test run fails, never skips
 
 
 def draw_frame(text: str | None, size=(320, 120)):

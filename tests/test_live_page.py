@@ -15,7 +15,6 @@ import json
 import math
 import random
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -27,8 +26,6 @@ from oim.tour.steps import load_tour
 
 ROOT = Path(__file__).resolve().parents[1]
 PLAN_JS = ROOT / "app" / "oim" / "web" / "plan.js"
-NODE = shutil.which("node")
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 PAGE_SIZE = 360  # the page's default picture size; the canvas is drawn at it
 
 # Reads a JSON list of cases on stdin and prints each case's plan, computed by plan.js.
@@ -44,18 +41,18 @@ process.stdin.on("end", () => {
     const plan = P.planLights(c.lights, c.material, {order: c.order, mapMax: c.map_max, ambient: c.ambient, targetClamps: c.target_clamps,
                                                      quantisedColour: c.quantised, colourTexture: c.colour_texture, ambientFirst: c.ambient_first});
     return P.applyShown(plan, c.shown).map((s) => ({map: s.map, colour: s.colour, gpu: P.gpuColour(s, c.quantised), blend: s.blend,
-                                                    light: s.light, skipped: s.skipped}));
+                                                    light: s.light, skipped: s.skipped, reason: s.reason}));
   });
   process.stdout.write(JSON.stringify(out));
 });
 """
 
 
-def _run_node(cases: list[dict]) -> list:
+def _run_node(node: str, cases: list[dict]) -> list:
     from oim.core.lighting.passes import HALF_LSB, MAP_NAMES, MAX_LIGHTS
 
     constants = json.dumps({"HALF_LSB": HALF_LSB, "MAX_LIGHTS": MAX_LIGHTS, "MAP_NAMES": list(MAP_NAMES)})
-    run = subprocess.run([NODE, "-e", NODE_HARNESS, str(PLAN_JS), constants], input=json.dumps(cases), capture_output=True, text=True,
+    run = subprocess.run([node, "-e", NODE_HARNESS, str(PLAN_JS), constants], input=json.dumps(cases), capture_output=True, text=True,
                          timeout=60)
     assert run.returncode == 0, run.stderr[-2000:]
     return json.loads(run.stdout)
@@ -95,14 +92,13 @@ def _cases(count: int, seed: int = 1999) -> list[dict]:
     return cases
 
 
-@pytest.mark.skipif(NODE is None, reason="node is not installed: plan.js is checked in node")
-def test_plan_js_gives_the_python_plan_for_many_lights():
+def test_plan_js_gives_the_python_plan_for_many_lights(node):
     from oim.core.lighting.emulate import pass_colour
     from oim.core.lighting.passes import PassOrder, apply_user_choices, plan_lights
     from oim.core.lighting.precision import PRECISIONS
 
     cases = _cases(400)
-    plans = _run_node(cases)
+    plans = _run_node(node, cases)
     compared = scaled = skipped = 0
     for case, js in zip(cases, plans):
         precision = PRECISIONS["8bit" if case["target_clamps"] else "16f"]
@@ -113,7 +109,8 @@ def test_plan_js_gives_the_python_plan_for_many_lights():
         assert len(js) == len(python), (case, [s.reason for s in python])
         for ours, theirs in zip(js, python):
             assert ours["map"] == theirs.map_index and ours["blend"] == theirs.blend.value and ours["light"] == theirs.light
-            assert bool(ours["skipped"]) == bool(theirs.skipped), (case, theirs.reason, theirs.skipped, ours["skipped"])
+            assert ours["skipped"] == theirs.skipped, (case, theirs.reason, theirs.skipped, ours["skipped"])  # the same words
+            assert ours["reason"] == theirs.reason, (case, theirs.reason, ours["reason"])  # what the page's pass list says
             assert ours["colour"] == pytest.approx(list(theirs.colour), rel=1e-12, abs=1e-15)
             assert ours["gpu"] == list(pass_colour(theirs, precision))  # the 8-bit rounding, half to even, exactly
             compared += 1
@@ -122,8 +119,7 @@ def test_plan_js_gives_the_python_plan_for_many_lights():
     assert compared > 2000 and scaled > 20 and skipped > 50  # the rules that bite were reached
 
 
-@pytest.mark.skipif(NODE is None, reason="node is not installed: plan.js is checked in node")
-def test_plan_js_brings_the_light_into_object_space_as_the_renderer_does():
+def test_plan_js_brings_the_light_into_object_space_as_the_renderer_does(node):
     from pyglm import glm
 
     from oim.core.lighting.light import light_to_object
@@ -134,7 +130,7 @@ def test_plan_js_brings_the_light_into_object_space_as_the_renderer_does():
     rng = random.Random(7)
     worlds = [[rng.gauss(0, 1) for _ in range(3)] for _ in range(200)]
     columns = [float(v) for column in to_object.to_list() for v in column]
-    js = _run_node([{"world": world, "to_object": columns} for world in worlds])
+    js = _run_node(node, [{"world": world, "to_object": columns} for world in worlds])
     for world, ours in zip(worlds, js):
         theirs = tuple(glm.normalize(to_object * glm.vec3(light_to_object(world))))  # SceneRenderer.frame
         assert ours == pytest.approx(list(theirs), abs=2e-7)
@@ -172,10 +168,10 @@ def test_the_page_travels_as_one_folder_and_shows_its_pictures_without_scripts(p
     assert sum(bool(data["strategy_note"]) for data in steps) == 2
 
 
-def _open(page: Path, query: str) -> tuple[dict, np.ndarray]:
+def _open(chromium: str, page: Path, query: str) -> tuple[dict, np.ndarray]:
     from PIL import Image
 
-    run = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+    run = subprocess.run([chromium, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
                           "--virtual-time-budget=20000", "--dump-dom", (page / "index.html").as_uri() + query],
                          capture_output=True, text=True, timeout=180)
     state = re.search(r'<pre id="oim-state">(.*?)</pre>', run.stdout, re.S)
@@ -186,13 +182,12 @@ def _open(page: Path, query: str) -> tuple[dict, np.ndarray]:
     return json.loads(html.unescape(state.group(1))), np.asarray(image).astype(np.int16)
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium): the canvas check needs a browser")
 @pytest.mark.parametrize("step, light", [(1, "-0.45,0.6,0.66"), (9, None), (11, "0.5,0.35,-0.6"), (12, None)])
-def test_the_live_canvas_is_oim_shot_within_one_lsb(page, tmp_path, step, light):
+def test_the_live_canvas_is_oim_shot_within_one_lsb(chromium, page, tmp_path, step, light):
     from PIL import Image
 
     query = f"?step={step}&dump=1" + (f"&light={light}" if light else "")
-    state, canvas = _open(page, query)
+    state, canvas = _open(chromium, page, query)
     assert state["step"] == step and state["shot_reproduces"] and state["drawn"] == state["passes"] > 0
     if light:  # the moved light, as `--light` normalises it and the renderer brings it into object space
         assert state["light_world"] == [float(c) for c in light.split(",")]
@@ -213,10 +208,9 @@ def test_the_live_canvas_is_oim_shot_within_one_lsb(page, tmp_path, step, light)
 LIVE_WITHIN_ONE_LSB = 0.99
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium): the canvas check needs a browser")
-def test_the_probe_table_is_oim_shots_probe_and_the_slider_cuts_after_pass_k(page, tmp_path):
+def test_the_probe_table_is_oim_shots_probe_and_the_slider_cuts_after_pass_k(chromium, page, tmp_path):
     x, y = 180, 200
-    state, canvas = _open(page, f"?step=4&dump=1&light=-0.6,0.45,0.66&passes=3&probe={x},{y}")
+    state, canvas = _open(chromium, page, f"?step=4&dump=1&light=-0.6,0.45,0.66&passes=3&probe={x},{y}")
     assert state["drawn"] == 3 and state["passes"] == 6 and not state["shot_reproduces"]  # oim shot has no "after pass k"
     ours = state["probe"]["after_each_pass"]
     assert state["probe"]["pixel"] == [x, y] and len(ours) == state["passes"]

@@ -23,6 +23,23 @@ def test_readme_has_exactly_two_quick_start_commands_and_ci_runs_the_second_verb
     assert "oim" in commands[0] and "pytest" in commands[1]
     ci_lines = (ROOT / ".ci" / "run").read_text().splitlines()
     assert commands[1] in ci_lines
+    # ... with every test required to run: set before that line, none is skipped for want of a context.
+    assert "export OIM_REQUIRE_ALL=1" in ci_lines[:ci_lines.index(commands[1])]
+
+
+def test_under_oim_require_all_a_missing_context_fails_the_test_instead_of_skipping_it(tmp_path):
+    (tmp_path / "test_context.py").write_text(
+        "from required import program, unavailable\n"
+        "def test_no_context():\n    unavailable('no OpenGL context: none here')\n"
+        "def test_no_program():\n    program('oim-no-such-program', why='a test needs it')\n")
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "tests")}
+    outcomes = {}
+    for require in ("0", "1"):
+        ran = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-rsf", str(tmp_path)], cwd=tmp_path,
+                             capture_output=True, text=True, timeout=120, env={**env, "OIM_REQUIRE_ALL": require})
+        outcomes[require] = (ran.returncode, ran.stdout.splitlines()[-1])
+    assert outcomes["0"][0] == 0 and "2 skipped" in outcomes["0"][1], outcomes
+    assert outcomes["1"][0] == 1 and "2 failed" in outcomes["1"][1] and "skipped" not in outcomes["1"][1], outcomes
 
 
 @pytest.mark.slow

@@ -38,7 +38,8 @@ def png_bytes(image: np.ndarray) -> bytes:
 
 def write_draco_glb(path: Path, sphere, texture: np.ndarray | None) -> Path:
     """A GLB with one Draco-compressed primitive (KHR_draco_mesh_compression) and an embedded PNG."""
-    DracoPy = pytest.importorskip("DracoPy")
+    import DracoPy  # a dependency (pyproject.toml): missing, this fails rather than skips
+
     encoded = DracoPy.encode(sphere.positions.astype(np.float64), sphere.faces.astype(np.int64),
                              tex_coord=sphere.uvs.astype(np.float64), normals=sphere.normals.astype(np.float64),
                              quantization_bits=16)

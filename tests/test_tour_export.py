@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -53,10 +52,7 @@ def test_every_bundled_step_is_rendered_with_its_numbers(exported):
     assert "━" not in run.stderr  # piped: a plain line per step, no progress-bar characters
 
 
-def test_a_real_browser_decodes_every_image_of_the_page(exported):
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        pytest.skip("chromium is not installed (apt-get install chromium): the page check needs a real browser")
+def test_a_real_browser_decodes_every_image_of_the_page(chromium, exported):
     out, _ = exported
     page = (out / "index.html").read_text()
     (out / "check.html").write_text(page.replace("</body>", CHECK_SCRIPT + "</body>"))

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 import faulty_models
 from test_dense_meshes import shot_options
@@ -147,6 +148,24 @@ def test_the_map_grows_until_the_normals_bend_slowly_enough_per_texel():
     size, note = map_size_by_texel_need(one_texel_at_64, 64, 256)
     assert size == 256 and "still does at 256" in note and "finer than any map OIM bakes" in note, note
     assert map_size_by_texel_need(_kinked_square(1 / 64, 0.0), 64, 4096) == (64, None)
+
+
+@pytest.mark.parametrize("bend, expected", [(0.48, (64, None)), (0.52, 128)])
+def test_the_map_doubles_only_for_bends_beyond_half_a_radian_a_texel(bend, expected):
+    """The rule's edge: a kink of 0.48 rad a texel (the ridged torus's sharpest at 512) keeps the map,
+    one of 0.52 doubles it (0.26 a texel at 128 is within the rule)."""
+    from oim.core.unwrap.texel_need import KINK_LIMIT_RAD_PER_TEXEL, map_size_by_texel_need, normal_bends
+
+    assert KINK_LIMIT_RAD_PER_TEXEL == 0.5
+    one_texel_at_64 = _kinked_square(1 / 64, bend / np.sqrt(2))  # gradients differing by kink sqrt(2) / 1 texel
+    measured, _ = normal_bends(one_texel_at_64, 64)
+    assert np.allclose(measured, bend, atol=1e-6)
+    size, note = map_size_by_texel_need(one_texel_at_64, 64, 4096)
+    if expected == (64, None):
+        assert (size, note) == expected
+    else:
+        assert size == expected and note == ("map size 128 instead of 64: 100.0% of the surface bends its normal by more than "
+                                             "0.5 rad per texel at 64 (detail finer than its texels), 0.0% at 128"), note
 
 
 def test_a_scan_whose_faces_are_finer_than_the_texels_gets_the_map_its_normals_need(tmp_path, monkeypatch, gl_ctx):

@@ -1,12 +1,12 @@
 """The viewer in a real window under Xvfb, driven by synthetic input (tests/viewer_driver.py).
 
-Skipped, with the reason, when Xvfb is not installed (.ci/run installs it). Each scenario runs in
+Skipped, with the reason, when Xvfb is not installed or does not start (a failure under
+OIM_REQUIRE_ALL=1, which .ci/run sets; it installs Xvfb). Each scenario runs in
 its own process with a time limit, so a hung window cannot hang the test run.
 """
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from oim.tour.steps import load_tour
+from required import program, unavailable
 
 ROOT = Path(__file__).resolve().parents[1]
 DRIVER = ROOT / "tests" / "viewer_driver.py"
@@ -22,17 +23,16 @@ DRIVER = ROOT / "tests" / "viewer_driver.py"
 
 @pytest.fixture(scope="module")
 def display():
-    if shutil.which("Xvfb") is None:
-        pytest.skip("Xvfb is not installed (apt-get install xvfb): window tests need a display")
+    xvfb = program("Xvfb", why="window tests need a display (apt-get install xvfb)")
     read_end, write_end = os.pipe()
-    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
+    server = subprocess.Popen([xvfb, "-displayfd", str(write_end), "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
                               pass_fds=[write_end], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     os.close(write_end)
     with os.fdopen(read_end) as stream:
         number = stream.readline().strip()
     if not number:
         server.kill()
-        pytest.skip("Xvfb did not start")
+        unavailable("Xvfb did not start")
     yield f":{number}"
     server.terminate()
     server.wait(timeout=10)

@@ -1,8 +1,8 @@
 """The interface's font has every character the tour's text uses (ImGui's built-in font draws '?')."""
 
-import pytest
 
 from oim.viewer.fonts import ui_font_path
+from required import unavailable
 
 
 def _tour_characters() -> set[str]:
@@ -17,7 +17,7 @@ def test_the_ui_font_has_the_tours_symbols(monkeypatch):
     monkeypatch.delenv("OIM_UI_FONT", raising=False)
     path = ui_font_path()
     if path is None:
-        pytest.skip("no DejaVu Sans installed (apt-get install fonts-dejavu-core): the viewer falls back to ImGui's font")
+        unavailable("no DejaVu Sans installed (apt-get install fonts-dejavu-core): the viewer falls back to ImGui's font")
     from fontTools.ttLib import TTFont
 
     covered = set(map(chr, TTFont(path).getBestCmap()))

@@ -77,7 +77,8 @@
     var colour = ambient.map(function (a, i) { return a * material[i]; });
     if (!colour.some(function (c) { return c > 0; })) return [];
     var steps = [];
-    if (!targetClamps) steps.push(step(null, [0, 0, 0], CLAMP, "max(0, framebuffer): a float target does not clamp", "", GLOBAL));
+    if (!targetClamps) steps.push(step(null, [0, 0, 0], CLAMP, "max(0, framebuffer): a float target does not clamp, " +
+                                   "and the ambient must not be added to a negative diffuse term", "", GLOBAL));
     steps.push(step(null, colour, ADD, "ambient Ca Cd, after the subtractive passes so they cannot eat into it", "", GLOBAL));
     return steps;
   }
@@ -134,8 +135,9 @@
     if (o.ambientFirst) {
       var gain = 1;
       steps.forEach(function (s) { if (s.blend === SCALE_UP && s.light === 0) gain *= 1 + s.colour[0]; });
+      var reason = "ambient Ca Cd first, as the original did (it laid depth)" + (gain > 1 ? ", scaled by " + (1 / gain).toFixed(3) + " with light 1" : "");
       ambient = ambient.filter(function (s) { return s.blend === ADD; }).map(function (s) {
-        return step(null, s.colour.map(function (c) { return c / gain; }), ADD, "ambient Ca Cd first, as the original did (it laid depth)", "", 0);
+        return step(null, s.colour.map(function (c) { return c / gain; }), ADD, reason, "", 0);
       });
       steps = ambient.concat(steps);
     } else {
