@@ -49,7 +49,7 @@ def render_all(ctx, model, maps, precision="8bit", filtering="bilinear", light=L
 @pytest.mark.parametrize("filtering", ["nearest", "bilinear", "mipmap"])
 def test_gpu_oim_equals_the_cpu_emulator(gl_ctx, bunny, precision, filtering):
     """Same plan; the emulator's texels sampled on the CPU from the stored maps (so a sampler fault
-    shows): equal at 8bit on every pixel, within 1 LSB at 16f and 32f.
+    shows): equal at 8bit and 16f on every pixel, within 1 LSB at 32f.
 
     The bunny occludes itself (ears over head), so this also checks that only the nearest surface
     is accumulated, whichever triangle the first pass happened to draw first.
@@ -59,22 +59,22 @@ def test_gpu_oim_equals_the_cpu_emulator(gl_ctx, bunny, precision, filtering):
     for light in LIGHTS:
         frame, _, mask, images, texels, _ = render_all(gl_ctx, *bunny, precision, filtering, light,
                                                        material=(0.9, 0.7, 0.5))
-        # GL leaves the rounding to half float to the driver (llvmpipe truncates; others may round to
-        # nearest): at 16f the GPU must be within 1 LSB of the emulator in either mode, and match
-        # one of them on most pixels (all three channels: per pixel, not per channel). Measured on
-        # llvmpipe: 8bit 0 LSB everywhere (1e-3 allows for the float read-back only); 16f 1 LSB,
-        # at least 92.2 % of the pixels exact (allowed 90 %: other lights and models land a few
-        # more half-float sums on an 8-bit rounding boundary); 32f 1 LSB at 0.006 % of the pixels
-        # (a float32 sum on a rounding boundary; allowed 0.1 %).
-        roundings = HALF_ROUNDINGS if precision == "16f" else HALF_ROUNDINGS[:1]
-        allowed = 1e-3 if precision == "8bit" else 1.0 + 1e-3
-        exact_pixels = []
-        for rounding in roundings:
+        # GL leaves the rounding to half float to the driver: llvmpipe truncates, and blends in
+        # float32 from the unrounded fragment, rounding once as it stores. Measured on llvmpipe:
+        # 8bit and 16f 0 LSB everywhere (1e-3 allows for the float read-back only; at 16f the model
+        # that rounded each fragment to half first matched on 96.6 % of the pixels); the model of a
+        # driver that rounds to nearest stays within 1 LSB; 32f 1 LSB at 0.006 % of the pixels (a
+        # float32 sum on a rounding boundary; allowed 0.1 %).
+        for rounding in HALF_ROUNDINGS if precision == "16f" else HALF_ROUNDINGS[:1]:
             emulated = emulate_oim(frame.plan, texels, PRECISIONS[precision], half_rounding=rounding)
             difference = np.abs(images[ModeName.OIM] - emulated)[mask] * 255
-            assert difference.max() <= allowed, (light, rounding, difference.max())
-            exact_pixels.append((difference < 0.5).all(axis=-1).mean())
-        assert max(exact_pixels) > (0.90 if precision == "16f" else 0.999), (light, exact_pixels)
+            exact = (difference < 0.5).all(axis=-1).mean()  # all three channels: per pixel, not per channel
+            if precision == "32f":
+                assert difference.max() <= 1.0 + 1e-3 and exact > 0.999, (light, difference.max(), exact)
+            elif rounding == "toward-zero":
+                assert difference.max() <= 1e-3, (light, rounding, difference.max(), exact)
+            else:
+                assert difference.max() <= 1.0 + 1e-3, (light, rounding, difference.max())
 
 
 def test_naive_order_on_gpu_matches_emulator_and_is_worse(gl_ctx, bunny):

@@ -95,9 +95,9 @@ def test_shot_probe_matches_oim_png_and_the_reference(gl_ctx, tmp_path, precisio
     probe = metrics["probe"]
     oim_png = np.asarray(Image.open(out / "oim.png"))[y, x].astype(float)
     assert probe["covered"] and probe["x"] == x and probe["y"] == y
-    # The replay is the GPU's pixel, its texels sampled on the CPU: equal at 8bit (measured), within
-    # the 1 LSB of the float targets' rounding (docs/precision.md) at 16f and 32f.
-    assert np.abs(np.array(probe["oim"]) - oim_png).max() <= (0.0 if precision == "8bit" else 1.0)
+    # The replay is the GPU's pixel, its texels sampled on the CPU: equal at 8bit and 16f (measured),
+    # within the 1 LSB of a float32 sum on a rounding boundary at 32f (docs/precision.md).
+    assert np.abs(np.array(probe["oim"]) - oim_png).max() <= (1.0 if precision == "32f" else 0.0)
     assert [p["map"] for p in probe["passes"]] == [p["map"] for p in metrics["oim"]["passes"]]
     last = np.array(probe["passes"][-1]["after"])
     assert np.abs(np.round(np.clip(last, 0, 255)) - probe["oim"]).max() == 0  # the last `after` is the result

@@ -6,7 +6,22 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oim.core.lighting.sampling import mip_levels, sample_bilinear, sample_maps, sample_nearest, sample_trilinear
+from oim.core.lighting.sampling import UNORM8_STEP, mip_levels, sample_bilinear, sample_maps, sample_nearest, sample_trilinear
+
+
+def level(values):
+    """The 8-bit levels k of what an 8-bit sampler read, checked to be as the GPU converts them: k x float32(1/255)."""
+    values = np.asarray(values)
+    k = np.round(values * 255)
+    assert np.array_equal(values, (k.astype(np.float32) * UNORM8_STEP).astype(np.float64)), values * 255
+    return k
+
+
+def test_an_8bit_level_reads_as_k_times_the_float32_of_one_255th_as_llvmpipe_converts_it():
+    """242 x float32(1/255) is 0.9490197, one float32 step above float32(242 / 255): the GPU's value,
+    on which a 16f sum can round the other way (tests/test_gl_render.py)."""
+    read = sample_nearest(np.array([[[242]]], np.uint8), np.array([[0.5, 0.5]]))[0, 0]
+    assert np.float32(read) == np.float32(242) * np.float32(1 / 255) and np.float32(read) > np.float32(242 / 255)
 
 
 def plane(*rows) -> np.ndarray:
@@ -16,19 +31,19 @@ def plane(*rows) -> np.ndarray:
 def test_nearest_reads_the_texel_whose_square_holds_the_uv():
     maps = plane([10, 20], [30, 40])  # row 0 at v = 0
     uv = np.array([[0.1, 0.1], [0.9, 0.1], [0.1, 0.9], [0.99, 0.6], [1.2, -0.3]])  # the last clamps to the edge
-    assert (sample_nearest(maps, uv)[0] * 255).tolist() == [10, 20, 30, 40, 20]
+    assert level(sample_nearest(maps, uv)[0]).tolist() == [10, 20, 30, 40, 20]
 
 
 def test_bilinear_by_hand_in_8bit_fixed_point():
     maps = plane([10, 20], [30, 41])
     # Texel centres at 0.25 and 0.75: there the texel itself; halfway along u 10 + (10 x 128 + 128) >> 8 = 15.
     centre, middle = np.array([[0.25, 0.25]]), np.array([[0.5, 0.25]])
-    assert sample_bilinear(maps, centre)[0, 0] * 255 == 10
-    assert sample_bilinear(maps, middle)[0, 0] * 255 == 15
+    assert level(sample_bilinear(maps, centre)[0, 0]) == 10
+    assert level(sample_bilinear(maps, middle)[0, 0]) == 15
     # The centre of all four: rows 15 and 30 + (11 x 128 + 128) >> 8 = 36 (35.5 rounds up), then 15 + (21 x 128 + 128) >> 8 = 26.
-    assert sample_bilinear(maps, np.array([[0.5, 0.5]]))[0, 0] * 255 == 26
+    assert level(sample_bilinear(maps, np.array([[0.5, 0.5]]))[0, 0]) == 26
     # A weight of 0.3 texels is 77/256 (76.8 rounded): 10 + (10 x 77 + 128) >> 8 = 13; a float map gets 10 + 3 = 13 exactly.
-    assert sample_bilinear(maps, np.array([[0.25 + 0.3 / 2, 0.25]]))[0, 0] * 255 == 13
+    assert level(sample_bilinear(maps, np.array([[0.25 + 0.3 / 2, 0.25]]))[0, 0]) == 13
     assert sample_bilinear(maps.astype(np.float32) / 255, np.array([[0.4, 0.25]]))[0, 0] * 255 == pytest.approx(13.0)
 
 
@@ -45,8 +60,8 @@ def test_mip_levels_by_hand():
 def test_trilinear_mixes_two_levels_by_the_truncated_fraction():
     levels = [plane([0, 0], [0, 0]), plane([100])]
     # Level 0.4: a weight of floor(0.4 x 256) = 102, so 0 + (100 x 102 + 128) >> 8 = 40.
-    assert sample_trilinear(levels, np.array([[0.5, 0.5]]), np.array([0.4]))[0, 0] * 255 == 40
-    assert sample_trilinear(levels, np.array([[0.5, 0.5]]), np.array([7.0]))[0, 0] * 255 == 100  # clamped to the last level
+    assert level(sample_trilinear(levels, np.array([[0.5, 0.5]]), np.array([0.4]))[0, 0]) == 40
+    assert level(sample_trilinear(levels, np.array([[0.5, 0.5]]), np.array([7.0]))[0, 0]) == 100  # clamped to the last level
 
 
 def test_an_unknown_filtering_is_refused():
@@ -64,8 +79,8 @@ def test_bilinear_inside_the_map_and_clamped_at_its_edges(stored):
     # Float: rows 60 x 0.9 + 70 x 0.1 = 61 and 110 x 0.9 + 130 x 0.1 = 112, then 61 x 0.1 + 112 x 0.9 = 106.9.
     # 8-bit: weights round(25.6) = 26 and round(230.4) = 230: rows 60 + (10 x 26 + 128) >> 8 = 61 and
     # 110 + (20 x 26 + 128) >> 8 = 112, then 61 + (51 x 230 + 128) >> 8 = 107.
-    inside = sample_bilinear(stored, np.array([[0.4, 0.6]]))[0, 0] * 255
-    assert inside == (107 if stored.dtype == np.uint8 else pytest.approx(106.9))
+    inside = sample_bilinear(stored, np.array([[0.4, 0.6]]))[0, 0]
+    assert level(inside) == 107 if stored.dtype == np.uint8 else inside * 255 == pytest.approx(106.9)
     # Within half a texel of an edge, and beyond it, both neighbours are the edge texel: clamp to edge, no wrapping.
     edges = np.array([[0.05, 0.05], [0.95, 0.95], [1.3, -0.2], [-0.4, 0.97], [0.875, 0.125]])
     assert (sample_bilinear(stored, edges)[0] * 255).round(4).tolist() == [10, 250, 40, 200, 40]
@@ -87,9 +102,9 @@ def test_trilinear_by_hand_at_8bit_between_each_pair_of_levels():
     # 0.5: 200 + (50 x 128 + 128) >> 8 = 225; 1.5: 250 + (-240 x 128 + 128) >> 8 = 250 - 120 = 130 (the shift floors);
     # 0.25: a weight of 64, 200 + (50 x 64 + 128) >> 8 = 213 (the float mix would give 212.5).
     values = sample_trilinear(LEVELS, np.full((5, 2), 0.3), AT)
-    assert values.shape == (1, 5) and (values[0] * 255).tolist() == [200, 225, 130, 213, 10]
+    assert values.shape == (1, 5) and level(values[0]).tolist() == [200, 225, 130, 213, 10]
     # Fixed point rounds each level's texel to 8 bits before the mix: 200 and 250 (not 200.78 and 251 of x 256).
-    assert sample_trilinear([LEVELS[0], LEVELS[1]], np.array([[0.5, 0.5]]), np.array([0.5]))[0, 0] * 255 == 225
+    assert level(sample_trilinear([LEVELS[0], LEVELS[1]], np.array([[0.5, 0.5]]), np.array([0.5]))[0, 0]) == 225
 
 
 def test_trilinear_with_float_levels_mixes_exactly():
@@ -99,7 +114,7 @@ def test_trilinear_with_float_levels_mixes_exactly():
 
 
 def test_trilinear_with_one_level_is_bilinear_on_it():
-    assert sample_trilinear(LEVELS[:1], np.array([[0.3, 0.3]]), np.array([0.7]))[0, 0] * 255 == 200
+    assert level(sample_trilinear(LEVELS[:1], np.array([[0.3, 0.3]]), np.array([0.7]))[0, 0]) == 200
 
 
 @pytest.mark.parametrize("filtering", ["nearest", "bilinear", "mipmap"])
@@ -125,7 +140,7 @@ def test_the_mip_levels_are_held_to_max_level_not_to_those_the_maps_could_have()
     stored[:, :4, :4] = 255  # level 1 is 255 at its top-left quarter, level 2 at a quarter of its top-left texel ...
     uv_and_level = np.array([[[0.3, 0.3, 0.0, 3.0]]])  # the GPU asks for level 3 (of the 8 x 8 map's 4)
     texels = sample_maps(stored, uv_and_level, np.ones((1, 1), bool), "mipmap", 1)
-    assert texels[0, 0, 0] * 255 == 255  # read at level 1, where (0.3, 0.3) is inside the lit quarter
+    assert level(texels[0, 0, 0]) == 255  # read at level 1, where (0.3, 0.3) is inside the lit quarter
 
 
 @pytest.fixture(scope="module")

@@ -69,17 +69,12 @@ def test_gpu_several_lights_equal_the_emulator_and_the_reference(gl_ctx, precisi
     maps = bake_oim_maps(gl_ctx, model, 1024)
     lighting = Lighting(LIGHTS[0][0], LIGHTS[0][1], (1.0, 0.9, 0.8), ambient=(0.1, 0.1, 0.1), extra_lights=tuple(LIGHTS[1:]))
     frame, oim, reference, mask, texels = render_oim(gl_ctx, model, maps, lighting, precision=precision)
-    # Measured: 8bit 0 LSB (1e-3: the float read-back); 16f and 32f 1 LSB (see below and test_gl_render).
-    allowed = 1e-3 if precision == "8bit" else 1.0 + 1e-3
+    # Measured: 8bit and 16f 0 LSB (1e-3: the float read-back), 32f 1 LSB (see test_gl_render). At 16f
+    # the lights' sum is a blend into the half-float target, computed in float32 and rounded toward
+    # zero as llvmpipe stores it; rounding each fragment to half first, the model missed the GPU
+    # by 1 LSB at 0.42 % of the channels.
+    allowed = 1e-3 if precision in ("8bit", "16f") else 1.0 + 1e-3
     assert np.abs(oim - emulate_oim(frame.plan, texels, PRECISIONS[precision]))[mask].max() * 255 <= allowed
-    if precision == "16f":
-        # The lights' sum is a blend into the half-float target, rounded as the driver rounds every
-        # blend (llvmpipe toward zero, another driver maybe to nearest): modelled so, the emulator
-        # misses the GPU by 1 LSB at 0.4 % of the channels; the sum rounded to nearest regardless
-        # missed at 4.1 %. Measured 0.42 % with the texels sampled on the CPU; allowed 0.6 %.
-        missed = min(float((np.round(np.abs(oim - emulate_oim(frame.plan, texels, PRECISIONS[precision], half_rounding=rounding))
-                                     * 255)[mask] > 0).mean()) for rounding in ("toward-zero", "nearest"))
-        assert missed <= 0.006, missed
     scene = SceneRenderer(gl_ctx, model, maps, PRECISIONS[precision], "bilinear", (256, 256))
     try:
         maps_dot = scene.image(MAPS_DOT, scene.frame(OrbitCamera(), lighting))

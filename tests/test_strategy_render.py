@@ -49,18 +49,18 @@ def test_the_cli_names_the_strategies_the_table_has():
 @pytest.mark.parametrize("name", sorted(STRATEGIES))
 @pytest.mark.parametrize("precision, filtering", [("8bit", "bilinear"), ("8bit", "mipmap"), ("16f", "bilinear"), ("32f", "nearest")])
 def test_each_strategy_on_the_gpu_equals_its_cpu_model(gl_ctx, bunny, name, precision, filtering):
-    """Measured on llvmpipe at 192 x 192: 0 LSB at every covered pixel at 8bit for every strategy;
-    at 16f and 32f within 1 LSB everywhere, exact on >= 92 % (16f blend and multitex, whose
-    half-float sums land on 8-bit rounding boundaries) and >= 99.98 % at 32f."""
+    """Measured on llvmpipe at 192 x 192: 0 LSB at every covered pixel at 8bit and 16f for every
+    strategy (at 16f blend and multitex matched on 96-99 % while the models rounded each fragment to
+    half before the blend); at 32f within 1 LSB everywhere and exact on >= 99.98 %."""
     gpu, cpu, reference, mask = draw_and_model(gl_ctx, *bunny, precision, filtering,
                                                Lighting((0.3, 0.5, 0.8), material=MATERIAL, strategy=name))
     assert mask.mean() > 0.2
     difference = np.abs(gpu - cpu)[mask] * 255
     exact = (difference < 0.5).all(axis=-1).mean()
-    if precision == "8bit":
-        assert difference.max() <= 1e-3, difference.max()
+    if precision in ("8bit", "16f"):
+        assert difference.max() <= 1e-3, (difference.max(), exact)
     else:
-        assert difference.max() <= 1.0 + 1e-3 and exact >= (0.9 if precision == "16f" else 0.999), (difference.max(), exact)
+        assert difference.max() <= 1.0 + 1e-3 and exact >= 0.999, (difference.max(), exact)
     assert error_metrics(gpu, reference, mask).rmse_lsb < (1.5 if filtering != "nearest" else 2.0)  # it lights the bunny
 
 

@@ -43,9 +43,11 @@ class CpuBackend:
     texels: (6, ...) float, the value each pixel samples from Nx+, Nx-, Ny+, Ny-, Nz+, Nz-, and
     optionally (9, ...) with the base-colour texture's R, G, B after them (for the MODULATE pass);
     a step without a map reads 1 (a constant colour). RGBA8: the fragment is rounded to 8 bits and
-    the blend result clamped to [0, 1]. Float targets: the fragment and the blend result are
-    rounded to the target's float format and never clamped; half_rounding says how a value is
-    rounded to half float (one of HALF_ROUNDINGS; only RGBA16F rounds to half).
+    the blend result clamped to [0, 1]. Float targets: the blend is computed in float32 from the
+    unrounded float32 fragment and its result rounded once, to the target's float format, as it is
+    stored (llvmpipe blends so: rounding the fragment to half first, as this model once did, matched
+    the GPU on 96.6 % of the bunny's pixels at 16f, this on all), never clamped; half_rounding says
+    how a value is rounded to half float (one of HALF_ROUNDINGS; only RGBA16F rounds to half).
     """
 
     def __init__(self, texels: np.ndarray, precision: PrecisionModel, half_rounding: str = "toward-zero"):
@@ -98,16 +100,16 @@ class CpuBackend:
                     framebuffer = np.maximum(framebuffer, fragment)
                 else:
                     framebuffer = self._clamp(framebuffer + step.blend.sign * fragment, target)
-            else:
-                fragment = self.store(fragment)
-                if step.blend is Blend.SCALE_UP:
-                    fragment = self.store(fragment.astype(np.float64) * framebuffer)
-                if step.blend is Blend.MODULATE:
-                    framebuffer = self.store(fragment.astype(np.float64) * framebuffer)
+            else:  # the blend in float32 from the unrounded fragment, one rounding as it is stored
+                fragment, destination = fragment.astype(np.float32), framebuffer.astype(np.float32)
+                if step.blend is Blend.SCALE_UP:  # DST_COLOR, ONE: s d + d
+                    framebuffer = self.store(fragment * destination + destination)
+                elif step.blend is Blend.MODULATE:  # DST_COLOR, ZERO: s d
+                    framebuffer = self.store(fragment * destination)
                 elif step.blend is Blend.CLAMP:
-                    framebuffer = np.maximum(framebuffer, fragment)
+                    framebuffer = np.maximum(framebuffer, self.store(fragment))
                 else:
-                    framebuffer = self.store(framebuffer.astype(np.float64) + step.blend.sign * fragment)
+                    framebuffer = self.store(destination + np.float32(step.blend.sign) * fragment)
         target.values = np.broadcast_to(framebuffer, target.values.shape).astype(self.storage)
 
     def add_clamped_at_zero(self, source: CpuTarget, target: CpuTarget) -> None:
@@ -117,7 +119,7 @@ class CpuBackend:
         if self.fixed_point:
             target.values = self._clamp(target.values + light, target)
         else:
-            target.values = self.store(target.values.astype(np.float64) + light.astype(np.float64))
+            target.values = self.store(target.values.astype(np.float32) + light.astype(np.float32))  # a float32 blend
 
     @staticmethod
     def _clamp(unclamped: np.ndarray, target: CpuTarget) -> np.ndarray:

@@ -15,10 +15,22 @@ import numpy as np
 WEIGHT_BITS = 8
 
 
+# llvmpipe turns an 8-bit unorm k into a float as k x float32(1/255), which is not float32(k / 255)
+# for 126 of the 256 levels (242: 0.9490197 against 0.9490196). A float32 sum a pass stores at 16f
+# can sit within that ulp of a half-float boundary: modelled as k / 255, 28 pixels of the bunny at
+# 256 x 256 over 16 lights and three filterings were 1 LSB off the GPU; modelled so, none.
+UNORM8_STEP = np.float32(1.0 / 255.0)
+
+
+def unorm8_to_float(levels: np.ndarray) -> np.ndarray:
+    """What the GPU's sampler gives for 8-bit levels k (any integer array): k x float32(1/255), as float64."""
+    return (np.asarray(levels).astype(np.float32) * UNORM8_STEP).astype(np.float64)
+
+
 def texel_values(stored: np.ndarray) -> np.ndarray:
-    """The maps as the sampler reads them, float64: an 8-bit unorm k is k/255, a float is itself."""
+    """The maps as the sampler reads them, float64: an 8-bit unorm k is unorm8_to_float(k), a float is itself."""
     stored = np.asarray(stored)
-    return stored / 255.0 if stored.dtype == np.uint8 else stored.astype(np.float64)
+    return unorm8_to_float(stored) if stored.dtype == np.uint8 else stored.astype(np.float64)
 
 
 def mip_levels(stored: np.ndarray, max_level: int) -> list[np.ndarray]:
@@ -66,7 +78,7 @@ def sample_bilinear(stored: np.ndarray, uv: np.ndarray) -> np.ndarray:
         planes = stored.astype(np.int64)
         wx, wy = (np.round(weight[:, axis] * 2**WEIGHT_BITS).astype(np.int64) for axis in (0, 1))
         top, bottom = _lerp_8bit(planes[:, r0, c0], planes[:, r0, c1], wx), _lerp_8bit(planes[:, r1, c0], planes[:, r1, c1], wx)
-        return _lerp_8bit(top, bottom, wy) / 255.0
+        return unorm8_to_float(_lerp_8bit(top, bottom, wy))
     planes = texel_values(stored)
     wx, wy = weight[:, 0], weight[:, 1]
     top = planes[:, r0, c0] * (1 - wx) + planes[:, r0, c1] * wx
@@ -94,7 +106,7 @@ def sample_trilinear(levels: list[np.ndarray], uv: np.ndarray, level: np.ndarray
             coarser = sample_bilinear(levels[index + 1], uv[here])
             if levels[0].dtype == np.uint8:
                 weight = np.floor(fraction[here] * 2**WEIGHT_BITS).astype(np.int64)  # truncated, unlike the bilinear weights (measured)
-                value = _lerp_8bit(np.round(value * 255).astype(np.int64), np.round(coarser * 255).astype(np.int64), weight) / 255.0
+                value = unorm8_to_float(_lerp_8bit(np.round(value * 255).astype(np.int64), np.round(coarser * 255).astype(np.int64), weight))
             else:
                 value = value * (1 - fraction[here]) + coarser * fraction[here]
         result[:, here] = value

@@ -78,8 +78,8 @@ class StrategyCpuBackend(CpuBackend):
             with np.errstate(under="ignore"):
                 if self.fixed_point:
                     values = self._clamp(target.values + fragment.astype(np.int64), target)
-                else:
-                    values = self.store(target.values.astype(np.float64) + self.store(np.abs(fragment)) * np.sign(fragment))
+                else:  # the blend in float32 from the unrounded fragment, rounded once as it is stored
+                    values = self.store(target.values.astype(np.float32) + np.asarray(fragment, dtype=np.float32))
             target.values = np.broadcast_to(values, target.values.shape).astype(self.storage)
 
     def read_accumulation(self) -> np.ndarray:
