@@ -11,13 +11,16 @@ from oim.core.lighting.passes import GLOBAL, Blend, PassOrder, PassStep, plan_li
 ADD, SUB, SCALE, CLAMP = Blend.ADD, Blend.REVERSE_SUBTRACT, Blend.SCALE_UP, Blend.CLAMP
 
 
+WHITE = (1.0, 1.0, 1.0)  # a term's Cl Cd: white light, white material
+
+
 def test_a_float_target_plan_with_an_ambient_in_full():
     plan = plan_passes((0.6, -0.8, 0.0), ambient=(0.1, 0.1, 0.1), target_clamps=False)
     assert plan == [
-        PassStep(0, (0.6, 0.6, 0.6), ADD, "Lx=+0.600: add 0.600 Nx+"),
-        PassStep(3, (0.8, 0.8, 0.8), ADD, "Ly=-0.800: add 0.800 Ny-"),
-        PassStep(1, (0.6, 0.6, 0.6), SUB, "Lx=+0.600: subtract 0.600 Nx- after the additive passes"),
-        PassStep(2, (0.8, 0.8, 0.8), SUB, "Ly=-0.800: subtract 0.800 Ny+ after the additive passes"),
+        PassStep(0, (0.6, 0.6, 0.6), ADD, "Lx=+0.600: add 0.600 Nx+", light_colour=WHITE),
+        PassStep(3, (0.8, 0.8, 0.8), ADD, "Ly=-0.800: add 0.800 Ny-", light_colour=WHITE),
+        PassStep(1, (0.6, 0.6, 0.6), SUB, "Lx=+0.600: subtract 0.600 Nx- after the additive passes", light_colour=WHITE),
+        PassStep(2, (0.8, 0.8, 0.8), SUB, "Ly=-0.800: subtract 0.800 Ny+ after the additive passes", light_colour=WHITE),
         PassStep(None, (0.0, 0.0, 0.0), CLAMP, "max(0, framebuffer): a float target does not clamp, and the ambient "
                  "must not be added to a negative diffuse term", light=GLOBAL),
         PassStep(None, (0.1, 0.1, 0.1), ADD, "ambient Ca Cd, after the subtractive passes so they cannot eat into it", light=GLOBAL),

@@ -97,11 +97,29 @@ def test_an_ambient_inside_the_light_is_accumulated_in_accum_and_blended_before_
         combined(5)
 
 
-def test_dot3_recovers_the_light_and_its_colour_from_the_terms():
+def test_dot3_recovers_the_light_from_the_terms_and_takes_its_colour_from_the_plan():
     plan = plan_passes((0.6, 0.0, -0.8), (1.0, 1.0, 1.0), (0.9, 0.85, 0.75))
     (draws,), _ = STRATEGIES["dot3"].light_draws(plan)
-    # each channel's weights are L x Cd_channel: lengths 0.9, 0.85, 0.75, and the brightest's direction L
-    assert np.allclose(draws[0].light, (0.6, 0.0, -0.8)) and np.allclose(draws[0].colour, (0.9, 0.85, 0.75))
+    # each channel's weights are L x Cd_channel: the brightest's direction is L; Cl Cd is the plan's, exactly
+    assert np.allclose(draws[0].light, (0.6, 0.0, -0.8)) and draws[0].colour == (0.9, 0.85, 0.75)
+    scaled = plan_passes((0.6, 0.0, -0.8), (2.0, 2.0, 2.0), (0.9, 0.85, 0.75))  # scaled by 1/1.8 against saturation
+    (draws,), _ = STRATEGIES["dot3"].light_draws(scaled)
+    assert draws[0].colour == pytest.approx((1.0, 0.85 / 0.9, 0.75 / 0.9), abs=1e-15)
+    with pytest.raises(ValueError, match="light_colour"):
+        STRATEGIES["dot3"].light_draws([step(Blend.ADD, 0)])  # a term made without its light's Cl Cd
+
+
+@pytest.mark.parametrize("light", [(-0.7, 0.4, -0.7), (-0.7, 0.5, -0.6), (0.3, 0.5, 0.8), (1.0, 1.0, 1.0)])
+def test_dot3s_stage_colour_of_0_9_is_230_for_every_light(light):
+    """0.9 x 255 = 229.5, a tie that rounds to even: 230; the default material (0.9, 0.7, 0.5).
+    Recovered from the terms as a length, Cl Cd was 0.8999999999999999 for the first two lights
+    (normalised; and for 282 of 2,000 random ones), and the stage took 229."""
+    from oim.core.lighting.strategies import dot3_colour
+
+    direction = np.asarray(light) / np.linalg.norm(light)
+    (draws,), _ = STRATEGIES["dot3"].light_draws(plan_passes(tuple(direction), (1.0, 1.0, 1.0), (0.9, 0.7, 0.5)))
+    assert draws[0].colour == (0.9, 0.7, 0.5)
+    assert [round(c * 255) for c in dot3_colour(draws[0], EIGHT)] == [230, 178, 128]  # 178.5 and 127.5: ties to even
 
 
 # --- multitexture ---------------------------------------------------------------------------------

@@ -59,6 +59,10 @@ class PassStep:
     reason: str
     skipped: str = ""
     light: int = 0  # which light's passes this belongs to (each light is clamped on its own); GLOBAL for the ambient
+    # A diffuse term's Cl Cd, scaled as its colour is (that colour is |Li| times it): dot3's stage
+    # colour, taken from here, not recovered from the terms (a float recovery broke the tie 0.9 x 255
+    # = 229.5 as 229 for some lights and 230 for others). None for the other steps.
+    light_colour: RGB | None = None
 
     @property
     def map_name(self) -> str:
@@ -124,7 +128,7 @@ def plan_passes(
             if blend is Blend.REVERSE_SUBTRACT and order is PassOrder.ADDITIVE_FIRST:
                 reason += " after the additive passes"
             empty = f"map {MAP_NAMES[index]} is empty" if map_max is not None and maxima[index] <= 0.0 else ""
-            group.append(PassStep(index, colour, blend, reason, empty, light_index))
+            group.append(PassStep(index, colour, blend, reason, empty, light_index, base))
 
     peak = _additive_peak([step for step in additive if step.drawn], maxima)
     tail: list[PassStep] = []
@@ -239,7 +243,9 @@ def _skipped_below_half_lsb(step: PassStep, maxima: Sequence[float], quantised_c
 
 def _scaled(step: PassStep, scale: float) -> PassStep:
     colour: RGB = tuple(c * scale for c in step.colour)  # type: ignore[assignment]
-    return PassStep(step.map_index, colour, step.blend, step.reason + f", scaled by {scale:.3f} against saturation", step.skipped, step.light)
+    light_colour = None if step.light_colour is None else tuple(c * scale for c in step.light_colour)
+    return PassStep(step.map_index, colour, step.blend, step.reason + f", scaled by {scale:.3f} against saturation", step.skipped, step.light,
+                    light_colour)
 
 
 def _scale_up_passes(factor: float, light_index: int = 0) -> list[PassStep]:

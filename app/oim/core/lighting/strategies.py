@@ -47,7 +47,7 @@ class Draw:
     value: ACCUMULATE: w, the largest channel of the step's colour, given to glAccum as sign x w;
     RETURN: the gain, the product of the light's scale-up factors (1 + c).
     colour: ACCUMULATE: the colour-buffer draw's colour, the step's colour / w (so its largest
-    channel is 1); DOT3: Cl Cd of the light (scaled with the plan).
+    channel is 1); DOT3: Cl Cd of the light (scaled with the plan), the terms' light_colour.
     light: DOT3: the unit light direction in object space, recovered from the terms.
     """
 
@@ -150,18 +150,24 @@ def signed_weights(terms: Sequence[PassStep]) -> list[list[float]]:
 
 
 def _dot3_draw(terms: tuple[PassStep, ...]) -> Draw:
-    """The DOT3 draw: the light direction and Cl Cd are what the terms' weights factor into.
+    """The DOT3 draw: Cl Cd as the plan made it (the terms' light_colour), and the light direction
+    the terms' weights factor into.
 
-    Every channel's weights are L times that channel's Cl Cd, and L is a unit vector, so each
-    channel's length is its Cl Cd and the brightest channel's direction is L.
+    Every channel's weights are L times that channel's Cl Cd, and L is a unit vector, so the
+    brightest channel's weights divided by their length are L. (Cl Cd is not recovered so, as
+    each channel's length: that is Cl Cd only up to rounding, and q8 of it then broke ties such
+    as 0.9 x 255 = 229.5 either way, by light.)
     """
+    if any(step.light_colour is None for step in terms):
+        raise ValueError("a dot3 draw takes Cl Cd from the plan's terms (PassStep.light_colour), and one has none")
+    colour = terms[0].light_colour
     weights = signed_weights(terms)
     lengths = [math.sqrt(sum(weights[axis][channel] ** 2 for axis in range(3))) for channel in range(3)]
     brightest = max(range(3), key=lambda channel: lengths[channel])
     if lengths[brightest] == 0:
         return Draw(DrawKind.DOT3, terms, colour=(0.0, 0.0, 0.0))
     light = tuple(weights[axis][brightest] / lengths[brightest] for axis in range(3))
-    return Draw(DrawKind.DOT3, terms, colour=tuple(lengths), light=light)
+    return Draw(DrawKind.DOT3, terms, colour=tuple(colour), light=light)
 
 
 @dataclass(frozen=True)
