@@ -111,26 +111,36 @@ def test_the_shader_at_32f_is_the_float_dot_product_of_the_maps(normals):
             assert np.abs(fragment - exact).max() <= 1e-6
 
 
-def accum_bound(normals, light, colour) -> np.ndarray:
-    """Per sample and channel, in LSB: the return's rounding, then per non-zero axis the map's
-    0.5 k_i, the colour buffer's 0.5 w_i (its colour / w rounded, times n_i; its fragment rounded),
-    the product of those roundings and the accumulation's half step."""
+def _bound_terms(normals, light, colour):
+    """n_i, k_i (..., 3 axes, 3 channels) and where the texel a term reads is not 0 (8-bit maps:
+    n_i at least half an LSB). A zero texel adds exactly 0, so it has no fragment or colour
+    rounding, but the map's rounding still costs n_i k_i < 0.5 k_i: the map's term counts on every axis."""
     n, k = np.abs(normals)[..., None], np.abs(unit(light))[:, None] * np.asarray(colour)
+    return n, k, np.round(n * 255) > 0
+
+
+def accum_bound(normals, light, colour) -> np.ndarray:
+    """Per sample and channel, in LSB: the return's rounding, then per axis the map's 0.5 k_i, and
+    per axis whose texel is not 0 the colour buffer's 0.5 w_i (its colour / w rounded, times n_i;
+    its fragment rounded), the product of those roundings and the accumulation's half step."""
+    n, k, texel = _bound_terms(normals, light, colour)
     w = k.max(-1, keepdims=True)
-    per_axis = 0.5 * k + 0.5 * w * (1 + n) + 0.25 / 255 * w + 0.5 * 255 / ACCUM_ONE
-    return 0.5 + (per_axis * (n > 0)).sum(-2)
+    per_axis = 0.5 * w * (1 + n) + 0.25 / 255 * w + 0.5 * 255 / ACCUM_ONE
+    return 0.5 + (0.5 * k + per_axis * texel).sum(-2)
 
 
 def blend_bound(normals, light, colour) -> np.ndarray:
-    """docs/precision.md: per non-zero axis 0.5 (the fragment) + 0.5 n_i (the colour) + 0.5 k_i (the map) + 0.25/255."""
-    n, k = np.abs(normals)[..., None], np.abs(unit(light))[:, None] * np.asarray(colour)
-    return ((0.5 + 0.5 * n + 0.5 * k + 0.25 / 255) * (n > 0)).sum(-2)
+    """docs/precision.md: per axis the map's 0.5 k_i, and where the texel is not 0 0.5 (the
+    fragment) + 0.5 n_i (the colour) + 0.25/255."""
+    n, k, texel = _bound_terms(normals, light, colour)
+    return (0.5 * k + (0.5 + 0.5 * n + 0.25 / 255) * texel).sum(-2)
 
 
 def shader_bound(normals, light, colour) -> np.ndarray:
-    """One rounding of the float sum, then per axis the colour's 0.5 n_i and the map's 0.5 k_i."""
-    n, k = np.abs(normals)[..., None], np.abs(unit(light))[:, None] * np.asarray(colour)
-    return 0.5 + ((0.5 * n + 0.5 * k + 0.25 / 255) * (n > 0)).sum(-2)
+    """One rounding of the float sum, then per axis the map's 0.5 k_i, and the colour's 0.5 n_i
+    where the texel is not 0."""
+    n, k, texel = _bound_terms(normals, light, colour)
+    return 0.5 + (0.5 * k + (0.5 * n + 0.25 / 255) * texel).sum(-2)
 
 
 def dot3_bound(normals, light, colour) -> np.ndarray:
@@ -161,6 +171,26 @@ def test_each_strategy_stays_within_its_8bit_error_bound(normals, name):
             assert (error <= bound + 1e-9).all(), (light, colour, error.max(), bound[error > bound])
             worst = max(worst, float((error / bound).max()))
     assert worst > 0.3  # the bound is not so loose that anything passes
+
+
+def test_a_texel_that_rounds_to_0_still_costs_the_maps_half_lsb_in_the_shaders_bound():
+    """N_x = -0.0009 is 0.23 LSB in Nx-: its texel is 0, the sum misses 0.9686 x 0.8922 x 0.23 LSB of
+    it. Error 1.41 LSB; summed over the non-zero texels alone the bound was 1.30, with the map's
+    0.5 k_i on every axis it is 1.73."""
+    normal = np.array([[-0.00090219, -0.86794569, 0.4966583]])
+    light, red = (0.96863617, 0.00647694, 0.24839893), 0.89220749
+    texels = texels_from_normals(normal)
+    assert texels[1, 0] == 0 and texels[0, 0] == 0  # Nx- rounds to 0 (and Nx+ is 0)
+    shader = STRATEGIES["shader"]
+    image = emulate_strategy(shader, plan_for(shader, EIGHT, light, (red, red, red)), texels, EIGHT)
+    exact = max(0.0, float(normal[0] @ unit(light))) * red
+    error = abs(image[0, 0] - exact) * 255
+    n, k = np.abs(normal[0]), np.abs(unit(light)) * red
+    nonzero = np.round(n * 255) > 0
+    assert error == pytest.approx(1.41, abs=0.005)
+    assert error > 0.5 + (0.5 * n * nonzero + 0.5 * k * nonzero).sum() + 0.01  # the old bound (1.30): broken
+    assert (error <= shader_bound(normal, light, (red, red, red))[0]).all()  # 1.73
+    assert shader_bound(normal, light, (red, red, red))[0, 0] == pytest.approx(1.73, abs=0.005)
 
 
 def test_at_32f_every_strategy_is_within_half_an_lsb_and_its_accumulation(normals):
