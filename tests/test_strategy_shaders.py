@@ -11,7 +11,8 @@ import pytest
 
 from oim.core.lighting.passes import PassOrder, plan_lights
 from oim.core.lighting.precision import PRECISIONS, TargetFormat
-from oim.core.lighting.strategies import ACCUM_ONE, STRATEGIES, DrawKind, accumulate_colour
+from oim.core.lighting.draw_kinds import ACCUM_ONE, DrawKind, accumulate_colour
+from oim.core.lighting.strategies import STRATEGIES
 from oim.core.lighting.strategy_models import model_draws, rgb_normal_map
 from oim.gl.programs import load_program
 from oim.core.lighting.sampling import sample_bilinear

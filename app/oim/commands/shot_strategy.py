@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from oim.core.lighting.strategies import STRATEGIES, DrawKind
+from oim.core.lighting.draw_kinds import DRAW_KINDS
+from oim.core.lighting.strategies import STRATEGIES
 
 
 def draws_json(frame) -> list[dict]:
@@ -17,7 +18,7 @@ def draws_json(frame) -> list[dict]:
     for draw in [draw for light in lights for draw in light] + tail:
         maps = [step.map_name for step in draw.steps]
         entry = {"draw": draw.kind.value, "maps": maps}
-        if draw.kind is DrawKind.BLEND:
+        if DRAW_KINDS[draw.kind].draws_passes:
             (step,) = draw.steps
             entry |= {"map": step.map_name, "colour": list(step.colour), "blend": step.blend.value, "reason": step.reason}
         else:
@@ -53,11 +54,11 @@ def strategy_pass_tiles(scene, frame) -> list[tuple[np.ndarray, list[str]]]:
     count = STRATEGIES[frame.strategy].strip_length(frame.plan)
     targets = [RenderTarget(scene.ctx, scene.size, TargetFormat.RGBA8) for _ in range(2 * count)]
     try:
-        labels = scene.modes[ModeName.OIM].render_strategy_strip(frame, targets)
+        shows: list = []  # what each draw's second target shows, as its kind's GL entry says
+        labels = scene.modes[ModeName.OIM].render_strategy_strip(frame, targets, shows)
         tiles = []
-        for index, (label, _) in enumerate(labels):
-            what = "accumulation buffer (orange +, blue -)" if label.startswith("accum") else "the target"
-            tiles.append((targets[2 * index + 1].read_uint8().copy(), [f"after draw {index + 1} of {len(labels)}: {label}", what]))
+        for index, ((label, _), what) in enumerate(zip(labels, shows)):
+            tiles.append((targets[2 * index + 1].read_uint8().copy(), [f"after draw {index + 1} of {len(labels)}: {label}", what.value]))
         return tiles
     finally:
         for target in targets:

@@ -239,14 +239,17 @@ class OimMode(RenderMode):
             self._strategy_resources = StrategyResources(self.ctx, self.mesh)
         return self._strategy_resources
 
-    def render_strategy_strip(self, frame: Frame, targets: list[RenderTarget]) -> list[tuple[str, int]]:
+    def render_strategy_strip(self, frame: Frame, targets: list[RenderTarget], shows: list | None = None) -> list[tuple[str, int]]:
         """The pass strip of a strategy other than blend (two RGBA8 targets a draw, of one size): the
-        frame drawn once with a recorder that shows each draw. Returns each draw's (label, sign)."""
+        frame drawn once with a recorder that shows each draw. Returns each draw's (label, sign);
+        `shows`, if given, is extended with what each draw's second target shows (a StripShows)."""
         from oim.gl.strategy_backend import StrategyStrip
 
         backend, draws = self.backend(frame, None, targets[0].size, self.targets.setdefault("strip", {}))
         strip = StrategyStrip(self, targets)
         execute(frame.plan, backend, frame.precision.target, strip, draws=draws)
+        if shows is not None:
+            shows.extend(strip.after_shows)
         return strip.labels
 
     def render_after_each_pass(self, frame: Frame, after: list[RenderTarget]) -> bool:

@@ -10,25 +10,22 @@ full-screen by the GL_ACCUM program.
 
 from __future__ import annotations
 
-from dataclasses import replace
 
 import moderngl
 import numpy as np
 
+from oim.core.lighting.draw_kinds import ACCUM_ONE, DRAW_KINDS, Draw, DrawKind
 from oim.core.lighting.executor import Recorder
-from oim.core.lighting.passes import Blend
 from oim.core.lighting.precision import TargetFormat
-from oim.core.lighting.strategies import ACCUM_ONE, STRATEGIES, DrawKind
+from oim.core.lighting.strategies import STRATEGIES
 from oim.core.lighting.strategy_models import stored_rgb_normal_map
 from oim.gl.pass_backend import GlBackend, GlTarget
 from oim.gl.programs import load_program
 from oim.gl.resources import matching_target
 from oim.gl.strategy_draws import (
-    FULL_SCREEN, full_screen_vertex_array, packed_map_words, packed_maps, run_full_screen, set_blend_state, set_draw_uniforms,
+    ACCUMULATION, COLOUR_BUFFER, GL_DRAW_KINDS, StripShows, full_screen_vertex_array, packed_map_words, packed_maps, run_full_screen,
     strategy_program,
 )
-
-COLOUR_BUFFER, ACCUMULATION = "colour buffer", "accumulation"  # roles of accum's targets among the mode's
 
 
 class StrategyResources:
@@ -118,71 +115,26 @@ class StrategyGlBackend(GlBackend):
         self.accumulation_empty = False
 
     def draw(self, draw, target: GlTarget) -> None:
-        if isinstance(draw, tuple) or draw.kind is DrawKind.BLEND:
-            super().draw(draw if isinstance(draw, tuple) else draw.steps, target)
-        elif draw.kind is DrawKind.ACCUMULATE:
-            self._accumulate(draw)
-        elif draw.kind is DrawKind.RETURN:
-            self._return(draw, target)
+        """A Draw as its kind's entry in GL_DRAW_KINDS draws it; a tuple of steps as passes."""
+        if isinstance(draw, tuple):
+            super().draw(draw, target)
         else:
-            self._draw_mesh(draw, target)
+            GL_DRAW_KINDS[draw.kind].draw(self, draw, target)
 
-    def _program(self, kind: DrawKind):
-        map_words = kind is DrawKind.SHADER and len(self.resources.packed_maps(self.mode.maps)) == 1
+    def program(self, kind: DrawKind):
+        """The kind's program at this frame's precision and its vertex array (the mesh's, or none for full-screen)."""
+        entry = GL_DRAW_KINDS[kind]
+        map_words = entry.map_words and len(self.resources.packed_maps(self.mode.maps)) == 1
         program = strategy_program(self.ctx, kind, self.precision, self.strategy.texture_units, map_words)
-        return program, self.resources.vertex_array(program, kind in FULL_SCREEN)
+        return program, self.resources.vertex_array(program, entry.full_screen)
 
-    def _draw_mesh(self, draw, target: GlTarget) -> None:
-        program, vertex_array = self._program(draw.kind)
-        normal_map = self.resources.normal_map(self.mode.maps) if draw.kind is DrawKind.DOT3 else None
-        maps = self.resources.packed_maps(self.mode.maps) if draw.kind is DrawKind.SHADER else self.mode.maps.textures
-
-        def render() -> None:
-            set_draw_uniforms(program, draw, self.precision, maps=maps, normal_map=normal_map)
-            program["model_view_projection"].write(self.frame.model_view_projection.to_bytes())
-            vertex_array.render(moderngl.TRIANGLES)
-
-        self.draw_with_depth_rules(target, draw.sign > 0, lambda: set_blend_state(self.ctx, draw), render)
-
-    def _accumulation(self) -> GlTarget:
+    def accumulation_target(self) -> GlTarget:
         render_target = self.targets[ACCUMULATION] = matching_target(self.ctx, self.targets.get(ACCUMULATION), TargetFormat.RGBA32F, self.size)
         return GlTarget(render_target)
 
-    def _accumulate(self, draw) -> None:
-        """The term into the cleared colour buffer (the blend pass program, depth laid, blending off),
-        then GL_ACCUM: the colour buffer times +-w, in whole steps, added to the accumulation."""
-        colour_buffer = self.targets[COLOUR_BUFFER] = matching_target(self.ctx, self.targets.get(COLOUR_BUFFER), self.precision.target, self.size)
-        (step,) = draw.steps
-        buffer_target = GlTarget(colour_buffer)
-        self.clear(buffer_target)
-        self._draw_pass(replace(step, colour=draw.colour, blend=Blend.ADD), buffer_target)  # fresh: blending off
-        accumulation = self._accumulation()
-        if not self.accumulation_empty:
-            accumulation.render_target.use_and_clear()
-            self.accumulation_empty = True
-        program, vertex_array = self._program(DrawKind.ACCUMULATE)
-        set_draw_uniforms(program, draw, self.precision, source=colour_buffer.colour[0])
-        accumulation.render_target.use()
-        self.ctx.enable_only(moderngl.BLEND)
-        set_blend_state(self.ctx, draw)
-        run_full_screen(vertex_array)
-
-    def _return(self, draw, target: GlTarget) -> None:
-        """GL_RETURN: the accumulation times the gain, clamped, written over the target; then emptied."""
-        accumulation = self._accumulation()
-        if not self.accumulation_empty:  # a light with no term
-            accumulation.render_target.use_and_clear()
-        program, vertex_array = self._program(DrawKind.RETURN)
-        set_draw_uniforms(program, draw, self.precision, source=accumulation.render_target.colour[0])
-        target.render_target.use()
-        self.ctx.enable_only(moderngl.NOTHING)
-        run_full_screen(vertex_array)
-        self.accumulation_empty = False
-        target.fresh = False
-
     def read_accumulation(self) -> np.ndarray:
         """(H, W, 3) the accumulation buffer's signed value, A / ACCUM_ONE, top row first."""
-        return self._accumulation().render_target.read()[..., :3] / ACCUM_ONE
+        return self.accumulation_target().render_target.read()[..., :3] / ACCUM_ONE
 
 
 class StrategyStrip(Recorder):
@@ -195,35 +147,36 @@ class StrategyStrip(Recorder):
     def __init__(self, mode, targets: list):
         self.mode, self.targets = mode, targets
         self.labels: list[tuple[str, int]] = []
+        self.after_shows: list[StripShows] = []  # what each second thumbnail shows
 
     def after(self, backend: StrategyGlBackend, operation) -> None:
         index = 2 * len(self.labels)
         if index + 1 >= len(self.targets):
             return
         alone, after = self.targets[index], self.targets[index + 1]
-        draw = operation.draw
         if operation.kind == "add":
             self._show(operation.source.render_target, alone)
             self.labels.append((f"+max(0, {operation.source_name})", 1))
-        elif draw is None or draw.kind is DrawKind.BLEND:
-            steps = operation.steps
-            lone = tuple(replace(step, blend=Blend.ADD) if step.map_index is not None else step for step in steps)
-            self._draw_alone(backend, lone, alone)
-            self.labels.append(("".join(f"{'-' if step.blend is Blend.REVERSE_SUBTRACT else '+'}{step.map_name}" for step in steps),
-                                steps[0].blend.sign if steps[0].blend in (Blend.ADD, Blend.REVERSE_SUBTRACT) else 0))
-        elif draw.kind is DrawKind.ACCUMULATE:
-            self._show(backend.targets[COLOUR_BUFFER], alone)
-            self._diverging(backend.targets[ACCUMULATION], after)
-            self.labels.append((f"accum {'-' if draw.sign < 0 else '+'}{draw.value:.2f} {draw.steps[0].map_name}", draw.sign))
+            self._show(operation.target.render_target, after)
+            self.after_shows.append(StripShows.TARGET)
             return
-        elif draw.kind is DrawKind.RETURN:
-            self._diverging(backend.targets[ACCUMULATION], alone)
-            self.labels.append((f"return x{draw.value:.2f}", 0))
+        draw = operation.draw or Draw(DrawKind.BLEND, operation.steps)  # plain passes: a blend draw
+        entry = GL_DRAW_KINDS[draw.kind]
+        self._strip(backend, draw, operation, entry.strip_alone, alone)
+        self._strip(backend, draw, operation, entry.strip_after, after)
+        self.labels.append(DRAW_KINDS[draw.kind].strip_label(draw))
+        self.after_shows.append(entry.strip_after)
+
+    def _strip(self, backend: StrategyGlBackend, draw: Draw, operation, shows: StripShows, thumbnail) -> None:
+        """One thumbnail of the draw, showing what its kind's entry says."""
+        if shows is StripShows.DRAW_ALONE:
+            self._draw_alone(backend, DRAW_KINDS[draw.kind].alone(draw), thumbnail)
+        elif shows is StripShows.TARGET:
+            self._show(operation.target.render_target, thumbnail)
+        elif shows is StripShows.COLOUR_BUFFER:
+            self._show(backend.targets[COLOUR_BUFFER], thumbnail)
         else:
-            self._draw_alone(backend, replace(draw, sign=1), alone)
-            maps = " ".join(step.map_name for step in draw.steps) if draw.kind is DrawKind.COMBINE else draw.kind.value
-            self.labels.append((f"{'-' if draw.sign < 0 else '+'}({maps})" if draw.kind is DrawKind.COMBINE else maps, draw.sign))
-        self._show(operation.target.render_target, after)
+            self._diverging(backend.targets[ACCUMULATION], thumbnail)
 
     def _draw_alone(self, backend: StrategyGlBackend, draw, target) -> None:
         """The draw on its own, into a cleared thumbnail (a subtraction shown as what it takes away)."""

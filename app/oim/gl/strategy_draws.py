@@ -1,87 +1,213 @@
-"""GL for the strategies' draws other than a blend pass: their programs, uniforms and blend states.
+"""The GL back end's table of draw kinds (GL_DRAW_KINDS): for each kind its program, defines,
+uniforms, the targets it draws, and how the pass strip shows it; the programs' helpers.
 
-What a draw computes is in oim.core.lighting.strategies (the draw and the values the GPU is given)
-and strategy_models (the CPU model); here those values go to the programs in shaders/strategy_*.glsl.
-Nothing here draws the mesh: `draw_mesh(program)` is the caller's (the executor's), which binds
-the program's vertex array, target, depth state and camera.
+What a draw computes is the core's table (oim.core.lighting.draw_kinds.DRAW_KINDS: the CPU model,
+the blend state as data, the counts, the names); here those values go to the programs in
+shaders/strategy_*.glsl. Adding a kind is one entry in each table, its shader and its tests
+(docs/architecture.md). The back end (gl/strategy_backend.py) looks a kind up here and does
+what the entry says; nothing else compares a kind.
 """
 
 from __future__ import annotations
 
-from typing import Sequence
+import enum
+from dataclasses import dataclass, replace
+from typing import Any, Callable, Sequence
 
 import moderngl
 import numpy as np
 
+from oim.core.lighting.draw_kinds import (
+    ACCUM_ONE, DRAW_KINDS, MAX_TEXTURE_UNITS, Draw, DrawKind, KindBlend, combine_colours, dot3_colour, dot3_light_colour,
+    shader_map_colours,
+)
+from oim.core.lighting.passes import Blend
 from oim.core.lighting.precision import PrecisionModel, TargetFormat
 from oim.core.lighting.sampling import WEIGHT_BITS
-from oim.core.lighting.strategies import (
-    ACCUM_ONE, MAX_TEXTURE_UNITS, Draw, DrawKind, combine_colours, dot3_colour, dot3_light_colour, shader_map_colours,
-)
+from oim.gl.pass_backend import GlBackend, GlTarget
 from oim.gl.programs import load_program
+from oim.gl.resources import matching_target
 
-PROGRAM_FILES = {DrawKind.COMBINE: "strategy_multitex.glsl", DrawKind.DOT3: "strategy_dot3.glsl",
-                 DrawKind.SHADER: "strategy_shader.glsl", DrawKind.ACCUMULATE: "strategy_accum.glsl",
-                 DrawKind.RETURN: "strategy_accum.glsl"}
-FULL_SCREEN = (DrawKind.ACCUMULATE, DrawKind.RETURN)  # drawn as one triangle over the target, not the mesh
 # The SHADER draw's map words: each axis's Ni+ - Ni- (-255 ... 255) plus the offset, in a field of 9 bits.
 WORD_FIELD_BITS, WORD_OFFSET = 9, 255
+COLOUR_BUFFER, ACCUMULATION = "colour buffer", "accumulation"  # roles of accum's targets among the mode's
+
+
+class StripShows(enum.Enum):
+    """What a thumbnail of the pass strip shows of a draw (the value: its caption)."""
+
+    DRAW_ALONE = "the draw alone"  # into a cleared thumbnail, as DRAW_KINDS' `alone` makes it
+    TARGET = "the target"  # after the draw
+    COLOUR_BUFFER = "the colour buffer"  # the term was drawn into
+    ACCUMULATION = "accumulation buffer (orange +, blue -)"  # signed: a diverging colour map
+
+
+# Each kind's uniforms: (program, draw, precision, maps, normal_map, source). maps: the six
+# illumination maps (COMBINE), or for SHADER the two textures of packed_maps or the one of
+# packed_map_words; normal_map: the RGB (N + 1) / 2 map (DOT3); source: the colour buffer the term
+# was drawn into (ACCUMULATE) or the accumulation target (RETURN), read at the fragment's pixel.
+
+def _no_uniforms(program, draw: Draw, precision: PrecisionModel, maps, normal_map, source) -> None:
+    raise ValueError(f"a {draw.kind.value} draw is a blend pass: oim_pass.glsl draws it")
+
+
+def _combine_uniforms(program, draw: Draw, precision: PrecisionModel, maps, normal_map, source) -> None:
+    units = program["term_colours"].array_length
+    if len(draw.steps) > units:
+        raise ValueError(f"{len(draw.steps)} terms for a program of {units} texture units")
+    for unit, step in enumerate(draw.steps):
+        maps[step.map_index].use(unit)
+    colours = combine_colours(draw, precision) + [(0.0, 0.0, 0.0)] * (units - len(draw.steps))
+    program["term_maps"].value = tuple(range(units))
+    program["term_colours"].write(np.asarray(colours, dtype="f4").tobytes())
+    program["term_count"].value = len(draw.steps)
+
+
+def _shader_uniforms(program, draw: Draw, precision: PrecisionModel, maps, normal_map, source) -> None:
+    for unit, (texture, name) in enumerate(zip(maps, ("map_words",) if len(maps) == 1 else ("positive_maps", "negative_maps"))):
+        texture.use(unit)
+        program[name].value = unit
+    program["map_colours"].write(np.asarray(shader_map_colours(draw, precision), dtype="f4").tobytes())
+
+
+def _dot3_uniforms(program, draw: Draw, precision: PrecisionModel, maps, normal_map, source) -> None:
+    normal_map.use(0)
+    program["normal_map"].value = 0
+    program["light_as_colour"].value = dot3_light_colour(draw, precision)
+    program["dot3_colour"].value = dot3_colour(draw, precision)
+
+
+def _accumulate_uniforms(program, draw: Draw, precision: PrecisionModel, maps, normal_map, source) -> None:
+    source.use(0)
+    program["source"].value = 0
+    program["accumulate_value"].value = draw.sign * draw.value
+
+
+def _return_uniforms(program, draw: Draw, precision: PrecisionModel, maps, normal_map, source) -> None:
+    source.use(0)
+    program["source"].value = 0
+    program["return_gain"].value = draw.value
+    program["ceiling"].value = 1.0 if precision.target is TargetFormat.RGBA8 else float(np.finfo(np.float32).max)
+
+
+# Each kind's draw on the back end (a StrategyGlBackend): (backend, draw, target).
+
+def _draw_passes(backend, draw: Draw, target: GlTarget) -> None:
+    """BLEND: the draw's steps as GlBackend draws passes."""
+    GlBackend.draw(backend, draw.steps, target)
+
+
+def _draw_mesh(backend, draw: Draw, target: GlTarget) -> None:
+    """The mesh once with the kind's program, under GlBackend's depth rules, blended as DRAW_KINDS says."""
+    program, vertex_array = backend.program(draw.kind)
+    inputs = GL_DRAW_KINDS[draw.kind].inputs(backend)
+
+    def render() -> None:
+        set_draw_uniforms(program, draw, backend.precision, **inputs)
+        program["model_view_projection"].write(backend.frame.model_view_projection.to_bytes())
+        vertex_array.render(moderngl.TRIANGLES)
+
+    backend.draw_with_depth_rules(target, DRAW_KINDS[draw.kind].blend.adds(draw), lambda: set_blend_state(backend.ctx, draw), render)
+
+
+def _draw_accumulate(backend, draw: Draw, target: GlTarget) -> None:
+    """The term into the cleared colour buffer (the blend pass program, depth laid, blending off),
+    then GL_ACCUM: the colour buffer times +-w, in whole steps, added to the accumulation."""
+    colour_buffer = backend.targets[COLOUR_BUFFER] = matching_target(backend.ctx, backend.targets.get(COLOUR_BUFFER),
+                                                                     backend.precision.target, backend.size)
+    (step,) = draw.steps
+    buffer_target = GlTarget(colour_buffer)
+    backend.clear(buffer_target)
+    backend._draw_pass(replace(step, colour=draw.colour, blend=Blend.ADD), buffer_target)  # fresh: blending off
+    accumulation = backend.accumulation_target()
+    if not backend.accumulation_empty:
+        accumulation.render_target.use_and_clear()
+        backend.accumulation_empty = True
+    program, vertex_array = backend.program(draw.kind)
+    set_draw_uniforms(program, draw, backend.precision, source=colour_buffer.colour[0])
+    accumulation.render_target.use()
+    backend.ctx.enable_only(moderngl.BLEND)
+    set_blend_state(backend.ctx, draw)
+    run_full_screen(vertex_array)
+
+
+def _draw_return(backend, draw: Draw, target: GlTarget) -> None:
+    """GL_RETURN: the accumulation times the gain, clamped, written over the target; then emptied."""
+    accumulation = backend.accumulation_target()
+    if not backend.accumulation_empty:  # a light with no term
+        accumulation.render_target.use_and_clear()
+    program, vertex_array = backend.program(draw.kind)
+    set_draw_uniforms(program, draw, backend.precision, source=accumulation.render_target.colour[0])
+    target.render_target.use()
+    backend.ctx.enable_only(moderngl.NOTHING)
+    run_full_screen(vertex_array)
+    backend.accumulation_empty = False
+    target.fresh = False
+
+
+def _eight_bit(precision: PrecisionModel) -> int:
+    return int(precision.target is TargetFormat.RGBA8)
+
+
+@dataclass(frozen=True)
+class GlDrawKind:
+    """One draw kind in the GL back end's table.
+
+    program: its file in shaders/; defines(precision, texture units, map_words): that program's
+    defines (8-bit stages where the target is fixed point). set_uniforms: binds what the draw
+    reads and sets its uniforms (see above). draw(backend, draw, target): the back end's draw.
+    full_screen: drawn as one triangle over its target (not the mesh). inputs(backend): the
+    textures a mesh draw binds (set_uniforms' maps or normal_map). map_words: its program can read
+    the maps as one texture of words (packed_map_words) where they serve. strip_alone, strip_after:
+    what the pass strip's two thumbnails of the draw show.
+    """
+
+    program: str
+    defines: Callable[[PrecisionModel, int, bool], dict[str, Any]]
+    set_uniforms: Callable[..., None]
+    draw: Callable[[Any, Draw, GlTarget], None]
+    full_screen: bool = False
+    inputs: Callable[[Any], dict[str, Any]] = lambda backend: {}
+    map_words: bool = False
+    strip_alone: StripShows = StripShows.DRAW_ALONE
+    strip_after: StripShows = StripShows.TARGET
+
+
+GL_DRAW_KINDS: dict[DrawKind, GlDrawKind] = {
+    DrawKind.BLEND: GlDrawKind("oim_pass.glsl", lambda precision, units, words: {}, _no_uniforms, _draw_passes),
+    DrawKind.COMBINE: GlDrawKind("strategy_multitex.glsl",
+                                 lambda precision, units, words: {"N_UNITS": units, "EIGHT_BIT_STAGES": _eight_bit(precision)},
+                                 _combine_uniforms, _draw_mesh, inputs=lambda backend: {"maps": backend.mode.maps.textures}),
+    DrawKind.ACCUMULATE: GlDrawKind("strategy_accum.glsl", lambda precision, units, words: {"ACCUM_ONE": float(ACCUM_ONE), "RETURN_STEP": 0},
+                                    _accumulate_uniforms, _draw_accumulate, full_screen=True,
+                                    strip_alone=StripShows.COLOUR_BUFFER, strip_after=StripShows.ACCUMULATION),
+    DrawKind.RETURN: GlDrawKind("strategy_accum.glsl", lambda precision, units, words: {"ACCUM_ONE": float(ACCUM_ONE), "RETURN_STEP": 1},
+                                _return_uniforms, _draw_return, full_screen=True, strip_alone=StripShows.ACCUMULATION),
+    DrawKind.DOT3: GlDrawKind("strategy_dot3.glsl", lambda precision, units, words: {"EIGHT_BIT_STAGES": _eight_bit(precision)},
+                              _dot3_uniforms, _draw_mesh, inputs=lambda backend: {"normal_map": backend.resources.normal_map(backend.mode.maps)}),
+    DrawKind.SHADER: GlDrawKind("strategy_shader.glsl",
+                                lambda precision, units, words: ({"FIXED_POINT_WORDS": 1, "WEIGHT_BITS": WEIGHT_BITS,
+                                                                  "WORD_FIELD_BITS": WORD_FIELD_BITS, "WORD_OFFSET": WORD_OFFSET}
+                                                                 if words else {"FIXED_POINT_WORDS": 0}),
+                                _shader_uniforms, _draw_mesh, inputs=lambda backend: {"maps": backend.resources.packed_maps(backend.mode.maps)},
+                                map_words=True),
+}
 
 
 def strategy_program(ctx: moderngl.Context, kind: DrawKind, precision: PrecisionModel,
                      units: int = MAX_TEXTURE_UNITS, map_words: bool = False) -> moderngl.Program:
-    """The program of a draw kind at this precision (8-bit stages where the target is fixed point).
-    map_words: the SHADER program that reads the maps as one texture of words (packed_map_words),
-    filtered in the shader, rather than two RGB textures filtered by the sampler."""
-    eight_bit = int(precision.target is TargetFormat.RGBA8)
-    defines = {
-        DrawKind.COMBINE: {"N_UNITS": units, "EIGHT_BIT_STAGES": eight_bit},
-        DrawKind.DOT3: {"EIGHT_BIT_STAGES": eight_bit},
-        DrawKind.SHADER: ({"FIXED_POINT_WORDS": 1, "WEIGHT_BITS": WEIGHT_BITS, "WORD_FIELD_BITS": WORD_FIELD_BITS, "WORD_OFFSET": WORD_OFFSET}
-                          if map_words else {"FIXED_POINT_WORDS": 0}),
-        DrawKind.ACCUMULATE: {"ACCUM_ONE": float(ACCUM_ONE), "RETURN_STEP": 0},
-        DrawKind.RETURN: {"ACCUM_ONE": float(ACCUM_ONE), "RETURN_STEP": 1},
-    }[kind]
-    return load_program(ctx, PROGRAM_FILES[kind], defines)
+    """The program of a draw kind at this precision (GL_DRAW_KINDS). map_words: the SHADER program
+    that reads the maps as one texture of words (packed_map_words), filtered in the shader, rather
+    than two RGB textures filtered by the sampler."""
+    entry = GL_DRAW_KINDS[kind]
+    return load_program(ctx, entry.program, entry.defines(precision, units, map_words))
 
 
 def set_draw_uniforms(program: moderngl.Program, draw: Draw, precision: PrecisionModel, *,
                       maps: Sequence[moderngl.Texture] = (), normal_map: moderngl.Texture | None = None,
                       source: moderngl.Texture | None = None) -> None:
-    """Bind what the draw reads and set its uniforms. maps: the six illumination maps (COMBINE), or
-    for SHADER the two textures of packed_maps or the one of packed_map_words; normal_map: the
-    RGB (N + 1) / 2 map (DOT3); source: the colour buffer the term was drawn into (ACCUMULATE)
-    or the accumulation target (RETURN), read at the fragment's pixel."""
-    if draw.kind is DrawKind.COMBINE:
-        units = program["term_colours"].array_length
-        if len(draw.steps) > units:
-            raise ValueError(f"{len(draw.steps)} terms for a program of {units} texture units")
-        for unit, step in enumerate(draw.steps):
-            maps[step.map_index].use(unit)
-        colours = combine_colours(draw, precision) + [(0.0, 0.0, 0.0)] * (units - len(draw.steps))
-        program["term_maps"].value = tuple(range(units))
-        program["term_colours"].write(np.asarray(colours, dtype="f4").tobytes())
-        program["term_count"].value = len(draw.steps)
-    elif draw.kind is DrawKind.SHADER:
-        for unit, (texture, name) in enumerate(zip(maps, ("map_words",) if len(maps) == 1 else ("positive_maps", "negative_maps"))):
-            texture.use(unit)
-            program[name].value = unit
-        program["map_colours"].write(np.asarray(shader_map_colours(draw, precision), dtype="f4").tobytes())
-    elif draw.kind is DrawKind.DOT3:
-        normal_map.use(0)
-        program["normal_map"].value = 0
-        program["light_as_colour"].value = dot3_light_colour(draw, precision)
-        program["dot3_colour"].value = dot3_colour(draw, precision)
-    elif draw.kind in FULL_SCREEN:
-        source.use(0)
-        program["source"].value = 0
-        if draw.kind is DrawKind.ACCUMULATE:
-            program["accumulate_value"].value = draw.sign * draw.value
-        else:
-            program["return_gain"].value = draw.value
-            program["ceiling"].value = 1.0 if precision.target is TargetFormat.RGBA8 else float(np.finfo(np.float32).max)
-    else:
-        raise ValueError(f"a {draw.kind.value} draw is a blend pass: oim_pass.glsl draws it")
+    """Bind what the draw reads and set its uniforms, as its kind's entry in GL_DRAW_KINDS does."""
+    GL_DRAW_KINDS[draw.kind].set_uniforms(program, draw, precision, maps, normal_map, source)
 
 
 def packed_maps(stored: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -106,13 +232,17 @@ def packed_map_words(stored: np.ndarray) -> np.ndarray | None:
 
 
 def set_blend_state(ctx: moderngl.Context, draw: Draw) -> None:
-    """ONE, ONE added or reverse-subtracted by the draw's sign; GL_RETURN replaces the target (no blending)."""
-    if draw.kind is DrawKind.RETURN:
+    """The blend state of the draw's kind (DRAW_KINDS' blend): ONE, ONE added, or reverse-subtracted
+    where its sign says; GL_RETURN's replaces the target (no blending)."""
+    blend = DRAW_KINDS[draw.kind].blend
+    if blend is KindBlend.PASSES:
+        raise ValueError(f"a {draw.kind.value} draw's steps are blended as each says: GlBackend draws them")
+    if blend is KindBlend.REPLACE:
         ctx.disable(moderngl.BLEND)
         return
     ctx.enable(moderngl.BLEND)
     ctx.blend_func = moderngl.ONE, moderngl.ONE
-    ctx.blend_equation = moderngl.FUNC_REVERSE_SUBTRACT if draw.sign < 0 and draw.kind is DrawKind.COMBINE else moderngl.FUNC_ADD
+    ctx.blend_equation = moderngl.FUNC_REVERSE_SUBTRACT if blend.sign(draw) < 0 else moderngl.FUNC_ADD
 
 
 def full_screen_vertex_array(ctx: moderngl.Context, program: moderngl.Program) -> moderngl.VertexArray:

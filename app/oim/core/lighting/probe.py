@@ -15,6 +15,7 @@ from typing import Sequence
 
 import numpy as np
 
+from oim.core.lighting.draw_kinds import DRAW_KINDS
 from oim.core.lighting.emulate import CpuBackend, pass_colour
 from oim.core.lighting.executor import Operation, Recorder, execute
 from oim.core.lighting.passes import PassStep
@@ -95,7 +96,7 @@ class PassRecorder(Recorder):
 
     def before(self, backend: CpuBackend, operation: Operation) -> None:
         self._before = backend.read(operation.target)
-        if operation.draw is not None and operation.draw.kind.value == "accumulate":
+        if operation.draw is not None and DRAW_KINDS[operation.draw.kind].leaves_accumulation:
             self._before = backend.read_accumulation()
 
     def after(self, backend: CpuBackend, operation: Operation) -> None:
@@ -106,7 +107,7 @@ class PassRecorder(Recorder):
                                            _rgb(light[0] * 255), _rgb(self._before[0] * 255), _rgb(after[0] * 255),
                                            operation.target_name, target.clamped))
             return
-        if operation.draw is not None and operation.draw.kind.value != "blend":
+        if operation.draw is not None and not DRAW_KINDS[operation.draw.kind].draws_passes:
             self.records.append(_strategy_record(backend, operation, self._before))
             return
         (step,) = operation.steps  # the CPU back end draws one pass a draw
@@ -119,26 +120,20 @@ class PassRecorder(Recorder):
 def _strategy_record(backend, operation: Operation, before: np.ndarray) -> ProbedPass:
     """A strategy's draw as a ProbedPass: its kind and maps, the colour of its first term, the texel
     it read first; an accumulation's values are the accumulation buffer's (signed, 255 = 1)."""
-    from oim.core.lighting.strategies import DrawKind, dot3_colour
-
     draw = operation.draw
-    sign = "-" if draw.sign < 0 else "+"
-    maps = " ".join(step.map_name for step in draw.steps)
-    name = {DrawKind.COMBINE: f"{sign}({maps})", DrawKind.ACCUMULATE: f"accum {sign}{maps}", DrawKind.RETURN: f"return x{draw.value:.3g}",
-            DrawKind.DOT3: "DOT3 (N+1)/2 . (L+1)/2", DrawKind.SHADER: f"shader ({maps})"}[draw.kind]
+    kind = DRAW_KINDS[draw.kind]
     target = operation.target_name
-    if draw.kind is DrawKind.ACCUMULATE:
-        after, target, colour = backend.read_accumulation(), "accumulation buffer", draw.colour
+    if kind.leaves_accumulation:
+        after, target = backend.read_accumulation(), "accumulation buffer"
     else:
         after = backend.read(operation.target)
-        colour = dot3_colour(draw, backend.precision) if draw.kind is DrawKind.DOT3 else (
-            pass_colour(draw.steps[0], backend.precision) if draw.steps else (draw.value,) * 3)
-    if draw.kind is DrawKind.DOT3 and backend.normal_texels is not None:
+    colour = kind.probe_colour(draw, backend.precision)
+    if kind.reads_normal_map and backend.normal_texels is not None:
         texel = _rgb(backend.normal_texels[:, 0])
     else:
         texel = float(backend.texel(draw.steps[0])[0, 0]) if draw.steps and draw.steps[0].map_index is not None else 1.0
-    return ProbedPass(name, draw.kind.value, tuple(float(c) for c in colour), texel, _rgb(before[0] * 255), _rgb(after[0] * 255),
-                      target, operation.target.clamped)
+    return ProbedPass(kind.probe_name(draw), draw.kind.value, tuple(float(c) for c in colour), texel, _rgb(before[0] * 255),
+                      _rgb(after[0] * 255), target, operation.target.clamped)
 
 
 def _rgb(values) -> RGB:

@@ -3,8 +3,9 @@
 "Multipass when referring to rendering techniques that take advantage of any of accumulation
 buffering, blending, or multitexturing". The maps, the plan (signs, skips, light groups) and the
 precision models are one; a strategy only groups a light's drawn PassSteps into draws and says what
-each draw computes. The table is data (STRATEGIES); `oim.core.lighting.strategy_models` holds the
-CPU model of every draw, and docs/strategies.md the arithmetic with its sources.
+each draw computes. The table is data (STRATEGIES); what each kind of draw computes, and its CPU
+model, is the draw kinds' table (`oim.core.lighting.draw_kinds.DRAW_KINDS`), and docs/strategies.md
+has the arithmetic with its sources.
 
 A term is a diffuse step: a map times |Li| Cl Cd, added or reverse-subtracted. Every other step of
 a light (the scale-up passes against saturation, the ambient of --ambient-first) stays a blend
@@ -13,50 +14,13 @@ draw of its own, except in `accum`, whose GL_RETURN does the scaling (its value 
 
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from oim.core.lighting.passes import RGB, Blend, PassStep, colour_8bit, light_groups
+from oim.core.lighting.draw_kinds import DRAW_KINDS, MAX_TEXTURE_UNITS, Draw, DrawKind
+from oim.core.lighting.passes import Blend, PassStep, light_groups
 from oim.core.lighting.precision import PrecisionModel
-
-# The accumulation buffer modelled: 16 bits signed per channel, fixed point in [-1, 1] (the
-# OpenGL 1.x range; 16 was the usual depth), so 1.0 is 2^15 - 1 steps, as a signed normalised value.
-ACCUM_BITS = 16
-ACCUM_ONE = 2 ** (ACCUM_BITS - 1) - 1
-MAX_TEXTURE_UNITS = 4  # the multitex shader unrolls up to this many units (a define)
-
-
-class DrawKind(enum.Enum):
-    """What one draw of a strategy does (one rendering pass of the mesh, or a full-screen step)."""
-
-    BLEND = "blend"  # one PassStep as today: map x colour, blended as the step says
-    COMBINE = "combine"  # up to N same-sign terms summed by the texture units, the sum blended with their sign
-    ACCUMULATE = "accumulate"  # one term drawn into the colour buffer, then glAccum(GL_ACCUM, sign x value)
-    RETURN = "return"  # glAccum(GL_RETURN, value): the accumulation, times the gain, clamped, into the target
-    DOT3 = "dot3"  # one pass of DOT3_RGB: the RGB normal map dotted with the light, times Cl Cd
-    SHADER = "shader"  # one pass: the six maps times their signed colours summed in float, clamped at 0
-
-
-@dataclass(frozen=True)
-class Draw:
-    """One draw of a strategy and the plan steps it stands for.
-
-    sign: +1 or -1 for COMBINE and ACCUMULATE (the sign of every term in it).
-    value: ACCUMULATE: w, the largest channel of the step's colour, given to glAccum as sign x w;
-    RETURN: the gain, the product of the light's scale-up factors (1 + c).
-    colour: ACCUMULATE: the colour-buffer draw's colour, the step's colour / w (so its largest
-    channel is 1); DOT3: Cl Cd of the light (scaled with the plan).
-    light: DOT3: the unit light direction in object space, recovered from the terms.
-    """
-
-    kind: DrawKind
-    steps: tuple[PassStep, ...]
-    sign: int = 1
-    value: float = 1.0
-    colour: RGB = (1.0, 1.0, 1.0)
-    light: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 def is_term(step: PassStep) -> bool:
@@ -114,11 +78,12 @@ def accumulated(steps: Sequence[PassStep]) -> list[Draw]:
     return draws + [Draw(DrawKind.RETURN, tuple(scale_steps), value=gain)]
 
 
-def one_draw_a_light(kind: DrawKind) -> Callable[[Sequence[PassStep]], list[Draw]]:
+def one_draw_a_light(make_draw: Callable[[tuple[PassStep, ...]], Draw]) -> Callable[[Sequence[PassStep]], list[Draw]]:
     """dot3 / shader: all the light's terms in one draw, where its first term was; other steps stay blends.
 
     The other steps keep their places: before it the ambient of --ambient-first (which then is not
     inside the light's clamp: A + max(0, L.N), not max(0, A + L.N)), after it the scale-ups.
+    make_draw: the draw of the light's terms (dot3's recovers the light from them).
     """
 
     def group(steps: Sequence[PassStep]) -> list[Draw]:
@@ -128,7 +93,7 @@ def one_draw_a_light(kind: DrawKind) -> Callable[[Sequence[PassStep]], list[Draw
             if not is_term(step):
                 draws.append(Draw(DrawKind.BLEND, (step,)))
             elif step is terms[0]:
-                draws.append(_dot3_draw(terms) if kind is DrawKind.DOT3 else Draw(kind, terms))
+                draws.append(make_draw(terms))
         return draws
 
     return group
@@ -149,7 +114,7 @@ def signed_weights(terms: Sequence[PassStep]) -> list[list[float]]:
     return weights
 
 
-def _dot3_draw(terms: tuple[PassStep, ...]) -> Draw:
+def dot3_draw(terms: tuple[PassStep, ...]) -> Draw:
     """The DOT3 draw: the light direction and Cl Cd are what the terms' weights factor into.
 
     Every channel's weights are L times that channel's Cl Cd, and L is a unit vector, so each
@@ -196,15 +161,16 @@ class Strategy:
         return [draw for group in groups for draw in self.group_light(group)] + one_step_a_draw(tail)
 
     def draw_count(self, plan: Sequence[PassStep]) -> int:
-        """How many draws the plan takes (a RETURN counted as one)."""
+        """How many draws the plan takes, as the draw kinds count them (DRAW_KINDS: a RETURN is one)."""
         lights, tail = self.light_draws(plan)
-        return sum(len(draws) for draws in lights) + len(tail)
+        return sum(DRAW_KINDS[draw.kind].draws for draw in [*(draw for draws in lights for draw in draws), *tail])
 
     def strip_length(self, plan: Sequence[PassStep]) -> int:
-        """The states a strip of this strategy's draws shows: each draw's, and with several lights
-        each light's sum into the image."""
-        lights = len(light_groups(plan)[0])
-        return self.draw_count(plan) + (lights if lights > 1 else 0)
+        """The states a strip of this strategy's draws shows: each draw's (DRAW_KINDS' strip_states),
+        and with several lights each light's sum into the image."""
+        lights, tail = self.light_draws(plan)
+        states = sum(DRAW_KINDS[draw.kind].strip_states for draw in [*(draw for draws in lights for draw in draws), *tail])
+        return states + (len(lights) if len(lights) > 1 else 0)
 
     def plan_scaled(self, precision: PrecisionModel) -> bool:
         """Whether the plan for this precision must be scaled against saturation (plan_passes' target_clamps)."""
@@ -223,42 +189,8 @@ STRATEGIES: dict[str, Strategy] = {strategy.name: strategy for strategy in (
     Strategy("multitex4", "the same with four texture units", "GeForce 3 register combiners (2001)", combined(4), texture_units=4),
     Strategy("dot3", "one pass of DOT3_RGB: the (N + 1) / 2 RGB normal map dotted with the light as a colour, "
              "4((r - .5)(lr - .5) + ...) clamped, times Cl Cd", "EXT/ARB_texture_env_dot3 (2000-2001)",
-             one_draw_a_light(DrawKind.DOT3), order_matters=False, rgb_normal_map=True),
+             one_draw_a_light(dot3_draw), order_matters=False, rgb_normal_map=True),
     Strategy("shader", "one pass that samples the six maps and sums them in float, clamped at 0 once",
-             "fragment programs (2002-)", one_draw_a_light(DrawKind.SHADER), order_matters=False),
+             "fragment programs (2002-)", one_draw_a_light(lambda terms: Draw(DrawKind.SHADER, terms)), order_matters=False),
 )}
 DEFAULT_STRATEGY = "blend"
-
-
-def combine_colours(draw: Draw, precision: PrecisionModel) -> list[tuple[float, float, float]]:
-    """The colour of each unit of a COMBINE draw as the GPU gets it (8 bits where the precision says so)."""
-    return [_as_given(step.colour, precision) for step in draw.steps]
-
-
-def accumulate_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
-    """The colour of an ACCUMULATE draw's colour-buffer pass, as the GPU gets it."""
-    return _as_given(draw.colour, precision)
-
-
-def shader_map_colours(draw: Draw, precision: PrecisionModel) -> list[tuple[float, float, float]]:
-    """The signed colour of each of the six maps in a SHADER draw: +colour added, -colour subtracted, 0 absent."""
-    colours = [(0.0, 0.0, 0.0)] * 6
-    for step in draw.steps:
-        colours[step.map_index] = tuple(step.blend.sign * c for c in _as_given(step.colour, precision))
-    return colours
-
-
-def dot3_light_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
-    """The light as DOT3 takes it: (L + 1) / 2 as a colour, 8 bits where the precision rounds colours."""
-    return _as_given(tuple((c + 1.0) / 2.0 for c in draw.light), precision)
-
-
-def dot3_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
-    """Cl Cd of a DOT3 draw as its second stage multiplies by it."""
-    return _as_given(draw.colour, precision)
-
-
-def _as_given(colour: Sequence[float], precision: PrecisionModel) -> tuple[float, float, float]:
-    if precision.quantised_colour:
-        return tuple(colour_8bit(c) for c in colour)
-    return tuple(float(c) for c in colour)

@@ -1,0 +1,291 @@
+"""The core's table of draw kinds: what each kind of a strategy's draw computes, as data (GL-free).
+
+A strategy (strategies.py) groups a light's PassSteps into Draws, and each Draw has a DrawKind.
+Everything that depends on the kind is one entry of DRAW_KINDS: its CPU model (how the CPU back
+end draws it, and for a draw blended into the target as one fragment, that fragment), its blend
+state as data, what it leaves (the target, or the accumulation buffer), how it counts (draws and
+states of the pass strip) and what the strip and the pixel probe call it. The GL back end's half
+is GL_DRAW_KINDS in gl/strategy_draws.py: program, defines, uniforms, which targets. Nothing else
+compares a draw kind (tests/test_draw_kinds.py holds both tables to that); docs/architecture.md
+says what adding a kind takes.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, replace
+from typing import Callable, Protocol, Sequence
+
+import numpy as np
+
+from oim.core.lighting.emulate import CpuBackend, CpuTarget, pass_colour
+from oim.core.lighting.passes import RGB, Blend, PassStep, colour_8bit
+from oim.core.lighting.precision import PrecisionModel, TargetFormat, quantise_unorm8
+
+# The accumulation buffer modelled: 16 bits signed per channel, fixed point in [-1, 1] (the
+# OpenGL 1.x range; 16 was the usual depth), so 1.0 is 2^15 - 1 steps, as a signed normalised value.
+ACCUM_BITS = 16
+ACCUM_ONE = 2 ** (ACCUM_BITS - 1) - 1
+MAX_TEXTURE_UNITS = 4  # the multitex shader unrolls up to this many units (a define)
+
+
+class DrawKind(enum.Enum):
+    """What one draw of a strategy does (one rendering pass of the mesh, or a full-screen step)."""
+
+    BLEND = "blend"  # one PassStep as today: map x colour, blended as the step says
+    COMBINE = "combine"  # up to N same-sign terms summed by the texture units, the sum blended with their sign
+    ACCUMULATE = "accumulate"  # one term drawn into the colour buffer, then glAccum(GL_ACCUM, sign x value)
+    RETURN = "return"  # glAccum(GL_RETURN, value): the accumulation, times the gain, clamped, into the target
+    DOT3 = "dot3"  # one pass of DOT3_RGB: the RGB normal map dotted with the light, times Cl Cd
+    SHADER = "shader"  # one pass: the six maps times their signed colours summed in float, clamped at 0
+
+
+@dataclass(frozen=True)
+class Draw:
+    """One draw of a strategy and the plan steps it stands for.
+
+    sign: +1 or -1 for COMBINE and ACCUMULATE (the sign of every term in it).
+    value: ACCUMULATE: w, the largest channel of the step's colour, given to glAccum as sign x w;
+    RETURN: the gain, the product of the light's scale-up factors (1 + c).
+    colour: ACCUMULATE: the colour-buffer draw's colour, the step's colour / w (so its largest
+    channel is 1); DOT3: Cl Cd of the light (scaled with the plan).
+    light: DOT3: the unit light direction in object space, recovered from the terms.
+    """
+
+    kind: DrawKind
+    steps: tuple[PassStep, ...]
+    sign: int = 1
+    value: float = 1.0
+    colour: RGB = (1.0, 1.0, 1.0)
+    light: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+class KindBlend(enum.Enum):
+    """How a draw's result meets its target: the blend state as data, for both back ends."""
+
+    PASSES = "each step blended as its own blend says"  # BLEND: the OIM pass's blend functions, step by step
+    SIGNED = "ONE, ONE: added, or reverse-subtracted where the draw's sign is -1"
+    ADD = "ONE, ONE: added"  # ACCUMULATE's sign is in glAccum's value, not in the blend
+    REPLACE = "no blending: written over the target"  # GL_RETURN
+
+    def sign(self, draw: Draw) -> int:
+        """+1 where the draw's fragment is added, -1 where it is subtracted."""
+        return draw.sign if self is KindBlend.SIGNED else 1
+
+    def adds(self, draw: Draw) -> bool:
+        """Whether the draw adds to its target (so on a fresh target it may lay depth itself)."""
+        return self is not KindBlend.REPLACE and self.sign(draw) > 0
+
+
+# The colours each kind's draw gives the GPU: one place, read by the CPU models, the GL uniforms
+# and the probe, so the two back ends cannot round them apart.
+
+def combine_colours(draw: Draw, precision: PrecisionModel) -> list[tuple[float, float, float]]:
+    """The colour of each unit of a COMBINE draw as the GPU gets it (8 bits where the precision says so)."""
+    return [_as_given(step.colour, precision) for step in draw.steps]
+
+
+def accumulate_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
+    """The colour of an ACCUMULATE draw's colour-buffer pass, as the GPU gets it."""
+    return _as_given(draw.colour, precision)
+
+
+def shader_map_colours(draw: Draw, precision: PrecisionModel) -> list[tuple[float, float, float]]:
+    """The signed colour of each of the six maps in a SHADER draw: +colour added, -colour subtracted, 0 absent."""
+    colours = [(0.0, 0.0, 0.0)] * 6
+    for step in draw.steps:
+        colours[step.map_index] = tuple(step.blend.sign * c for c in _as_given(step.colour, precision))
+    return colours
+
+
+def dot3_light_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
+    """The light as DOT3 takes it: (L + 1) / 2 as a colour, 8 bits where the precision rounds colours."""
+    return _as_given(tuple((c + 1.0) / 2.0 for c in draw.light), precision)
+
+
+def dot3_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
+    """Cl Cd of a DOT3 draw as its second stage multiplies by it."""
+    return _as_given(draw.colour, precision)
+
+
+def _as_given(colour: Sequence[float], precision: PrecisionModel) -> tuple[float, float, float]:
+    if precision.quantised_colour:
+        return tuple(colour_8bit(c) for c in colour)
+    return tuple(float(c) for c in colour)
+
+
+# The CPU models. A fragment model: (draw, texels (6, ...), precision, normal_texels (3, ...) or None)
+# -> the non-negative fragment (..., 3) the draw writes, whole LSB at 8 bits. A CPU draw:
+# (the strategies' CPU back end, draw, target) -> None, changing the target or the accumulation buffer.
+
+class StrategyCpu(Protocol):
+    """What a CPU draw reads and writes of the strategies' CPU back end (strategy_models.StrategyCpuBackend)."""
+
+    texels: np.ndarray
+    precision: PrecisionModel
+    fixed_point: bool
+    storage: type
+    store: Callable[[np.ndarray], np.ndarray] | None
+    normal_texels: np.ndarray | None
+    accumulation: np.ndarray
+
+    def _clamp(self, unclamped: np.ndarray, target: CpuTarget) -> np.ndarray: ...
+
+
+Fragment = Callable[[Draw, np.ndarray, PrecisionModel, "np.ndarray | None"], np.ndarray]
+CpuDraw = Callable[[StrategyCpu, Draw, CpuTarget], None]
+
+
+def _map(texels: np.ndarray, step: PassStep) -> np.ndarray:
+    """What the step's map reads (..., 1); a step without a map reads 1."""
+    return np.ones(texels.shape[1:] + (1,)) if step.map_index is None else texels[step.map_index][..., None]
+
+
+def _combine_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels) -> np.ndarray:
+    products = [_map(texels, step) * np.asarray(colour, dtype=np.float32)
+                for step, colour in zip(draw.steps, combine_colours(draw, precision))]
+    if precision.target is not TargetFormat.RGBA8:  # float stages: the sum as a fragment program computes it, unclamped
+        return sum(products)
+    stage = np.zeros(products[0].shape)
+    for product in products:  # each stage stored in 8 bits and clamped to [0, 1]
+        stage = np.clip(np.round(stage + product * 255.0), 0.0, 255.0)
+    return stage
+
+
+def _shader_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels) -> np.ndarray:
+    colours = shader_map_colours(draw, precision)
+    total = sum(texels[index][..., None] * np.asarray(colours[index], dtype=np.float32) for index in range(6))
+    total = np.maximum(total, 0.0)  # the light's clamp at 0, once
+    return np.round(total * 255.0) if precision.target is TargetFormat.RGBA8 else total
+
+
+def _dot3_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels) -> np.ndarray:
+    if normal_texels is None:
+        raise ValueError("the dot3 strategy needs the RGB normal map's texels (normal_texels)")
+    fixed = precision.target is TargetFormat.RGBA8
+    normal = np.moveaxis(np.asarray(normal_texels, dtype=np.float64), 0, -1)
+    light = np.asarray(dot3_light_colour(draw, precision), dtype=np.float32)
+    dot = 4.0 * ((normal - 0.5) * (light - 0.5)).sum(-1)  # DOT3_RGB
+    if fixed:  # the combiner's result clamped to [0, 1] and stored in 8 bits
+        dot = np.round(np.clip(dot, 0.0, 1.0) * 255.0) / 255.0
+    product = np.maximum(dot, 0.0)[..., None] * np.asarray(dot3_colour(draw, precision), dtype=np.float32)
+    return np.round(product * 255.0) if fixed else product
+
+
+def _cpu_passes(backend: StrategyCpu, draw: Draw, target: CpuTarget) -> None:
+    """BLEND: the draw's steps as the CPU back end blends passes."""
+    CpuBackend.draw(backend, draw.steps, target)
+
+
+def _cpu_fragment(backend: StrategyCpu, draw: Draw, target: CpuTarget) -> None:
+    """A draw of one fragment (its kind's `fragment`) blended into the target as its kind's blend says."""
+    kind = DRAW_KINDS[draw.kind]
+    fragment = kind.blend.sign(draw) * kind.fragment(draw, backend.texels, backend.precision, backend.normal_texels)
+    target.clamped = ""
+    with np.errstate(under="ignore"):
+        if backend.fixed_point:
+            values = backend._clamp(target.values + fragment.astype(np.int64), target)
+        else:
+            values = backend.store(target.values.astype(np.float64) + backend.store(np.abs(fragment)) * np.sign(fragment))
+    target.values = np.broadcast_to(values, target.values.shape).astype(backend.storage)
+
+
+def _cpu_accumulate(backend: StrategyCpu, draw: Draw, target: CpuTarget) -> None:
+    """GL_ACCUM: round(w x c x ACCUM_ONE), c the colour buffer after the term's pass (float32 as the
+    GL step computes it), added with the draw's sign to the accumulation buffer."""
+    (step,) = draw.steps
+    fragment = _map(backend.texels, step) * np.asarray(accumulate_colour(draw, backend.precision), dtype=np.float32)
+    colour_buffer = quantise_unorm8(fragment) if backend.store is None else backend.store(fragment)
+    scale = np.float32(np.float32(draw.value) * np.float32(ACCUM_ONE))
+    backend.accumulation = backend.accumulation + draw.sign * np.round(colour_buffer.astype(np.float32) * scale).astype(np.int64)
+
+
+def _cpu_return(backend: StrategyCpu, draw: Draw, target: CpuTarget) -> None:
+    """GL_RETURN: the accumulation times the gain, clamped, written over the target; then emptied."""
+    returned = backend.accumulation / ACCUM_ONE * draw.value
+    target.clamped = "at 0" if (returned < 0).any() else ""
+    if backend.fixed_point:
+        target.clamped = target.clamped or ("at 1" if (returned > 1).any() else "")
+        target.values = np.round(quantise_unorm8(returned) * 255).astype(np.int64)
+    else:
+        target.values = backend.store(np.maximum(returned, 0.0)).astype(backend.storage)
+    backend.accumulation = np.zeros_like(backend.accumulation)
+
+
+# Names and pictures: what the pass strip and the probe show of a draw.
+
+def _signed(draw: Draw) -> str:
+    return "-" if draw.sign < 0 else "+"
+
+
+def _maps(draw: Draw) -> str:
+    return " ".join(step.map_name for step in draw.steps)
+
+
+def _passes_label(draw: Draw) -> tuple[str, int]:
+    steps = draw.steps
+    text = "".join(f"{'-' if step.blend is Blend.REVERSE_SUBTRACT else '+'}{step.map_name}" for step in steps)
+    return text, steps[0].blend.sign if steps[0].blend in (Blend.ADD, Blend.REVERSE_SUBTRACT) else 0
+
+
+def _first_step_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, ...]:
+    """The probe's colour of a draw: its first step's, as the GPU gets it (a RETURN of no scale-up: its gain)."""
+    return pass_colour(draw.steps[0], precision) if draw.steps else (draw.value,) * 3
+
+
+def _alone_as_added(draw: Draw) -> Draw:
+    """A blend draw on its own: each map's pass added (a subtraction shown as what it takes away)."""
+    return replace(draw, steps=tuple(replace(step, blend=Blend.ADD) if step.map_index is not None else step for step in draw.steps))
+
+
+def _alone_positive(draw: Draw) -> Draw:
+    return replace(draw, sign=1)
+
+
+@dataclass(frozen=True)
+class KindModel:
+    """One draw kind in the core's table.
+
+    blend: how its result meets the target (both back ends' blend state). cpu_draw: the CPU back
+    end's draw; a kind of one blended fragment uses `_cpu_fragment` and gives its `fragment` model.
+    leaves_accumulation: it writes the accumulation buffer, not the target (what model_draws yields
+    after it, and what the probe and the pass strip show). draws / strip_states: what it counts as
+    in a strategy's draw count and how many states the pass strip shows of it. strip_label(draw):
+    (text, sign) under its thumbnail; probe_name(draw) and probe_colour(draw, precision): its line
+    in the pixel probe. reads_normal_map: it samples the RGB (N + 1) / 2 map (the probe's texel).
+    alone(draw): the draw as the pass strip draws it alone into a cleared thumbnail.
+    """
+
+    blend: KindBlend
+    cpu_draw: CpuDraw
+    strip_label: Callable[[Draw], tuple[str, int]]
+    probe_name: Callable[[Draw], str]
+    fragment: Fragment | None = None
+    leaves_accumulation: bool = False
+    draws: int = 1
+    strip_states: int = 1
+    reads_normal_map: bool = False
+    probe_colour: Callable[[Draw, PrecisionModel], tuple[float, ...]] = _first_step_colour
+    alone: Callable[[Draw], Draw] = _alone_positive
+
+    @property
+    def draws_passes(self) -> bool:
+        """It is plan steps drawn as passes (the OIM pass program), not a draw of its own arithmetic."""
+        return self.blend is KindBlend.PASSES
+
+
+DRAW_KINDS: dict[DrawKind, KindModel] = {
+    DrawKind.BLEND: KindModel(KindBlend.PASSES, _cpu_passes, _passes_label, _maps, alone=_alone_as_added),
+    DrawKind.COMBINE: KindModel(KindBlend.SIGNED, _cpu_fragment, lambda d: (f"{_signed(d)}({_maps(d)})", d.sign),
+                                lambda d: f"{_signed(d)}({_maps(d)})", fragment=_combine_fragment),
+    DrawKind.ACCUMULATE: KindModel(KindBlend.ADD, _cpu_accumulate,
+                                   lambda d: (f"accum {_signed(d)}{d.value:.2f} {d.steps[0].map_name}", d.sign),
+                                   lambda d: f"accum {_signed(d)}{_maps(d)}", leaves_accumulation=True,
+                                   probe_colour=lambda d, precision: d.colour),
+    DrawKind.RETURN: KindModel(KindBlend.REPLACE, _cpu_return, lambda d: (f"return x{d.value:.2f}", 0),
+                               lambda d: f"return x{d.value:.3g}"),
+    DrawKind.DOT3: KindModel(KindBlend.ADD, _cpu_fragment, lambda d: ("dot3", d.sign), lambda d: "DOT3 (N+1)/2 . (L+1)/2",
+                             fragment=_dot3_fragment, reads_normal_map=True, probe_colour=dot3_colour),
+    DrawKind.SHADER: KindModel(KindBlend.ADD, _cpu_fragment, lambda d: ("shader", d.sign), lambda d: f"shader ({_maps(d)})",
+                               fragment=_shader_fragment),
+}
