@@ -102,7 +102,47 @@ def test_the_cycle_finder_finds_a_cycle(monkeypatch):
         test_no_import_cycle_between_modules()
 
 
-def test_no_source_file_is_over_500_lines():
-    long = {str(path.relative_to(APP)): lines for path in APP.rglob("*") if path.suffix in (".py", ".js")
-            and (lines := len(path.read_text().splitlines())) > 500}
-    assert long == {}
+MAX_FILE_LINES = 450
+MAX_SCRIPT_LINES = 500  # the live page's scripts (web/*.js)
+MAX_FUNCTION_LINES = 80
+# Being split (issue 26: the composed viewer); each must leave this list, not grow.
+STILL_LONG = {"viewer/app.py:Viewer.__init__", "viewer/ui.py:_panel"}
+STILL_LONG_FILES = {"viewer/ui.py"}
+
+
+def test_no_source_file_is_too_long():
+    limits = {".py": MAX_FILE_LINES, ".js": MAX_SCRIPT_LINES}
+    long = {str(path.relative_to(APP)): lines for path in APP.rglob("*") if path.suffix in limits
+            and (lines := len(path.read_text().splitlines())) > limits[path.suffix]}
+    assert set(long) == STILL_LONG_FILES, long
+
+
+def function_lengths(path: Path) -> dict[str, int]:
+    """Every function and method of a file, by `Class.name` (nested ones under their parent), and its lines."""
+    found = {}
+
+    def visit(node, prefix: str) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                name = f"{prefix}{child.name}"
+                if not isinstance(child, ast.ClassDef):
+                    found[name] = child.end_lineno - child.lineno + 1
+                visit(child, f"{name}.")
+            else:
+                visit(child, prefix)
+
+    visit(ast.parse(path.read_text(), str(path)), "")
+    return found
+
+
+def test_the_function_reader_counts_a_function_s_lines(tmp_path):
+    source = tmp_path / "m.py"
+    source.write_text("class A:\n    def f(self):\n        def g():\n            pass\n        return 1\n\n\ndef h():\n    pass\n")
+    assert function_lengths(source) == {"A.f": 4, "A.f.g": 2, "h": 2}
+
+
+def test_no_function_is_over_80_lines():
+    long = {f"{path.relative_to(APP)}:{name}": lines for path in APP.rglob("*.py")
+            for name, lines in function_lengths(path).items() if lines > MAX_FUNCTION_LINES}
+    assert set(long) - STILL_LONG == set(), long
+    assert STILL_LONG <= set(long), f"{STILL_LONG - set(long)} are short now: take them off STILL_LONG"

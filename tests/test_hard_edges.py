@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from oim.core.unwrap.atlas import chart_statistics, hard_edges_spanned, prepare_atlas
+from oim.core.unwrap.atlas import prepare_atlas
+from oim.core.unwrap.checks import chart_statistics, hard_edges_spanned
 from oim.core.mesh.hard_edged import cad_part, flat_icosphere, net_cube
 from oim.core.mesh.model import build_model, crease_normals, load_model
 from oim.errors import OimError
@@ -168,7 +169,7 @@ def test_texel_density_follows_curvature_on_the_cad_part(tmp_path):
 
 
 def test_no_face_of_the_creased_bunny_shares_texels_across_a_hard_edge(tmp_path):
-    from oim.core.unwrap.atlas import faces_sharing_texels_across_hard_edges
+    from oim.core.unwrap.checks import faces_sharing_texels_across_hard_edges
     from oim.resources import bundled_model
 
     scan = load_model(bundled_model())  # the bunny ships smooth normals; without them, crease 30 splits its coarse ears

@@ -124,7 +124,8 @@ def _pixels(path: Path) -> np.ndarray:
 
 
 def test_a_batch_in_one_context_renders_what_single_shots_render(gl_ctx, tmp_path):
-    from oim.commands.shot import run_batch, run_shot
+    from oim.commands.shot import run_shot
+    from oim.commands.shot_batch import run_batch
 
     models = [str(bundled_model(name)) for name in ("bunny.ply", "noisy_sphere.ply", "ridged_torus.obj")]
     entries = run_batch(models, _options(tmp_path, out_dir=tmp_path / "batch"))
@@ -140,7 +141,7 @@ def test_a_batch_in_one_context_renders_what_single_shots_render(gl_ctx, tmp_pat
 
 
 def test_a_failed_model_in_a_batch_is_reported_and_the_others_are_shot(gl_ctx, tmp_path):
-    from oim.commands.shot import run_batch
+    from oim.commands.shot_batch import run_batch
 
     bad = tmp_path / "bad.ply"
     bad.write_bytes(b"not a model")
@@ -156,7 +157,7 @@ def test_a_picture_that_cannot_be_written_fails_its_model_and_not_the_batch(gl_c
     fails there must still fail its own model, in the summary, and no other. Here a folder stands
     where the second model's all.png goes, so the rename over it fails, as a full disk would fail
     the write."""
-    from oim.commands.shot import run_batch
+    from oim.commands.shot_batch import run_batch
 
     model = str(bundled_model("bunny.ply"))
     first, second, third = (tmp_path / f"{name}.ply" for name in ("first", "second", "third"))

@@ -12,7 +12,8 @@ from test_dense_meshes import shot_options
 from oim.core.mesh.creases import DANGLING_NOISE, NOISE_CHECK_FACES, crease_for_surface, dangling_share, hard_edge_ends
 from oim.core.mesh.hard_edged import cad_part
 from oim.core.mesh.model import load_model, subdivide_midpoint
-from oim.core.unwrap.atlas import prepare_atlas, uv_atlas_problem
+from oim.core.unwrap.atlas import prepare_atlas
+from oim.core.unwrap.checks import uv_atlas_problem
 
 
 def test_a_noisy_scan_gets_smooth_normals_and_a_note(tmp_path):

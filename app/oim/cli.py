@@ -11,171 +11,10 @@ import warnings
 from pathlib import Path
 
 from oim import defaults
-from oim.cli_options import (MAP_SIZES, MIN_SIMPLIFIED_FACES, OimParser, Version, _crease, _floats, _image_size, _int_range, _light,  # noqa: F401
-                             _map_size, _number, _pixel, _precision, _simplify_faces, _square_size, _triple, add_renamed, require)
-from oim.cli_output import _progress_bar, _spinner, check_output_file, output_folder, print_shot_results  # noqa: F401
+from oim.cli_options import require
+from oim.cli_output import _progress_bar, _spinner, check_output_file, output_folder, print_shot_results
+from oim.cli_parser import COMMANDS, GLOBAL_FLAGS, build_parser
 from oim.errors import OimError
-
-MODES = ("vertex", "oim", "reference", "all")
-
-
-def _add_crease_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--crease", type=_crease, default=defaults.CREASE_DEG, metavar="DEG",
-                        help="for models without normals: split the computed normals where faces meet at more than DEG "
-                             "degrees, so hard edges stay hard; 180 smooths everything (default %(default)g)")
-
-
-def _add_model_options(parser: argparse.ArgumentParser, several: bool = False) -> None:
-    if several:  # oim shot A B C --out-dir DIR: a batch in one process
-        parser.add_argument("model", nargs="*", help="model files (OBJ, PLY, STL, OFF, GLB/glTF, 3MF, COLLADA .dae, ...); default: the bundled "
-                            "Stanford bunny; several need --out-dir (one sub-folder each, and summary.md)")
-    else:
-        parser.add_argument("model", nargs="?",
-                            help="model file (OBJ, PLY, STL, OFF, GLB/glTF, 3MF, COLLADA .dae, ...); default: the bundled Stanford bunny")
-    parser.add_argument("--max-faces", type=_number(1, integer=True), default=defaults.MAX_FACES,
-                        help="refuse models with more faces (default %(default)s)")
-    parser.add_argument("--max-file-mb", type=_number(0.0, above=True), default=defaults.MAX_FILE_MB, metavar="MB",
-                        help="refuse model files (and glTF buffers) larger than this (default %(default)s)")
-    parser.add_argument("--max-texture-size", type=_number(1, integer=True), default=defaults.MAX_TEXTURE_SIZE, metavar="PIXELS",
-                        help="refuse base-colour textures larger than this a side (default %(default)s)")
-    parser.add_argument("--map-size", type=_map_size, default=None,
-                        help=f"illumination map size, a power of two from 64 to 4096 (default {defaults.MAP_SIZE}, or larger, up to "
-                             f"{defaults.MAX_AUTO_MAP_SIZE}, for a mesh whose faces are finer than its texels)")
-    parser.add_argument("--unwrap-timeout", type=_number(0.01, 86400.0), default=defaults.UNWRAP_TIMEOUT_S, metavar="SECONDS",
-                        help="give xatlas this long before falling back to a grid atlas (default %(default)s)")
-    parser.add_argument("--supersample", action="store_true", help="bake at twice the map size and average 2 x 2 texels into each")
-    _add_crease_option(parser)
-    parser.add_argument("--simplify", type=_simplify_faces, metavar="FACES",
-                        help="decimate the model to about FACES triangles, unwrap that, and bake the maps from the original "
-                             "surface (high-to-low); the reference is then the original, lit per pixel (default: off)")
-
-
-def add_look_options(parser: argparse.ArgumentParser) -> None:
-    """The light, the camera and the rendering, the same options with the same checks on `shot` and `view`."""
-    parser.add_argument("--light", type=_light, action="append", metavar="X,Y,Z[@R,G,B]",
-                        help=f"direction towards a light in world space, normalised, with its colour after @ (default "
-                               f"{','.join(map(str, defaults.LIGHT_WORLD))}, coloured by --light-colour); repeat for up to 4 lights")
-    parser.add_argument("--light-colour", type=_floats(3, "--light-colour", 0.0, defaults.MAX_LIGHT_INTENSITY),
-                        default=defaults.LIGHT_COLOUR, metavar="R,G,B",
-                        help=f"colour Cl of the lights given without @R,G,B (default {_triple(defaults.LIGHT_COLOUR)})")
-    parser.add_argument("--intensity", type=_number(0.0, defaults.MAX_LIGHT_INTENSITY), default=1.0,
-                        help="multiplies the light colour; above 1 the 8-bit passes are scaled against saturation (default %(default)s)")
-    parser.add_argument("--ambient", type=_floats(3, "--ambient", 0.0, 1.0), default=(0.0, 0.0, 0.0), metavar="R,G,B",
-                        help="ambient light Ca, added as Ca Cd after the subtractive passes (default 0,0,0)")
-    parser.add_argument("--precision", choices=("8bit", "16f", "32f"), default="8bit",
-                        help="8bit: RGBA8 as in 1999 (default); 16f: RGBA16F accumulation; 32f: float maps and target")
-    parser.add_argument("--filtering", choices=("nearest", "bilinear", "mipmap"), default="bilinear", help="map filtering (default bilinear)")
-    parser.add_argument("--strategy", choices=defaults.STRATEGY_NAMES, default="blend", help="how the six terms reach the framebuffer: blending "
-                        "(default), the accumulation buffer, 2 or 4 texture units, DOT3, one shader pass (docs/strategies.md)")
-    parser.add_argument("--yaw", type=_number(-3600.0, 3600.0), default=defaults.CAMERA_YAW_DEG,
-                        help="camera yaw in degrees around +Y (default %(default)s)")
-    parser.add_argument("--pitch", type=_number(-89.0, 89.0), help=f"camera pitch in degrees (default {defaults.CAMERA_PITCH_DEG}; "
-                        f"{defaults.TERRAIN_PITCH_DEG} for the terrain, looking across it)")
-    parser.add_argument("--wireframe", action="store_true", help="draw the tessellation over the per-vertex and OIM pictures "
-                          "(never in the measured renders; W in the viewer)")
-    parser.add_argument("--two-sided", action="store_true", help="light back faces with the opposite normal, as OpenGL's two-sided "
-                        "lighting: for open surfaces seen from behind (B in the viewer)")
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = OimParser(prog="oim", description="Orthogonal Illumination Maps: bake, render and compare multipass lighting.",
-                       epilog="`oim MODEL [options]` is `oim view MODEL [options]`; plain `oim` opens the viewer on the "
-                              "bundled bunny. A file named like a command opens with `oim view NAME` or `oim ./NAME`.")
-    parser.add_argument("--debug", action="store_true", help="show tracebacks")
-    parser.add_argument("--version", action=Version, help="print the version and exit")
-    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-
-    view = commands.add_parser("view", help="interactive viewer (the default command)")
-    _add_model_options(view)
-    add_look_options(view)
-    view.add_argument("--window-size", type=_image_size, default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
-    add_renamed(view, "--size", "--window-size", "window_size", type=_image_size)
-    view.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL (the original demo's terrain; default: none)")
-    view.add_argument("--tour", nargs="?", const="", metavar="FILE",
-                      help="start the teaching tour: the bundled one, or FILE (TOML, docs/tour.md); T toggles it in the viewer "
-                           "(default: no tour)")
-    view.add_argument("--benchmark", type=_number(0, integer=True), default=0, metavar="FRAMES",
-                      help="draw FRAMES frames with the light sweeping, print the frame time and exit (default 0: run the viewer)")
-
-    shot = commands.add_parser("shot", help="render headless (EGL) to PNG, with error metrics")
-    _add_model_options(shot, several=True)
-    add_look_options(shot)
-    shot.add_argument("--scene", choices=("terrain",), help="a built-in scene instead of MODEL: terrain is the original demo's "
-                      "(a fractal heightfield, full-resolution maps over geometry subsampled by 16; default: none)")
-    shot.add_argument("--material-colour", type=_floats(3, "--material-colour", 0.0, 1.0), default=defaults.MATERIAL_COLOUR, metavar="R,G,B",
-                      help=f"diffuse material colour Cd (default {_triple(defaults.MATERIAL_COLOUR)})")
-    shot.add_argument("--colour-texture", action="store_true",
-                      help="the original's eighth pass: multiply by the model's base-colour texture (a procedural one if it has none)")
-    shot.add_argument("--ambient-first", action="store_true",
-                      help="the original's pass order, ambient first: shows how the subtractive passes eat into it")
-    shot.add_argument("--no-skip", action="store_true", help="draw every pass, even those that cannot change a pixel")
-    shot.add_argument("--mode", choices=MODES, default="all", help="which render to write to --out (default all, side by side)")
-    shot.add_argument("--size", type=_image_size, default=(800, 800), metavar="WxH",
-                      help="size of one pane, one mode's picture (default 800x800; --mode all puts three side by side)")
-    shot.add_argument("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given)")
-    shot.add_argument("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png, mask.png, metrics.json "
-                      "(with several models: one sub-folder each and summary.md; default: none)")
-    shot.add_argument("--timing-frames", type=_number(0, integer=True), default=defaults.TIMING_FRAMES, metavar="N",
-                      help="time each mode over N frames after one warm-up, the median goes into the captions and "
-                           "metrics.json (default %(default)s: no timing runs, frame_ms is null; `oim bench` times frames)")
-    shot.add_argument("--passes", action="store_true", help="also write a contact sheet of the framebuffer after each OIM pass "
-                      "(with --out FILE.gif: an animated GIF of the passes accumulating, one frame per pass)")
-    shot.add_argument("--probe", type=_pixel, metavar="X,Y",
-                      help="explain pixel (X from the left, Y from the top of one pane) pass by pass: printed, and in metrics.json "
-                           "(default: none)")
-    shot.add_argument("--sweep", type=_int_range(2, 720, "--sweep"), metavar="N",
-                      help="with --out FILE.gif: an animated GIF of the light orbiting the model in N frames, the three modes side by side "
-                           "(default: none)")
-    shot.add_argument("--frame-delay", type=_int_range(10, 60000, "--frame-delay"), metavar="MS",
-                      help="GIF frame delay in milliseconds (default 80 for --sweep, 900 for --passes)")
-    shot.add_argument("--verify", action="store_true", help="run the strategy's CPU model on the same maps and write its "
-                      "difference from the GPU (max_lsb, exact_fraction) into metrics.json as verify")
-    shot.add_argument("--order", choices=("additive-first", "subtractive-first"), default="additive-first",
-                      help="OIM pass order; subtractive-first shows what the clamp does to a naive order (default %(default)s)")
-
-    bake = commands.add_parser("bake", help="bake the six maps to PNGs plus an atlas preview")
-    _add_model_options(bake)
-    bake.add_argument("--out-dir", type=Path, metavar="DIR", help="folder to write the maps into (required)")
-    add_renamed(bake, "--out", "--out-dir", "out_dir", type=Path)
-    bake.add_argument("--precision", type=_precision, choices=("8bit", "16f", "32f"), default="8bit",
-                      help="map storage, as shot --precision: 8bit: 8-bit PNG (default); 16f: 16-bit PNG; "
-                           "32f: 16-bit PNG plus float32 maps.npz")
-    add_renamed(bake, "--format", "--precision", "precision", type=_precision, choices=("8bit", "16f", "32f"))
-
-    bench = commands.add_parser("bench", help="sweep run time against error; writes results.csv/json, pareto.png, summary.md")
-    bench.add_argument("models", nargs="*", help="model files (default: the bundled bunny)")
-    bench.add_argument("--out-dir", type=Path, metavar="DIR", help="folder for the results (required)")
-    add_renamed(bench, "--out", "--out-dir", "out_dir", type=Path)
-    bench.add_argument("--quick", action="store_true", help="a small sweep that finishes in under a minute")
-    bench.add_argument("--simplify", type=_simplify_faces, action="append", metavar="FACES",
-                       help="the 'OIM on simplified meshes' series at these face counts (repeat; default: 1/32, 1/8 and 1/2 of the faces)")
-    bench.add_argument("--scene", choices=("terrain",), action="append", help="also bench a built-in scene (the terrain; default: none)")
-    bench.add_argument("--hard-edges", action="store_true",
-                       help="add the hard-edge series (a flat-shaded icosphere, a cube with its own UVs, a CAD-like part): "
-                            "OIM with charts spanning hard edges against charts cut there (on by default without --quick)")
-    _add_crease_option(bench)
-
-    tour = commands.add_parser("tour", help="render every step of the teaching tour headless into DIR/index.html, a static page")
-    tour.add_argument("--tour", type=Path, metavar="FILE", help="a tour file (TOML, docs/tour.md; default: the bundled tour)")
-    tour.add_argument("--out-dir", type=Path, metavar="DIR",
-                      help="folder for index.html and images/ (required); interrupted, the finished steps' images stay and "
-                           "index.html, written last, is not there")
-    add_renamed(tour, "--out", "--out-dir", "out_dir", type=Path)
-    tour.add_argument("--size", type=_square_size(64, 2048), default=360, metavar="NxN",
-                      help="size of one pane, a square (N alone is NxN; default %(default)sx%(default)s)")
-
-    stress = commands.add_parser("stress", help="numerical stress test; exits 1 when an invariant fails")
-    stress.add_argument("--quick", action="store_true", help="fewer random lights and cases")
-
-    cache = commands.add_parser("cache", help="where the cache is, its size and entries by kind; `oim cache clear` empties it")
-    cache.add_argument("action", nargs="?", choices=("show", "clear"), default="show",
-                       help="show (default): where, how big, entries by kind; clear: delete every entry")
-    return parser
-
-
-COMMANDS = ("view", "shot", "bake", "bench", "stress", "tour", "cache")
-GLOBAL_FLAGS = ("--debug",)
-
 
 def with_view_command(argv: list[str]) -> list[str]:
     """`oim MODEL [options]` means `oim view MODEL [options]`, as `f3d MODEL` and `meshlab MODEL` do.
@@ -368,7 +207,7 @@ def _check_animation_and_probe(args: argparse.Namespace) -> None:
 
 def _shot_batch(models: list[str], options, ctx) -> int:
     """Several models in one process and one GL context; exit 2 when any of them failed."""
-    from oim.commands.shot import batch_summary, run_batch
+    from oim.commands.shot_batch import batch_summary, run_batch
 
     with _spinner("oim shot") as status:
         entries = run_batch(models, options, status=status, ctx=ctx)

@@ -232,10 +232,6 @@ class Version(argparse.Action):
         parser.exit(0)
 
 
-def add_renamed(parser: argparse.ArgumentParser, old: str, new: str, dest: str, **kwargs) -> None:
-    parser.add_argument(old, action=Renamed, new_name=new, dest=dest, **kwargs)
-
-
 def require(parser: argparse.ArgumentParser, args: argparse.Namespace, dest: str, option: str) -> None:
     """A required option that also has an old spelling (argparse's own `required` would refuse the old one)."""
     if getattr(args, dest, None) is None:

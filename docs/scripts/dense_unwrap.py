@@ -68,7 +68,8 @@ def unwrap(model, how: str):
 
 def oim_error(ctx, model, result) -> str:
     from oim import defaults
-    from oim.core.unwrap.atlas import AtlasInfo, grid_atlas, grid_gutter_uv, map_size_for_atlas, uv_atlas_problem, uv_coverage
+    from oim.core.unwrap.atlas import AtlasInfo, grid_atlas, grid_gutter_uv, map_size_for_atlas
+    from oim.core.unwrap.checks import uv_atlas_problem, uv_coverage
     from oim.core.camera import OrbitCamera
     from oim.core.lighting.light import unit_light_direction
     from oim.core.metrics import error_metrics

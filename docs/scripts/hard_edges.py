@@ -21,7 +21,8 @@ import numpy as np
 
 from oim import defaults
 from oim.compose import save_png
-from oim.core.unwrap.atlas import chart_statistics, hard_edges_spanned, prepare_atlas
+from oim.core.unwrap.atlas import prepare_atlas
+from oim.core.unwrap.checks import chart_statistics, hard_edges_spanned
 from oim.core.camera import OrbitCamera
 from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
 from oim.core.lighting.light import unit_light_direction

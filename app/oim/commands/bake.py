@@ -11,7 +11,8 @@ import numpy as np
 
 from oim import defaults
 from oim.compose import save_png
-from oim.core.unwrap.atlas import chart_statistics, fallback_notice, map_size_for_atlas
+from oim.core.unwrap.atlas import fallback_notice, map_size_for_atlas
+from oim.core.unwrap.checks import chart_statistics
 from oim.files import replacing, write_text
 from oim.core.lighting.passes import MAP_NAMES
 from oim.gl.bake import MAP_FORMATS, atlas_preview, bake_oim_maps

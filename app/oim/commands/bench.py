@@ -134,30 +134,9 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
 
                 measure(ModeName.REFERENCE, frame, "reference", "per-pixel float",
                         len((source or model).faces))
-                for map_size in plan.map_sizes:
-                    for precision in plan.precisions:
-                        for filtering in plan.filterings:
-                            scene.set_maps(baked[map_size], PRECISIONS[precision], filtering)
-                            oim_frame = scene.frame(camera, lighting)
-                            drawn = len(drawn_passes(oim_frame.plan))
-                            measure(ModeName.OIM, oim_frame, f"OIM {precision}", f"{map_size}² {filtering}", len(model.faces),
-                                    map_size=map_size, precision=precision, filtering=filtering, bake_s=bake_times[map_size],
-                                    passes_drawn=drawn, passes_skipped=len(oim_frame.plan) - drawn)
-                    scene.set_maps(baked[map_size], PRECISIONS["32f"], Filtering.BILINEAR)
-                    measure(MAPS_DOT, scene.frame(camera, lighting), "maps-dot", f"{map_size}² bilinear", len(model.faces),
-                            map_size=map_size, precision="32f", filtering=Filtering.BILINEAR, bake_s=bake_times[map_size])
+                _map_series(scene, baked, bake_times, camera, lighting, plan, measure, len(model.faces))
                 main_maps = baked[1024 if 1024 in baked else plan.map_sizes[-1]]
-                # The original's eight passes, in its order and in the corrected one: what ambient first costs.
-                scene.set_maps(main_maps, PRECISIONS["8bit"], Filtering.BILINEAR)
-                for first in (False, True):
-                    eight = replace(lighting, ambient=(0.2, 0.2, 0.2), colour_texture=True, ambient_first=first)
-                    eight_frame = scene.frame(camera, eight)
-                    truth = reference_scene.reference_float(eight_frame)
-                    truth = (truth[0], truth[1] & mask)
-                    drawn = len(drawn_passes(eight_frame.plan))
-                    measure(ModeName.OIM, eight_frame, "OIM 8 passes", "ambient first (original)" if first else "ambient after (corrected)",
-                            len(model.faces), against=truth, map_size=main_maps.size, precision="8bit", filtering=Filtering.BILINEAR,
-                            passes_drawn=drawn, passes_skipped=len(eight_frame.plan) - drawn)
+                _eight_pass_series(scene, reference_scene, main_maps, mask, camera, lighting, measure, len(model.faces))
                 strategy_series(scene, main_maps, camera, lighting, plan, measure)
                 ratios.append(_oim_pass_ratio(scene, main_maps, camera, lighting, plan, name))
                 progress(f"{name}: OIM frame against one textured pass")
@@ -178,6 +157,36 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
     results = {"gl_renderer": gl_renderer, "plan": asdict(plan), "points": [asdict(p) for p in points], "oim_pass_ratio": ratios}
     _write_results(out, points, results)
     return results
+
+
+def _map_series(scene: SceneRenderer, baked: dict, bake_times: dict, camera, lighting, plan: BenchPlan, measure, faces: int) -> None:
+    """OIM at each map size, precision and filtering, and the maps' exact dot product (maps-dot) at each size."""
+    for map_size in plan.map_sizes:
+        for precision in plan.precisions:
+            for filtering in plan.filterings:
+                scene.set_maps(baked[map_size], PRECISIONS[precision], filtering)
+                oim_frame = scene.frame(camera, lighting)
+                drawn = len(drawn_passes(oim_frame.plan))
+                measure(ModeName.OIM, oim_frame, f"OIM {precision}", f"{map_size}² {filtering}", faces,
+                        map_size=map_size, precision=precision, filtering=filtering, bake_s=bake_times[map_size],
+                        passes_drawn=drawn, passes_skipped=len(oim_frame.plan) - drawn)
+        scene.set_maps(baked[map_size], PRECISIONS["32f"], Filtering.BILINEAR)
+        measure(MAPS_DOT, scene.frame(camera, lighting), "maps-dot", f"{map_size}² bilinear", faces,
+                map_size=map_size, precision="32f", filtering=Filtering.BILINEAR, bake_s=bake_times[map_size])
+
+
+def _eight_pass_series(scene: SceneRenderer, reference_scene, maps, mask, camera, lighting, measure, faces: int) -> None:
+    """The original's eight passes, in its order and in the corrected one: what ambient first costs."""
+    scene.set_maps(maps, PRECISIONS["8bit"], Filtering.BILINEAR)
+    for first in (False, True):
+        eight = replace(lighting, ambient=(0.2, 0.2, 0.2), colour_texture=True, ambient_first=first)
+        eight_frame = scene.frame(camera, eight)
+        truth = reference_scene.reference_float(eight_frame)
+        truth = (truth[0], truth[1] & mask)
+        drawn = len(drawn_passes(eight_frame.plan))
+        measure(ModeName.OIM, eight_frame, "OIM 8 passes", "ambient first (original)" if first else "ambient after (corrected)",
+                faces, against=truth, map_size=maps.size, precision="8bit", filtering=Filtering.BILINEAR,
+                passes_drawn=drawn, passes_skipped=len(eight_frame.plan) - drawn)
 
 
 def _oim_pass_ratio(scene: SceneRenderer, maps, camera, lighting, plan: BenchPlan, name: str) -> dict:

@@ -12,7 +12,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from oim.core.unwrap.atlas import chart_statistics, prepare_atlas
+from oim.core.unwrap.atlas import prepare_atlas
+from oim.core.unwrap.checks import chart_statistics
 from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
 from oim.core.metrics import error_metrics
 from oim.core.lighting.passes import drawn_passes

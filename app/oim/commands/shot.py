@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import time
-from collections import Counter
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -17,7 +16,8 @@ from oim.commands.shot_sheets import HEAT_FULL_SCALE_LSB, contact_sheet, sheet_t
 from oim.commands.shot_sheets import side_by_side as compose_side_by_side
 from oim.commands.shot_strategy import draws_json, strategy_pass_tiles, verify
 from oim.compose import save_png
-from oim.core.unwrap.atlas import chart_statistics, fallback_notice, map_size_for_atlas
+from oim.core.unwrap.atlas import fallback_notice, map_size_for_atlas
+from oim.core.unwrap.checks import chart_statistics
 from oim.core.camera import OrbitCamera
 from oim.core.mesh.declared_sizes import LoadLimits
 from oim.core.lighting.passes import apply_user_choices, drawn_passes
@@ -165,17 +165,7 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
     """The GL part of a shot: a DrawnShot, or for a plain screenshot or an animation (written
     already) its metrics."""
     check_shot_memory(options)
-    status("loading and unwrapping")
-    if options.scene:
-        prepared = prepare_scene(options.scene)
-    else:
-        prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
-                                 simplify=options.simplify, crease_deg=options.crease_deg, limits=options.limits)
-    # A grid fallback on a dense mesh needs larger maps (or is refused): announced, never silent.
-    by_need = prepared.model if options.map_size_by_need and prepared.source is None else None  # high-to-low: the maps hold the original
-    map_size, size_note = map_size_for_atlas(prepared.atlas, options.map_size, prepared.model.path, by_need)
-    options = replace(options, map_size=map_size)
-    notes = [*model_notes(prepared), *(note for note in (fallback_notice(prepared.atlas), size_note) if note)]
+    prepared, options, notes = _prepare(options, status)
     own_context = ctx is None
     ctx = create_headless_context() if own_context else ctx
     try:
@@ -189,15 +179,15 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
         scene = SceneRenderer(ctx, prepared.model, maps, precision, options.filtering, options.size, prepared.model_matrix)
         # High-to-low: the reference is the original surface, lit per pixel; the other modes draw the low-poly.
         reference_scene = scene if prepared.source is None else scene.drawing(prepared.source)
-        scenes = {ModeName.VERTEX: scene, ModeName.OIM: scene, ModeName.REFERENCE: reference_scene}
         try:
             frame = scene.frame(options.camera, options.lighting)
             if options.gif:
                 _write_animation(options, scene, reference_scene, frame, status)
             if not analysis_wanted(options):
                 if not options.gif:
-                    out = options.out or Path("oim-shot.png")
-                    save_png(out, _picture(scenes[ModeName(options.mode)], ModeName(options.mode), frame, options))
+                    mode = ModeName(options.mode)
+                    save_png(options.out or Path("oim-shot.png"), _picture(reference_scene if mode is ModeName.REFERENCE else scene,
+                                                                            mode, frame, options))
                 return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps) | {"notes": notes}
             facing_away = reference_scene.facing_away_fraction(frame)
             if facing_away > FACING_AWAY_WARNING:
@@ -205,32 +195,15 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
             # The fixed-point framebuffer holds min(1, A + L.N) when the texture multiplies it, as
             # 1999 hardware did: OIM is measured against a reference with that clamp too.
             clamp_first = bool(frame.base_colour and precision.target.clamps)
-            drawn = drawn_passes(frame.plan)
             if shot_tiles.tiled(options.size, options.probe):
-                whole = [name for name, wanted in (("--verify", options.verify), ("--wireframe", options.wireframe),
-                                                   ("--passes with a strategy", options.passes and frame.strategy != "blend")) if wanted]
-                if whole:  # each draws the whole image at once, which is what the tiles avoid
-                    raise OimError(f"{', '.join(whole)}: drawn whole, so at most {shot_tiles.TILE_ABOVE_PIXELS:,} pixels "
-                                   f"({options.size[0]}x{options.size[1]} is drawn in tiles)")
-                pass_frames = [_prefix(frame, k) for k in range(1, len(drawn) + 1)] if options.passes else []
-                pieces = shot_tiles.draw_in_tiles(scene, reference_scene, frame, options.size, clamp_first, pass_frames)
-                images, reference, mask = pieces.images, pieces.reference, pieces.mask
-                clamped, pass_images = pieces.clamped_reference, pieces.pass_images
-                times = dict.fromkeys(ModeName)
+                pictures = _draw_tiled(scene, reference_scene, frame, options, clamp_first)
                 notes.append(f"drawn in tiles of at most {shot_tiles.TILE_SIDE} x {shot_tiles.TILE_SIDE} pixels, to stay within memory; not timed")
             else:
-                reference, mask = reference_and_mask(scene, reference_scene, frame)
-                # uint8 as read: measure_images makes float of the covered pixels only, and the PNGs need no round trip
-                images = {name: scenes[name].image_uint8(name, frame) for name in (ModeName.VERTEX, ModeName.OIM)}
-                images[ModeName.REFERENCE] = reference_scene.drawn_uint8(ModeName.REFERENCE)  # drawn for `reference` above
-                times = {name: (scenes[name].frame_ms(name, frame, options.timing_frames, warmup=1) if options.timing_frames else None)
-                         for name in ModeName}
-                clamped = reference_scene.reference_float(replace(frame, clamp_before_base_colour=True))[0] if clamp_first else None
-                # uint8 at once: a float copy of each pass is four times the memory, and the sheet shows 8 bits
-                pass_images = [scene.image_uint8(ModeName.OIM, _prefix(frame, k)) for k in range(1, len(drawn) + 1)] if options.passes else []
+                pictures = _draw_whole(scene, reference_scene, frame, options, clamp_first)
             if options.passes and frame.strategy != "blend":  # the strategy's draws, captioned: (picture, lines) tiles
-                pass_images = strategy_pass_tiles(scene, frame)
-            checked = verify(scene, frame, images[ModeName.OIM], mask) if options.verify else None
+                pictures = replace(pictures, pass_images=strategy_pass_tiles(scene, frame))
+            images = pictures.images
+            checked = verify(scene, frame, images[ModeName.OIM], pictures.mask) if options.verify else None
             shown = {name: _picture(scene, name, frame, options) for name in (ModeName.VERTEX, ModeName.OIM)} if options.wireframe else None
             probe = None
             if options.probe is not None:
@@ -238,7 +211,7 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
 
                 x, y = options.probe
                 probe = probe_frame(scene, frame, x, y, vertex=tuple(float(v) for v in images[ModeName.VERTEX][y, x]),
-                                    reference=tuple(reference[y, x] * 255.0)).as_json()
+                                    reference=tuple(pictures.reference[y, x] * 255.0)).as_json()
         finally:
             scene.release()
             if reference_scene is not scene:
@@ -252,7 +225,64 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
     finally:
         if own_context:
             ctx.release()
-    return DrawnShot(options, frame.plan, metrics, notes, images, reference, mask, times, clamped, pass_images, probe, shown)
+    return DrawnShot(options, frame.plan, metrics, notes, images, pictures.reference, pictures.mask, pictures.times,
+                     pictures.clamped_reference, pictures.pass_images, probe, shown)
+
+
+def _prepare(options: ShotOptions, status):
+    """The model loaded and unwrapped, the options with the map size it needs, and the notes so far."""
+    status("loading and unwrapping")
+    if options.scene:
+        prepared = prepare_scene(options.scene)
+    else:
+        prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
+                                 simplify=options.simplify, crease_deg=options.crease_deg, limits=options.limits)
+    # A grid fallback on a dense mesh needs larger maps (or is refused): announced, never silent.
+    by_need = prepared.model if options.map_size_by_need and prepared.source is None else None  # high-to-low: the maps hold the original
+    map_size, size_note = map_size_for_atlas(prepared.atlas, options.map_size, prepared.model.path, by_need)
+    notes = [*model_notes(prepared), *(note for note in (fallback_notice(prepared.atlas), size_note) if note)]
+    return prepared, replace(options, map_size=map_size), notes
+
+
+@dataclass(frozen=True)
+class _Pictures:
+    """A comparison's pictures, drawn whole or in tiles."""
+
+    images: dict  # ModeName -> (H, W, 3) uint8
+    reference: np.ndarray  # float
+    mask: np.ndarray
+    times: dict  # ModeName -> its timing, or None
+    clamped_reference: np.ndarray | None
+    pass_images: list
+
+
+def _draw_whole(scene, reference_scene, frame: Frame, options: ShotOptions, clamp_first: bool) -> _Pictures:
+    scenes = {ModeName.VERTEX: scene, ModeName.OIM: scene, ModeName.REFERENCE: reference_scene}
+    reference, mask = reference_and_mask(scene, reference_scene, frame)
+    # uint8 as read: measure_images makes float of the covered pixels only, and the PNGs need no round trip
+    images = {name: scenes[name].image_uint8(name, frame) for name in (ModeName.VERTEX, ModeName.OIM)}
+    images[ModeName.REFERENCE] = reference_scene.drawn_uint8(ModeName.REFERENCE)  # drawn for `reference` above
+    times = {name: (scenes[name].frame_ms(name, frame, options.timing_frames, warmup=1) if options.timing_frames else None)
+             for name in ModeName}
+    clamped = reference_scene.reference_float(replace(frame, clamp_before_base_colour=True))[0] if clamp_first else None
+    # uint8 at once: a float copy of each pass is four times the memory, and the sheet shows 8 bits
+    passes = len(drawn_passes(frame.plan)) if options.passes else 0
+    pass_images = [scene.image_uint8(ModeName.OIM, _prefix(frame, k)) for k in range(1, passes + 1)]
+    return _Pictures(images, reference, mask, times, clamped, pass_images)
+
+
+def _draw_tiled(scene, reference_scene, frame: Frame, options: ShotOptions, clamp_first: bool) -> _Pictures:
+    """A comparison too large to draw at once, in tiles; not timed."""
+    whole = [name for name, wanted in (("--verify", options.verify), ("--wireframe", options.wireframe),
+                                       ("--passes with a strategy", options.passes and frame.strategy != "blend")) if wanted]
+    if whole:  # each draws the whole image at once, which is what the tiles avoid
+        raise OimError(f"{', '.join(whole)}: drawn whole, so at most {shot_tiles.TILE_ABOVE_PIXELS:,} pixels "
+                       f"({options.size[0]}x{options.size[1]} is drawn in tiles)")
+    passes = len(drawn_passes(frame.plan)) if options.passes else 0
+    pass_frames = [_prefix(frame, k) for k in range(1, passes + 1)]
+    pieces = shot_tiles.draw_in_tiles(scene, reference_scene, frame, options.size, clamp_first, pass_frames)
+    return _Pictures(pieces.images, pieces.reference, pieces.mask, dict.fromkeys(ModeName), pieces.clamped_reference,
+                     pieces.pass_images)
 
 
 def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
@@ -279,123 +309,6 @@ def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
     writes = _write_outputs(options, shot.plan, {**images, **(shot.shown or {})}, heat, mask, errors, shot.times, shot.pass_images,
                             metrics, png, clamp_first)
     return metrics, writes
-
-
-@dataclass(frozen=True)
-class BatchEntry:
-    """One model of a batch: its sub-folder, and its metrics or the one line that says why it failed."""
-
-    model: str  # as given ("the bundled bunny" for none)
-    folder: Path
-    seconds: float
-    metrics: dict | None = None
-    error: str | None = None
-
-
-def run_batch(models: list[str | None], options: ShotOptions, status=lambda message: None, ctx=None) -> list[BatchEntry]:
-    """Shoot each model into its own sub-folder of `options.out_dir`, in this process and one GL
-    context (imports and the context are paid once), and write summary.md there. Three threads
-    share the work: this one draws model k + 1 while a second measures model k and paints its
-    heatmaps, and a third makes the sheets and deflates the pictures of k and k - 1 (numpy and
-    ISA-L let go of the GIL; moderngl does not, but glFinish is waited for without it). A model
-    that fails gets its error in the summary and the others still run. `ctx`: as for run_shot."""
-    entries: list[BatchEntry] = []
-    own_context = ctx is None
-    ctx = create_headless_context() if own_context else ctx
-    unwritten: list[tuple[int, list]] = []  # (entry index, PNG futures), oldest first
-
-    def failure(name: str, error: BaseException) -> str:
-        if isinstance(error, OimError):
-            return str(error)
-        if isinstance(error, OSError) and error.filename is not None:  # writing failed: a full disk, a permission
-            return f"{error.filename2 or error.filename}: {error.strerror}"  # os.replace's second name is the output
-        return f"{name}: unexpected {type(error).__name__}: {error}"  # a bug shown for this model; the batch goes on
-
-    def settle(pending) -> None:
-        name, folder, start, future = pending
-        try:
-            metrics, writes = future.result()
-        except Exception as error:
-            entries.append(BatchEntry(name, folder, time.perf_counter() - start, error=failure(name, error)))
-        else:
-            entries.append(BatchEntry(name, folder, time.perf_counter() - start, metrics))
-            unwritten.append((len(entries) - 1, writes))
-
-    def written(keep: int) -> None:
-        """Wait until at most `keep` models' pictures are still to be written (each holds its
-        images); a failed write fails its own model."""
-        while len(unwritten) > keep:
-            index, writes = unwritten.pop(0)
-            for done in writes:
-                try:
-                    done.result()
-                except Exception as error:
-                    entries[index] = replace(entries[index], metrics=None, error=failure(entries[index].model, error))
-                    break
-
-    try:
-        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-measure") as measuring, \
-                ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-png") as png:
-            pending = None  # the model being measured while the next is drawn
-            for number, (model, folder) in enumerate(zip(models, batch_folders(models)), start=1):
-                name = model or "the bundled bunny"
-                shown = f"model {number} of {len(models)}, {name}"
-                start = time.perf_counter()
-                shot = replace(options, model=model, out=None, out_dir=options.out_dir / folder)
-                try:
-                    drawn = draw_shot(shot, lambda message: status(f"{shown}: {message}"), ctx)
-                except Exception as error:
-                    drawn = error
-                failed_after = time.perf_counter() - start  # not counting the wait for the model before
-                if pending is not None:
-                    settle(pending)
-                    pending = None
-                    written(keep=1)
-                if isinstance(drawn, Exception):
-                    entries.append(BatchEntry(name, shot.out_dir, failed_after, error=failure(name, drawn)))
-                else:
-                    pending = (name, shot.out_dir, start, measuring.submit(finish_shot, drawn, png))
-            if pending is not None:
-                settle(pending)
-            written(keep=0)
-    finally:
-        if own_context:
-            ctx.release()
-    options.out_dir.mkdir(parents=True, exist_ok=True)
-    (options.out_dir / "summary.md").write_text(batch_summary(entries) + "\n")
-    return entries
-
-
-def batch_folders(models: list[str | None]) -> list[str]:
-    """One sub-folder a model, named after its file; a name given twice gets -2, -3, ..."""
-    stems = [Path(model).stem if model else "bunny" for model in models]
-    seen: Counter = Counter()
-    folders = []
-    for stem in stems:
-        seen[stem] += 1
-        folders.append(stem if seen[stem] == 1 else f"{stem}-{seen[stem]}")
-    return folders
-
-
-def batch_summary(entries: list[BatchEntry]) -> str:
-    """The batch as one Markdown table: each model's errors against the reference, or its error."""
-    lines = ["| model | folder | faces | UVs | OIM passes | per-vertex max / RMSE | OIM max / RMSE | seconds | result |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for entry in entries:
-        if entry.metrics is None:
-            lines.append(f"| {entry.model} | {entry.folder.name}/ | | | | | | {entry.seconds:.2f} | failed: {entry.error} |")
-            continue
-        m = entry.metrics
-        vertex, oim = m["modes"]["vertex"], m["modes"]["oim"]
-        lines.append(f"| {entry.model} | {entry.folder.name}/ | {m['model']['faces']:,} | {m['model']['uv_source']} | "
-                     f"{len(m['oim']['passes'])} drawn, {len(m['oim']['skipped'])} skipped | "
-                     f"{vertex['max_lsb']:.2f} / {vertex['rmse_lsb']:.2f} | {oim['max_lsb']:.2f} / {oim['rmse_lsb']:.2f} | "
-                     f"{entry.seconds:.2f} | ok |")
-    failed = sum(entry.metrics is None for entry in entries)
-    lines.append("")
-    lines.append(f"{len(entries) - failed} of {len(entries)} models shot" + (f", {failed} failed" if failed else "")
-                 + "; errors in LSB of 8 bits against the float reference")
-    return "\n".join(lines)
 
 
 def _timing_json(time) -> dict:

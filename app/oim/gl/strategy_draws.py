@@ -1,9 +1,10 @@
-"""GL for the strategies' draws other than a blend pass: their programs, uniforms and blend states.
+"""GL for the strategies' draws other than a blend pass: their programs, uniforms, packed maps and blend states.
 
 What a draw computes is in oim.core.lighting.strategies (the draw and the values the GPU is given)
 and strategy_models (the CPU model); here those values go to the programs in shaders/strategy_*.glsl.
-Nothing here draws the mesh: `draw_mesh(program)` is the caller's (the executor's), which binds
-the program's vertex array, target, depth state and camera.
+The mesh draws are StrategyGlBackend's (gl/strategy_backend.py), which binds the target and lays
+depth through GlBackend.draw_with_depth_rules; only the full-screen triangle of GL_ACCUM and
+GL_RETURN is drawn here (run_full_screen).
 """
 
 from __future__ import annotations

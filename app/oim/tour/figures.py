@@ -194,15 +194,6 @@ def vector_diagram(light_world: Sequence[float], light_object: Sequence[float], 
     return np.asarray(picture)
 
 
-def replace_filtering(state, filtering: str):
-    """A copy of a ViewerState drawing with another filtering."""
-    import copy
-
-    other = copy.copy(state)
-    other.filtering = filtering
-    return other
-
-
 def zoomed(image: np.ndarray, centre: tuple[int, int], side: int, factor: int) -> np.ndarray:
     """A square of `side // factor` pixels around `centre`, enlarged `factor` times with no filtering."""
     half = side // factor // 2

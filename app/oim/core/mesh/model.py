@@ -285,6 +285,12 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
             return simple
     file_type = path.suffix.lower().lstrip(".")
     _check_format_modules(path, file_type)
+    scene = _load_trimesh_scene(path, file_type)
+    return _flatten_scene(path, scene, limits)
+
+
+def _load_trimesh_scene(path: Path, file_type: str):
+    """The file read by trimesh as a scene graph (Draco-compressed glTF decoded first); bad bytes are one line."""
     import trimesh  # heavy: only when a file is actually loaded
 
     logging.getLogger("trimesh").setLevel(logging.CRITICAL)  # its warnings become our one-line errors
@@ -309,7 +315,11 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
         raise OimError(f"{path}: reading .{file_type} needs the Python module '{error.name}'") from None
     except Exception as error:  # trimesh raises anything from ValueError to IndexError on bad bytes
         raise OimError(f"{path}: not a valid .{file_type} file ({_describe(error)})") from None
+    return scene
 
+
+def _flatten_scene(path: Path, scene, limits: LoadLimits):
+    """Every mesh of the scene graph in one set of arrays, transforms applied, and the base-colour texture they share."""
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]] = []
     images = []
     points = 0

@@ -19,10 +19,7 @@ from oim import defaults
 from oim.core.cache import entry_path, read_entry, write_entry
 from oim.core.mesh.model import Model
 from oim.core.unwrap.texel_need import map_size_by_texel_need
-from oim.core.unwrap.checks import (  # noqa: F401 - the checks are also this module's interface
-    HARD_EDGE_GAP_UV, SAME_NORMAL_COSINE, ChartStatistics, _cross2, _dot, chart_statistics, faces_sharing_texels_across_hard_edges,
-    hard_edge_uv_problem, hard_edges_spanned, uv_coverage,
-)
+from oim.core.unwrap.checks import faces_sharing_texels_across_hard_edges, hard_edge_uv_problem, uv_atlas_problem
 from oim.errors import OimError
 
 ATLAS_FORMAT = 5  # bump when the cached arrays or their meaning change
@@ -45,10 +42,6 @@ MAX_AUTO_MAP_SIZE = defaults.MAX_AUTO_MAP_SIZE
 GRID_GAP = 0.08  # grid_atlas: gap around each triangle, as a fraction of its cell
 OWN_UV_GUTTER = 4 / 1024  # assumed for a model's own atlas: what bakers' presets leave at 1024
 DEFAULT_UNWRAP_TIMEOUT_S = defaults.UNWRAP_TIMEOUT_S
-OVERLAP_CHECK_SIZE = 512
-# Faces with zero area in UV space may hold at most this share of the surface (slivers hold ~1e-7).
-COLLAPSED_SURFACE_SHARE = 0.001
-OVERLAP_TOLERANCE = 0.001  # fraction of covered texels that may be covered twice (rounding at shared edges)
 # xatlas's ChartOptions.normal_seam_weight: above 1000 it is meant to respect normal seams (edges
 # where the vertex normals differ: hard edges) fully, so each side gets texels of its own; it still
 # joins a few faces across one, which _unwrap_cut_at_hard_edges takes apart.
@@ -301,37 +294,6 @@ def grid_atlas(faces: np.ndarray, gap: float = GRID_GAP) -> tuple[np.ndarray, np
     vertex_map = np.asarray(faces, dtype=np.uint32).reshape(-1)
     new_faces = np.arange(3 * count, dtype=np.uint32).reshape(-1, 3)
     return vertex_map, new_faces, uvs.astype(np.float32)
-
-
-def uv_atlas_problem(uvs: np.ndarray, faces: np.ndarray, positions: np.ndarray | None = None) -> str | None:
-    """Why these UVs cannot hold the maps (outside [0,1], collapsed or overlapping charts), or None.
-
-    With `positions` (3D, one per UV), collapsed faces count by their share of the surface: a CAD
-    tessellation's slivers have almost no area in 3D either, cover no texel in any atlas, and
-    read the texels of the chart they lie on (xatlas leaves them along a chart's edge). A face
-    with real area whose UVs collapse reads one line of texels: that is what is refused.
-    """
-    if not np.isfinite(uvs).all():
-        return "non-finite UVs"
-    if uvs.min() < -1e-6 or uvs.max() > 1 + 1e-6:
-        return f"UVs outside [0, 1] (from {uvs.min():.3g} to {uvs.max():.3g}), so texels repeat"
-    corners = uvs[faces].astype(np.float64)
-    area = np.abs(_cross2(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])) / 2
-    collapsed = area < 1e-12
-    if positions is not None:
-        triangle = positions[faces].astype(np.float64)
-        surface = np.linalg.norm(np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0]), axis=1)
-        share = float(surface[collapsed].sum() / max(surface.sum(), 1e-300))
-        if share > COLLAPSED_SURFACE_SHARE:
-            return f"{share:.1%} of the surface ({collapsed.mean():.0%} of the faces) has zero area in UV space"
-    elif collapsed.mean() > 0.01:
-        return f"{collapsed.mean():.0%} of the faces have zero area in UV space"
-    coverage = uv_coverage(uvs, faces, OVERLAP_CHECK_SIZE)
-    covered = np.count_nonzero(coverage)
-    overlapped = np.count_nonzero(coverage > 1)
-    if covered == 0 or overlapped > OVERLAP_TOLERANCE * covered:
-        return f"charts overlap on {overlapped / max(covered, 1):.1%} of the covered texels"
-    return None
 
 
 def scale_patches_by_need(model: Model) -> np.ndarray:

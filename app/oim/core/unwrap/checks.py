@@ -1,5 +1,6 @@
-"""Checks of a UV atlas: how much of the map it covers and how often, its charts, and where a
-chart spans a hard edge (so filtering would blend the normals of its two sides).
+"""Checks of a UV atlas: whether it can hold the maps at all, how much of the map it covers and how
+often, its charts, and where a chart spans a hard edge (so filtering would blend the normals of its
+two sides).
 
 GL-free; `oim.core.unwrap.atlas` decides with these which atlas to bake into.
 """
@@ -17,6 +18,10 @@ from oim.core.mesh.model import Model
 # a 1024 map keep each side's filter footprint clean (mip levels are capped by the gutter).
 HARD_EDGE_GAP_UV = 3 / 1024
 SAME_NORMAL_COSINE = 1 - 1e-6  # vertex normals closer than this (0.08 degrees) are the same: not a hard edge
+OVERLAP_CHECK_SIZE = 512
+# Faces with zero area in UV space may hold at most this share of the surface (slivers hold ~1e-7).
+COLLAPSED_SURFACE_SHARE = 0.001
+OVERLAP_TOLERANCE = 0.001  # fraction of covered texels that may be covered twice (rounding at shared edges)
 
 
 def uv_coverage(uvs: np.ndarray, faces: np.ndarray, size: int) -> np.ndarray:
@@ -177,3 +182,34 @@ def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def uv_atlas_problem(uvs: np.ndarray, faces: np.ndarray, positions: np.ndarray | None = None) -> str | None:
+    """Why these UVs cannot hold the maps (outside [0,1], collapsed or overlapping charts), or None.
+
+    With `positions` (3D, one per UV), collapsed faces count by their share of the surface: a CAD
+    tessellation's slivers have almost no area in 3D either, cover no texel in any atlas, and
+    read the texels of the chart they lie on (xatlas leaves them along a chart's edge). A face
+    with real area whose UVs collapse reads one line of texels: that is what is refused.
+    """
+    if not np.isfinite(uvs).all():
+        return "non-finite UVs"
+    if uvs.min() < -1e-6 or uvs.max() > 1 + 1e-6:
+        return f"UVs outside [0, 1] (from {uvs.min():.3g} to {uvs.max():.3g}), so texels repeat"
+    corners = uvs[faces].astype(np.float64)
+    area = np.abs(_cross2(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])) / 2
+    collapsed = area < 1e-12
+    if positions is not None:
+        triangle = positions[faces].astype(np.float64)
+        surface = np.linalg.norm(np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0]), axis=1)
+        share = float(surface[collapsed].sum() / max(surface.sum(), 1e-300))
+        if share > COLLAPSED_SURFACE_SHARE:
+            return f"{share:.1%} of the surface ({collapsed.mean():.0%} of the faces) has zero area in UV space"
+    elif collapsed.mean() > 0.01:
+        return f"{collapsed.mean():.0%} of the faces have zero area in UV space"
+    coverage = uv_coverage(uvs, faces, OVERLAP_CHECK_SIZE)
+    covered = np.count_nonzero(coverage)
+    overlapped = np.count_nonzero(coverage > 1)
+    if covered == 0 or overlapped > OVERLAP_TOLERANCE * covered:
+        return f"charts overlap on {overlapped / max(covered, 1):.1%} of the covered texels"
+    return None
