@@ -5,7 +5,8 @@ What a draw computes is the core's table (oim.core.lighting.draw_kinds.DRAW_KIND
 the blend state as data, the counts, the names); here those values go to the programs in
 shaders/strategy_*.glsl. Adding a kind is one entry in each table, its shader and its tests
 (docs/architecture.md). The back end (gl/strategy_backend.py) looks a kind up here and does
-what the entry says; nothing else compares a kind.
+what the entry says (it binds the target and lays depth through GlBackend.draw_with_depth_rules;
+only the full-screen triangle of GL_ACCUM and GL_RETURN is drawn here); nothing else compares a kind.
 """
 
 from __future__ import annotations
