@@ -11,7 +11,8 @@ import pytest
 
 from oim.core.lighting.passes import GLOBAL, Blend, PassOrder, PassStep, plan_lights, plan_passes
 from oim.core.lighting.precision import PRECISIONS
-from oim.core.lighting.strategies import ACCUM_ONE, STRATEGIES, Draw, DrawKind, combined
+from oim.core.lighting.draw_kinds import ACCUM_ONE, Draw, DrawKind
+from oim.core.lighting.strategies import STRATEGIES, combined
 from oim.core.lighting.strategy_models import emulate_strategy, model_draws, rgb_normal_map
 
 EIGHT, HALF, SINGLE = PRECISIONS["8bit"], PRECISIONS["16f"], PRECISIONS["32f"]
@@ -114,7 +115,7 @@ def test_dot3s_stage_colour_of_0_9_is_230_for_every_light(light):
     """0.9 x 255 = 229.5, a tie that rounds to even: 230; the default material (0.9, 0.7, 0.5).
     Recovered from the terms as a length, Cl Cd was 0.8999999999999999 for the first two lights
     (normalised; and for 282 of 2,000 random ones), and the stage took 229."""
-    from oim.core.lighting.strategies import dot3_colour
+    from oim.core.lighting.draw_kinds import dot3_colour
 
     direction = np.asarray(light) / np.linalg.norm(light)
     (draws,), _ = STRATEGIES["dot3"].light_draws(plan_passes(tuple(direction), (1.0, 1.0, 1.0), (0.9, 0.7, 0.5)))
