@@ -29,7 +29,8 @@ MODES = ("vertex", "oim", "reference")
 
 # name: the `oim shot` arguments. Each case takes a path of the executor that the others do not:
 # the plain six passes (with the passes sheet), float targets, every filter, several lights apart
-# with an ambient, the scale-up passes of a bright light, the naive order, and each bundled model.
+# with an ambient, the scale-up passes of a bright light, the naive order, each bundled model, and
+# each strategy.
 CASES = {
     "bunny-8bit": ["--passes"],
     "bunny-16f": ["--precision", "16f"],
@@ -43,6 +44,8 @@ CASES = {
     "noisy-sphere": ["assets/noisy_sphere.ply"],
     "ridged-torus": ["assets/ridged_torus.obj"],
     "terrain": ["--scene", "terrain", "--passes"],
+    # Each strategy's own draws and its strip (blend is bunny-8bit): their GL programs and states.
+    **{f"bunny-{name}": ["--strategy", name, "--passes"] for name in ("accum", "multitex2", "multitex4", "dot3", "shader")},
 }
 METRIC_FIELDS = ("max_lsb", "rmse_lsb", "p99_lsb", "pixels")
 
