@@ -61,7 +61,40 @@ def test_each_strategy_on_the_gpu_equals_its_cpu_model(gl_ctx, bunny, name, prec
         assert difference.max() <= 1e-3, (difference.max(), exact)
     else:
         assert difference.max() <= 1.0 + 1e-3 and exact >= 0.999, (difference.max(), exact)
-    assert error_metrics(gpu, reference, mask).rmse_lsb < (1.5 if filtering != "nearest" else 2.0)  # it lights the bunny
+    error = error_metrics(gpu, reference, mask)  # against the float reference: it lights the bunny, as well as measured
+    measured_max, measured_rmse = IMAGE_ERROR_LSB[(name, precision, filtering)]
+    assert error.max_lsb <= measured_max + 0.05 and error.rmse_lsb <= measured_rmse + 0.05, (error, measured_max, measured_rmse)
+
+
+# Each strategy's image against the float reference, max / RMSE in LSB, measured on llvmpipe
+# (bunny, 192 x 192, light (0.3, 0.5, 0.8), material (0.9, 0.7, 0.5); 2026-12-22), held to the
+# measured value plus 0.05 LSB. 32f nearest is the maps' resolution alone, the same for all.
+IMAGE_ERROR_LSB = {
+    ("accum", "8bit", "bilinear"): (5.47, 0.537),
+    ("blend", "8bit", "bilinear"): (4.97, 0.667),
+    ("dot3", "8bit", "bilinear"): (5.96, 0.933),
+    ("multitex2", "8bit", "bilinear"): (4.97, 0.667),
+    ("multitex4", "8bit", "bilinear"): (4.97, 0.667),
+    ("shader", "8bit", "bilinear"): (4.97, 0.525),
+    ("accum", "8bit", "mipmap"): (5.47, 0.537),
+    ("blend", "8bit", "mipmap"): (4.97, 0.667),
+    ("dot3", "8bit", "mipmap"): (5.96, 0.933),
+    ("multitex2", "8bit", "mipmap"): (4.97, 0.667),
+    ("multitex4", "8bit", "mipmap"): (4.97, 0.667),
+    ("shader", "8bit", "mipmap"): (4.97, 0.525),
+    ("accum", "16f", "bilinear"): (5.47, 0.464),
+    ("blend", "16f", "bilinear"): (5.47, 0.466),
+    ("dot3", "16f", "bilinear"): (5.47, 0.644),
+    ("multitex2", "16f", "bilinear"): (5.47, 0.464),
+    ("multitex4", "16f", "bilinear"): (5.47, 0.460),
+    ("shader", "16f", "bilinear"): (5.47, 0.453),
+    ("accum", "32f", "nearest"): (22.87, 1.400),
+    ("blend", "32f", "nearest"): (22.87, 1.400),
+    ("dot3", "32f", "nearest"): (22.87, 1.400),
+    ("multitex2", "32f", "nearest"): (22.87, 1.400),
+    ("multitex4", "32f", "nearest"): (22.87, 1.400),
+    ("shader", "32f", "nearest"): (22.87, 1.400),
+}
 
 
 @pytest.mark.parametrize("name", ["accum", "shader", "dot3", "multitex2"])
