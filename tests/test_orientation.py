@@ -3,6 +3,7 @@ surfaces, and a warning when most of the picture faces away from the light and t
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 
 import numpy as np
@@ -11,6 +12,7 @@ from PIL import Image
 
 import faulty_models
 from oim import defaults
+from oim.defaults import STRATEGY_NAMES
 from oim.core.lighting.light import unit_light_direction
 from oim.core.mesh.model import load_model
 from oim.core.mesh.orientation import repair_orientation
@@ -145,11 +147,19 @@ def test_an_open_surface_seen_from_its_back_is_warned_about_and_two_sided_lights
     assert abs(two_sided["modes"]["reference"]["rmse_lsb"] - front["modes"]["reference"]["rmse_lsb"]) < 0.05
 
 
-def test_two_sided_oim_on_back_faces_equals_the_cpu_emulator(tmp_path, gl_ctx, monkeypatch):
-    """The probe's emulator replays the passes on the texels each pixel reads: a back face's are the partner maps'."""
+@pytest.mark.parametrize("precision", ["8bit", "16f"])
+@pytest.mark.parametrize("strategy", sorted(STRATEGY_NAMES))
+def test_two_sided_oim_on_back_faces_equals_the_cpu_model_for_every_strategy(tmp_path, gl_ctx, monkeypatch, strategy, precision):
+    """A back face is lit as a front face by the light negated: the partner maps (Nx- where a front
+    face reads Nx+; dot3: (-L + 1) / 2 as its light colour). The sheet is seen from behind, so every
+    covered pixel is a back face: black one-sided, lit two-sided, and the GPU equals the strategy's
+    CPU model (its texels sampled on the CPU, the partners taken where the GPU says a back face is)
+    at every pixel (measured 0 LSB), within the same error of the reference as the sheet's front."""
     from oim.core.camera import OrbitCamera
-    from oim.core.lighting.emulate import emulate_oim
     from oim.core.lighting.precision import PRECISIONS
+    from oim.core.lighting.strategies import STRATEGIES
+    from oim.core.lighting.strategy_models import emulate_strategy
+    from oim.core.metrics import error_metrics
     from oim.core.unwrap.atlas import prepare_atlas
     from oim.gl.bake import bake_oim_maps
     from oim.gl.modes import ModeName
@@ -157,19 +167,47 @@ def test_two_sided_oim_on_back_faces_equals_the_cpu_emulator(tmp_path, gl_ctx, m
     from oim.gl.scene import SceneRenderer
 
     monkeypatch.setenv("OIM_CACHE_DIR", str(tmp_path / "cache"))
-    model, atlas = prepare_atlas(load_model(faulty_models.open_sheet(tmp_path, flipped=True)))
-    maps = bake_oim_maps(gl_ctx, model, 256, atlas.gutter_uv, use_cache=False)
-    scene = SceneRenderer(gl_ctx, model, maps, PRECISIONS["8bit"], "bilinear", (128, 128))
-    try:
-        for two_sided in (False, True):
-            frame = scene.frame(OrbitCamera(pitch_deg=45.0), Lighting((0.3, 0.8, 0.4), two_sided=two_sided))
-            _, mask = scene.reference_float(frame)
-            image = scene.image(ModeName.OIM, frame)
-            emulated = emulate_oim(frame.plan, scene.sample_map_texels(frame), PRECISIONS["8bit"])
-            assert (np.abs(image - emulated)[mask] * 255).max() <= 1.0 + 1e-3, two_sided
-            assert (image[mask].max(axis=-1) > 0.1).mean() > (0.9 if two_sided else -1)  # lit only when two-sided
-    finally:
-        scene.release()
+    errors = {}
+    for flipped in (False, True):  # the front, then the sheet wound the other way: seen from its back
+        folder = tmp_path / ("behind" if flipped else "front")
+        folder.mkdir()
+        model, atlas = prepare_atlas(load_model(faulty_models.open_sheet(folder, flipped=flipped)))
+        maps = bake_oim_maps(gl_ctx, model, 256, atlas.gutter_uv, use_cache=False)
+        scene = SceneRenderer(gl_ctx, model, maps, PRECISIONS[precision], "bilinear", (128, 128))
+        try:
+            for two_sided in (False, True):
+                frame = scene.frame(OrbitCamera(pitch_deg=45.0), Lighting((0.3, 0.8, 0.4), two_sided=two_sided, strategy=strategy))
+                reference, mask = scene.reference_float(frame)
+                image = scene.image(ModeName.OIM, frame)
+                back = scene.back_faces(frame)
+                assert (back[mask].mean() if two_sided and flipped else back.sum()) == (1.0 if two_sided and flipped else 0)
+                normals = scene.cpu_sampled_normal_texels(frame) if STRATEGIES[strategy].rgb_normal_map else None
+                model_image = emulate_strategy(STRATEGIES[strategy], frame.plan, scene.cpu_sampled_texels(frame), PRECISIONS[precision],
+                                               normal_texels=normals, back_faces=back)
+                assert (np.abs(image - model_image)[mask] * 255).max() <= 1e-3, (flipped, two_sided)
+                lit = (image[mask].max(axis=-1) > 0.1).mean()
+                assert lit > 0.9 if two_sided or not flipped else lit == 0.0, (flipped, two_sided, lit)  # black one-sided from behind
+                errors[flipped, two_sided] = error_metrics(image, reference, mask)
+        finally:
+            scene.release()
+    front, behind = errors[False, False], errors[True, True]
+    assert behind.max_lsb <= front.max_lsb + 1.0 and behind.rmse_lsb <= front.rmse_lsb + 0.1, (front, behind)
+
+
+@pytest.mark.parametrize("strategy", ["blend", "dot3", "shader"])
+def test_the_probe_of_a_back_face_lit_two_sided_is_the_gpus_pixel(tmp_path, gl_ctx, monkeypatch, strategy):
+    """The probe replays a back face on its partner maps (dot3: with the light negated), as the
+    passes draw it; it read the front maps there until two-sided reached every strategy."""
+    from oim.cli import main
+
+    monkeypatch.setenv("OIM_CACHE_DIR", str(tmp_path / "cache"))
+    sheet, out, (x, y) = faulty_models.open_sheet(tmp_path, flipped=True), tmp_path / "shot", (64, 64)
+    assert main(["shot", str(sheet), "--two-sided", "--strategy", strategy, "--pitch", "45", "--light", "0.3,0.8,0.4",
+                 "--size", "128x128", "--map-size", "256", "--probe", f"{x},{y}", "--out-dir", str(out)]) == 0
+    probe = json.loads((out / "metrics.json").read_text())["probe"]
+    pixel = np.asarray(Image.open(out / "oim.png").convert("RGB"))[y, x].astype(float)
+    assert probe["covered"] and pixel.max() > 50  # a lit back face
+    assert probe["oim"] == pixel.tolist(), (probe["oim"], pixel)
 
 
 def test_the_note_survives_the_model_cache(tmp_path, monkeypatch):

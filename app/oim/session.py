@@ -185,8 +185,7 @@ class ViewerState:
         return Lighting(lights[0][0], lights[0][1], self.material_colour, self.order, ambient=self.ambient,
                         skip_passes=self.skip_passes, extra_lights=tuple(lights[1:]),
                         colour_texture=self.colour_texture, ambient_first=self.ambient_first,
-                        two_sided=self.two_sided and self.strategy == "blend",  # the menu says two-sided is blend's
-                        strategy=self.strategy)
+                        two_sided=self.two_sided, strategy=self.strategy)
 
     # --- panes -------------------------------------------------------------------------------
 

@@ -35,7 +35,8 @@ def verify(scene, frame, oim: np.ndarray, mask: np.ndarray) -> dict:
     strategy = STRATEGIES[frame.strategy]
     texels = scene.cpu_sampled_texels(frame)
     normals = scene.cpu_sampled_normal_texels(frame) if strategy.rgb_normal_map else None
-    model = emulate_strategy(strategy, frame.plan, texels, frame.precision, normal_texels=normals)
+    back_faces = scene.back_faces(frame) if frame.two_sided else None
+    model = emulate_strategy(strategy, frame.plan, texels, frame.precision, normal_texels=normals, back_faces=back_faces)
     gpu = oim.astype(np.float64) / 255.0 if oim.dtype == np.uint8 else np.asarray(oim, np.float64)
     difference = np.abs(gpu - model)[mask] * 255.0
     if difference.size == 0:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
+from oim.core.lighting.maps import partner_map_index
 from oim.core.lighting.precision import TargetFormat
 from oim.core.lighting.strategies import STRATEGIES
 from oim.gl.modes import Frame
@@ -27,6 +28,7 @@ class TexelProbe:
         self.uv_target: RenderTarget | None = None
         self.uv_vao = None
         self.normal_texels = None  # (3,) dot3's RGB normal map at the pixel last sampled, for a frame whose strategy reads it
+        self.back_face = False  # whether that pixel shows a back face lit two-sided (it reads the partner maps)
 
     def sample(self, frame: Frame, x: int, y: int) -> tuple[np.ndarray, bool]:
         """(9,) float: Nx+ ... Nz- and the base colour's R, G, B at pixel (x from the left, y from the
@@ -53,14 +55,19 @@ class TexelProbe:
         scene.base_colour().use(6)
         self.program["illumination_maps"].value = tuple(range(6))
         self.program["base_colour"].value = 6
+        self.program["two_sided"].value = frame.two_sided
         self.vao.render(moderngl.TRIANGLES)
         target.framebuffer.scissor = None
         viewport = (x, gl_y, 1, 1)
         base_colour = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4, attachment=2, dtype="f4"), np.float32)
         depth = np.frombuffer(target.framebuffer.read(viewport=viewport, components=1, attachment=-1, dtype="f4"), np.float32)
         covered = bool(depth[0] < 1.0)
+        maps_45 = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4, attachment=1, dtype="f4"), np.float32)
+        self.back_face = bool(covered and maps_45[2] > 0.5)  # sample_maps.glsl's flag: a back face, two-sided
         uv_and_level = self._uv_and_level(frame, viewport)
         maps = self.scene.map_sampler().sample(uv_and_level, np.array([covered]))[:, 0]
+        if self.back_face:  # it reads each map's partner (Nx- for Nx+), as the passes do
+            maps = maps[[partner_map_index(index) for index in range(len(maps))]]
         self.normal_texels = None
         if frame.strategy != "blend" and STRATEGIES[frame.strategy].rgb_normal_map:  # dot3's RGB normal map, read as the GPU does
             self.normal_texels = self.scene.normal_map_sampler().sample(uv_and_level, np.array([covered]))[:, 0]
@@ -115,7 +122,7 @@ def probe_frame(scene, frame: Frame, x: int, y: int, vertex=None, reference=None
     finally:
         sampler.release()
     return probe_pixel(frame.plan, texels, frame.precision, x, y, covered, vertex, reference, strategy=frame.strategy,
-                       normal_texels=sampler.normal_texels)
+                       normal_texels=sampler.normal_texels, back_face=sampler.back_face)
 
 
 class LiveProbe:
@@ -135,7 +142,7 @@ class LiveProbe:
             reference = tuple(min(max(v, 0.0), 255.0) for v in read_pixel(reference_float, x, y))
         gpu = read_pixel(rendered["oim"], x, y) if "oim" in rendered else None
         return probe_pixel(frame.plan, texels, frame.precision, x, y, covered, vertex, reference, strategy=frame.strategy,
-                           normal_texels=self.sampler.normal_texels), gpu
+                           normal_texels=self.sampler.normal_texels, back_face=self.sampler.back_face), gpu
 
     def release(self) -> None:
         self.sampler.release()

@@ -209,10 +209,19 @@ class SceneRenderer:
         return FrameTime(statistics.median(wall), max(wall) - min(wall), statistics.median(timer))
 
     def sample_map_texels(self, frame: Frame) -> np.ndarray:
-        """(6, H, W) float32: the value each pixel reads from each map, with the OIM passes' sampler.
+        """(9, H, W) float32: the value each pixel reads from each map, with the OIM passes' sampler
+        (a back face lit two-sided: its partner maps'), then the base colour's R, G, B.
 
         The CPU emulator replays the pass plan on these, so GPU and CPU start from the same texels.
         """
+        return self._sample_pass(frame)[0]
+
+    def back_faces(self, frame: Frame) -> np.ndarray:
+        """(H, W) bool: the pixels that show a back face lit two-sided (none when not two-sided)."""
+        return self._sample_pass(frame)[1]
+
+    def _sample_pass(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
+        """sample_map_texels' texels and back_faces' pixels, from one draw of sample_maps.glsl."""
         program = load_program(self.ctx, "sample_maps.glsl")
         vao = self.mesh.vertex_array(program)
         target = RenderTarget(self.ctx, self.size, TargetFormat.RGBA32F, attachments=3)
@@ -231,16 +240,21 @@ class SceneRenderer:
             first, second, third = target.read(0), target.read(1), target.read(2)
         finally:
             target.release()
-        return np.concatenate([first.transpose(2, 0, 1), second.transpose(2, 0, 1)[:2], third.transpose(2, 0, 1)[:3]])
+        texels = np.concatenate([first.transpose(2, 0, 1), second.transpose(2, 0, 1)[:2], third.transpose(2, 0, 1)[:3]])
+        return texels, second[..., 2] > 0.5
 
     def cpu_sampled_texels(self, frame: Frame) -> np.ndarray:
         """(9, H, W): as sample_map_texels, but the six maps sampled on the CPU from the stored maps
         at the pixels' UVs and mip levels (core/lighting/sampling.py), not by the GPU's sampler:
-        a fault of that sampler then shows. The base colour (rows 6-8) is still the GPU's read."""
-        if frame.two_sided:  # a back face reads the partner maps, which map_uvs.glsl cannot tell: the GPU's read
-            return self.sample_map_texels(frame)
+        a fault of that sampler then shows. A back face lit two-sided reads each map's partner (the
+        GPU says which pixels show one). The base colour (rows 6-8) is still the GPU's read."""
         uv_and_level, covered = self.sample_map_uvs(frame)
-        return np.concatenate([self.map_sampler().sample(uv_and_level, covered), self.sample_map_texels(frame)[6:]])
+        maps = self.map_sampler().sample(uv_and_level, covered)
+        gpu, back_faces = self._sample_pass(frame)
+        if frame.two_sided:
+            partners = [partner_map_index(index) for index in range(len(maps))]
+            maps = np.where(back_faces[None], maps[partners], maps)
+        return np.concatenate([maps, gpu[6:]])
 
     def cpu_sampled_normal_texels(self, frame: Frame) -> np.ndarray:
         """(3, H, W): the RGB normal map of dot3, (N + 1) / 2, sampled on the CPU as the maps are."""

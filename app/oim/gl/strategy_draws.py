@@ -19,9 +19,10 @@ import moderngl
 import numpy as np
 
 from oim.core.lighting.draw_kinds import (
-    ACCUM_ONE, DRAW_KINDS, MAX_TEXTURE_UNITS, Draw, DrawKind, KindBlend, combine_colours, dot3_colour, dot3_light_colour,
-    shader_map_colours,
+    ACCUM_ONE, DRAW_KINDS, MAX_TEXTURE_UNITS, Draw, DrawKind, KindBlend, combine_colours, dot3_back_light_colour, dot3_colour,
+    dot3_light_colour, shader_map_colours,
 )
+from oim.core.lighting.maps import partner_map_index
 from oim.core.lighting.passes import Blend
 from oim.core.lighting.precision import PrecisionModel, TargetFormat
 from oim.core.lighting.sampling import WEIGHT_BITS
@@ -58,8 +59,10 @@ def _combine_uniforms(program, draw: Draw, precision: PrecisionModel, maps, norm
         raise ValueError(f"{len(draw.steps)} terms for a program of {units} texture units")
     for unit, step in enumerate(draw.steps):
         maps[step.map_index].use(unit)
+        maps[partner_map_index(step.map_index)].use(units + unit)  # what a back face reads, two-sided
     colours = combine_colours(draw, precision) + [(0.0, 0.0, 0.0)] * (units - len(draw.steps))
     program["term_maps"].value = tuple(range(units))
+    program["partner_maps"].value = tuple(range(units, 2 * units))
     program["term_colours"].write(np.asarray(colours, dtype="f4").tobytes())
     program["term_count"].value = len(draw.steps)
 
@@ -75,6 +78,7 @@ def _dot3_uniforms(program, draw: Draw, precision: PrecisionModel, maps, normal_
     normal_map.use(0)
     program["normal_map"].value = 0
     program["light_as_colour"].value = dot3_light_colour(draw, precision)
+    program["back_light_as_colour"].value = dot3_back_light_colour(draw, precision)
     program["dot3_colour"].value = dot3_colour(draw, precision)
 
 
@@ -106,6 +110,7 @@ def _draw_mesh(backend, draw: Draw, target: GlTarget) -> None:
     def render() -> None:
         set_draw_uniforms(program, draw, backend.precision, **inputs)
         program["model_view_projection"].write(backend.frame.model_view_projection.to_bytes())
+        program["two_sided"].value = backend.frame.two_sided  # a back face lit with -N: each mesh program reads it
         vertex_array.render(moderngl.TRIANGLES)
 
     backend.draw_with_depth_rules(target, DRAW_KINDS[draw.kind].blend.adds(draw), lambda: set_blend_state(backend.ctx, draw), render)

@@ -31,6 +31,6 @@ void main() {
     vec2 maps_45_read = vec2(texture(illumination_maps[4], map_uv).r, texture(illumination_maps[5], map_uv).r);
     bool partner = two_sided && !gl_FrontFacing;
     maps_0123 = partner ? maps_0123_read.yxwz : maps_0123_read;
-    maps_45 = vec4(partner ? maps_45_read.yx : maps_45_read, 0.0, 1.0);
+    maps_45 = vec4(partner ? maps_45_read.yx : maps_45_read, partner ? 1.0 : 0.0, 1.0);  // z: a back face, lit two-sided
 }
 #endif

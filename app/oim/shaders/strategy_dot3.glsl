@@ -13,11 +13,16 @@
 uniform sampler2D normal_map;   // RGB: (N + 1) / 2, 8 bits at 8bit and 16f
 uniform vec3 light_as_colour;   // (L + 1) / 2, rounded to 8 bits on the CPU where colours are
 uniform vec3 dot3_colour;       // Cl Cd, scaled with the plan
+// Two-sided lighting: a back face is lit as a front face by the light negated, (-L + 1) / 2
+// ((-N).L = N.(-L)), rounded as light_as_colour is.
+uniform vec3 back_light_as_colour;
+uniform bool two_sided;
 in vec2 map_uv;
 out vec4 frag_colour;
 void main() {
     vec3 normal = texture(normal_map, map_uv).rgb;
-    float dot3 = 4.0 * dot(normal - 0.5, light_as_colour - 0.5);
+    vec3 light = two_sided && !gl_FrontFacing ? back_light_as_colour : light_as_colour;
+    float dot3 = 4.0 * dot(normal - 0.5, light - 0.5);
 #if EIGHT_BIT_STAGES
     dot3 = roundEven(clamp(dot3, 0.0, 1.0) * 255.0) / 255.0;
 #else

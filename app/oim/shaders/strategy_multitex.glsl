@@ -14,6 +14,10 @@
 uniform sampler2D term_maps[N_UNITS];  // one of Nx+ ... Nz- a unit
 uniform vec3 term_colours[N_UNITS];    // |Li| Cl Cd, 8-bit where the precision rounds colours
 uniform int term_count;                // units in use, 1 to N_UNITS
+// Two-sided lighting: a back face is lit with the opposite normal, and the map of -N for a unit's
+// map is its partner (Nx- where the unit reads Nx+), as in oim_pass.glsl.
+uniform sampler2D partner_maps[N_UNITS];
+uniform bool two_sided;
 in vec2 map_uv;
 out vec4 frag_colour;
 
@@ -26,9 +30,11 @@ vec3 stage(vec3 previous, vec3 term) {
 }
 
 // Samplers in an array may only be indexed by constant expressions: one literal index a unit.
-#define UNIT(k) if (term_count > k) sum = stage(sum, texture(term_maps[k], map_uv).r * term_colours[k]);
+#define UNIT(k) if (term_count > k) sum = stage(sum, (back_face ? texture(partner_maps[k], map_uv).r \
+                                                                 : texture(term_maps[k], map_uv).r) * term_colours[k]);
 
 void main() {
+    bool back_face = two_sided && !gl_FrontFacing;
     vec3 sum = vec3(0.0);
     UNIT(0)
 #if N_UNITS > 1

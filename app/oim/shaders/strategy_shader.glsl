@@ -23,6 +23,7 @@
 
 #elif defined FRAGMENT_SHADER
 uniform vec3 map_colours[6];      // of Nx+, Nx-, Ny+, Ny-, Nz+, Nz-
+uniform bool two_sided;           // a back face reads each map's partner (Nx- for Nx+): its normal is -N
 in vec2 map_uv;
 out vec4 frag_colour;
 
@@ -64,6 +65,11 @@ void read_maps(out vec3 positive, out vec3 negative) {
 void main() {
     vec3 positive, negative;
     read_maps(positive, negative);
+    if (two_sided && !gl_FrontFacing) {
+        vec3 front_positive = positive;
+        positive = negative;
+        negative = front_positive;
+    }
     vec3 sum = vec3(0.0);  // summed in map order, as the CPU model sums
     sum += positive.r * map_colours[0];
     sum += negative.r * map_colours[1];

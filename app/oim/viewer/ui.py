@@ -73,7 +73,7 @@ def _menu(viewer) -> None:
         toggled_strip, state.show_pass_strip = imgui.menu_item("Pass strip", "", state.show_pass_strip)
         changed, state.wipe = imgui.menu_item("Wipe in pane 1", "D", state.wipe)
         toggled_wireframe, state.wireframe = imgui.menu_item("Wireframe", "W", state.wireframe)
-        toggled_two_sided, state.two_sided = imgui.menu_item("Back faces lit (two-sided, blend only)", "B", state.two_sided)
+        toggled_two_sided, state.two_sided = imgui.menu_item("Back faces lit (two-sided)", "B", state.two_sided)
         changed |= toggled_wireframe or toggled_two_sided
         changed |= toggled_panel or toggled_strip
         if imgui.menu_item("Reset view", "R", False)[0]:

@@ -103,6 +103,12 @@ def dot3_light_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, flo
     return _as_given(tuple((c + 1.0) / 2.0 for c in draw.light), precision)
 
 
+def dot3_back_light_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
+    """The light as DOT3 takes it at a back face lit two-sided: the light negated, (-L + 1) / 2 (the
+    back face is lit as a front face by -L: (-N).L = N.(-L)), 8 bits where the precision rounds colours."""
+    return _as_given(tuple((1.0 - c) / 2.0 for c in draw.light), precision)
+
+
 def dot3_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
     """Cl Cd of a DOT3 draw as its second stage multiplies by it."""
     return _as_given(draw.colour, precision)
@@ -114,8 +120,10 @@ def _as_given(colour: Sequence[float], precision: PrecisionModel) -> tuple[float
     return tuple(float(c) for c in colour)
 
 
-# The CPU models. A fragment model: (draw, texels (6, ...), precision, normal_texels (3, ...) or None)
-# -> the non-negative fragment (..., 3) the draw writes, whole LSB at 8 bits. A CPU draw:
+# The CPU models. A fragment model: (draw, texels (6, ...), precision, normal_texels (3, ...) or None,
+# back_faces (...) bool or None) -> the non-negative fragment (..., 3) the draw writes, whole LSB at
+# 8 bits. Two-sided, a back face's texels are already its partner maps' (Nx- where a front face reads
+# Nx+); back_faces (the pixels that show one) is what DOT3 needs, whose light is negated there. A CPU draw:
 # (the strategies' CPU back end, draw, target) -> None, changing the target or the accumulation buffer.
 
 class StrategyCpu(Protocol):
@@ -127,12 +135,13 @@ class StrategyCpu(Protocol):
     storage: type
     store: Callable[[np.ndarray], np.ndarray] | None
     normal_texels: np.ndarray | None
+    back_faces: np.ndarray | None
     accumulation: np.ndarray
 
     def _clamp(self, unclamped: np.ndarray, target: CpuTarget) -> np.ndarray: ...
 
 
-Fragment = Callable[[Draw, np.ndarray, PrecisionModel, "np.ndarray | None"], np.ndarray]
+Fragment = Callable[[Draw, np.ndarray, PrecisionModel, "np.ndarray | None", "np.ndarray | None"], np.ndarray]
 CpuDraw = Callable[[StrategyCpu, Draw, CpuTarget], None]
 
 
@@ -141,7 +150,7 @@ def _map(texels: np.ndarray, step: PassStep) -> np.ndarray:
     return np.ones(texels.shape[1:] + (1,)) if step.map_index is None else texels[step.map_index][..., None]
 
 
-def _combine_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels) -> np.ndarray:
+def _combine_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels, back_faces) -> np.ndarray:
     products = [_map(texels, step) * np.asarray(colour, dtype=np.float32)
                 for step, colour in zip(draw.steps, combine_colours(draw, precision))]
     if precision.target is not TargetFormat.RGBA8:  # float stages: the sum as a fragment program computes it, unclamped
@@ -152,19 +161,21 @@ def _combine_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel,
     return stage
 
 
-def _shader_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels) -> np.ndarray:
+def _shader_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels, back_faces) -> np.ndarray:
     colours = shader_map_colours(draw, precision)
     total = sum(texels[index][..., None] * np.asarray(colours[index], dtype=np.float32) for index in range(6))
     total = np.maximum(total, 0.0)  # the light's clamp at 0, once
     return np.round(total * 255.0) if precision.target is TargetFormat.RGBA8 else total
 
 
-def _dot3_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels) -> np.ndarray:
+def _dot3_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels, back_faces) -> np.ndarray:
     if normal_texels is None:
         raise ValueError("the dot3 strategy needs the RGB normal map's texels (normal_texels)")
     fixed = precision.target is TargetFormat.RGBA8
     normal = np.moveaxis(np.asarray(normal_texels, dtype=np.float64), 0, -1)
     light = np.asarray(dot3_light_colour(draw, precision), dtype=np.float32)
+    if back_faces is not None:  # two-sided: a back face dots its normal with the light negated
+        light = np.where(np.asarray(back_faces)[..., None], np.asarray(dot3_back_light_colour(draw, precision), dtype=np.float32), light)
     dot = 4.0 * ((normal - 0.5) * (light - 0.5)).sum(-1)  # DOT3_RGB
     if fixed:  # the combiner's result clamped to [0, 1] and stored in 8 bits
         dot = np.round(np.clip(dot, 0.0, 1.0) * 255.0) / 255.0
@@ -180,7 +191,7 @@ def _cpu_passes(backend: StrategyCpu, draw: Draw, target: CpuTarget) -> None:
 def _cpu_fragment(backend: StrategyCpu, draw: Draw, target: CpuTarget) -> None:
     """A draw of one fragment (its kind's `fragment`) blended into the target as its kind's blend says."""
     kind = DRAW_KINDS[draw.kind]
-    fragment = kind.blend.sign(draw) * kind.fragment(draw, backend.texels, backend.precision, backend.normal_texels)
+    fragment = kind.blend.sign(draw) * kind.fragment(draw, backend.texels, backend.precision, backend.normal_texels, backend.back_faces)
     target.clamped = ""
     with np.errstate(under="ignore"):
         if backend.fixed_point:

@@ -53,10 +53,6 @@ class Lighting:
     two_sided: bool = False  # back faces lit with the opposite normal: for open surfaces seen from behind
     strategy: str = "blend"  # how the terms reach the framebuffer: a name of core/lighting/strategies.STRATEGIES
 
-    def __post_init__(self) -> None:
-        if self.two_sided and self.strategy != "blend":  # only the blending pass reads the partner maps
-            raise OimError(f"two-sided lighting is drawn with --strategy blend only, not {self.strategy}")
-
     @property
     def lights(self) -> tuple:
         return ((self.direction_world, self.colour),) + tuple(self.extra_lights)

@@ -64,11 +64,12 @@ class PixelProbe:
 
 def probe_pixel(plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel, x: int, y: int, covered: bool,
                 vertex: RGB | None = None, reference: RGB | None = None, half_rounding: str = "toward-zero",
-                strategy: str = "blend", normal_texels=None) -> PixelProbe:
+                strategy: str = "blend", normal_texels=None, back_face: bool = False) -> PixelProbe:
     """Replay `plan` on one pixel. texels: (6,) or (9,) what it reads from each map (and the base colour).
 
     The executor on the CPU back end, that pixel only, with a recorder taking each operation down;
     for a strategy other than blend its CPU back end and draws (normal_texels: (3,) dot3's RGB map).
+    back_face: the pixel shows a back face lit two-sided (its texels are then the partner maps').
     """
     texels = np.asarray(texels, dtype=np.float64).reshape(-1, 1)
     vertex, reference = (None if values is None else _rgb(values) for values in (vertex, reference))
@@ -83,7 +84,7 @@ def probe_pixel(plan: Sequence[PassStep], texels: np.ndarray, precision: Precisi
 
         normals = None if normal_texels is None else np.asarray(normal_texels, dtype=np.float64).reshape(3, 1)
         oim = emulate_strategy(STRATEGIES[strategy], plan, texels, precision, normal_texels=normals, half_rounding=half_rounding,
-                               recorder=recorder)[0] * 255
+                               recorder=recorder, back_faces=np.array([back_face]))[0] * 255
     return PixelProbe(x, y, True, tuple(recorder.records), _rgb(oim), vertex, reference)
 
 
