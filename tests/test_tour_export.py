@@ -47,10 +47,14 @@ def test_every_bundled_step_is_rendered_with_its_numbers(exported):
         assert f"Step {number} of {len(tour.steps)}" in page
     assert "{" not in re.sub(r"<style>.*?</style>", "", page, flags=re.S)  # every placeholder filled
     assert "L = (0.30, 0.51, 0.81)" in page and "RMSE 3." in page  # live numbers of step 1 (per-vertex RMSE 3.7)
-    assert "http" not in page  # offline
+    assert "http" not in page.split('<aside id="sources">')[0]  # offline: the only addresses are the Sources' links
     assert all(src.startswith("live/") for src in re.findall(r'<script src="([^"]+)"', page))  # the live page's own scripts, beside it
     assert "<script>" not in page  # and no inline script: without scripts the page is the static one
     assert "━" not in run.stderr  # piped: a plain line per step, no progress-bar characters
+    pictures = {}
+    for number in range(1, len(tour.steps) + 1):  # each step shows what it is about, not another step's picture
+        pictures.setdefault((out / "images" / f"step-{number:02d}.png").read_bytes(), []).append(number)
+    assert [numbers for numbers in pictures.values() if len(numbers) > 1] == []
 
 
 def test_a_real_browser_decodes_every_image_of_the_page(exported):

@@ -104,6 +104,22 @@ def expected_values(measured: dict) -> dict:
             terms.append(f"{'-' if step.blend.value == 'reverse-subtract' else '+'} {abs(frame.light_object[step.map_index // 2]):.3f} "
                          f"{('Nx+', 'Nx-', 'Ny+', 'Ny-', 'Nz+', 'Nz-')[step.map_index]}")
     values["sum"] = " ".join(terms) or "0"
+    lights_drawn = {step.light for step in shown if step.light >= 0 and not step.skipped}
+    # Several lights: the passes, one add of each light's target into the sum, the sum copied out (executor.execute).
+    values["light_draws"] = len([s for s in shown if not s.skipped]) + (len(lights_drawn) + 1 if len(lights_drawn) > 1 else 0)
+    if "diagonal_colours" in evidence:
+        image, truth, covered = evidence["lights"]["diagonal"]
+        colours = evidence["diagonal_colours"]
+        assert len(colours) == 6 and all(colour == colours[0] for colour in colours)  # one colour for the six passes
+        values["diagonal_colour_rounding"] = tuple(round(255.0 * c) - 255.0 * c for c in colours[0])
+        values["diagonal_bias"] = tuple(((np.asarray(image, np.float64)[covered] - np.asarray(truth, np.float64)[covered]) * 255.0).mean(axis=0))
+    if "cross_section" in evidence:
+        row, curves, covered = evidence["cross_section"]
+        values["row_y"] = row
+        assert np.array_equal(curves["exact"], reference[row]) and np.array_equal(curves["per-vertex"], images[ModeName.VERTEX][row])
+        for key, name in (("oim", "additive first"), ("naive", "naive"), ("vertex", "per-vertex")):
+            error = (np.asarray(curves[name], np.float64)[covered] - np.asarray(reference, np.float64)[row][covered]) * 255.0
+            values[f"row_{key}_rmse"] = math.sqrt(float(np.mean(error ** 2)))
     if "changed" in evidence:
         with_pass, without, covered = evidence["changed"]
         difference = np.abs(np.round(with_pass * 255.0) - np.round(without * 255.0)).max(axis=-1)
@@ -185,4 +201,11 @@ def test_the_page_prints_the_measured_figures_the_text_relies_on(exported):
     worked = expected_values(next(m for t, m in by_title.items() if t.startswith("A worked pixel")))
     assert worked["naive_result"] > worked["worked_result"] + 5
     assert abs(worked["worked_result"] - worked["worked_reference"]) < 2
+    strategies = expected_values(next(m for t, m in by_title.items() if t.startswith("Four historical ways")))
+    assert strategies["accum_rmse"] < min(strategies[f"{name}_rmse"] for name in ("blend", "multitex2", "dot3"))  # "the lowest RMSE"
+    assert strategies["accum_naive_rmse"] == pytest.approx(strategies["accum_rmse"], abs=0.01)  # "and is right"
+    red, green, blue = precision["diagonal_bias"]
+    assert red > 0 > green > blue  # the bias follows the colour's rounding: red up, green and blue down, blue most
+    row = expected_values(next(m for t, m in by_title.items() if t.startswith("Exercise: one row")))
+    assert row["row_naive_rmse"] > 10 * row["row_oim_rmse"]  # the naive order leaves the exact curve, additive first stays on it
     assert number  # the titles parsed

@@ -32,7 +32,7 @@ from oim.session import ViewerState
 
 # Maps on the page: 6 x 256 x 256 bytes a model before compression (1024 would be 16 times that).
 LIVE_MAP_SIZE = 256
-WEB_FILES = ("live.js", "gl.js", "plan.js", "live.css")  # oim.web, copied beside index.html
+WEB_FILES = ("live.js", "gl.js", "plan.js", "live.css", "course.js", "course.css")  # oim.web, copied beside index.html
 # The page's float steps: 8-bit maps (as 16f), so a 32f step is drawn on an RGBA32F target from
 # the 8-bit maps, the plan of 16f; float maps would quadruple the page's largest part.
 PAGE_PRECISION = {"8bit": "8bit", "16f": "16f", "32f": "16f"}
@@ -140,6 +140,9 @@ class LivePage:
         page_state.map_size = LIVE_MAP_SIZE
         page_state.precision = PAGE_PRECISION[state.precision]
         page_state.strategy = "blend"  # the canvas blends the passes: a step of another strategy is drawn as blend, and says so
+        target = state.precision
+        if state.strategy == "accum":  # the accumulation buffer is signed: the canvas sums into a float target, as it would
+            page_state.precision = target = "16f"
         scene, model_id, maps = self._renderer(page_state)
         if page_state.colour_texture:
             self.multiplied.add(model_id)
@@ -157,7 +160,8 @@ class LivePage:
             "lights": [[list(direction), list(colour)] for direction, colour in lighting.lights],
             "material": list(lighting.material), "ambient": list(lighting.ambient),
             "order": lighting.order.value, "skip": lighting.skip_passes, "colour_texture": lighting.colour_texture,
-            "ambient_first": lighting.ambient_first, "precision": page_state.precision, "target": state.precision,
+            "ambient_first": lighting.ambient_first, "precision": page_state.precision, "target": target,
+            "intensity": page_state.intensity,
             "target_clamps": precision.target.clamps, "quantised_colour": precision.quantised_colour,
             "map_max": list(scene.textures.map_max), "filtering": page_state.filtering, "max_mip_level": maps.max_mip_level,
             "plan": plan_as_data(plan, precision), "shown": page_state.passes_shown,
@@ -166,6 +170,8 @@ class LivePage:
             "shot_model_args": model_args, "shot_args": model_args + light_args + rest_args, "shot_rest_args": rest_args,
             "zoom": camera.distance_scale,
             "strategy_note": "" if state.strategy == "blend" else
+            f"this step's pictures use the {state.strategy} strategy; the live canvas draws its terms into a signed half-float "
+            f"target, as the accumulation buffer holds them, clamped once at the end" if state.strategy == "accum" else
             f"this step's pictures use the {state.strategy} strategy; the live canvas draws its terms by blending (the blend strategy)",
         })
 
@@ -203,7 +209,7 @@ class LivePage:
             write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: model {model_id}, arrays zlib-compressed, base64.\n"
                        f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._model_data(model_id, prepared, maps))};\n")
             scripts.append(f"live/model-{model_id}.js")
-        return scripts + ["live/plan.js", "live/gl.js", "live/live.js"]
+        return scripts + ["live/course.js", "live/plan.js", "live/gl.js", "live/live.js"]
 
     def release(self) -> None:
         for renderer in self.renderers.values():

@@ -206,7 +206,57 @@ a { color: #ffd640; } nav ol { columns: 2; }
 img { max-width: 100%; height: auto; display: block; margin: 1em 0; border: 1px solid #333; }
 pre.probe { font: 13px/1.4 ui-monospace, monospace; background: #202024; padding: 0.6em 1em; overflow-x: auto; }
 footer { margin-top: 3em; color: #999; font-size: 0.9em; }
+p.sources { font-size: 0.88em; color: #aaa; } ol.sources li { margin: 0.3em 0; }
 """
+
+
+def course_parts(number: int, step: TourStep, live: bool) -> str:
+    """The step's course parts (app/oim/web/course.js fills them): the controls beside its canvas, its
+    exercise, its question. Without scripts the question and its hint are text, the rest hidden."""
+    escape, parts = html.escape, []
+    if live and step.controls:
+        parts.append(f'<div class="course-controls" id="controls-{number}" data-step="{number}" '
+                     f'data-controls="{" ".join(step.controls)}" hidden></div>')
+    if step.widget:
+        parts.append(f'<div class="course-{step.widget}" id="{step.widget}-{number}" data-step="{number}">'
+                     f'<p class="course-note">With scripts on, this is an exercise with sliders; the picture above shows the '
+                     f'same six terms for the pixel at the cross.</p></div>')
+    if step.quiz:
+        quiz = step.quiz
+        data = {"kind": quiz["kind"], "step": number}
+        if quiz["kind"] == "choice":
+            data["answer"] = quiz["answer"]
+        if quiz["kind"] == "pixel-after-pass":
+            data |= {"pass": quiz["pass"], "order": quiz["order"]}
+        attributes = " ".join(f'data-{key}="{escape(str(value))}"' for key, value in data.items())
+        choices = "".join(f"<li>{escape(choice)}</li>" for choice in quiz.get("choices", ()))
+        parts.append(f'<div class="quiz" id="quiz-{number}" {attributes}>\n<p class="quiz-question"><b>Question:</b> '
+                     f'{escape(quiz["question"])}</p>\n' + (f'<ol class="quiz-choices">{choices}</ol>\n' if choices else "")
+                     + f'<details class="quiz-hint"><summary>Hint</summary><p>{escape(quiz["hint"])}</p></details>\n</div>')
+    return "".join(part + "\n" for part in parts)
+
+
+def _step_text(step: TourStep) -> str:
+    return " ".join((step.title, step.text, step.equation, step.try_page or step.try_this))
+
+
+def cited_sources(step: TourStep) -> str:
+    from oim.tour.sources import cited_by
+
+    cited = cited_by(_step_text(step))
+    if not cited:
+        return ""
+    links = ", ".join(f'<a href="#source-{source.key}">{html.escape(source.text.split(":")[0])}</a>' for source in cited)
+    return f'<p class="sources">Sources: {links}.</p>\n'
+
+
+def sources_section() -> str:
+    from oim.tour.sources import SOURCES
+
+    items = "".join(f'<li id="source-{source.key}">{html.escape(source.text)}: <a href="{html.escape(source.url)}">'
+                    f'{html.escape(source.url)}</a></li>' for source in SOURCES)
+    return (f'\n<aside id="sources">\n<h2>Sources</h2>\n<p>Every extension, date and attribution the steps state, with '
+            f'where it is written: the OpenGL registry\'s specifications and the papers.</p>\n<ol class="sources">{items}</ol>\n</aside>')
 
 
 def tour_page(tour: Tour, rendered: list[RenderedStep], scripts: tuple[str, ...] | list[str] = ()) -> str:
@@ -218,17 +268,20 @@ def tour_page(tour: Tour, rendered: list[RenderedStep], scripts: tuple[str, ...]
     for number, item in enumerate(rendered, start=1):
         paragraphs = "".join(f"<p>{escape(' '.join(p.split()))}</p>" for p in item.step.text.split("\n\n") if p.strip())
         probe = f'<pre class="probe">{escape(chr(10).join(item.probe))}</pre>' if item.probe else ""
-        try_this = f'<p class="try"><b>Try it:</b> {escape(item.step.try_this)}</p>' if item.step.try_this else ""
+        try_text = item.step.try_page or item.step.try_this  # the page's own controls; the viewer's where a tour has no other
+        try_this = f'<p class="try"><b>Try it:</b> {escape(try_text)}</p>' if try_text else ""
         equation = f'<div class="equation">{escape(item.equation)}</div>' if item.equation else ""
         sections.append(
             f'<section id="step-{number}">\n<h2>Step {number} of {len(rendered)}: {escape(item.step.title)}</h2>\n{paragraphs}\n'
             f'{equation}\n<img src="{item.image}" alt="step {number}: {escape(item.step.title)}">\n{probe}{try_this}\n'
-            + (f'<div class="live" id="live-{number}" hidden></div>\n' if scripts else "") + '</section>')
+            + (f'<div class="live" id="live-{number}" hidden></div>\n' if scripts else "") + course_parts(number, item.step, bool(scripts))
+            + cited_sources(item.step) + '</section>')
     return (f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n<meta name="viewport" content="width=device-width">\n'
             f"<title>{escape(tour.title)}</title>\n<style>{PAGE_STYLE}</style>\n"
-            + ('<link rel="stylesheet" href="live/live.css">\n' if scripts else "") + f"</head>\n<body>\n<h1>{escape(tour.title)}</h1>\n"
+            + ('<link rel="stylesheet" href="live/live.css">\n<link rel="stylesheet" href="live/course.css">\n' if scripts else "")
+            + f"</head>\n<body>\n<h1>{escape(tour.title)}</h1>\n"
             f"<p>Each picture: per-vertex | OIM multipass | per-pixel reference, lit and measured the same way; errors in 8-bit "
             f"LSB (1/255) against the reference. Open the same steps live with <code>oim view --tour</code>.</p>\n"
-            f"<nav><ol>{contents}</ol></nav>\n" + "\n".join(sections) +
+            f"<nav><ol>{contents}</ol></nav>\n" + "\n".join(sections) + sources_section() +
             f"\n<footer>Made by <code>oim tour</code> on {time.strftime('%Y-%m-%d')}.</footer>\n"
             + "".join(f'<script src="{script}"></script>\n' for script in scripts) + "</body>\n</html>\n")

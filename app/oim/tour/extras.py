@@ -74,6 +74,38 @@ def worked_pixel(scene, frame, x: int, y: int, reference: np.ndarray) -> tuple[d
     return (values if probes[0]["covered"] else {}), lines, probes
 
 
+def _signed(values) -> str:
+    return ", ".join(f"{value:+.2f}" for value in values)
+
+
+def diagonal_values(image, reference, mask, plan) -> dict[str, str]:
+    """On the diagonal light the six passes share one colour |Li| Cl Cd: how each channel of it
+    rounds at 8 bits (the first drawn diffuse pass's), and OIM's mean signed error per channel."""
+    colour = next(step.colour for step in drawn_passes(plan) if step.map_index is not None)
+    rounding = [round(255.0 * c) - 255.0 * c for c in colour]
+    bias = ((np.asarray(image, np.float64)[mask] - np.asarray(reference, np.float64)[mask]) * 255.0).mean(axis=0)
+    return {"diagonal_colour_rounding": _signed(rounding), "diagonal_bias": _signed(bias)}
+
+
+def _cross_section_row(scene, frame, images, reference, mask, probe_xy, values, evidence) -> np.ndarray:
+    """One row of the frame (the probe's, else the middle), plotted four ways: exact (the float
+    reference), OIM additive first, OIM in the naive order and per-vertex, red channel in 0-255."""
+    from oim.gl.modes import ModeName
+    from oim.tour.figures import cross_section_plot
+
+    y = probe_xy[1] if probe_xy is not None else scene.size[1] // 2
+    naive = scene.image(ModeName.OIM, replace(frame, plan=naive_order(frame.plan)))
+    curves = {"exact": reference, "additive first": images[ModeName.OIM], "naive": naive, "per-vertex": images[ModeName.VERTEX]}
+    evidence["cross_section"] = (y, {name: np.asarray(image)[y] for name, image in curves.items()}, mask[y])
+    covered = mask[y]
+    values["row_y"] = str(y)
+    for key, name in (("oim", "additive first"), ("naive", "naive"), ("vertex", "per-vertex")):
+        error = (np.asarray(curves[name], np.float64)[y][covered] - np.asarray(reference, np.float64)[y][covered]) * 255.0
+        values[f"row_{key}_rmse"] = f"{float(np.sqrt(np.mean(error ** 2))) if error.size else 0.0:.2f}"
+    return cross_section_plot({name: np.asarray(image, np.float64)[y, :, 0] * 255.0 for name, image in curves.items()}, covered,
+                              y, images[ModeName.OIM], width=3 * scene.size[0])
+
+
 def pass_strip(scene, frame) -> np.ndarray:
     """Two rows: each pass's contribution (what it changed in the framebuffer: green added, red
     subtracted, brightened by the factor in its caption) over the framebuffer after it."""
@@ -132,6 +164,9 @@ def step_extras(scenes, state, step, frame, images, reference, mask, probe_xy):
             drawn = len(drawn_passes(other.plan))
             key = {"on an axis": "axis", "this step's": "own", "diagonal": "diagonal"}[name]
             values[f"{key}_rmse"] = f"{metrics.rmse_lsb:.2f}"
+            if key == "diagonal":
+                values.update(diagonal_values(image, other_reference, other_mask, other.plan))
+                evidence["diagonal_colours"] = [step.colour for step in drawn_passes(other.plan) if step.map_index is not None]
             world = lighting.direction_world
             heat = error_heatmap(image, other_reference, other_mask, state.heat_full_scale_lsb)
             tiles.append((heat, [f"{name} light ({world[0]:.2f}, {world[1]:.2f}, {world[2]:.2f})",
@@ -157,6 +192,8 @@ def step_extras(scenes, state, step, frame, images, reference, mask, probe_xy):
             values.update(worked_values)
     if "strategies" in figures:
         rows.append(_strategies_row(scene, reference_scene, state, values, evidence))
+    if "cross-section" in figures:
+        rows.append(_cross_section_row(scene, frame, images, reference, mask, probe_xy, values, evidence))
     evidence["probe_xy"] = probe_xy
     return values, rows, lines, evidence
 

@@ -194,6 +194,54 @@ def vector_diagram(light_world: Sequence[float], light_object: Sequence[float], 
     return np.asarray(picture)
 
 
+CROSS_SECTION_COLOURS = {"exact": (245, 245, 245), "additive first": (255, 214, 64), "naive": (235, 60, 60),
+                         "per-vertex": (100, 150, 255)}
+
+
+def cross_section_plot(curves: dict[str, np.ndarray], covered: np.ndarray, row: int, image: np.ndarray, width: int) -> np.ndarray:
+    """A plot of one image row: each curve (0-255 along x, a value a pixel) as a line over the
+    covered pixels, the y axis 0 to 255, beside the image with the row marked."""
+    from PIL import Image, ImageDraw
+
+    from oim.compose import _font
+
+    side = image.shape[0]
+    picture = Image.new("RGB", (width + side, side), (24, 24, 24))
+    marked = np.array(image if image.dtype == np.uint8 else np.round(np.clip(image, 0, 1) * 255).astype(np.uint8))
+    marked[row, ::2] = (255, 214, 64)
+    picture.paste(Image.fromarray(marked), (0, 0))
+    draw = ImageDraw.Draw(picture)
+    font = _font(max(11, side // 28))
+    left, top, right, bottom = side + 44, 28, side + width - 10, side - 30
+    draw.rectangle([left, top, right, bottom], outline=(90, 90, 90))
+    for level in (0, 64, 128, 192, 255):
+        y = bottom - (bottom - top) * level / 255
+        draw.line([(left, y), (right, y)], fill=(48, 48, 48))
+        draw.text((side + 8, y - 7), f"{level}", fill=(170, 170, 170), font=font)
+    count = len(covered)
+    xs = left + (right - left) * (np.arange(count) + 0.5) / count
+    widths = {"exact": 7, "per-vertex": 4}  # drawn under the thinner ones: where the curves agree all of them still show
+    for name in sorted(curves, key=lambda name: -widths.get(name, 2)):
+        values, colour, width = curves[name], CROSS_SECTION_COLOURS.get(name, (200, 200, 200)), widths.get(name, 2)
+        points = []
+        for x, value, inside in zip(xs, values, covered):
+            if inside:
+                points.append((float(x), float(bottom - (bottom - top) * min(max(value, 0), 255) / 255)))
+            elif points:
+                draw.line(points, fill=colour, width=width, joint="curve")
+                points = []
+        if points:
+            draw.line(points, fill=colour, width=width, joint="curve")
+    draw.text((side + 8, 6), f"row {row}, red channel (0-255):", fill=(235, 235, 235), font=font)
+    legend = side + 8 + draw.textlength(f"row {row}, red channel (0-255):  ", font=font)
+    for name, colour in CROSS_SECTION_COLOURS.items():
+        if name in curves:
+            draw.text((legend, 6), name, fill=colour, font=font)
+            legend += draw.textlength(name + "   ", font=font)
+    draw.text((left, bottom + 8), "x along the row: curves where the model covers it", fill=(170, 170, 170), font=font)
+    return np.asarray(picture)
+
+
 def replace_filtering(state, filtering: str):
     """A copy of a ViewerState drawing with another filtering."""
     import copy

@@ -29,10 +29,16 @@ PRECISION_NAMES = ("8bit", "16f", "32f")
 FILTERINGS = ("nearest", "bilinear", "mipmap")
 ORDERS = ("additive-first", "subtractive-first")
 MAP_SIZES = tuple(2**k for k in range(6, 13))
-FIGURES = ("heatmap", "passes", "maps", "changed", "lights", "filtering", "vectors", "worked-pixel", "strategies")
+FIGURES = ("heatmap", "passes", "maps", "changed", "lights", "filtering", "vectors", "worked-pixel", "strategies", "cross-section")
 MAP_VIEWS = ("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas", "none")  # the viewer's map window
 MAX_TOUR_BYTES = 1 << 20  # a tour is text: a megabyte is a hundred tours
 MAX_STEPS = 200
+# The page's own controls a step may ask for beside its live canvas (app/oim/web/course.js).
+PAGE_CONTROLS = ("order", "intensity", "presets", "ambient_first")
+# Questions the page checks (course.js): the answer is worked out from the step's own plan, except
+# "choice" (the step gives it) and "pixel-after-pass" (from the single-pixel exercise's sliders).
+QUIZ_KINDS = ("signs", "passes", "empty-map", "choice", "pixel-after-pass")
+WIDGETS = ("pixel",)  # interactive exercises course.js builds in the page
 
 
 class TourError(OimError):
@@ -47,6 +53,10 @@ class TourStep:
     try_this: str = ""
     settings: dict[str, Any] = field(default_factory=dict)  # checked values, keys from SETTINGS
     figure: tuple[str, ...] = ()  # what the exported page shows beside the three modes
+    try_page: str = ""  # the page's "Try it", naming the page's controls (the viewer's is try_this)
+    controls: tuple[str, ...] = ()  # PAGE_CONTROLS the page puts beside this step's live canvas
+    quiz: dict[str, Any] | None = None  # a question the page checks: kind, question, hint, ...
+    widget: str = ""  # one of WIDGETS, an exercise the page builds
 
     def figures(self) -> tuple[str, ...]:
         """The extras of the exported image: given, or the heatmap when a pane shows one."""
@@ -194,7 +204,7 @@ SETTINGS: dict[str, Callable[[Any], Any]] = {
     "highlight": _choice(PANE_MODES + ("none",)),
     "probe": _probe,
 }
-STEP_FIELDS = {"title", "text", "equation", "try", "set", "figure"}
+STEP_FIELDS = {"title", "text", "equation", "try", "try_page", "set", "figure", "controls", "quiz", "widget"}
 
 
 # --- the live numbers of an equation ---------------------------------------------------------
@@ -226,6 +236,12 @@ EQUATION_VALUES = {
     "worked_result": "figure 'worked-pixel': the probed pixel's red channel, additive first (0-255)",
     "naive_result": "the same pixel in the naive order", "worked_reference": "the reference's red channel there",
     "strategy": "the strategy the OIM pane draws with",
+    "light_draws": "with several lights, every draw: the passes, one add of each light's result, one copy to the screen",
+    "diagonal_colour_rounding": "figure 'lights': how the diagonal light's pass colour rounds at 8 bits, red, green, blue, LSB",
+    "diagonal_bias": "figure 'lights': OIM's mean signed error on the diagonal light, red, green, blue, LSB",
+    "row_y": "figure 'cross-section': the row plotted, pixels from the top",
+    **{f"row_{mode}_rmse": f"figure 'cross-section': the RMSE along that row of {what}, LSB" for mode, what in (
+        ("oim", "OIM additive first"), ("naive", "OIM in the naive order"), ("vertex", "per-vertex"))},
     **{f"{name}_{key}": meaning.format(name) for name in HISTORICAL_STRATEGIES for key, meaning in (
         ("draws", "figure 'strategies': the draws of {}, additive first"), ("max", "its max error, LSB"), ("rmse", "its RMSE, LSB"),
         ("naive_rmse", "its RMSE with the passes in the naive order (subtractive first), LSB"))},
@@ -234,6 +250,9 @@ EQUATION_VALUES = {
 
 # Measured on other frames than the step's: only the exported page has them. name -> how the page draws the step again.
 PAGE_VALUES = {"axis_rmse": "under other lights", "own_rmse": "under other lights", "diagonal_rmse": "under other lights",
+               "diagonal_colour_rounding": "under other lights", "diagonal_bias": "under other lights",
+               "row_y": "a row of the frame", "row_oim_rmse": "a row of the frame", "row_naive_rmse": "in the naive order",
+               "row_vertex_rmse": "a row of the frame",
                "nearest_rmse": "with other filterings", "bilinear_rmse": "with other filterings", "mipmap_rmse": "with other filterings",
                **{f"{name}_{key}": "with the other strategies" for name in HISTORICAL_STRATEGIES
                   for key in ("draws", "max", "rmse", "naive_rmse")}}
@@ -265,6 +284,9 @@ def equation_values(*, light_world, light_object, plan, errors: dict[str, tuple[
         "sum": " ".join(_term(step, light_object) for step in shown if step.map_index is not None and step.light == 0) or "0",
         "pass_k": "no pass yet: the framebuffer is cleared to 0" if not drawn else _pass_sentence(len(drawn), drawn[-1]),
     }
+    groups = {step.light for step in drawn if step.light >= 0}
+    # The executor with several lights: each light's passes into a light target, each result added, the sum resolved.
+    values["light_draws"] = str(len(drawn) + (len(groups) + 1 if len(groups) > 1 else 0))
     for mode in ("vertex", "oim"):
         if mode in errors:
             values[f"{mode}_max"], values[f"{mode}_rmse"] = (f"{value:.2f}" for value in errors[mode])
@@ -353,7 +375,7 @@ def _parse_step(raw: Any, number: int, file: Path) -> TourStep:
         if name not in raw:
             fail(name, "is missing")
     texts = {}
-    for name in ("title", "text", "equation", "try"):
+    for name in ("title", "text", "equation", "try", "try_page", "widget"):
         value = raw.get(name, "")
         if not isinstance(value, str) or (name in ("title", "text") and not value.strip()):
             fail(name, f"must be text, got {value!r}")
@@ -361,7 +383,8 @@ def _parse_step(raw: Any, number: int, file: Path) -> TourStep:
     try:
         for placeholder in equation_fields(texts["equation"]):
             if placeholder not in EQUATION_VALUES:
-                fail("equation", f"has an unknown placeholder {{{placeholder}}} (known: {', '.join(EQUATION_VALUES)})")
+                shown = placeholder.encode("unicode_escape").decode()  # one line, whatever the placeholder holds
+                fail("equation", f"has an unknown placeholder {{{shown}}} (known: {', '.join(EQUATION_VALUES)})")
     except ValueError as error:
         fail("equation", f"is not a valid template ({error}; write {{{{ and }}}} for literal braces)")
     settings_raw = raw.get("set", {})
@@ -380,4 +403,36 @@ def _parse_step(raw: Any, number: int, file: Path) -> TourStep:
     figure = raw.get("figure", [])
     if not isinstance(figure, list) or any(item not in FIGURES for item in figure):
         fail("figure", f"must be a list of {', '.join(FIGURES)}, got {figure!r}")
-    return TourStep(texts["title"], texts["text"], texts["equation"], texts["try"], settings, tuple(figure))
+    controls = raw.get("controls", [])
+    if not isinstance(controls, list) or any(item not in PAGE_CONTROLS for item in controls):
+        fail("controls", f"must be a list of {', '.join(PAGE_CONTROLS)}, got {controls!r}")
+    if texts["widget"] and texts["widget"] not in WIDGETS:
+        fail("widget", f"must be one of {', '.join(WIDGETS)}, got {texts['widget']!r}")
+    quiz = _quiz(raw["quiz"], fail) if "quiz" in raw else None
+    return TourStep(texts["title"], texts["text"], texts["equation"], texts["try"], settings, tuple(figure), texts["try_page"],
+                    tuple(controls), quiz, texts["widget"])
+
+
+def _quiz(raw: Any, fail) -> dict[str, Any]:
+    """A step's question: kind (QUIZ_KINDS), question, hint; a choice has choices and answer (its index);
+    pixel-after-pass has pass (k) and order."""
+    if not isinstance(raw, dict) or raw.get("kind") not in QUIZ_KINDS:
+        fail("quiz", f"must be a table with kind = one of {', '.join(QUIZ_KINDS)}, got {raw!r}")
+    allowed = {"kind", "question", "hint"} | {"choice": {"choices", "answer"}, "pixel-after-pass": {"pass", "order"}}.get(raw["kind"], set())
+    if set(raw) - allowed:
+        fail("quiz", f"has fields {sorted(set(raw) - allowed)} a {raw['kind']} question does not take (it takes {sorted(allowed)})")
+    for name in ("question", "hint"):
+        if not isinstance(raw.get(name), str) or not raw[name].strip():
+            fail(f"quiz.{name}", "must be text")
+    if raw["kind"] == "choice":
+        choices = raw.get("choices")
+        if not isinstance(choices, list) or len(choices) < 2 or not all(isinstance(c, str) and c.strip() for c in choices):
+            fail("quiz.choices", "must be a list of two or more answers")
+        if isinstance(raw.get("answer"), bool) or not isinstance(raw.get("answer"), int) or not 0 <= raw["answer"] < len(choices):
+            fail("quiz.answer", f"must be the index of the right choice, 0 to {len(choices) - 1}")
+    if raw["kind"] == "pixel-after-pass":
+        if isinstance(raw.get("pass"), bool) or not isinstance(raw.get("pass"), int) or not 1 <= raw["pass"] <= 6:
+            fail("quiz.pass", "must be a pass number from 1 to 6")
+        if raw.get("order") not in ORDERS:
+            fail("quiz.order", f"must be one of {', '.join(ORDERS)}")
+    return dict(raw)
