@@ -187,7 +187,7 @@ def _open(page: Path, query: str) -> tuple[dict, np.ndarray]:
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium): the canvas check needs a browser")
-@pytest.mark.parametrize("step, light", [(1, "-0.45,0.6,0.66"), (9, None), (11, "0.5,0.35,-0.6"), (12, None)])
+@pytest.mark.parametrize("step, light", [(1, "-0.45,0.6,0.66"), (9, None), (11, "0.5,0.35,-0.6"), (12, None), (20, None)])
 def test_the_live_canvas_is_oim_shot_within_one_lsb(page, tmp_path, step, light):
     from PIL import Image
 

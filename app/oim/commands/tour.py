@@ -215,8 +215,8 @@ def course_parts(number: int, step: TourStep, live: bool) -> str:
     exercise, its question. Without scripts the question and its hint are text, the rest hidden."""
     escape, parts = html.escape, []
     if live and step.controls:
-        parts.append(f'<div class="course-controls" id="controls-{number}" data-step="{number}" '
-                     f'data-controls="{" ".join(step.controls)}" hidden></div>')
+        parts.append(f'<div hidden class="course-controls" id="controls-{number}" data-step="{number}" '
+                     f'data-controls="{" ".join(step.controls)}"></div>')  # shown by course.js once the canvas draws
     if step.widget:
         parts.append(f'<div class="course-{step.widget}" id="{step.widget}-{number}" data-step="{number}">'
                      f'<p class="course-note">With scripts on, this is an exercise with sliders; the picture above shows the '
