@@ -26,7 +26,10 @@ def test_every_extension_the_tour_names_has_its_registry_text():
     for name in named:
         assert name.lower() in keys, f"{name} is named in the tour but has no source"
         vendor = name.split("_")[0]
-        assert keys[name.lower()].url == f"https://registry.khronos.org/OpenGL/extensions/{vendor}/{name}.txt"
+        if name == "ARB_imaging":  # no text of its own in the registry: the OpenGL 1.2 specification defines it
+            assert keys[name.lower()].url == "https://registry.khronos.org/OpenGL/specs/gl/glspec121.pdf"
+        else:
+            assert keys[name.lower()].url == f"https://registry.khronos.org/OpenGL/extensions/{vendor}/{name}.txt"
 
 
 def test_every_source_is_a_link_and_is_cited():

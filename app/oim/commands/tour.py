@@ -206,7 +206,7 @@ a { color: #ffd640; } nav ol { columns: 2; }
 img { max-width: 100%; height: auto; display: block; margin: 1em 0; border: 1px solid #333; }
 pre.probe { font: 13px/1.4 ui-monospace, monospace; background: #202024; padding: 0.6em 1em; overflow-x: auto; }
 footer { margin-top: 3em; color: #999; font-size: 0.9em; }
-p.sources { font-size: 0.88em; color: #aaa; } ol.sources li { margin: 0.3em 0; }
+p.sources { font-size: 0.88em; color: #aaa; } ol.sources li { margin: 0.3em 0; overflow-wrap: anywhere; }
 """
 
 

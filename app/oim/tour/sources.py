@@ -43,19 +43,28 @@ SOURCES: tuple[Source, ...] = (
            ("SIGGRAPH", "emboss")),
     Source("gl-1.0", "The OpenGL Graphics System, version 1.0 (1992): the accumulation buffer, glAccum, GL_RETURN",
            f"{REGISTRY}/specs/gl/glspec10.pdf", ("glAccum", "OpenGL 1.0", "accumulation buffer")),
-    Source("gl-1.2", "The OpenGL Graphics System, version 1.2.1 (1998-99): blend equations in the optional imaging subset",
-           f"{REGISTRY}/specs/gl/glspec121.pdf", ("OpenGL 1.2", "imaging subset")),
-    Source("gl-1.4", "The OpenGL Graphics System, version 1.4 (2002): blend equations required core",
+    Source("gl-1.2", "The OpenGL Graphics System, version 1.2.1 (1.2 of 1998; 1.2.1 of 1999), section 3.6.2, The Imaging Subset: "
+           "operations 'only made available in GL implementations which incorporate the optional imaging subset', BlendEquation "
+           "among them", f"{REGISTRY}/specs/gl/glspec121.pdf", ("OpenGL 1.2",)),
+    Source("gl-1.4", "The OpenGL Graphics System, version 1.4 (2002), appendix G.3, Changes to the Imaging Subset: BlendEquation "
+           "and BlendColor now supported in every implementation",
            f"{REGISTRY}/specs/gl/glspec14.pdf", ("OpenGL 1.4",)),
-    _extension("ARB_imaging", "the imaging subset of OpenGL 1.2, optional (blend equations among it)"),
-    _extension("EXT_blend_subtract", "glBlendEquationEXT with FUNC_SUBTRACT and FUNC_REVERSE_SUBTRACT", "REVERSE_SUBTRACT"),
-    _extension("ARB_multitexture", "several texture units in one pass; it binds maps, it does not sum terms"),
-    _extension("NV_register_combiners", "NVIDIA, 1999, GeForce 256: signed arithmetic, dot products per pixel", "register combiners"),
-    _extension("NV_texture_env_combine4", "NVIDIA, 1999: A x B + C x D in one texture stage"),
-    _extension("EXT_texture_env_combine", "combine functions per texture stage, shipping on NVIDIA and ATI parts by 1999"),
-    _extension("ARB_texture_env_combine", "combine functions per texture stage, approved by the ARB in 2001 (core in 1.3)"),
-    _extension("EXT_texture_env_dot3", "2000: DOT3_RGB, 4((r - .5)(r' - .5) + ...) per pixel", "DOT3"),
-    _extension("ARB_texture_env_dot3", "2001: the same DOT3 as an ARB extension"),
+    # ARB_imaging has no extension text of its own in the registry: the OpenGL 1.2 specification defines the imaging subset (3.6.2).
+    Source("arb_imaging", "ARB_imaging: the imaging subset of OpenGL 1.2 (1998), optional for an implementation, blend equations "
+           "among it; defined in the 1.2.1 specification", f"{REGISTRY}/specs/gl/glspec121.pdf", ("ARB_imaging", "imaging subset")),
+    _extension("EXT_blend_subtract", "1995 (its text's date): glBlendEquationEXT with FUNC_SUBTRACT and FUNC_REVERSE_SUBTRACT",
+               "REVERSE_SUBTRACT"),
+    _extension("ARB_multitexture", "approved by the ARB in 1998: several texture units in one pass; it binds maps, its "
+               "texture environments (MODULATE, ADD of OpenGL 1.x) do not weight and sum signed terms"),
+    _extension("NV_register_combiners", "NVIDIA, 1999 (its copyright's first year), GeForce 256: signed arithmetic, dot "
+               "products per pixel", "register combiners"),
+    _extension("NV_texture_env_combine4", "NVIDIA, 1999 (its copyright's first year): A x B + C x D in one texture stage"),
+    _extension("EXT_texture_env_combine", "combine functions per texture stage; status 'Shipping (NVIDIA, ATI)', no date in "
+               "its text"),
+    _extension("ARB_texture_env_combine", "combine functions per texture stage, approved by the ARB on 16 February 2001 "
+               "(core in 1.3)"),
+    _extension("EXT_texture_env_dot3", "ATI, 2000 (its copyright): DOT3_RGB, 4((r - .5)(r' - .5) + ...) per pixel", "DOT3"),
+    _extension("ARB_texture_env_dot3", "approved by the ARB on 16 February 2001: the same DOT3 as an ARB extension"),
     Source("mesa-accum", "Mesa, src/mesa/main/config.h: ACCUM_BITS, the bits of each accumulation-buffer channel, 16 (signed); "
            "the depth app/oim/core/lighting/strategies.py models", "https://gitlab.freedesktop.org/mesa/mesa", ("Mesa",)),
 )
