@@ -204,6 +204,10 @@ def test_the_page_prints_the_measured_figures_the_text_relies_on(exported):
     strategies = expected_values(next(m for t, m in by_title.items() if t.startswith("Four historical ways")))
     assert strategies["accum_rmse"] < min(strategies[f"{name}_rmse"] for name in ("blend", "multitex2", "dot3"))  # "the lowest RMSE"
     assert strategies["accum_naive_rmse"] == pytest.approx(strategies["accum_rmse"], abs=0.01)  # "and is right"
+    dot3 = expected_values(next(m for t, m in by_title.items() if t.startswith("DOT3 and normal maps")))
+    assert dot3["oim_rmse"] > strategies["blend_rmse"]  # "higher than blending's on the same frame" (step 20's light and camera)
+    cost = expected_values(by_title["The cost, and when OIM does not pay"])
+    assert 0 < cost["vertex_rmse"] - cost["oim_rmse"] < 1 and cost["vertex_max"] > cost["oim_max"]  # "a fraction of an LSB", max worse
     red, green, blue = precision["diagonal_bias"]
     assert red > 0 > green > blue  # the bias follows the colour's rounding: red up, green and blue down, blue most
     row = expected_values(next(m for t, m in by_title.items() if t.startswith("Exercise: one row")))

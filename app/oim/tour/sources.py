@@ -41,7 +41,8 @@ SOURCES: tuple[Source, ...] = (
            "SIGGRAPH 1999 course notes: emboss bump mapping (texture coordinates shifted per vertex), the accumulation buffer "
            "'probably slow'", "https://www.opengl.org/archives/resources/code/samples/sig99/advanced99/notes/notes.html",
            ("SIGGRAPH", "emboss")),
-    Source("gl-1.0", "The OpenGL Graphics System, version 1.0 (1992): the accumulation buffer, glAccum, GL_RETURN",
+    Source("gl-1.0", "The OpenGL Graphics System, version 1.0 (1992; this text the revision of 1 July 1994): the accumulation "
+           "buffer, glAccum, GL_RETURN",
            f"{REGISTRY}/specs/gl/glspec10.pdf", ("glAccum", "OpenGL 1.0", "accumulation buffer")),
     Source("gl-1.2", "The OpenGL Graphics System, version 1.2.1 (1.2 of 1998; 1.2.1 of 1999), section 3.6.2, The Imaging Subset: "
            "operations 'only made available in GL implementations which incorporate the optional imaging subset', BlendEquation "
