@@ -149,7 +149,7 @@ def test_the_page_travels_as_one_folder_and_shows_its_pictures_without_scripts(p
     index = (page / "index.html").read_text()
     scripts = re.findall(r'<script src="([^"]+)"></script>', index)
     assert scripts[0] == "live/steps.js" and scripts[-3:] == ["live/plan.js", "live/gl.js", "live/live.js"]
-    assert all((page / script).is_file() for script in scripts) and "http" not in index
+    assert all((page / script).is_file() for script in scripts) and "http" not in index.split('<aside id="sources">')[0]
     assert index.count('class="live"') == index.count("<section") == index.count("<img")  # a canvas beside every picture
     assert index.count(" hidden></div>") == index.count('class="live"')  # shown by the script only
     steps = json.loads(re.search(r"OIM_LIVE\.steps = (.*);\n", (page / "live" / "steps.js").read_text()).group(1))
@@ -182,7 +182,7 @@ def _open(chromium: str, page: Path, query: str) -> tuple[dict, np.ndarray]:
     return json.loads(html.unescape(state.group(1))), np.asarray(image).astype(np.int16)
 
 
-@pytest.mark.parametrize("step, light", [(1, "-0.45,0.6,0.66"), (9, None), (11, "0.5,0.35,-0.6"), (12, None)])
+@pytest.mark.parametrize("step, light", [(1, "-0.45,0.6,0.66"), (9, None), (11, "0.5,0.35,-0.6"), (12, None), (20, None)])
 def test_the_live_canvas_is_oim_shot_within_one_lsb(chromium, page, tmp_path, step, light):
     from PIL import Image
 
