@@ -138,7 +138,9 @@ def test_oim_model_reaches_the_viewer_and_a_typo_is_named(tmp_path):
                          env={**env_without_display, "PYTHONPATH": str(ROOT / "app")}, timeout=60)
     assert run.returncode == 2 and "no display" in run.stderr and "invalid choice" not in run.stderr
     typo = oim("shto", cwd=tmp_path)
-    assert typo.returncode == 2 and "shto: no such file (and not a command: view, shot" in typo.stderr
+    assert typo.returncode == 2 and "shto: not a command (did you mean `oim shot`?)" in typo.stderr
+    far = oim("zzqq", cwd=tmp_path)  # a word like no command's name: a missing model, and the commands listed
+    assert far.returncode == 2 and "zzqq: no such file (and not a command: view, shot" in far.stderr
 
 
 def test_a_cold_shot_leaves_every_cache_entry_whole_though_it_exits_at_once(tmp_path):

@@ -43,7 +43,8 @@ def test_a_range_is_named_in_the_error(capsys):
 @pytest.mark.parametrize("typo, meant", [("--ligth", "--light"), ("--map-sise", "--map-size"), ("--out-dri", "--out-dir")])
 def test_an_unknown_option_gets_the_nearest_known_one(typo, meant, capsys):
     error = _refused(["shot", typo, "1,2,3"], capsys)[0]
-    assert "unrecognized argument" in error and f"{typo} (did you mean {meant}?)" in error, error
+    # The value goes with the option it was typed for, not after the suggestion as a stray word.
+    assert error == f"oim: error: unrecognized argument {typo} 1,2,3 (did you mean {meant} 1,2,3?)", error
 
 
 def test_a_word_far_from_every_option_gets_no_suggestion():
@@ -183,3 +184,44 @@ def test_a_batch_and_a_sweep_say_how_far_they_are(gl_ctx, tmp_path, progress_mes
     progress_messages.clear()
     assert main(["shot", "--sweep", "3", "--size", "48x48", "--map-size", "64", "--out", str(tmp_path / "s.gif")]) == 0
     assert [m for m in progress_messages if m.startswith("sweep")] == [f"sweep: frame {k} of 3" for k in (1, 2, 3)]
+
+
+def test_a_mistyped_command_is_blamed_not_the_model(tmp_path, capsys):
+    """`oim shto model.glb`: the command is wrong, not the model (which need not exist yet)."""
+    with pytest.raises(SystemExit) as exited:
+        main(["shto", str(tmp_path / "model.glb")])
+    assert exited.value.code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert lines == ["oim: error: shto: not a command (did you mean `oim shot`?)", "see `oim --help`"], lines
+    (tmp_path / "shto").write_text("v 0 0 0\n")  # a file of that name is a model after all: not a typo
+    assert "not a command" not in _mistyped_or_none(tmp_path / "shto")
+
+
+def _mistyped_or_none(path) -> str:
+    from oim.cli import _mistyped_command
+
+    return _mistyped_command([str(path)]) or ""
+
+
+@pytest.mark.parametrize("suffix", [".jpg", ".JPEG", ".webp", ".tif"])
+def test_a_picture_suffix_shot_does_not_write_is_refused_before_any_work(tmp_path, suffix, capsys):
+    out = tmp_path / f"x{suffix}"
+    assert main(["shot", "--out", str(out)]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error == (f"oim: error: {out}: shot writes PNG (or an animated GIF), not {suffix.lstrip('.').upper()}: "
+                     f"name it {out.with_suffix('.png')}"), error
+    assert not out.exists()  # no PNG bytes under a JPEG name
+
+
+def test_the_help_says_what_the_tour_page_is_and_what_out_dir_writes(capsys):
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["--help"])
+    top = " ".join(capsys.readouterr().out.split())
+    assert "static page" not in top and "live WebGL2 canvas" in top
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["shot", "--help"])
+    shot = " ".join(capsys.readouterr().out.split())
+    out_dir = shot[shot.index("--out-dir OUT_DIR"):]
+    for name in ("vertex.png", "oim.png", "reference.png", "heatmap.png", "heatmap_vertex.png", "mask.png", "all.png",
+                 "metrics.json", "passes.png"):
+        assert name in out_dir, name

@@ -222,3 +222,33 @@ def test_a_tiny_model_far_from_the_origin_stored_as_text_renders_like_the_unit_m
     # which pixels round which way), and equally good.
     far, unit = error_metrics(oim_far, ref_far, mask_far), error_metrics(oim_unit, ref_unit, mask_unit)
     assert far.max_lsb <= 1.5 + 3 ** 0.5 + 0.5 and abs(far.rmse_lsb - unit.rmse_lsb) < 0.1, (far, unit)
+
+
+@pytest.mark.parametrize("name, text, expected", [
+    ("notes.obj", "hello, these are shopping notes\nmilk\n", "not a valid .obj file (it has no 'v' vertex or 'f' face lines"),
+    ("notes.stl", "hello, these are shopping notes\nmilk\n", "not a valid .stl file (neither ASCII STL"),
+    ("counts.off", "OFF\ngarbage here\n1 2\n", "not a valid .off file (line 2: the counts line needs 'VERTICES FACES [EDGES]'"),
+    ("vertex.off", "OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", "not a valid .off file (line 4: vertex 1 needs 3 numbers, found '1 0')"),
+    ("face.off", "OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n", "not a valid .off file (line 5: face 0 needs a corner count"),
+    ("empty.off", "OFF\n", "not a valid .off file (it ends after 'OFF'"),
+    ("short.off", "OFF\n3\n", "not a valid .off file (line 2: the counts line"),
+    ("words.off", "OFF\nfoo bar baz\n", "not a valid .off file (line 2: the counts line"),
+])
+def test_a_file_that_is_not_its_format_is_named_with_the_rule_it_breaks(tmp_path, name, text, expected):
+    """A text file renamed .obj or .stl is not "a point cloud of 0 points"; a bad OFF names its line,
+    not Python's "not enough values to unpack"."""
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(OimError) as caught:
+        load_model(path)
+    message = str(caught.value)
+    assert message.startswith(f"{path}: {expected}"), message
+    assert "\n" not in message and "Error" not in message and "point cloud" not in message and "unpack" not in message
+
+
+def test_a_parse_error_in_pythons_words_is_said_in_the_files(tmp_path):
+    from oim.core.mesh.format_problems import describe_parse_error
+
+    assert describe_parse_error(ValueError("not enough values to unpack (expected 3, got 2)")) == "its contents do not follow the format"
+    assert describe_parse_error(ValueError("invalid literal for int() with base 10: 'x'")) == "its contents do not follow the format"
+    assert describe_parse_error(ValueError("OFF file is missing the vertex/face count line")) == "OFF file is missing the vertex/face count line"

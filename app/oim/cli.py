@@ -112,8 +112,10 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--mode", choices=MODES, default="all", help="which render to write to --out (default all, side by side)")
     shot.add_argument("--size", type=_image_size, default=(800, 800), metavar="WxH",
                       help="size of one pane, one mode's picture (default 800x800; --mode all puts three side by side)")
-    shot.add_argument("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given)")
-    shot.add_argument("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png, mask.png, metrics.json "
+    shot.add_argument("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given; .gif with --sweep or --passes; "
+                           "other picture suffixes such as .jpg are refused)")
+    shot.add_argument("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png (OIM's error), "
+                      "heatmap_vertex.png (per-vertex's), mask.png, all.png (the sheet --out gets), metrics.json, and passes.png with --passes "
                       "(with several models: one sub-folder each and summary.md; default: none)")
     shot.add_argument("--timing-frames", type=_number(0, integer=True), default=defaults.TIMING_FRAMES, metavar="N",
                       help="time each mode over N frames after one warm-up, the median goes into the captions and "
@@ -155,7 +157,8 @@ def build_parser() -> argparse.ArgumentParser:
                             "OIM with charts spanning hard edges against charts cut there (on by default without --quick)")
     _add_crease_option(bench)
 
-    tour = commands.add_parser("tour", help="render every step of the teaching tour headless into DIR/index.html, a static page")
+    tour = commands.add_parser("tour", help="render every step of the teaching tour headless into DIR/index.html: each step's text and "
+                                  "pictures, with a live WebGL2 canvas to drag the light and step through the passes")
     tour.add_argument("--tour", type=Path, metavar="FILE", help="a tour file (TOML, docs/tour.md; default: the bundled tour)")
     tour.add_argument("--out-dir", type=Path, metavar="DIR",
                       help="folder for index.html and images/ (required); interrupted, the finished steps' images stay and "
@@ -192,6 +195,15 @@ def with_view_command(argv: list[str]) -> list[str]:
     return [*argv[:first], "view", *argv[first:]]
 
 
+def _mistyped_command(argv: list[str]) -> str | None:
+    """`oim shto model.glb`: a first word that is no file and is close to a command's name is that command mistyped."""
+    import difflib
+
+    word = next((arg for arg in argv if not arg.startswith("-")), None)
+    close = difflib.get_close_matches(word, COMMANDS, n=1, cutoff=0.6) if word and not Path(word).exists() else []
+    return f"{word}: not a command (did you mean `oim {close[0]}`?)" if close else None
+
+
 def run() -> None:
     """The `oim` command (and `python -m app`): main, then out.
 
@@ -222,6 +234,8 @@ def _main(argv: list[str] | None) -> tuple[int, str]:
     parser = build_parser()
     given = list(sys.argv[1:] if argv is None else argv)
     argv = with_view_command(given)
+    if argv != given and (meant := _mistyped_command(argv[argv.index("view") + 1:])):
+        parser.error(meant)
     args = parser.parse_args(argv)
     if args.command is None:  # plain `oim` (with global options only) opens the viewer
         args = parser.parse_args([*argv, "view"])

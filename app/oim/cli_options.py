@@ -173,8 +173,29 @@ class OimParser(argparse.ArgumentParser):
         parsed, extras = self.parse_known_args(self.values_with_a_leading_minus(args), namespace)
         if extras:
             command = self.commands().get(getattr(parsed, "command", None) or "", self)
-            command.error(unrecognized(extras, known_options(command) + known_options(self)))
+            options = known_options(command) + known_options(self)
+            takes_value = {option for parser in (self, command) for action in parser._actions
+                           if action.nargs != 0 for option in action.option_strings}
+            strays = self._strays(args, extras, options, takes_value)
+            command.error(unrecognized(strays, options, args, takes_value))
         return parsed
+
+    def _strays(self, args: list[str], extras: list[str], options: list[str], takes_value: set[str]) -> list[str]:
+        """The unknown words once each mistyped option has taken its value back: `view --ligth 1,0,0 bunny.ply`
+        has argparse read 1,0,0 as the model and bunny.ply as a stray; it is the other way round."""
+        mistyped = [word for word in extras if word.startswith("-")
+                    and difflib.get_close_matches(word.split("=", 1)[0], options, n=1, cutoff=0.6)]
+        removed = set()
+        for word in mistyped:
+            removed.add(args.index(word))
+            meant = difflib.get_close_matches(word.split("=", 1)[0], options, n=1, cutoff=0.6)[0]
+            if meant in takes_value and _typed_value(word, args) is not None:
+                removed.add(args.index(word) + 1)
+        if not mistyped:
+            return extras
+        rest = [word for index, word in enumerate(args) if index not in removed]
+        again = self.parse_known_args(self.values_with_a_leading_minus(rest))[1] if rest else []
+        return mistyped + [word for word in again if word not in mistyped]
 
     def commands(self) -> dict[str, argparse.ArgumentParser]:
         for action in self._actions:
@@ -205,14 +226,32 @@ def known_options(parser: argparse.ArgumentParser) -> list[str]:
             for option in action.option_strings if option.startswith("--")]
 
 
-def unrecognized(extras: list[str], options: list[str]) -> str:
-    """'unrecognized argument --ligth (did you mean --light?)'."""
+def unrecognized(extras: list[str], options: list[str], argv: list[str] | None = None,
+                 takes_value: set[str] | frozenset[str] = frozenset()) -> str:
+    """'unrecognized argument --ligth 1,0,0 (did you mean --light 1,0,0?)'.
+
+    With `argv` (the words as typed) and `takes_value` (the options that take one), a mistyped
+    option's value is quoted with it, in the suggestion too, not left after it as a stray word."""
     parts = []
+    argv = argv or []
     for word in extras:
         name = word.split("=", 1)[0]
         close = difflib.get_close_matches(name, options, n=1, cutoff=0.6) if name.startswith("-") else []
-        parts.append(f"{word} (did you mean {close[0]}?)" if close else word)
-    return f"unrecognized argument{'s' if len(extras) > 1 else ''} {' '.join(parts)}"
+        if not close:
+            parts.append(word)
+            continue
+        value = _typed_value(word, argv) if close[0] in takes_value else None
+        given, meant = (f"{word} {value}", f"{close[0]} {value}") if value is not None else (word, close[0])
+        parts.append(f"{given} (did you mean {meant}?)")
+    return f"unrecognized argument{'s' if len(parts) > 1 else ''} {' '.join(parts)}"
+
+
+def _typed_value(option: str, argv: list[str]) -> str | None:
+    """The word typed after `option`, when it is not an option itself."""
+    if "=" in option or option not in argv:
+        return None
+    index = argv.index(option) + 1
+    return argv[index] if index < len(argv) and not argv[index].startswith("-") else None
 
 
 class Version(argparse.Action):

@@ -11,8 +11,16 @@ from pathlib import Path
 from oim.errors import OimError
 
 
+# Picture formats a user may ask for by name that shot does not write: refused rather than PNG bytes under their name.
+OTHER_IMAGE_SUFFIXES = (".jpg", ".jpeg", ".webp", ".bmp", ".tif", ".tiff", ".tga", ".exr", ".hdr", ".avif", ".heic")
+
+
 def check_output_file(path: Path) -> None:
-    """Before any work: `path` can be written as a file, in a folder that exists (none is made for it)."""
+    """Before any work: `path` can be written as a file, in a folder that exists (none is made for it),
+    under a name whose suffix does not promise another format than the PNG (or GIF) written."""
+    if path.suffix.lower() in OTHER_IMAGE_SUFFIXES:
+        raise OimError(f"{path}: shot writes PNG (or an animated GIF), not {path.suffix.lstrip('.').upper()}: "
+                       f"name it {path.with_suffix('.png')}")
     if path.is_dir():
         raise OimError(f"{path}: is a folder; --out wants a file name such as {path / 'oim-shot.png'}")
     folder = path.parent

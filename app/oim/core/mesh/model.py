@@ -14,6 +14,7 @@ import numpy as np
 
 from oim import defaults
 from oim.core.mesh.declared_sizes import LoadLimits, check_declared_sizes, check_texture_size
+from oim.core.mesh.format_problems import describe_parse_error, no_faces_problem, off_problem
 from oim.core.mesh.graph import manifold_edge_pairs
 from oim.errors import OimError
 
@@ -308,7 +309,8 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
             raise OimError(f"{path}: not a valid .{file_type} file (its text is not UTF-8 or ASCII)") from None
         raise OimError(f"{path}: reading .{file_type} needs the Python module '{error.name}'") from None
     except Exception as error:  # trimesh raises anything from ValueError to IndexError on bad bytes
-        raise OimError(f"{path}: not a valid .{file_type} file ({_describe(error)})") from None
+        problem = off_problem(path) if file_type == "off" else None
+        raise OimError(f"{path}: not a valid .{file_type} file ({problem or describe_parse_error(error)})") from None
 
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]] = []
     images = []
@@ -343,6 +345,8 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
         if image is not None and len(images) == 1:
             first_image = image
     if not parts:
+        if (problem := no_faces_problem(path, file_type)) is not None:
+            raise OimError(f"{path}: {problem}")
         raise OimError(f"{path}: no faces (a point cloud of {points:,} points cannot be lit)")
 
     offsets = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])
