@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import random
+import shutil
+import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -13,13 +18,75 @@ sys.path.insert(0, str(Path(__file__).parent))  # for tests/scenes.py
 np.seterr(all="raise")  # a silent NaN or overflow anywhere fails the test that caused it
 
 
+# Where a user's files live: a test run points every one of them into its own temporary folder.
+SANDBOXED = ("HOME", "XDG_CONFIG_HOME", "XDG_CACHE_HOME", "XDG_DATA_HOME", "XDG_STATE_HOME", "OIM_CACHE_DIR")
+_REAL_HOME = {name: os.environ.get(name) for name in SANDBOXED}  # what the tests must leave alone
+
+
+def pytest_configure(config):
+    """Before any test module is imported (an import could read a path from the environment), and
+    for the `oim` subprocesses, which inherit it: HOME, the XDG folders and the atlas cache are a
+    fresh temporary folder's, so no test writes a user's recent files or cache, and no test depends
+    on what an earlier run left. No window reaches the ambient display either: a window test gets
+    its own Xvfb (the `display` fixture)."""
+    root = Path(tempfile.mkdtemp(prefix="oim-tests-"))
+    config._oim_sandbox = root
+    for name in SANDBOXED:
+        folder = root / name.lower()
+        folder.mkdir()
+        os.environ[name] = str(folder)
+    for name in ("DISPLAY", "WAYLAND_DISPLAY"):
+        os.environ.pop(name, None)
+
+
+def pytest_unconfigure(config):
+    root = getattr(config, "_oim_sandbox", None)
+    if root is not None:
+        shutil.rmtree(root, ignore_errors=True)
+        for name, value in _REAL_HOME.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
 @pytest.fixture(autouse=True, scope="session")
-def _private_cache(tmp_path_factory):
-    """Every test run gets an empty atlas cache, so no test depends on what an earlier run left."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("OIM_CACHE_DIR", str(tmp_path_factory.mktemp("oim-cache")))
+def _sandboxed_home():
+    """Every test runs with the sandbox of pytest_configure in place (a test that changed it with
+    monkeypatch has it back after)."""
+    assert all(not _is_real(os.environ.get(name)) for name in SANDBOXED), "the tests' HOME is the user's"
     yield
-    mp.undo()
+
+
+def _is_real(value: str | None) -> bool:
+    return value is not None and value in {v for v in _REAL_HOME.values() if v}
+
+
+@pytest.fixture
+def display():
+    """A display of this test's own: an Xvfb started for it at a free number far from :0 (the
+    ambient one, or another session's), ready when Xvfb says so on -displayfd, stopped after."""
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed (apt-get install xvfb): window tests need a display")
+    for _ in range(20):
+        number = random.randrange(100, 30000)
+        if Path(f"/tmp/.X{number}-lock").exists() or Path(f"/tmp/.X11-unix/X{number}").exists():
+            continue
+        read_end, write_end = os.pipe()
+        server = subprocess.Popen(["Xvfb", f":{number}", "-displayfd", str(write_end), "-screen", "0", "1600x1000x24",
+                                   "-nolisten", "tcp"], pass_fds=[write_end], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        os.close(write_end)
+        with os.fdopen(read_end) as stream:
+            ready = stream.readline().strip()  # empty when Xvfb exits (that number was taken after all)
+        if ready == str(number) and server.poll() is None:
+            break
+        server.kill()
+        server.wait(timeout=10)
+    else:
+        pytest.skip("Xvfb did not start on any of 20 free display numbers")
+    yield f":{number}"
+    server.terminate()
+    server.wait(timeout=10)
 
 
 _SESSION_CONTEXT = []  # gl_ctx's context, once made

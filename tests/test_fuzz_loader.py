@@ -117,7 +117,8 @@ def test_a_file_over_the_size_limit_is_refused_naming_the_option(tmp_path):
 def test_a_damaged_recent_files_list_is_ignored(tmp_path, monkeypatch, content):
     import oim.viewer.jobs as viewer_jobs
 
-    recent = tmp_path / "recent.json"
+    recent = tmp_path / "oim-viewer" / viewer_jobs.RECENT_FILE_NAME
+    recent.parent.mkdir()
     recent.write_bytes(content)
-    monkeypatch.setattr(viewer_jobs, "RECENT_FILE", recent)
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path))
     assert viewer_jobs.BackgroundJobs._read_recent(None) == (["kept.ply"] if b"kept" in content else [])

@@ -10,7 +10,6 @@ import sys
 from pathlib import Path
 
 import pytest
-from test_viewer import display  # noqa: F401 (the Xvfb fixture)
 from viewer_soak import steady_growth_mb
 
 ROOT = Path(__file__).resolve().parents[1]

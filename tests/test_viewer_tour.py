@@ -18,7 +18,6 @@ from oim.tour.steps import EQUATION_VALUES, PAGE_VALUES, TourStep, equation_fiel
 from oim.viewer.tour_panel import measuring, panel_equation
 from oim.viewer.tour_values import FRAME_VALUES, PAGE_MARK, STATE_VALUES, needed_values
 
-from test_viewer import display  # noqa: F401  (the Xvfb fixture)
 from test_viewer import drive as drive_window
 
 ROOT = Path(__file__).resolve().parents[1]

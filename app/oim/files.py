@@ -27,3 +27,9 @@ def replacing(path: Path) -> Iterator[Path]:
 def write_text(path: Path, text: str) -> None:
     with replacing(path) as temporary:
         temporary.write_text(text)
+
+
+def config_path(name: str) -> Path:
+    """`$XDG_CONFIG_HOME/oim-viewer/NAME`, else `~/.config/oim-viewer/NAME`: looked up each time it is
+    used, not once at import, so a changed environment (a test's sandbox HOME) is followed."""
+    return Path(os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config") / "oim-viewer" / name

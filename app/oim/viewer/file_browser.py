@@ -10,15 +10,15 @@ last in, remembered across runs. The listing (`FileBrowser.listing`) is GL-free 
 from __future__ import annotations
 
 import json
-import os
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from oim.core.mesh.model import MODEL_EXTENSIONS
+from oim.files import config_path
 
 NATIVE_DIALOG_TOOLS = ("zenity", "kdialog", "matedialog", "qarma")  # what portable_file_dialogs runs on Linux
-STATE_FILE = Path(os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config") / "oim-viewer" / "file-browser.json"
+STATE_FILE_NAME = "file-browser.json"  # the folder it was last in, in the config folder (oim.files.config_path)
 WINDOW_TITLE = "Open a model"
 
 
@@ -33,13 +33,14 @@ class FileBrowser:
     show_all_files: bool = False
     selected: Path | None = None
     problem: str = ""  # why the folder cannot be listed, shown in the window
-    state_file: Path = STATE_FILE
+    state_file: Path = field(default_factory=lambda: config_path(STATE_FILE_NAME))
     extensions: tuple[str, ...] = MODEL_EXTENSIONS  # what it lists: models, or "toml" for a tour
     for_tour: bool = False
 
     @classmethod
-    def remembered(cls, state_file: Path = STATE_FILE) -> FileBrowser:
+    def remembered(cls, state_file: Path | None = None) -> FileBrowser:
         """The browser in the folder it was last in (the current folder the first time)."""
+        state_file = state_file or config_path(STATE_FILE_NAME)
         try:
             folder = Path(json.loads(state_file.read_text())["folder"])
         except (OSError, ValueError, KeyError, TypeError):

@@ -8,13 +8,13 @@ A mixin of the Viewer (app.py): it reads and sets the viewer's state, scene and 
 from __future__ import annotations
 
 import json
-import os
 import sys
 from pathlib import Path
 
 from oim.errors import OimError
+from oim.files import config_path
 
-RECENT_FILE = Path(os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config") / "oim-viewer" / "recent.json"
+RECENT_FILE_NAME = "recent.json"  # File > Open's recent models, in the config folder (oim.files.config_path)
 
 
 def window_title(model_name: str) -> str:
@@ -160,7 +160,7 @@ class BackgroundJobs:
 
     def _read_recent(self) -> list[str]:
         try:
-            recent = json.loads(RECENT_FILE.read_text())
+            recent = json.loads(config_path(RECENT_FILE_NAME).read_text())
             return [p for p in recent if isinstance(p, str)][:10] if isinstance(recent, list) else []
         except (OSError, ValueError, RecursionError):  # unreadable, not UTF-8, not JSON, nested too deep
             return []
@@ -170,8 +170,9 @@ class BackgroundJobs:
             return
         self.recent = [path] + [p for p in self.recent if p != path][:9]
         try:
-            RECENT_FILE.parent.mkdir(parents=True, exist_ok=True)
-            RECENT_FILE.write_text(json.dumps(self.recent))
+            recent_file = config_path(RECENT_FILE_NAME)
+            recent_file.parent.mkdir(parents=True, exist_ok=True)
+            recent_file.write_text(json.dumps(self.recent))
         except OSError:
             pass
 
