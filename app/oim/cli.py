@@ -104,8 +104,10 @@ def build_parser() -> argparse.ArgumentParser:
                       "(a fractal heightfield, full-resolution maps over geometry subsampled by 16; default: none)")
     shot.add_argument("--material-colour", type=_floats(3, "--material-colour", 0.0, 1.0), default=defaults.MATERIAL_COLOUR, metavar="R,G,B",
                       help=f"diffuse material colour Cd (default {_triple(defaults.MATERIAL_COLOUR)})")
-    shot.add_argument("--colour-texture", action="store_true",
-                      help="the original's eighth pass: multiply by the model's base-colour texture (a procedural one if it has none)")
+    shot.add_argument("--colour-texture", action=argparse.BooleanOptionalAction, default=None,
+                      help="the original's eighth pass: multiply by the model's base colour (every part's texture and colour "
+                           "factor; a procedural one if it has none); default: on when the model has its own, "
+                           "--no-colour-texture turns it off")
     shot.add_argument("--ambient-first", action="store_true",
                       help="the original's pass order, ambient first: shows how the subtractive passes eat into it")
     shot.add_argument("--no-skip", action="store_true", help="draw every pass, even those that cannot change a pixel")

@@ -175,6 +175,8 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
     by_need = prepared.model if options.map_size_by_need and prepared.source is None else None  # high-to-low: the maps hold the original
     map_size, size_note = map_size_for_atlas(prepared.atlas, options.map_size, prepared.model.path, by_need)
     options = replace(options, map_size=map_size)
+    if options.lighting.colour_texture is None:  # not asked either way: the model's own colours, when it has them
+        options = replace(options, lighting=replace(options.lighting, colour_texture=prepared.model.base_colour is not None))
     notes = [*model_notes(prepared), *(note for note in (fallback_notice(prepared.atlas), size_note) if note)]
     own_context = ctx is None
     ctx = create_headless_context() if own_context else ctx

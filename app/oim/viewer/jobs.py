@@ -75,6 +75,12 @@ class BackgroundJobs:
             else:
                 self.error_message = ""
                 self._remember(prepared.model.path)
+                # A model's own base colours are shown as it comes (the eighth pass's checkbox turns them off);
+                # what was turned on for the last model's colours goes off again, a choice of the user's or a tour's stays.
+                own = prepared.model.base_colour is not None
+                if own or getattr(self, "_colour_for_model", False):
+                    self.state.colour_texture = own
+                self._colour_for_model = own
                 self._start_bake(prepared)
             if self._queued_open is not None:
                 (kind, what, *keep_pitch), self._queued_open = self._queued_open, None

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from oim import defaults
+from oim.core.mesh.base_colour import MergedColour, PartColour, merge_base_colours, part_colour
 from oim.core.mesh.declared_sizes import LoadLimits, check_declared_sizes, check_texture_size
 from oim.core.mesh.format_problems import describe_parse_error, no_faces_problem, off_problem
 from oim.core.mesh.graph import manifold_edge_pairs
@@ -84,19 +85,20 @@ def load_model(path: str | os.PathLike, max_faces: int = DEFAULT_MAX_FACES, crea
     _check_readable(path)
     limits = replace(limits or LoadLimits(), max_faces=max_faces)
     check_declared_sizes(path, limits)
-    positions, faces, normals, uvs, base_colour = _read_scene(path, limits)
+    positions, faces, normals, uvs, colour = _read_scene(path, limits)
     if len(faces) > max_faces:
         raise OimError(f"{path}: {len(faces):,} faces is more than the limit of {max_faces:,} (raise it with --max-faces)")
-    model = build_model(str(path), positions, faces, normals, uvs, crease_deg=crease_deg)
-    if base_colour is not None and model.uvs is not None:
-        model = replace(model, base_colour=base_colour, texture_uvs=model.uvs)
+    model = build_model(str(path), positions, faces, normals, uvs, crease_deg=crease_deg,
+                        texture_uvs=None if colour is None else colour.texture_uvs)
+    if colour is not None:
+        model = replace(model, base_colour=colour.image, notes=model.notes + colour.notes)
     return model
 
 
 @np.errstate(under="ignore")  # underflow only rounds a tiny value to zero: harmless in every step here
 def build_model(
     path: str, positions: np.ndarray, faces: np.ndarray, normals: np.ndarray | None = None, uvs: np.ndarray | None = None,
-    normalise: bool = True, crease_deg: float = DEFAULT_CREASE_DEG,
+    normalise: bool = True, crease_deg: float = DEFAULT_CREASE_DEG, texture_uvs: np.ndarray | None = None,
 ) -> Model:
     """Validate raw arrays (as read from a file or made in code) and turn them into a `Model`.
 
@@ -149,6 +151,7 @@ def build_model(
         vertex_map, faces, normals = crease_normals(positions, faces, crease_deg)
         positions = positions[vertex_map]
         uvs = None if uvs is None else np.asarray(uvs)[vertex_map]
+        texture_uvs = None if texture_uvs is None else np.asarray(texture_uvs)[vertex_map]
         source = f"computed (crease {crease_deg:g}°)"
     elif normals is None:
         normals, source = angle_weighted_normals(positions, faces), "computed (angle-weighted)"
@@ -170,6 +173,7 @@ def build_model(
         degenerate_faces_removed=int((~keep).sum()),
         duplicate_faces_removed=duplicates,
         notes=notes,
+        texture_uvs=None if texture_uvs is None else np.ascontiguousarray(texture_uvs, dtype=np.float32),
     )
 
 
@@ -276,7 +280,7 @@ def _check_readable(path: Path) -> None:
         raise OimError(f"{path}: the file is empty")
 
 
-def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None, MergedColour | None]:
     """Flatten every mesh of the file's scene graph into one set of arrays, transforms applied."""
     if path.suffix.lower() == ".ply":  # a plain binary PLY needs no trimesh, whose import is most of a cold start
         from oim.core.mesh.simple_ply import read_simple_ply
@@ -313,7 +317,7 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
         raise OimError(f"{path}: not a valid .{file_type} file ({problem or describe_parse_error(error)})") from None
 
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]] = []
-    images = []
+    colours: list[PartColour] = []
     points = 0
     for node in scene.graph.nodes_geometry:
         transform, geometry_name = scene.graph[node]
@@ -335,15 +339,9 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
         uv = getattr(geometry.visual, "uv", None)
         uv = None if uv is None or len(uv) != len(vertices) else np.asarray(uv, dtype=np.float64)
         parts.append((positions, np.asarray(faces, dtype=np.int64), normals, uv))
-        material = getattr(geometry.visual, "material", None)
-        image = getattr(material, "baseColorTexture", None) or getattr(material, "image", None)
-        if image is not None and min(image.size) < 4:
-            image = None  # trimesh's placeholder for UVs without a material (2 x 2), not a texture
-        if image is not None:
-            check_texture_size(path, *image.size, limits)  # PIL has read only the header so far
-        images.append(None if image is None else id(image))
-        if image is not None and len(images) == 1:
-            first_image = image
+        colours.append(part_colour(str(geometry_name), geometry.visual, len(vertices), uv))
+        if colours[-1].image is not None:
+            check_texture_size(path, *colours[-1].image.size, limits)  # PIL has read only the header so far
     if not parts:
         if (problem := no_faces_problem(path, file_type)) is not None:
             raise OimError(f"{path}: {problem}")
@@ -356,14 +354,12 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
     uvs = np.concatenate([p[3] for p in parts]) if all(p[3] is not None for p in parts) else None
     if not positions.any() and _mentions_draco(path):
         raise OimError(f"{path}: {_zero_geometry_hint(path)}")
-    # One base-colour texture for the whole model (several different ones are not combined).
-    base_colour = None
-    if uvs is not None and images and images[0] is not None and len(set(images)) == 1:
-        try:
-            base_colour = np.asarray(first_image.convert("RGB"), dtype=np.uint8)  # PIL decodes only now
-        except Exception as error:  # PIL raises OSError, ValueError, SyntaxError ... on bad image bytes
-            raise OimError(f"{path}: its base-colour texture cannot be decoded ({_describe(error)})") from None
-    return positions, faces, normals, uvs, base_colour
+    # Every part's base colour (its texture times its factor, or its factor) in one texture.
+    try:
+        merged = merge_base_colours(colours)
+    except Exception as error:  # PIL raises OSError, ValueError, SyntaxError ... on bad image bytes
+        raise OimError(f"{path}: its base-colour texture cannot be decoded ({_describe(error)})") from None
+    return positions, faces, normals, uvs, merged
 
 
 def _to_unit_sphere(positions: np.ndarray, path: str) -> np.ndarray:
