@@ -290,6 +290,12 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
             return simple
     file_type = path.suffix.lower().lstrip(".")
     _check_format_modules(path, file_type)
+    scene = _load_trimesh_scene(path, file_type)
+    return _flatten_scene(path, scene, limits)
+
+
+def _load_trimesh_scene(path: Path, file_type: str):
+    """The file read by trimesh as a scene graph (Draco-compressed glTF decoded first); bad bytes are one line."""
     import trimesh  # heavy: only when a file is actually loaded
 
     logging.getLogger("trimesh").setLevel(logging.CRITICAL)  # its warnings become our one-line errors
@@ -315,7 +321,11 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
     except Exception as error:  # trimesh raises anything from ValueError to IndexError on bad bytes
         problem = off_problem(path) if file_type == "off" else None
         raise OimError(f"{path}: not a valid .{file_type} file ({problem or describe_parse_error(error)})") from None
+    return scene
 
+
+def _flatten_scene(path: Path, scene, limits: LoadLimits):
+    """Every mesh of the scene graph in one set of arrays, transforms applied, and every part's base colour merged."""
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]] = []
     colours: list[PartColour] = []
     points = 0
@@ -343,7 +353,7 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
         if colours[-1].image is not None:
             check_texture_size(path, *colours[-1].image.size, limits)  # PIL has read only the header so far
     if not parts:
-        if (problem := no_faces_problem(path, file_type)) is not None:
+        if (problem := no_faces_problem(path, path.suffix.lower().lstrip("."))) is not None:
             raise OimError(f"{path}: {problem}")
         raise OimError(f"{path}: no faces (a point cloud of {points:,} points cannot be lit)")
 
