@@ -76,3 +76,41 @@ def test_hard_edge_series_shows_cut_charts_cost_texels_and_remove_error(gl_ctx, 
         span, cut = hard[(model, "OIM, charts span hard edges")], hard[(model, "OIM, charts cut at hard edges")]
         assert float(cut["max_lsb"]) < float(span["max_lsb"]) / 4, model
     assert "Hard edges" in (tmp_path / "summary.md").read_text()
+
+
+def _strategy_points(rng, around_ms: float, count: int) -> list[BenchPoint]:
+    """Strategy points crowded near one frame time, as a bench on a fast machine puts them near 20 ms."""
+    names = [(s, p) for s in STRATEGY_NAMES for p in ("8bit", "32f")][:count]
+    return [BenchPoint("x", "strategy", "", 1, 1024, precision, "bilinear", around_ms * (0.9 + 0.2 * rng.random()), 0, 0, None,
+                       None, None, 1, 0.3 + rng.random(), 1, None, strategy=strategy) for strategy, precision in names]
+
+
+def _overlapping(boxes) -> list:
+    return [(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1:] if a.overlaps(b)]
+
+
+def test_pareto_tick_labels_and_point_labels_do_not_overlap():
+    pytest.importorskip("matplotlib")
+    import numpy as np
+    from matplotlib import pyplot
+
+    from oim.commands.bench import pareto_figure
+
+    rng = np.random.default_rng(3)
+    points = [point(9.5, 3.7, "per-vertex"), point(31, 0.27, "reference"), point(14, 9.5, "OIM simplified"),
+              *_strategy_points(rng, 20.0, 10)]
+    figure = pareto_figure(points, ["x"])
+    try:
+        renderer = figure.canvas.get_renderer()
+        axis = figure.axes[0]
+        ticks = [label.get_window_extent(renderer) for label in axis.get_xticklabels() if label.get_text() and label.get_visible()
+                 and axis.get_xlim()[0] <= label.get_position()[0] <= axis.get_xlim()[1]]
+        assert len(ticks) >= 2 and not _overlapping(ticks)  # "10", "20": plain numbers, not every minor tick's 2 x 10^1
+        from oim.commands.bench import _text_box
+
+        labels = [_text_box(text, renderer) for text in axis.texts]  # the text, not its leader line
+        assert len(labels) == 10 and not _overlapping(labels)
+        frame = axis.get_window_extent(renderer)
+        assert all(frame.contains(box.x0, box.y0) and frame.contains(box.x1, box.y1) for box in labels)
+    finally:
+        pyplot.close(figure)

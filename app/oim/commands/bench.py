@@ -311,17 +311,87 @@ def _write_results(out: Path, points: list[BenchPoint], results: dict) -> None:
     write_text(out / "summary.md", "\n".join(lines) + "\n")
 
 
+def _plain_log_ticks(axis) -> None:
+    """A log axis labelled at 1, 2 and 5 times each power of ten as plain numbers ("20", not "2 x 10^1"),
+    the other minor ticks unlabelled: matplotlib labels every minor tick of a range under a decade, and they overlap."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    axis.set_minor_locator(LogLocator(base=10, subs=tuple(range(1, 10))))
+    axis.set_minor_formatter(NullFormatter())
+
+
+# Where a point's label may go, in points from the point: beside it first, then further out in turn
+# (from the fifth on, with a leader line back to the point).
+LABEL_OFFSETS = [(dx, dy) for dy in (4, -10, 14, -20, 26, -32, 38, -44, 50, -56, 62, -68) for dx in (4, -4, 24, -24)]
+
+
+def _label_without_overlap(figure, axis, labels: list[tuple[str, float, float]]) -> None:
+    """Each (text, x, y) labelled at the first offset inside the axes where it overlaps no label placed
+    before it, else where it overlaps least (a leader line when it moved away), so labels of points
+    close together stay legible."""
+    renderer = figure.canvas.get_renderer()
+    frame = axis.get_window_extent(renderer)
+    placed = []
+
+    def overlap(box) -> float:
+        return sum(max(0.0, min(box.x1, o.x1) - max(box.x0, o.x0)) * max(0.0, min(box.y1, o.y1) - max(box.y0, o.y0)) for o in placed)
+
+    for text, x, y in sorted(labels, key=lambda label: (label[1], label[2])):
+        best = None
+        for index, (dx, dy) in enumerate(LABEL_OFFSETS):
+            box = _text_box(_label(axis, text, x, y, dx, dy, index), renderer).expanded(1.05, 1.15)
+            axis.texts[-1].remove()
+            if frame.contains(box.x0, box.y0) and frame.contains(box.x1, box.y1):
+                score = overlap(box)
+                if best is None or score < best[0]:
+                    best = (score, index, box)
+                if score == 0:
+                    break
+        score, index, box = best if best is not None else (0, 0, None)
+        annotation = _label(axis, text, x, y, *LABEL_OFFSETS[index], index)
+        placed.append(box if box is not None else _text_box(annotation, renderer))
+
+
+def _text_box(annotation, renderer):
+    """Where an annotation's text is, without its leader line (Annotation's own extent includes the line)."""
+    from matplotlib.text import Text
+
+    annotation.update_positions(renderer)  # the text's place follows from the point and the offset only when drawn
+    return Text.get_window_extent(annotation, renderer)
+
+
+def _label(axis, text: str, x: float, y: float, dx: float, dy: float, index: int):
+    return axis.annotate(text, (x, y), xytext=(dx, dy), textcoords="offset points", fontsize=7, ha="left" if dx >= 0 else "right",
+                         arrowprops={"arrowstyle": "-", "color": "grey", "lw": 0.5} if index > 3 else None)
+
+
 def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
+    from matplotlib import pyplot
+
+    figure = pareto_figure(points, models)
+    with replacing(path) as temporary:
+        figure.savefig(temporary, dpi=PARETO_DPI, format="png")
+    pyplot.close(figure)
+
+
+PARETO_DPI = 110
+
+
+def pareto_figure(points: list[BenchPoint], models: list[str]):
+    """pareto.png's figure: one panel per model, run time against error, the front, the strategies labelled."""
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib import pyplot
 
-    figure, axes = pyplot.subplots(1, len(models), figsize=(7 * len(models), 5.5), squeeze=False)
+    figure, axes = pyplot.subplots(1, len(models), figsize=(7 * len(models), 5.5), squeeze=False, dpi=PARETO_DPI)
     markers = {"per-vertex": "o", "OIM 8bit": "s", "OIM 16f": "D", "OIM 32f": "^", "maps-dot": "v", "reference": "*",
                "per-vertex simplified": "x", "OIM simplified": "P", "OIM 8 passes": "h",
                "OIM, charts span hard edges": "X", "OIM, charts cut at hard edges": "p", "per-vertex (hard edges)": "o",
                STRATEGY_METHOD: "d"}
+    labels = []
     for axis, model in zip(axes[0], models):
         mine = [p for p in points if p.model == model]
         for method, marker in markers.items():
@@ -329,19 +399,20 @@ def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
             if series:
                 axis.scatter([p.frame_ms for p in series], [p.rmse_lsb for p in series], marker=marker, label=method, s=36, alpha=0.8)
         front = pareto_front(mine)
-        for point in (p for p in mine if p.method == STRATEGY_METHOD):
-            axis.annotate(f"{point.strategy} {point.precision}", (point.frame_ms, point.rmse_lsb), fontsize=6,
-                          xytext=(3, 3), textcoords="offset points")
+        labels.append((axis, [(f"{p.strategy} {p.precision}", p.frame_ms, p.rmse_lsb) for p in mine if p.method == STRATEGY_METHOD]))
         axis.step([p.frame_ms for p in front], [p.rmse_lsb for p in front], where="post", color="black", linewidth=1, label="Pareto front")
         axis.scatter([p.frame_ms for p in front], [p.rmse_lsb for p in front], facecolors="none", edgecolors="black", s=110)
         axis.set_xscale("log")
         axis.set_yscale("log")
+        _plain_log_ticks(axis.xaxis)
         axis.set_xlabel("frame time, ms (median)")
         axis.set_ylabel("RMSE against the float reference, LSB")
         axis.set_title(model)
         axis.grid(True, which="both", alpha=0.3)
         axis.legend(fontsize=8)
     figure.tight_layout()
-    with replacing(path) as temporary:
-        figure.savefig(temporary, dpi=110, format="png")
-    pyplot.close(figure)
+    for axis, axis_labels in labels:  # once the axes' places and limits are final: the overlap test is in pixels
+        axis.set_xlim(axis.get_xlim())
+        axis.set_ylim(axis.get_ylim())
+        _label_without_overlap(figure, axis, axis_labels)
+    return figure

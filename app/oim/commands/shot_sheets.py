@@ -19,8 +19,13 @@ HEAT_FULL_SCALE_LSB = 8.0  # white in every heatmap, so heatmaps of different mo
 
 def caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, plan: tuple, options,
              clamp_first: ErrorMetrics | None = None) -> list[str]:
-    timing = "not timed" if frame_ms is None else f"{frame_ms:.2f} ms/frame"
-    lines = [name.label, f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB", timing]
+    figures = f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB"
+    if name is ModeName.REFERENCE:  # measured against its own float values: what storing it in 8 bits rounds off
+        lines = [name.label, f"8-bit rounding of its float values: {figures}", "(the float values are what the others are measured against)"]
+    else:
+        lines = [name.label, figures]
+    if frame_ms is not None:  # untimed, the legend says so once
+        lines.append(f"{frame_ms:.2f} ms/frame")
     below_estimate = vertex_below_oim_estimate(error.rmse_lsb, options.precision) if name is ModeName.VERTEX else None
     if below_estimate:
         lines += below_estimate
@@ -42,7 +47,9 @@ def sheet_tiles(plan, images, heat, errors, times, options, clamp_first=None) ->
              for name in ModeName]
     for name in (ModeName.VERTEX, ModeName.OIM):
         tiles.append((heat[name], [f"error of {name.label}", f"black 0, white >= {HEAT_FULL_SCALE_LSB:g} LSB"]))
-    legend = [f"error scale: 0 (left) to {HEAT_FULL_SCALE_LSB:g} LSB (right)", "LSB = 1/255; grey: background"]
+    legend = ["error: |mode - float reference| per pixel", "LSB = 1/255; grey: background"]
+    if all(times[name] is None for name in ModeName):
+        legend.append("frame times not measured (--timing-frames N)")
     tiles.append((heat_legend(images[ModeName.VERTEX].shape[:2]), legend))
     return tiles
 
@@ -109,12 +116,33 @@ def write_sheet_in_strips(path: Path, tiles: list, columns: int = SHEET_COLUMNS)
 
 
 def heat_legend(shape: tuple[int, int]) -> np.ndarray:
+    """The heatmaps' colour bar, filling its cell: the ramp across the width with a tick and a label
+    at each LSB, under a title saying what it measures."""
+    from PIL import Image, ImageDraw
+
+    from oim.compose import _font
+
     height, width = shape
-    ramp = np.linspace(0, 1, width)[None, :, None].repeat(3, axis=-1)
-    band = error_heatmap(ramp * HEAT_FULL_SCALE_LSB / 255.0, np.zeros_like(ramp), np.ones((1, width), bool), HEAT_FULL_SCALE_LSB)
+    margin = max(8, width // 16)
+    font_size = max(12, width // 24)
+    top, bottom = height // 4, height // 4 + max(12, height // 3)
+    ramp = np.linspace(0, 1, width - 2 * margin)[None, :, None].repeat(3, axis=-1)
+    band = error_heatmap(ramp * HEAT_FULL_SCALE_LSB / 255.0, np.zeros_like(ramp), np.ones((1, ramp.shape[1]), bool), HEAT_FULL_SCALE_LSB)
     legend = np.full((height, width, 3), 24, np.uint8)
-    legend[height // 3: 2 * height // 3] = band
-    return legend
+    legend[top:bottom, margin:width - margin] = band
+    picture = Image.fromarray(legend)
+    draw = ImageDraw.Draw(picture)
+    font = _font(font_size)
+    draw.text((margin, max(2, top - 2 * font_size)), "error, LSB (8-bit steps)", fill=(235, 235, 235), font=font)
+    full = int(HEAT_FULL_SCALE_LSB)
+    for lsb in range(full + 1):
+        x = margin + round(lsb / full * (width - 2 * margin - 1))
+        draw.line([(x, bottom), (x, bottom + font_size // 2)], fill=(235, 235, 235), width=1)
+        label = f">={lsb}" if lsb == full else str(lsb)
+        text_width = draw.textlength(label, font=font)
+        left = min(max(0, x - text_width / 2), width - text_width)
+        draw.text((left, bottom + font_size // 2 + 2), label, fill=(235, 235, 235), font=font)
+    return np.asarray(picture)
 
 
 def contact_sheet(plan: tuple, pass_images: list) -> np.ndarray:
