@@ -168,11 +168,15 @@ def test_texel_density_follows_curvature_on_the_cad_part(tmp_path):
     assert chart_statistics(unwrapped, 1024).smallest_triangle_texels > 4 * chart_statistics(uniform, 1024).smallest_triangle_texels
 
 
-def test_no_face_of_the_creased_bunny_shares_texels_across_a_hard_edge(tmp_path):
+def test_no_face_of_the_creased_bunny_shares_texels_across_a_hard_edge(tmp_path, monkeypatch):
+    from oim.core.mesh import creases
     from oim.core.unwrap.checks import faces_sharing_texels_across_hard_edges
     from oim.resources import bundled_model
 
-    scan = load_model(bundled_model())  # the bunny ships smooth normals; without them, crease 30 splits its coarse ears
+    # The bunny ships smooth normals; without them, crease 30 splits its coarse ears, whose creases
+    # dangle as a scan's noise does (the loader would smooth them): kept here, for the atlas to cut.
+    monkeypatch.setattr(creases, "crease_for_surface", lambda positions, faces, crease: creases.CreaseChoice(crease, None))
+    scan = load_model(bundled_model())
     bunny = build_model("creased bunny", scan.positions, scan.faces)
     assert bunny.normals_source.startswith("computed") and len(bunny.positions) > len(scan.positions)
     # xatlas alone joins some faces across hard edges (slits, fans touching at a vertex):

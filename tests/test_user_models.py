@@ -9,7 +9,7 @@ import numpy as np
 
 import faulty_models
 from test_dense_meshes import shot_options
-from oim.core.mesh.creases import DANGLING_NOISE, NOISE_CHECK_FACES, crease_for_surface, dangling_share, hard_edge_ends
+from oim.core.mesh.creases import DANGLING_NOISE, crease_for_surface, dangling_share, hard_edge_ends
 from oim.core.mesh.hard_edged import cad_part
 from oim.core.mesh.model import load_model, subdivide_midpoint
 from oim.core.unwrap.atlas import prepare_atlas
@@ -38,14 +38,31 @@ def test_a_scanned_box_keeps_its_edges_and_loses_its_noise():
 
 def test_a_dense_machined_part_keeps_the_crease_asked_for():
     part = subdivide_midpoint(subdivide_midpoint(cad_part()))  # 53k faces, flat facets: its edges are all the part's
-    assert len(part.faces) > NOISE_CHECK_FACES
+    assert len(part.faces) > 50_000
     choice = crease_for_surface(part.positions, part.faces, 30.0)
     assert choice.crease_deg == 30.0 and choice.note is None
 
 
-def test_a_coarse_model_is_never_second_guessed():
-    positions, faces = faulty_models.noisy_box_mesh(levels=3)  # 768 faces: as noisy, but cheap to split
+def test_a_scan_below_20k_faces_is_told_by_its_surface_not_its_face_count():
+    """12k faces (below the 20k faces where the rule used to start): its noise is noise all the same."""
+    positions, faces = faulty_models.noisy_box_mesh(levels=5)
+    choice = crease_for_surface(positions, faces, 30.0)
+    assert 30.0 < choice.crease_deg < 90.0 and "scan noise" in choice.note, choice
+    angle, start, end = hard_edge_ends(positions, faces)
+    assert 12 * 32 <= dangling_share(angle, start, end, choice.crease_deg)[0] <= 12 * 32 * 1.05  # the box's edges stay
+    # 768 faces with the same noise: too few noise creases to dangle, so the crease asked for stands.
+    positions, faces = faulty_models.noisy_box_mesh(levels=3)
     assert crease_for_surface(positions, faces, 30.0).crease_deg == 30.0
+
+
+def test_a_coarse_faceted_part_keeps_the_crease_asked_for():
+    """An 8-sided prism and the CAD part at their own few hundred faces: every hard edge runs on."""
+    import trimesh
+
+    prism = trimesh.creation.cylinder(radius=1.0, height=2.0, sections=8)
+    for positions, faces in ((prism.vertices, prism.faces), (cad_part().positions, cad_part().faces)):
+        choice = crease_for_surface(np.asarray(positions, np.float64), np.asarray(faces), 30.0)
+        assert choice.crease_deg == 30.0 and choice.note is None, choice
 
 
 def test_a_cad_part_with_slivers_is_unwrapped_by_xatlas(tmp_path, monkeypatch):
@@ -171,3 +188,34 @@ def test_a_scan_whose_faces_are_finer_than_the_texels_gets_the_map_its_normals_n
     # The same blob tessellated in triangles of one size (no sliver fans) holds its normals at 1024.
     isotropic, isotropic_atlas = prepare_atlas(load_model(faulty_models.noisy_isotropic_scan(tmp_path, subdivisions=5)))
     assert map_size_for_atlas(isotropic_atlas, 1024, "iso.ply", by_need=isotropic) == (1024, None)
+
+
+def test_shot_gives_xatlas_no_time_limit_and_the_viewer_one(monkeypatch):
+    """The same command, the same picture on a busy machine: shot, bake and bench never fall back to
+    the grid because xatlas was slow; only the viewer, where a person waits, has a limit by default
+    (it passes no timeout, so prepare_model's default applies)."""
+    import inspect
+
+    import pytest
+
+    import oim.core.unwrap.atlas as atlas
+    from oim import defaults
+    from oim.cli_parser import build_parser
+    from oim.commands.shot import ShotOptions
+    from oim.pipeline import prepare_model
+
+    for command in (["shot"], ["bake", "--out-dir", "x"], ["view"]):
+        assert build_parser().parse_args(command).unwrap_timeout is None
+    assert ShotOptions.__dataclass_fields__["unwrap_timeout_s"].default is None
+    assert inspect.signature(prepare_model).parameters["unwrap_timeout_s"].default == defaults.UNWRAP_TIMEOUT_S
+    seen = []
+
+    def fake_run(command, capture_output, timeout, cwd):
+        seen.append(timeout)
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(atlas.subprocess, "run", fake_run)
+    for timeout in (None, defaults.UNWRAP_TIMEOUT_S):
+        with pytest.raises(RuntimeError):
+            atlas.unwrap_with_xatlas(cad_part(), timeout)
+    assert seen[0] is None and 0 < seen[1] <= defaults.UNWRAP_TIMEOUT_S

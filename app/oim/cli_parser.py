@@ -65,8 +65,10 @@ MODEL_OPTIONS = (
     option("--map-size", type=_map_size, default=None,
            help=f"illumination map size, a power of two from 64 to 4096 (default {defaults.MAP_SIZE}, or larger, up to "
                 f"{defaults.MAX_AUTO_MAP_SIZE}, for a mesh whose faces are finer than its texels)"),
-    option("--unwrap-timeout", type=_number(0.01, 86400.0), default=defaults.UNWRAP_TIMEOUT_S, metavar="SECONDS",
-           help="give xatlas this long before falling back to a grid atlas (default %(default)s)"),
+    option("--unwrap-timeout", type=_number(0.01, 86400.0), default=None, metavar="SECONDS",
+           help=f"give xatlas this long before falling back to a grid atlas (default: {defaults.UNWRAP_TIMEOUT_S:g} in the viewer, "
+                "where a person waits; no limit in shot, bake and bench, so that a command gives the same picture on a busy "
+                "machine as on an idle one)"),
     option("--supersample", action="store_true", help="bake at twice the map size and average 2 x 2 texels into each"),
     CREASE,
     option("--simplify", type=_simplify_faces, metavar="FACES",

@@ -10,6 +10,8 @@ MAX_AUTO_MAP_SIZE = 4096  # the largest map chosen for a model (grid atlas gaps,
 MAX_FACES = 4_000_000
 MAX_FILE_MB = 2048  # a model file larger than this is refused before it is read
 MAX_TEXTURE_SIZE = 16384  # pixels a side of a base-colour texture (16384^2 RGB is 768 MB decoded)
+# The viewer gives xatlas this long, a person waiting; shot, bake and bench give it no limit, so that one
+# command gives one picture on a busy machine and an idle one (the fallback grid renders differently).
 UNWRAP_TIMEOUT_S = 60.0
 CREASE_DEG = 30.0  # computed normals split where faces meet at more than this (as Blender's auto smooth, VTK)
 TERRAIN_PITCH_DEG = 30.0  # the terrain is seen from above its edge, looking across it

@@ -32,7 +32,7 @@ class PreparedModel:
 
 
 def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
-                  unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, simplify: int | None = None,
+                  unwrap_timeout_s: float | None = DEFAULT_UNWRAP_TIMEOUT_S, simplify: int | None = None,
                   crease_deg: float = DEFAULT_CREASE_DEG, limits: LoadLimits | None = None) -> PreparedModel:
     """Load and unwrap, or take both from the cache when the file has not changed since.
 

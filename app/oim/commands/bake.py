@@ -22,7 +22,7 @@ from oim.pipeline import prepare_model
 MAP_FILE_NAMES = tuple(name.replace("+", "pos").replace("-", "neg") for name in MAP_NAMES)  # Nxpos.png, ...
 
 
-def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, size_by_need: bool = False, max_faces: int, unwrap_timeout_s: float,
+def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, size_by_need: bool = False, max_faces: int, unwrap_timeout_s: float | None,
              simplify: int | None = None, supersample: bool = False, crease_deg: float = defaults.CREASE_DEG, limits=None,
              status=lambda message: None) -> dict:
     """Bake and write the maps; `status` hears each step (the CLI shows it on a terminal only)."""

@@ -102,7 +102,8 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
     ctx = create_headless_context()
     try:
         gl_renderer = renderer_name(ctx)
-        for prepared in [prepare_model(path, crease_deg=crease_deg) for path in models] + [prepare_scene(name) for name in scenes]:
+        prepared_models = [prepare_model(path, crease_deg=crease_deg, unwrap_timeout_s=None) for path in models]  # no time limit: no load decides
+        for prepared in prepared_models + [prepare_scene(name) for name in scenes]:
             model, name, source, matrix = prepared.model, prepared.model.name, prepared.source, prepared.model_matrix
             bake_times, baked = {}, {}
             for map_size in plan.map_sizes:  # each map size is baked once and reused by every series
@@ -236,7 +237,7 @@ def _simplified_series(ctx, model, name, plan, camera, lighting, reference, mask
         faces = int(fraction) if fraction > 1 else max(int(len(model.faces) * fraction), 64)
         if faces >= len(model.faces):
             continue
-        low, atlas = prepare_atlas(simplify(model, faces))
+        low, atlas = prepare_atlas(simplify(model, faces), timeout_s=None)
         for index, map_size in enumerate(plan.simplified_map_sizes):
             start = time.perf_counter()
             maps = bake_oim_maps(ctx, low, map_size, atlas.gutter_uv, use_cache=False, source=model)

@@ -49,7 +49,7 @@ class ShotOptions:
     filtering: str = "bilinear"
     camera: OrbitCamera = OrbitCamera()
     max_faces: int = defaults.MAX_FACES
-    unwrap_timeout_s: float = defaults.UNWRAP_TIMEOUT_S
+    unwrap_timeout_s: float | None = None  # no limit: the same picture however busy the machine (defaults.py)
     simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
     scene: str | None = None  # a built-in scene instead of a model file ("terrain")
     supersample: bool = False

@@ -53,7 +53,7 @@ class _Scenes:
         key = (state.model_path, state.scene, state.simplify, state.crease_deg, state.map_size)
         if key not in self.bakes:
             prepared = prepare_scene(state.scene) if state.scene else prepare_model(state.model_path, simplify=state.simplify,
-                                                                                    crease_deg=state.crease_deg)
+                                                                                    crease_deg=state.crease_deg, unwrap_timeout_s=None)
             maps = bake_oim_maps(self.ctx, prepared.model, state.map_size, prepared.atlas.gutter_uv, source=prepared.source)
             self.bakes[key] = prepared, maps
         prepared, maps = self.bakes[key]

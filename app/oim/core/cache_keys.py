@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 ENTRY_SUFFIX = ".npz"
-PREPARED_FORMAT = 7  # bump when loading or unwrapping changes what a cached model holds
+PREPARED_FORMAT = 8  # bump when loading or unwrapping changes what a cached model holds
 
 
 def cache_directory() -> Path:

@@ -16,9 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# Below this many faces the split costs little and a coarse model's sharp facets are its shape
-# (the bunny, 3,674 faces, has 39 % dangling ends at 30 degrees and keeps them).
-NOISE_CHECK_FACES = 20_000
 # Machined parts: 0 to 7 % of hard-edge ends dangle (tests/test_hard_edges.py's part, the ridged
 # torus's ridges); a scan with radial noise of 0.08 edge lengths: 38 % at 30 degrees.
 DANGLING_NOISE = 0.25
@@ -58,9 +55,11 @@ def dangling_share(angle: np.ndarray, start: np.ndarray, end: np.ndarray, crease
 
 
 def crease_for_surface(positions: np.ndarray, faces: np.ndarray, crease_deg: float) -> CreaseChoice:
-    """`crease_deg`, or a larger angle where its hard edges look like scan noise (see the module)."""
-    if len(faces) < NOISE_CHECK_FACES:
-        return CreaseChoice(crease_deg, None)
+    """`crease_deg`, or a larger angle where its hard edges look like scan noise (see the module).
+
+    Decided by what the surface is, at any face count: a 16k-face scan's noise split at 30 degrees
+    made 1,665 charts, the smallest a fifth of a texel, and speckles in OIM (max 88 LSB against
+    p99 2); a coarse part's facets are edges that run on, and stay."""
     angle, start, end = hard_edge_ends(positions, faces)
     hard, dangling = dangling_share(angle, start, end, crease_deg)
     if hard <= HARD_SHARE_IGNORED * len(angle) or dangling < DANGLING_NOISE:

@@ -70,7 +70,7 @@ class AtlasInfo:
 
 
 def prepare_atlas(
-    model: Model, *, cache_dir: Path | None = None, timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, cut_hard_edges: bool = True,
+    model: Model, *, cache_dir: Path | None = None, timeout_s: float | None = DEFAULT_UNWRAP_TIMEOUT_S, cut_hard_edges: bool = True,
     worker=None,
 ) -> tuple[Model, AtlasInfo]:
     """Return the model with per-vertex UVs for baking, and where they came from.
@@ -79,6 +79,7 @@ def prepare_atlas(
     span them kept, xatlas's default normal-seam weight): `oim bench` measures what the cut buys.
 
     `worker`: a PrestartedUnwrap (app/oim/core/unwrap/prestarted.py) for the first xatlas run, if one is needed.
+    `timeout_s` None: no time limit (shot, bake, bench: the atlas must not depend on the machine's load).
     """
     start = time.perf_counter()
     if model.uvs is not None:
@@ -213,7 +214,7 @@ def _worker_command(*arguments) -> list[str]:
     return worker_command(*arguments)
 
 
-def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT,
+def unwrap_with_xatlas(model: Model, timeout_s: float | None, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT,
                        worker=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int]:
     """Run xatlas in a child process so that its segfaults and hangs cannot take this one down
     (the first try in `worker`'s, started beforehand, if given).
@@ -223,7 +224,7 @@ def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float
     whole, and a quarter sphere folds over itself), so every result is checked like a model's own
     UVs; a split mesh is then retried once in pieces half as large.
     """
-    deadline = time.monotonic() + timeout_s
+    deadline = None if timeout_s is None else time.monotonic() + timeout_s
     for extra_levels in (0, 1):
         piece, max_chart_area = xatlas_work_split(model, extra_levels)
         vertex_map, faces, uvs, gutter, charts = _run_xatlas_worker(model, piece, max_chart_area, deadline, timeout_s,
@@ -237,7 +238,7 @@ def unwrap_with_xatlas(model: Model, timeout_s: float, normal_seam_weight: float
     raise UnwrapFailed(f"gave an invalid atlas ({overlap})")
 
 
-def _run_xatlas_worker(model: Model, piece: np.ndarray, max_chart_area: float, deadline: float, timeout_s: float,
+def _run_xatlas_worker(model: Model, piece: np.ndarray, max_chart_area: float, deadline: float | None, timeout_s: float | None,
                        normal_seam_weight: float, worker=None):
     with tempfile.TemporaryDirectory(prefix="oim-unwrap-") as scratch:
         request, answer = Path(scratch) / "mesh.npz", Path(scratch) / "atlas.npz"
@@ -245,7 +246,7 @@ def _run_xatlas_worker(model: Model, piece: np.ndarray, max_chart_area: float, d
                  max_chart_area=max_chart_area, resolution=XATLAS_RESOLUTION, padding=XATLAS_PADDING,
                  normal_seam_weight=normal_seam_weight)
         try:
-            remaining = max(deadline - time.monotonic(), 0.01)
+            remaining = None if deadline is None else max(deadline - time.monotonic(), 0.01)
             if worker is not None:
                 returncode, stderr = worker.run(request, answer, remaining)
             else:
@@ -341,7 +342,7 @@ def scale_patches_by_need(model: Model) -> np.ndarray:
     return scaled.astype(np.float32)
 
 
-def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float, worker=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int, int]:
+def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float | None, worker=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int, int]:
     """xatlas with normal seams respected, then again for the faces it still joined across a hard edge.
 
     xatlas mostly cuts charts along hard edges, but not always: a crease that ends inside a smooth

@@ -29,7 +29,7 @@ class PrestartedUnwrap:
         self.process = subprocess.Popen(command, cwd=ROOT, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
                                         stderr=subprocess.PIPE)
 
-    def run(self, request: Path, answer: Path, timeout_s: float) -> tuple[int, bytes]:
+    def run(self, request: Path, answer: Path, timeout_s: float | None) -> tuple[int, bytes]:
         """Unwrap `request` into `answer`: the child's exit status and standard error, as subprocess.run gives them.
         Raises subprocess.TimeoutExpired (the child killed) after `timeout_s`."""
         try:
