@@ -15,27 +15,9 @@ import numpy as np
 import pytest
 
 from oim.tour.steps import load_tour
-from required import program, unavailable
 
 ROOT = Path(__file__).resolve().parents[1]
 DRIVER = ROOT / "tests" / "viewer_driver.py"
-
-
-@pytest.fixture(scope="module")
-def display():
-    xvfb = program("Xvfb", why="window tests need a display (apt-get install xvfb)")
-    read_end, write_end = os.pipe()
-    server = subprocess.Popen([xvfb, "-displayfd", str(write_end), "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
-                              pass_fds=[write_end], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    os.close(write_end)
-    with os.fdopen(read_end) as stream:
-        number = stream.readline().strip()
-    if not number:
-        server.kill()
-        unavailable("Xvfb did not start")
-    yield f":{number}"
-    server.terminate()
-    server.wait(timeout=10)
 
 
 def drive(display, scenario, *args, timeout=180, driver=DRIVER):

@@ -65,8 +65,10 @@ MODEL_OPTIONS = (
     option("--map-size", type=_map_size, default=None,
            help=f"illumination map size, a power of two from 64 to 4096 (default {defaults.MAP_SIZE}, or larger, up to "
                 f"{defaults.MAX_AUTO_MAP_SIZE}, for a mesh whose faces are finer than its texels)"),
-    option("--unwrap-timeout", type=_number(0.01, 86400.0), default=defaults.UNWRAP_TIMEOUT_S, metavar="SECONDS",
-           help="give xatlas this long before falling back to a grid atlas (default %(default)s)"),
+    option("--unwrap-timeout", type=_number(0.01, 86400.0), default=None, metavar="SECONDS",
+           help=f"give xatlas this long before falling back to a grid atlas (default: {defaults.UNWRAP_TIMEOUT_S:g} in the viewer, "
+                "where a person waits; no limit in shot, bake and bench, so that a command gives the same picture on a busy "
+                "machine as on an idle one)"),
     option("--supersample", action="store_true", help="bake at twice the map size and average 2 x 2 texels into each"),
     CREASE,
     option("--simplify", type=_simplify_faces, metavar="FACES",
@@ -120,17 +122,20 @@ SHOT_OPTIONS = (
            "(a fractal heightfield, full-resolution maps over geometry subsampled by 16; default: none)"),
     option("--material-colour", type=_floats(3, "--material-colour", 0.0, 1.0), default=defaults.MATERIAL_COLOUR, metavar="R,G,B",
            help=f"diffuse material colour Cd (default {_triple(defaults.MATERIAL_COLOUR)})"),
-    option("--colour-texture", action="store_true",
-           help="the original's eighth pass: multiply by the model's base-colour texture (a procedural one if it has none)"),
+    option("--colour-texture", action=argparse.BooleanOptionalAction, default=None,
+           help="the original's eighth pass: multiply by the model's base colour (every part's texture and colour factor; "
+                "a procedural one if it has none); default: on when the model has its own, --no-colour-texture turns it off"),
     option("--ambient-first", action="store_true",
            help="the original's pass order, ambient first: shows how the subtractive passes eat into it"),
     option("--no-skip", action="store_true", help="draw every pass, even those that cannot change a pixel"),
     option("--mode", choices=MODES, default="all", help="which render to write to --out (default all, side by side)"),
     option("--size", type=_image_size, default=(800, 800), metavar="WxH",
            help="size of one pane, one mode's picture (default 800x800; --mode all puts three side by side)"),
-    option("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given)"),
-    option("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png, mask.png, metrics.json "
-           "(with several models: one sub-folder each and summary.md; default: none)"),
+    option("--out", type=Path, help="PNG to write (default oim-shot.png unless --out-dir is given; .gif with --sweep or "
+           "--passes; other picture suffixes such as .jpg are refused)"),
+    option("--out-dir", type=Path, help="write vertex.png, oim.png, reference.png, heatmap.png (OIM's error), "
+           "heatmap_vertex.png (per-vertex's), mask.png, all.png (the sheet --out gets), metrics.json, and passes.png with "
+           "--passes (with several models: one sub-folder each and summary.md; default: none)"),
     option("--timing-frames", type=_number(0, integer=True), default=defaults.TIMING_FRAMES, metavar="N",
            help="time each mode over N frames after one warm-up, the median goes into the captions and "
                 "metrics.json (default %(default)s: no timing runs, frame_ms is null; `oim bench` times frames)"),
@@ -187,7 +192,8 @@ COMMAND_TABLE = (
     Command("shot", "render headless (EGL) to PNG, with error metrics", (SEVERAL_MODELS, *MODEL_OPTIONS, *LOOK_OPTIONS, *SHOT_OPTIONS)),
     Command("bake", "bake the six maps to PNGs plus an atlas preview", (ONE_MODEL, *MODEL_OPTIONS, *BAKE_OPTIONS)),
     Command("bench", "sweep run time against error; writes results.csv/json, pareto.png, summary.md", BENCH_OPTIONS),
-    Command("tour", "render every step of the teaching tour headless into DIR/index.html, a static page", TOUR_OPTIONS),
+    Command("tour", "render every step of the teaching tour headless into DIR/index.html: each step's text and pictures, "
+            "with a live WebGL2 canvas to drag the light and step through the passes", TOUR_OPTIONS),
     Command("stress", "numerical stress test; exits 1 when an invariant fails",
             (option("--quick", action="store_true", help="fewer random lights and cases"),)),
     Command("cache", "where the cache is, its size and entries by kind; `oim cache clear` empties it",
