@@ -1,6 +1,6 @@
-"""Animated GIFs for slides: the light orbiting the model, and the OIM passes accumulating.
-
-Pillow writes GIF (256 colours a frame, each frame its own palette), so no video dependency.
+"""Animations for slides: the light orbiting the model, the model turning, and the OIM passes
+accumulating, as GIF (Pillow: 256 colours a frame, each frame its own palette) or, the first two,
+as H.264 MP4 (oim.video).
 """
 
 from __future__ import annotations
@@ -57,17 +57,32 @@ def light_compass(direction, side: int) -> np.ndarray:
     return np.asarray(picture)
 
 
-def sweep_frames(scene, reference_scene, camera, lighting, frames: int, progress=lambda done: None) -> list[np.ndarray]:
-    """Per-vertex | OIM | reference, labelled with their error, OIM's heatmap and where the light
-    is, for each light position of an orbit; `progress` hears the number of frames done."""
+def sweep_views(camera, lighting, frames: int):
+    """`--sweep N`: the camera still, the light orbiting the model in N equal steps."""
+    for turned in orbit_lights(lighting, frames):
+        yield camera, turned
+
+
+def turntable_views(camera, lighting, frames: int):
+    """`--turntable N`: the model turning through 360 degrees under a still light, in N equal steps.
+    Drawn as the camera and the lights orbiting together (the same turn as orbit_lights', about the
+    world's up axis), which is the model turned the other way with the camera and light still."""
+    for index, turned in enumerate(orbit_lights(lighting, frames)):
+        yield replace(camera, yaw_deg=camera.yaw_deg + 360.0 * index / frames), turned
+
+
+def comparison_frames(scene, reference_scene, views, frames: int, compass: bool = True, progress=lambda done: None):
+    """Per-vertex | OIM | reference, labelled with their error, OIM's heatmap and (with `compass`)
+    where the light is, one picture for each (camera, lighting) of `views`, yielded as each is
+    drawn (a video encodes it at once); `progress` hears the number of frames done."""
     from oim.core.metrics import error_heatmap
     from oim.gl.scene import reference_and_mask
 
-    pictures = []
-    for index, turned in enumerate(orbit_lights(lighting, frames)):
+    for index, (camera, turned) in enumerate(views):
         frame = scene.frame(camera, turned)
         reference, mask = reference_and_mask(scene, reference_scene, frame)
         tiles = []
+        step = f"light {index + 1} of {frames}" if compass else f"turn {index + 1} of {frames}, {360.0 * index / frames:.0f} deg"
         for name in ModeName:
             image = (reference_scene if name is ModeName.REFERENCE else scene).image(name, frame)
             caption = [name.label]
@@ -75,19 +90,25 @@ def sweep_frames(scene, reference_scene, camera, lighting, frames: int, progress
                 error = error_metrics(image, reference, mask)
                 caption.append(f"max {error.max_lsb:.1f}  RMSE {error.rmse_lsb:.2f} LSB")
             else:
-                caption.append(f"light {index + 1} of {frames}")
+                caption.append(step)
             tiles.append((to_uint8(image), caption))
             if name is ModeName.OIM:
                 oim = image
         if mask.any():
             tiles.append((error_heatmap(oim, reference, mask, SWEEP_HEAT_SCALE_LSB),
                           ["error of OIM", f"black 0, white >= {SWEEP_HEAT_SCALE_LSB} LSB"]))
-        direction = turned.direction_world
-        tiles.append((light_compass(direction, tiles[0][0].shape[0]),
-                      ["the light, seen from above", f"L = ({direction[0]:.2f}, {direction[1]:.2f}, {direction[2]:.2f})"]))
-        pictures.append(labelled_row(tiles))
+        if compass:
+            direction = turned.direction_world
+            tiles.append((light_compass(direction, tiles[0][0].shape[0]),
+                          ["the light, seen from above", f"L = ({direction[0]:.2f}, {direction[1]:.2f}, {direction[2]:.2f})"]))
+        yield labelled_row(tiles)
         progress(index + 1)
-    return pictures
+
+
+def sweep_frames(scene, reference_scene, camera, lighting, frames: int, progress=lambda done: None) -> list[np.ndarray]:
+    """Per-vertex | OIM | reference, labelled with their error, OIM's heatmap and where the light
+    is, for each light position of an orbit; `progress` hears the number of frames done."""
+    return list(comparison_frames(scene, reference_scene, sweep_views(camera, lighting, frames), frames, True, progress))
 
 
 def pass_frames(scene, frame) -> list[np.ndarray]:
