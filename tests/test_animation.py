@@ -37,7 +37,7 @@ def test_the_passes_gif_has_one_frame_per_drawn_pass_and_grows(gl_ctx, tmp_path)
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--sweep", "4", "--out", "x.png"], "--sweep writes an animated GIF"),
+    (["--sweep", "4", "--out", "x.png"], "--sweep writes a video or an animated GIF"),
     (["--out", "x.gif"], "a GIF is an animation"),
     (["--sweep", "4", "--passes", "--out", "x.gif"], "each make their own GIF"),
     (["--sweep", "1", "--out", "x.gif"], "from 2 to 720"),

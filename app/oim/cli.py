@@ -19,6 +19,12 @@ from oim.errors import OimError
 MODES = ("vertex", "oim", "reference", "all")
 
 
+def video_fps() -> str:
+    from oim import animation
+
+    return f"{1000 / animation.SWEEP_DELAY_MS:g}"
+
+
 def _add_crease_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--crease", type=_crease, default=defaults.CREASE_DEG, metavar="DEG",
                         help="for models without normals: split the computed normals where faces meet at more than DEG "
@@ -94,6 +100,8 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--tour", nargs="?", const="", metavar="FILE",
                       help="start the teaching tour: the bundled one, or FILE (TOML, docs/tour.md); T toggles it in the viewer "
                            "(default: no tour)")
+    view.add_argument("--state", type=Path, metavar="FILE",
+                      help="open at a saved view: the JSON the viewer's F12 writes beside its PNG, or the live page's dump (default: none)")
     view.add_argument("--benchmark", type=_number(0, integer=True), default=0, metavar="FRAMES",
                       help="draw FRAMES frames with the light sweeping, print the frame time and exit (default 0: run the viewer)")
 
@@ -124,10 +132,18 @@ def build_parser() -> argparse.ArgumentParser:
                       help="explain pixel (X from the left, Y from the top of one pane) pass by pass: printed, and in metrics.json "
                            "(default: none)")
     shot.add_argument("--sweep", type=_int_range(2, 720, "--sweep"), metavar="N",
-                      help="with --out FILE.gif: an animated GIF of the light orbiting the model in N frames, the three modes side by side "
-                           "(default: none)")
+                      help="with --out FILE.mp4 or FILE.gif: a video (H.264) or animated GIF of the light orbiting the model in N frames, "
+                           "the three modes side by side with their error (default: none)")
+    shot.add_argument("--turntable", type=_int_range(2, 3600, "--turntable"), metavar="N",
+                      help="with --out FILE.mp4 or FILE.gif: the model turning through 360 degrees under the light in N frames, "
+                           "the three modes side by side with their error (default: none)")
+    shot.add_argument("--fps", type=_number(0.5, 120.0), metavar="FPS",
+                      help=f"frames a second of --sweep's or --turntable's video or GIF (default {video_fps()})")
     shot.add_argument("--frame-delay", type=_int_range(10, 60000, "--frame-delay"), metavar="MS",
                       help="GIF frame delay in milliseconds (default 80 for --sweep, 900 for --passes)")
+    shot.add_argument("--state", type=Path, metavar="FILE",
+                      help="draw a saved view again: the JSON the viewer's F12 writes beside its PNG, or the live page's dump; "
+                           "its model, camera, lights, options, strategy, map size and pane size replace those options (default: none)")
     shot.add_argument("--verify", action="store_true", help="run the strategy's CPU model on the same maps and write its "
                       "difference from the GPU (max_lsb, exact_fraction) into metrics.json as verify")
     shot.add_argument("--order", choices=("additive-first", "subtractive-first"), default="additive-first",
@@ -281,6 +297,16 @@ def _shot(args: argparse.Namespace) -> int:
     from oim.gl.context import EarlyContext
     from oim.resources import model_path
 
+    args.saved_state = None
+    if args.state is not None:  # first: the state names the model that xatlas's child prestarts on
+        from oim.state_file import load_state
+
+        if args.model:
+            raise OimError(f"--state {args.state} names the model: give no MODEL with it")
+        args.saved_state = saved = load_state(args.state)
+        state = saved.state
+        args.model, args.scene, args.simplify, args.crease = [state.model_path], state.scene, state.simplify, state.crease_deg
+        args.size = saved.pane_size  # --probe is checked against the pane drawn
     if not args.scene:  # a cold start: xatlas's child loads on the other core while this process imports
         start_early(model_path((args.model or [None])[0]), max_faces=args.max_faces, simplify=args.simplify,
                     crease_deg=args.crease)
@@ -313,10 +339,14 @@ def _shot_with(args: argparse.Namespace, early) -> int:
         map_size=args.map_size or defaults.MAP_SIZE, map_size_by_need=args.map_size is None, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
         unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
-        probe=args.probe, sweep=args.sweep, frame_delay_ms=args.frame_delay, crease_deg=args.crease,
+        probe=args.probe, sweep=args.sweep, turntable=args.turntable, fps=args.fps, frame_delay_ms=args.frame_delay, crease_deg=args.crease,
         timing_frames=args.timing_frames, wireframe=args.wireframe, verify=args.verify,
         limits=_load_limits(args),
     )
+    if args.state is not None:
+        from oim.state_file import shot_options_for
+
+        options = shot_options_for(args.saved_state, options)
     if len(models) > 1:
         with output_folder(options.out_dir, "--out-dir"):
             return _shot_batch(models, options, early.take())
@@ -351,12 +381,25 @@ def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, ...], tuple
 
 def _check_animation_and_probe(args: argparse.Namespace) -> None:
     gif = args.out is not None and args.out.suffix.lower() == ".gif"
-    if args.sweep and not gif:
-        raise OimError("--sweep writes an animated GIF: give --out FILE.gif")
-    if gif and not (args.sweep or args.passes):
-        raise OimError(f"{args.out}: a GIF is an animation: add --sweep N (the light orbiting) or --passes (the passes accumulating)")
-    if gif and args.sweep and args.passes:
-        raise OimError("--sweep and --passes each make their own GIF: give one of them")
+    mp4 = args.out is not None and args.out.suffix.lower() == ".mp4"
+    moving = [name for name, given in (("--sweep", args.sweep), ("--turntable", args.turntable)) if given]
+    if len(moving) > 1:
+        raise OimError("--sweep and --turntable each make their own animation: give one of them")
+    if moving and not (gif or mp4):
+        raise OimError(f"{moving[0]} writes a video or an animated GIF: give --out FILE.mp4 or --out FILE.gif")
+    if mp4 and not moving:
+        raise OimError(f"{args.out}: a video is an animation: add --turntable N (the model turning) or --sweep N (the light orbiting)")
+    if gif and not (moving or args.passes):
+        raise OimError(f"{args.out}: a GIF is an animation: add --sweep N (the light orbiting), --turntable N (the model turning) "
+                       "or --passes (the passes accumulating)")
+    if gif and moving and args.passes:
+        raise OimError(f"{moving[0]} and --passes each make their own GIF: give one of them")
+    if mp4 and args.passes:
+        raise OimError("--passes makes a GIF of the passes (--out FILE.gif), not a video")
+    if args.fps and not (gif or mp4):
+        raise OimError("--fps is for an animation (--out FILE.mp4 or FILE.gif with --turntable or --sweep)")
+    if args.fps and args.frame_delay:
+        raise OimError("--fps and --frame-delay both set a GIF's pace: give one of them")
     if args.frame_delay and not gif:
         raise OimError("--frame-delay is for an animated GIF (--out FILE.gif with --sweep or --passes)")
     if args.probe is not None:

@@ -55,8 +55,12 @@ class ShotOptions:
     supersample: bool = False
     crease_deg: float = defaults.CREASE_DEG  # computed normals split at this angle
     probe: tuple[int, int] | None = None  # a pixel (x from the left, y from the top) to explain pass by pass
-    sweep: int | None = None  # frames of the light orbiting the model, written as a GIF to `out`
+    sweep: int | None = None  # frames of the light orbiting the model, written as a GIF or MP4 to `out`
+    turntable: int | None = None  # frames of the model turning through 360 degrees, written as a GIF or MP4 to `out`
     frame_delay_ms: int | None = None  # GIF frame delay; None: the animation's own default
+    fps: float | None = None  # an animation's frame rate (a GIF's delay is 1000 / fps ms); None: its default
+    passes_off: frozenset = frozenset()  # indices into the plan turned off (a viewer state's pass switches)
+    passes_shown: int | None = None  # only the first k drawn passes (a viewer state's "after pass k"); None: all
     timing_frames: int = defaults.TIMING_FRAMES  # frames timed per mode (median); 0: no timing runs
     limits: LoadLimits | None = None  # file and texture size limits (--max-file-mb, --max-texture-size)
     wireframe: bool = False  # the tessellation over the per-vertex and OIM pictures (never in what is measured)
@@ -66,11 +70,18 @@ class ShotOptions:
     def gif(self) -> bool:
         return self.out is not None and self.out.suffix.lower() == ".gif"
 
+    @property
+    def animated(self) -> bool:
+        """An animation to `out`: a GIF (--sweep, --turntable, --passes) or an MP4 (--sweep, --turntable)."""
+        from oim.video import is_video
+
+        return self.gif or is_video(self.out)
+
 
 def analysis_wanted(options: ShotOptions) -> bool:
     """A single mode to a single PNG is a screenshot: no reference, metrics or timing runs."""
-    return (options.mode == "all" and not options.gif) or options.out_dir is not None or options.probe is not None or (
-        options.passes and not options.gif) or options.verify
+    return (options.mode == "all" and not options.animated) or options.out_dir is not None or options.probe is not None or (
+        options.passes and not options.animated) or options.verify
 
 
 # Peak memory of a shot, measured with /usr/bin/time at 1024^2 to 4096^2 on Mesa llvmpipe
@@ -192,10 +203,12 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
         scenes = {ModeName.VERTEX: scene, ModeName.OIM: scene, ModeName.REFERENCE: reference_scene}
         try:
             frame = scene.frame(options.camera, options.lighting)
-            if options.gif:
+            if options.passes_off or options.passes_shown is not None:  # a viewer state's pass choices (--state)
+                frame = replace(frame, plan=tuple(apply_user_choices(frame.plan, options.passes_off, options.passes_shown)))
+            if options.animated:
                 _write_animation(options, scene, reference_scene, frame, status)
             if not analysis_wanted(options):
-                if not options.gif:
+                if not options.animated:
                     out = options.out or Path("oim-shot.png")
                     save_png(out, _picture(scenes[ModeName(options.mode)], ModeName(options.mode), frame, options))
                 return _metrics(options, prepared, frame, bake_s, renderer_name(ctx), maps) | {"notes": notes}
@@ -430,16 +443,24 @@ def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_ren
 
 
 def _write_animation(options: ShotOptions, scene, reference_scene, frame: Frame, status=lambda message: None) -> None:
-    """`--sweep N`: the light orbiting in N frames; else (`--passes`): the passes accumulating."""
-    from oim import animation
+    """`--sweep N`: the light orbiting in N frames; `--turntable N`: the model turning; else
+    (`--passes`): the passes accumulating. An MP4 is encoded frame by frame as each is drawn."""
+    from oim import animation, video
 
-    if options.sweep:
-        pictures = animation.sweep_frames(scene, reference_scene, options.camera, options.lighting, options.sweep,
-                                          progress=lambda done: status(f"sweep: frame {done} of {options.sweep}"))
-        delay = options.frame_delay_ms or animation.SWEEP_DELAY_MS
+    if options.sweep or options.turntable:
+        count, what = (options.sweep, "sweep") if options.sweep else (options.turntable, "turntable")
+        views = (animation.sweep_views if options.sweep else animation.turntable_views)(options.camera, options.lighting, count)
+        pictures = animation.comparison_frames(scene, reference_scene, views, count, compass=bool(options.sweep),
+                                               progress=lambda done: status(f"{what}: frame {done} of {count}"))
+        if video.is_video(options.out):
+            video.write_mp4(options.out, pictures, options.fps or video.DEFAULT_FPS)
+            return
+        pictures = list(pictures)
+        default_delay = animation.SWEEP_DELAY_MS
     else:
         pictures = animation.pass_frames(scene, frame)
-        delay = options.frame_delay_ms or animation.PASSES_DELAY_MS
+        default_delay = animation.PASSES_DELAY_MS
+    delay = options.frame_delay_ms or (round(1000 / options.fps) if options.fps else default_delay)
     animation.write_gif(options.out, pictures, delay)
 
 
@@ -483,7 +504,7 @@ def _write_outputs(options, plan, images, heat, mask, errors, times, pass_images
         write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
         if pass_images:
             write(out_dir / "passes.png", lambda: contact_sheet(plan, pass_images))
-    if (options.out is not None or options.out_dir is None) and not options.gif:
+    if (options.out is not None or options.out_dir is None) and not options.animated:
         out = options.out or Path("oim-shot.png")
         write(out, all_in_one if options.mode == "all" else images[ModeName(options.mode)])
         if pass_images:
