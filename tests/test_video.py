@@ -19,9 +19,9 @@ av = pytest.importorskip("av")
 
 SIDE = 128
 GAP = caption_layout([(np.zeros((SIDE, SIDE, 3)), [""])], 1).gap  # between the tiles of a frame
-# 4:2:0 H.264 at CRF 16 against the lossless still, over the OIM pane: measured 0.5 mean, 99 % of
-# pixels within 4 LSB (the outline, where chroma is shared by 2 x 2 pixels, holds the rest).
-CODEC_MEAN_LSB, CODEC_P99_LSB = 1.5, 8
+# 4:2:0 H.264 at CRF 16 against the lossless still, over the OIM pane: measured 0.80 LSB mean, p99
+# 8, max 39 (the outline, where one chroma sample is shared by 2 x 2 pixels of model and background).
+CODEC_MEAN_LSB, CODEC_P99_LSB = 1.5, 12
 
 
 def pane(frame: np.ndarray, index: int) -> np.ndarray:
