@@ -12,12 +12,13 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from oim import defaults
 from oim.compose import labelled_row, to_uint8
 from oim.core.metrics import error_metrics
 from oim.core.lighting.passes import Blend, drawn_passes
 from oim.gl.modes import ModeName
 
-SWEEP_DELAY_MS = 80  # a 48-frame turn in about four seconds
+SWEEP_DELAY_MS = round(1000 / defaults.ANIMATION_FPS)  # 80 ms: a 48-frame turn in about four seconds
 PASSES_DELAY_MS = 900  # long enough to read each pass's caption
 SWEEP_HEAT_SCALE_LSB = 8  # one scale for every frame of a sweep, so frames compare
 

@@ -19,12 +19,6 @@ from oim.errors import OimError
 MODES = ("vertex", "oim", "reference", "all")
 
 
-def video_fps() -> str:
-    from oim import animation
-
-    return f"{1000 / animation.SWEEP_DELAY_MS:g}"
-
-
 def _add_crease_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--crease", type=_crease, default=defaults.CREASE_DEG, metavar="DEG",
                         help="for models without normals: split the computed normals where faces meet at more than DEG "
@@ -138,7 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="with --out FILE.mp4 or FILE.gif: the model turning through 360 degrees under the light in N frames, "
                            "the three modes side by side with their error (default: none)")
     shot.add_argument("--fps", type=_number(0.5, 120.0), metavar="FPS",
-                      help=f"frames a second of --sweep's or --turntable's video or GIF (default {video_fps()})")
+                      help=f"frames a second of --sweep's or --turntable's video or GIF (default {defaults.ANIMATION_FPS:g})")
     shot.add_argument("--frame-delay", type=_int_range(10, 60000, "--frame-delay"), metavar="MS",
                       help="GIF frame delay in milliseconds (default 80 for --sweep, 900 for --passes)")
     shot.add_argument("--state", type=Path, metavar="FILE",

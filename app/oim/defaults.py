@@ -21,4 +21,5 @@ TIMING_FRAMES = 0
 # a scale-up pass at 8 bits (docs/precision.md), so this bounds the plan at about 8 of them.
 MAX_LIGHT_INTENSITY = 16.0
 # The names of core/lighting/strategies.STRATEGIES, in its order (that module imports numpy; a test keeps them equal).
+ANIMATION_FPS = 12.5  # --sweep's and --turntable's frames a second: a 48-frame turn in about four seconds
 STRATEGY_NAMES = ("blend", "accum", "multitex2", "multitex4", "dot3", "shader")

@@ -13,11 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
+from oim import defaults
 from oim.errors import OimError
 from oim.files import replacing
 
 VIDEO_SUFFIXES = (".mp4",)
-DEFAULT_FPS = 12.0  # a 48-frame turn in four seconds, as the GIFs' 80 ms a frame
+DEFAULT_FPS = defaults.ANIMATION_FPS  # as the GIFs' 80 ms a frame
 # x264's constant rate factor: 0 is lossless, 23 its default. 16 keeps a smooth-shaded pane within
 # a few LSB of the still (tests/test_video.py measures it) at about a tenth of the PNGs' bytes.
 CRF = 16
