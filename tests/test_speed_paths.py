@@ -225,3 +225,22 @@ def test_the_early_unwrap_child_starts_only_for_an_uncached_model_and_is_used(tm
     assert prestarted_unwrap.take_early() is None
     prestarted_unwrap.start_early(tmp_path / "missing.ply", **options)
     assert prestarted_unwrap.take_early() is None
+
+
+def test_a_plain_screenshot_leaves_out_what_it_does_not_use(tmp_path):
+    """Start-up is most of a warm screenshot: pyglm's typing aliases (40 to 80 ms), Pillow, the
+    animations, trimesh and rich are not loaded by it (oim.glm loads PyGLM's compiled module alone)."""
+    import subprocess
+    import sys
+
+    script = ("import sys\nfrom oim.cli import main\n"
+              f"assert main(['shot', '--mode', 'oim', '--size', '32x32', '--out', {str(tmp_path / 'x.png')!r}]) == 0\n"
+              "print('loaded:', ' '.join(m for m in ('pyglm.glm_typing', 'pyglm', 'PIL', 'oim.animation', 'trimesh', 'rich') if m in sys.modules))")
+    root = Path(__file__).resolve().parents[1]
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         env={**__import__("os").environ, "PYTHONPATH": str(root / "app")}, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr[-1500:]
+    assert run.stdout.strip().splitlines()[-1] == "loaded:", run.stdout
+    from oim.glm import glm
+
+    assert glm.lookAt(glm.vec3(0, 0, 2), glm.vec3(0), glm.vec3(0, 1, 0))[3][2] == -2.0  # the real module

@@ -8,6 +8,7 @@ from dataclasses import replace
 
 import pytest
 
+from oim.cli import build_parser
 from oim.core.camera import OrbitCamera
 from oim.core.lighting.passes import PassOrder
 from oim.errors import OimError
@@ -59,7 +60,7 @@ def test_the_live_pages_dump_reads_as_shots_options(tmp_path):
                           "--precision", "8bit", "--filtering", "bilinear", "--order", "subtractive-first", "--map-size", "512",
                           "--yaw", "-20", "--pitch", "15", "--crease", "30", "--colour-texture"]}
     (tmp_path / "dump.json").write_text(json.dumps(dump))
-    saved = load_state(tmp_path / "dump.json")
+    saved = load_state(tmp_path / "dump.json", build_parser())
     state = saved.state
     assert saved.pane_size == (360, 360) and state.map_size == 512 and not state.map_size_by_need
     norm = (0.36 + 0.2025 + 0.4356) ** 0.5
@@ -91,7 +92,7 @@ def test_a_bad_state_file_is_one_line_naming_the_file_and_the_problem(tmp_path, 
     path = tmp_path / "bad.json"
     path.write_text(content)
     with pytest.raises(OimError) as raised:
-        load_state(path)
+        load_state(path, build_parser())
     message = str(raised.value)
     assert message.startswith(f"{path}: ") and "\n" not in message and says in message, message
 

@@ -136,6 +136,29 @@ def pass_frames(scene, frame) -> list[np.ndarray]:
     return pictures
 
 
+def write_animation(options, scene, reference_scene, frame, status=lambda message: None) -> None:
+    """oim shot's animation (`options`: its ShotOptions) to `options.out`: `--sweep N`, the light
+    orbiting in N frames; `--turntable N`, the model turning; else (`--passes`) the passes
+    accumulating. An MP4 is encoded frame by frame as each is drawn; a GIF is written at the end."""
+    from oim import video
+
+    if options.sweep or options.turntable:
+        count, what = (options.sweep, "sweep") if options.sweep else (options.turntable, "turntable")
+        views = (sweep_views if options.sweep else turntable_views)(options.camera, options.lighting, count)
+        pictures = comparison_frames(scene, reference_scene, views, count, compass=bool(options.sweep),
+                                               progress=lambda done: status(f"{what}: frame {done} of {count}"))
+        if video.is_video(options.out):
+            video.write_mp4(options.out, pictures, options.fps or video.DEFAULT_FPS)
+            return
+        pictures = list(pictures)
+        default_delay = SWEEP_DELAY_MS
+    else:
+        pictures = pass_frames(scene, frame)
+        default_delay = PASSES_DELAY_MS
+    delay = options.frame_delay_ms or (round(1000 / options.fps) if options.fps else default_delay)
+    write_gif(options.out, pictures, delay)
+
+
 def write_gif(path: Path, pictures: list[np.ndarray], delay_ms: int) -> Path:
     """An endlessly looping GIF, one palette per frame (median cut, no dithering: smooth shading stays clean)."""
     frames = [Image.fromarray(picture).quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)

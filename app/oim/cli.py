@@ -13,6 +13,7 @@ from pathlib import Path
 from oim import defaults
 from oim.cli_options import (MAP_SIZES, MIN_SIMPLIFIED_FACES, OimParser, Version, _crease, _floats, _image_size, _int_range, _light,  # noqa: F401
                              _map_size, _number, _pixel, _precision, _simplify_faces, _square_size, _triple, add_renamed, require)
+from oim.cli_options import check_animation_and_probe
 from oim.cli_output import _progress_bar, _spinner, check_output_file, output_folder, print_shot_results  # noqa: F401
 from oim.errors import OimError
 
@@ -297,7 +298,7 @@ def _shot(args: argparse.Namespace) -> int:
 
         if args.model:
             raise OimError(f"--state {args.state} names the model: give no MODEL with it")
-        args.saved_state = saved = load_state(args.state)
+        args.saved_state = saved = load_state(args.state, build_parser())
         state = saved.state
         args.model, args.scene, args.simplify, args.crease = [state.model_path], state.scene, state.simplify, state.crease_deg
         args.size = saved.pane_size  # --probe is checked against the pane drawn
@@ -323,7 +324,7 @@ def _shot_with(args: argparse.Namespace, early) -> int:
     models = args.model or [None]
     if len(models) > 1 and (args.out_dir is None or args.out is not None):
         raise OimError(f"{len(models)} models need --out-dir DIR (one sub-folder each) and no --out")
-    _check_animation_and_probe(args)
+    check_animation_and_probe(args)
     options = ShotOptions(
         model=models[0],
         lighting=Lighting(lights[0][0], lights[0][1], args.material_colour, PassOrder(args.order),
@@ -371,36 +372,6 @@ def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, ...], tuple
             print(f"note: light direction {direction} normalised (its length was {length:.6g})", file=sys.stderr)
         lights.append((unit, tuple(c * args.intensity for c in (colour or args.light_colour))))
     return lights
-
-
-def _check_animation_and_probe(args: argparse.Namespace) -> None:
-    gif = args.out is not None and args.out.suffix.lower() == ".gif"
-    mp4 = args.out is not None and args.out.suffix.lower() == ".mp4"
-    moving = [name for name, given in (("--sweep", args.sweep), ("--turntable", args.turntable)) if given]
-    if len(moving) > 1:
-        raise OimError("--sweep and --turntable each make their own animation: give one of them")
-    if moving and not (gif or mp4):
-        raise OimError(f"{moving[0]} writes a video or an animated GIF: give --out FILE.mp4 or --out FILE.gif")
-    if mp4 and not moving:
-        raise OimError(f"{args.out}: a video is an animation: add --turntable N (the model turning) or --sweep N (the light orbiting)")
-    if gif and not (moving or args.passes):
-        raise OimError(f"{args.out}: a GIF is an animation: add --sweep N (the light orbiting), --turntable N (the model turning) "
-                       "or --passes (the passes accumulating)")
-    if gif and moving and args.passes:
-        raise OimError(f"{moving[0]} and --passes each make their own GIF: give one of them")
-    if mp4 and args.passes:
-        raise OimError("--passes makes a GIF of the passes (--out FILE.gif), not a video")
-    if args.fps and not (gif or mp4):
-        raise OimError("--fps is for an animation (--out FILE.mp4 or FILE.gif with --turntable or --sweep)")
-    if args.fps and args.frame_delay:
-        raise OimError("--fps and --frame-delay both set a GIF's pace: give one of them")
-    if args.frame_delay and not gif:
-        raise OimError("--frame-delay is for an animated GIF (--out FILE.gif with --sweep or --passes)")
-    if args.probe is not None:
-        x, y = args.probe
-        width, height = args.size
-        if not (0 <= x < width and 0 <= y < height):
-            raise OimError(f"--probe {x},{y} is outside the {width}x{height} image (X from 0 to {width - 1}, Y from 0 to {height - 1})")
 
 
 def _shot_batch(models: list[str], options, ctx) -> int:

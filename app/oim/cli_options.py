@@ -10,6 +10,7 @@ import re
 import sys
 
 from oim import defaults
+from oim.errors import OimError
 
 ERROR_PREFIX = "oim: error: "
 
@@ -242,3 +243,32 @@ def require(parser: argparse.ArgumentParser, args: argparse.Namespace, dest: str
         parser.error(f"the following arguments are required: {option}")
 
 
+def check_animation_and_probe(args: argparse.Namespace) -> None:
+    """shot's --sweep, --turntable, --passes, --fps and --frame-delay against --out's kind, and --probe against --size."""
+    gif = args.out is not None and args.out.suffix.lower() == ".gif"
+    mp4 = args.out is not None and args.out.suffix.lower() == ".mp4"
+    moving = [name for name, given in (("--sweep", args.sweep), ("--turntable", args.turntable)) if given]
+    if len(moving) > 1:
+        raise OimError("--sweep and --turntable each make their own animation: give one of them")
+    if moving and not (gif or mp4):
+        raise OimError(f"{moving[0]} writes a video or an animated GIF: give --out FILE.mp4 or --out FILE.gif")
+    if mp4 and not moving:
+        raise OimError(f"{args.out}: a video is an animation: add --turntable N (the model turning) or --sweep N (the light orbiting)")
+    if gif and not (moving or args.passes):
+        raise OimError(f"{args.out}: a GIF is an animation: add --sweep N (the light orbiting), --turntable N (the model turning) "
+                       "or --passes (the passes accumulating)")
+    if gif and moving and args.passes:
+        raise OimError(f"{moving[0]} and --passes each make their own GIF: give one of them")
+    if mp4 and args.passes:
+        raise OimError("--passes makes a GIF of the passes (--out FILE.gif), not a video")
+    if args.fps and not (gif or mp4):
+        raise OimError("--fps is for an animation (--out FILE.mp4 or FILE.gif with --turntable or --sweep)")
+    if args.fps and args.frame_delay:
+        raise OimError("--fps and --frame-delay both set a GIF's pace: give one of them")
+    if args.frame_delay and not gif:
+        raise OimError("--frame-delay is for an animated GIF (--out FILE.gif with --sweep or --passes)")
+    if args.probe is not None:
+        x, y = args.probe
+        width, height = args.size
+        if not (0 <= x < width and 0 <= y < height):
+            raise OimError(f"--probe {x},{y} is outside the {width}x{height} image (X from 0 to {width - 1}, Y from 0 to {height - 1})")

@@ -131,8 +131,10 @@ class _Fields:
         return _Fields(self.path, value, f"{self.where}{name}.")
 
 
-def load_state(path: Path) -> SavedState:
-    """A state written by F12 (`"format": "oim-state"`) or the live page's dump (it has `shot_args`)."""
+def load_state(path: Path, parser=None) -> SavedState:
+    """A state written by F12 (`"format": "oim-state"`) or the live page's dump (it has `shot_args`,
+    read by `parser`, the command line's: oim.cli.build_parser(), given by the caller, as the CLI
+    imports this module)."""
     path = Path(path)
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
@@ -147,7 +149,9 @@ def load_state(path: Path) -> SavedState:
     if not isinstance(data, dict):
         raise OimError(f"{path}: not a state file (a JSON object with \"format\": \"{STATE_FORMAT}\", or the live page's dump)")
     if "shot_args" in data and "format" not in data:
-        return _page_dump(path, data)
+        if parser is None:
+            raise OimError(f"{path}: the live page's dump is read by `oim shot --state` and `oim view --state`")
+        return _page_dump(path, data, parser)
     if data.get("format") != STATE_FORMAT:
         raise OimError(f"{path}: not a state file (no \"format\": \"{STATE_FORMAT}\"; the viewer's F12 writes one beside its PNG)")
     fields = _Fields(path, data)
@@ -226,7 +230,7 @@ def _viewer_state(path: Path, fields: _Fields) -> SavedState:
     return SavedState(path, state, (int(width), int(height)), fields.flag("supersample", False), fields.text("screenshot"))
 
 
-def _page_dump(path: Path, data: dict) -> SavedState:
+def _page_dump(path: Path, data: dict, parser) -> SavedState:
     """The live page's `oim-state`: its `shot_args` are `oim shot`'s options for the step's
     picture, its `size` the canvas's; read by shot's own parser, so every value has shot's checks."""
     fields = _Fields(path, data)
@@ -234,16 +238,12 @@ def _page_dump(path: Path, data: dict) -> SavedState:
     if not isinstance(arguments, list) or not all(isinstance(a, str) for a in arguments):
         fields.fail("shot_args", "a list of oim shot's arguments")
     width, height = fields.vector("size", 2, None, 16, 8192)
-    args = parse_shot_arguments(path, arguments)
-    state = state_from_shot_args(args)
-    return SavedState(path, state, (int(width), int(height)), bool(getattr(args, "supersample", False)))
+    args = _parse_shot_arguments(path, arguments, parser)
+    return SavedState(path, state_from_shot_args(args), (int(width), int(height)), args.supersample)
 
 
-def parse_shot_arguments(path: Path, arguments: list[str]):
+def _parse_shot_arguments(path: Path, arguments: list[str], parser):
     """`oim shot ARGUMENTS` as the command line parses it; a mistake is one line naming the file."""
-    from oim.cli import build_parser
-
-    parser = build_parser()
     said = io.StringIO()
     try:
         with contextlib.redirect_stderr(said):
@@ -252,26 +252,26 @@ def parse_shot_arguments(path: Path, arguments: list[str]):
         lines = [line for line in said.getvalue().splitlines() if line.strip()]
         problem = lines[0].removeprefix("oim: error: ") if lines else "not oim shot's options"
         raise OimError(f"{path}: shot_args: {problem}") from None
-    models = args.model or []
-    if len(models) > 1:
-        raise OimError(f"{path}: shot_args name {len(models)} models, a state is one view of one")
+    if len(args.model) > 1:
+        raise OimError(f"{path}: shot_args name {len(args.model)} models, a state is one view of one")
     return args
 
 
 def state_from_shot_args(args) -> ViewerState:
-    """The ViewerState that `oim shot`'s options describe (as `oim view` starts from the same options)."""
-    import argparse
-
-    from oim.cli import _pitch, look_lights
+    """The ViewerState that `oim shot`'s parsed options describe, as `oim view` starts from them:
+    the lights at intensity 1 (the state multiplies by its intensity), the pitch shot would use."""
+    from oim import defaults
+    from oim.core.lighting.light import unit_light_direction
 
     state = ViewerState()
     state.model_path = args.model[0] if args.model else None
     state.scene, state.simplify, state.crease_deg = args.scene, args.simplify, args.crease
-    # The state multiplies by the intensity itself: the lights go in at intensity 1, as `oim view` does.
-    state.start_as(look_lights(argparse.Namespace(**{**vars(args), "intensity": 1.0})), args.intensity, args.ambient, args.yaw,
-                   _pitch(args), args.precision, args.filtering, args.wireframe, args.two_sided, args.strategy)
-    state.material_colour = tuple(args.material_colour)
-    state.order = PassOrder(args.order)
+    lights = [(tuple(float(c) for c in unit_light_direction(direction)), tuple(colour or args.light_colour))
+              for direction, colour in (args.light or [(defaults.LIGHT_WORLD, None)])]
+    pitch = args.pitch if args.pitch is not None else defaults.TERRAIN_PITCH_DEG if args.scene == "terrain" else defaults.CAMERA_PITCH_DEG
+    state.start_as(lights, args.intensity, args.ambient, args.yaw, pitch, args.precision, args.filtering, args.wireframe,
+                   args.two_sided, args.strategy)
+    state.material_colour, state.order = tuple(args.material_colour), PassOrder(args.order)
     state.colour_texture, state.ambient_first, state.skip_passes = args.colour_texture, args.ambient_first, not args.no_skip
     if args.map_size:
         state.pick_map_size(args.map_size)

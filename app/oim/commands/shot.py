@@ -206,7 +206,9 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
             if options.passes_off or options.passes_shown is not None:  # a viewer state's pass choices (--state)
                 frame = replace(frame, plan=tuple(apply_user_choices(frame.plan, options.passes_off, options.passes_shown)))
             if options.animated:
-                _write_animation(options, scene, reference_scene, frame, status)
+                from oim.animation import write_animation  # Pillow and the captions: not a screenshot's
+
+                write_animation(options, scene, reference_scene, frame, status)
             if not analysis_wanted(options):
                 if not options.animated:
                     out = options.out or Path("oim-shot.png")
@@ -440,28 +442,6 @@ def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_ren
         "image": {"width": options.size[0], "height": options.size[1]},
         "gl_renderer": gl_renderer,
     }
-
-
-def _write_animation(options: ShotOptions, scene, reference_scene, frame: Frame, status=lambda message: None) -> None:
-    """`--sweep N`: the light orbiting in N frames; `--turntable N`: the model turning; else
-    (`--passes`): the passes accumulating. An MP4 is encoded frame by frame as each is drawn."""
-    from oim import animation, video
-
-    if options.sweep or options.turntable:
-        count, what = (options.sweep, "sweep") if options.sweep else (options.turntable, "turntable")
-        views = (animation.sweep_views if options.sweep else animation.turntable_views)(options.camera, options.lighting, count)
-        pictures = animation.comparison_frames(scene, reference_scene, views, count, compass=bool(options.sweep),
-                                               progress=lambda done: status(f"{what}: frame {done} of {count}"))
-        if video.is_video(options.out):
-            video.write_mp4(options.out, pictures, options.fps or video.DEFAULT_FPS)
-            return
-        pictures = list(pictures)
-        default_delay = animation.SWEEP_DELAY_MS
-    else:
-        pictures = animation.pass_frames(scene, frame)
-        default_delay = animation.PASSES_DELAY_MS
-    delay = options.frame_delay_ms or (round(1000 / options.fps) if options.fps else default_delay)
-    animation.write_gif(options.out, pictures, delay)
 
 
 def _picture(scene, name: ModeName, frame: Frame, options: ShotOptions) -> np.ndarray:

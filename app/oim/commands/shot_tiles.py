@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from pyglm import glm
+from oim.glm import glm
 
 from oim.gl.modes import Frame, ModeName
 from oim.gl.scene import reference_and_mask

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from pyglm import glm
+from oim.glm import glm
 
 from oim.defaults import CAMERA_PITCH_DEG, CAMERA_YAW_DEG
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 
-from pyglm import glm
+from oim.glm import glm
 import moderngl
 
 from oim.core.lighting.executor import Operation, Recorder, execute, one_pass_per_draw

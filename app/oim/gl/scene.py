@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import moderngl
 import numpy as np
-from pyglm import glm
+from oim.glm import glm
 
 from oim.core.camera import OrbitCamera
 from oim.core.lighting.light import Lighting, light_to_object
