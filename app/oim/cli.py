@@ -101,6 +101,25 @@ def _view(args: argparse.Namespace) -> int:
         from oim.tour.steps import load_tour
 
         tour = load_tour(args.tour or None)
+    if args.state is not None:  # a saved view: its model, camera, lights and options (checked before a window opens)
+        from oim.state_file import load_state
+
+        if args.model or args.scene:
+            raise OimError(f"--state {args.state} names the model: give no MODEL or --scene with it")
+        saved = load_state(args.state, build_parser())
+        check_display()
+        from oim.viewer.app import viewer_for_state
+
+        viewer = viewer_for_state(saved, max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, tour=tour)
+        if not args.benchmark:
+            viewer.run()
+            return 0
+        from oim.viewer.benchmark import benchmark, benchmark_summary
+
+        result = benchmark(viewer, args.benchmark)
+        print(benchmark_summary(result), file=sys.stderr)
+        print(json.dumps(result))
+        return 0
     check_display()  # before importing the window stack: say so in one line
     # The state multiplies by the intensity itself (its slider): the lights go in at intensity 1.
     look = {"lights": look_lights(argparse.Namespace(**{**vars(args), "intensity": 1.0})), "intensity": args.intensity,

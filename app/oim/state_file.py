@@ -37,10 +37,11 @@ class SavedState:
     pane_size: tuple[int, int]
     supersample: bool = False
     screenshot: str | None = None  # the PNG saved with it (a name beside the file)
+    window_size: tuple[int, int] | None = None  # the viewer's window when it was saved (None: a page's dump)
 
 
 def state_as_json(state: ViewerState, pane_size: tuple[int, int], map_size: int, supersample: bool = False,
-                  screenshot: str | None = None) -> dict:
+                  screenshot: str | None = None, window_size: tuple[int, int] | None = None) -> dict:
     """What F12 writes: the model, the camera, the lights, the options, the strategy, the map size
     the maps were baked at (not the asked-for one: a map grown by texel need is that size), the panes."""
     camera = state.camera
@@ -56,6 +57,7 @@ def state_as_json(state: ViewerState, pane_size: tuple[int, int], map_size: int,
         "options": {"precision": state.precision, "filtering": state.filtering, "order": state.order.value,
                     "colour_texture": state.colour_texture, "ambient_first": state.ambient_first,
                     "two_sided": state.two_sided, "skip_passes": state.skip_passes, "wireframe": state.wireframe},
+        "window": list(window_size) if window_size else None,
         "panes": {"size": list(pane_size), "modes": list(state.pane_modes[: state.pane_count]),
                   "passes_shown": state.passes_shown, "passes_off": sorted(state.passes_off),
                   "heat_full_scale_lsb": state.heat_full_scale_lsb,
@@ -64,10 +66,10 @@ def state_as_json(state: ViewerState, pane_size: tuple[int, int], map_size: int,
 
 
 def write_state(path: Path, state: ViewerState, pane_size: tuple[int, int], map_size: int, supersample: bool = False,
-                screenshot: str | None = None) -> Path:
+                screenshot: str | None = None, window_size: tuple[int, int] | None = None) -> Path:
     from oim.files import write_text
 
-    write_text(path, json.dumps(state_as_json(state, pane_size, map_size, supersample, screenshot), indent=2) + "\n")
+    write_text(path, json.dumps(state_as_json(state, pane_size, map_size, supersample, screenshot, window_size), indent=2) + "\n")
     return path
 
 
@@ -227,7 +229,9 @@ def _viewer_state(path: Path, fields: _Fields) -> SavedState:
             wipe_fields.fail("modes", "two pane modes")
         state.wipe, state.wipe_modes = True, tuple(wipe_modes)
         state.wipe_position = wipe_fields.number("position", 0.5, 0.0, 1.0)
-    return SavedState(path, state, (int(width), int(height)), fields.flag("supersample", False), fields.text("screenshot"))
+    window = fields.get("window")
+    window_size = None if window is None else tuple(int(side) for side in fields.vector("window", 2, None, 64, 16384))
+    return SavedState(path, state, (int(width), int(height)), fields.flag("supersample", False), fields.text("screenshot"), window_size)
 
 
 def _page_dump(path: Path, data: dict, parser) -> SavedState:

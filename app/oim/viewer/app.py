@@ -34,7 +34,7 @@ class Viewer(BackgroundJobs, PaneRenderer):
     def __init__(self, model: str | None = None, size: tuple[int, int] = (1280, 720), visible: bool = True,
                  map_size: int | None = None, simplify: int | None = None, scene: str | None = None,
                  crease_deg: float | None = None, tour=None, max_faces: int | None = None,
-                 unwrap_timeout_s: float | None = None, supersample: bool = False, look: dict | None = None):
+                 unwrap_timeout_s: float | None = None, supersample: bool = False, look: dict | None = None, state=None):
         check_display()
         import glfw
         import moderngl
@@ -55,7 +55,7 @@ class Viewer(BackgroundJobs, PaneRenderer):
         self.ctx = self.window.ctx
         self.window.exit_key = None  # Esc is ours: it closes what is open (keymap.py)
         self.window.fullscreen_key = None  # F11 is a row of the key map like every other key
-        self.state = ViewerState()
+        self.state = state if state is not None else ViewerState()  # `oim view --state`: a saved view (viewer_for_state)
         if map_size:
             self.state.map_size = map_size
         else:
@@ -140,7 +140,7 @@ class Viewer(BackgroundJobs, PaneRenderer):
         self.wireframe_overlay = None  # made when the wireframe is first turned on
         self._connect_events()
         if scene:
-            self.open_scene(scene, keep_pitch=bool(look))  # `oim view` chose the pitch: the user's, or the scene's default
+            self.open_scene(scene, keep_pitch=bool(look) or state is not None)  # `oim view` chose the pitch: the user's, or the scene's default
         else:
             self.open_model(model)
         if tour is not None:
@@ -410,6 +410,16 @@ def _imgui_key(imgui, keys, key):
              keys.HOME: imgui.Key.home, keys.END: imgui.Key.end, keys.A: imgui.Key.a, keys.C: imgui.Key.c,
              keys.V: imgui.Key.v, keys.X: imgui.Key.x, keys.Z: imgui.Key.z}
     return table.get(key)
+
+def viewer_for_state(saved, size: tuple[int, int] | None = None, **options) -> Viewer:
+    """A viewer opened at a saved view (oim.state_file.SavedState): its model, the state's camera,
+    lights and options, in a window of the size it was saved from (or `size`)."""
+    import copy
+
+    state = copy.deepcopy(saved.state)
+    return Viewer(state.model_path, size=size or saved.window_size or (1280, 720), map_size=state.map_size, simplify=state.simplify,
+                  scene=state.scene, crease_deg=state.crease_deg, supersample=saved.supersample, state=state, **options)
+
 
 def run_viewer(model: str | None, map_size: int | None = None, benchmark_frames: int = 0, size=(1280, 720),
                simplify: int | None = None, scene: str | None = None, crease_deg: float | None = None,

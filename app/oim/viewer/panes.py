@@ -312,9 +312,14 @@ class PaneRenderer:
     def save_screenshot(self) -> Path:
         from oim.compose import save_png
 
+        from oim.state_file import write_state
+
         path = Path(f"oim-screenshot-{time.strftime('%Y%m%d-%H%M%S')}.png").resolve()
         save_png(path, self.screenshot_pixels(True) if self.include_ui_in_screenshots else self.panes_with_captions())
-        print(f"saved {path}", flush=True)
-        self.status_message = f"saved {path}"
+        # Beside it, the view as data: `oim shot --state NAME.json` draws these panes again, `oim view --state` opens here.
+        write_state(path.with_suffix(".json"), self.state, self._pane_size(), self.maps.size if self.maps is not None else self.state.map_size,
+                    self.supersample, path.name, tuple(self.window.size))
+        print(f"saved {path} and {path.with_suffix('.json').name}", flush=True)
+        self.status_message = f"saved {path} and {path.with_suffix('.json').name}"
         self.request_redraw()
         return path
