@@ -113,6 +113,8 @@ VIEW_OPTIONS = (
     option("--tour", nargs="?", const="", metavar="FILE",
            help="start the teaching tour: the bundled one, or FILE (TOML, docs/tour.md); T toggles it in the viewer "
                 "(default: no tour)"),
+    option("--state", type=Path, metavar="FILE",
+           help="open at a saved view: the JSON the viewer's F12 writes beside its PNG, or the live page's dump (default: none)"),
     option("--benchmark", type=_number(0, integer=True), default=0, metavar="FRAMES",
            help="draw FRAMES frames with the light sweeping, print the frame time and exit (default 0: run the viewer)"),
 )
@@ -145,10 +147,18 @@ SHOT_OPTIONS = (
            help="explain pixel (X from the left, Y from the top of one pane) pass by pass: printed, and in metrics.json "
                 "(default: none)"),
     option("--sweep", type=_int_range(2, 720, "--sweep"), metavar="N",
-           help="with --out FILE.gif: an animated GIF of the light orbiting the model in N frames, the three modes side by side "
-                "(default: none)"),
+           help="with --out FILE.mp4 or FILE.gif: a video (H.264) or animated GIF of the light orbiting the model in N frames, "
+                "the three modes side by side with their error (default: none)"),
+    option("--turntable", type=_int_range(2, 3600, "--turntable"), metavar="N",
+           help="with --out FILE.mp4 or FILE.gif: the model turning through 360 degrees under the light in N frames, "
+                "the three modes side by side with their error (default: none)"),
+    option("--fps", type=_number(0.5, 120.0), metavar="FPS",
+           help=f"frames a second of --sweep's or --turntable's video or GIF (default {defaults.ANIMATION_FPS:g})"),
     option("--frame-delay", type=_int_range(10, 60000, "--frame-delay"), metavar="MS",
            help="GIF frame delay in milliseconds (default 80 for --sweep, 900 for --passes)"),
+    option("--state", type=Path, metavar="FILE",
+           help="draw a saved view again: the JSON the viewer's F12 writes beside its PNG, or the live page's dump; "
+                "its model, camera, lights, options, strategy, map size and pane size replace those options (default: none)"),
     option("--verify", action="store_true", help="run the strategy's CPU model on the same maps and write its "
            "difference from the GPU (max_lsb, exact_fraction) into metrics.json as verify"),
     option("--order", choices=("additive-first", "subtractive-first"), default="additive-first",
