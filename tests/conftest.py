@@ -65,9 +65,9 @@ def _is_real(value: str | None) -> bool:
     return value is not None and value in {v for v in _REAL_HOME.values() if v}
 
 
-@pytest.fixture
+@pytest.fixture(scope="module")
 def display():
-    """A display of this test's own: an Xvfb started for it at a free number far from :0 (the
+    """A display of this test module's own: an Xvfb started for it at a free number far from :0 (the
     ambient one, or another session's), ready when Xvfb says so on -displayfd, stopped after."""
     xvfb = program("Xvfb", why="window tests need a display (apt-get install xvfb)")
     for _ in range(20):
