@@ -75,7 +75,7 @@ def display():
         if Path(f"/tmp/.X{number}-lock").exists() or Path(f"/tmp/.X11-unix/X{number}").exists():
             continue
         read_end, write_end = os.pipe()
-        server = subprocess.Popen([xvfb, f":{number}", "-displayfd", str(write_end), "-screen", "0", "1600x1000x24",
+        server = subprocess.Popen([xvfb, f":{number}", "-displayfd", str(write_end), "-screen", "0", "1600x1000x24", "-noreset",
                                    "-nolisten", "tcp"], pass_fds=[write_end], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         os.close(write_end)
         with os.fdopen(read_end) as stream:
