@@ -8,13 +8,13 @@ A mixin of the Viewer (app.py): it reads and sets the viewer's state, scene and 
 from __future__ import annotations
 
 import json
-import os
 import sys
 from pathlib import Path
 
 from oim.errors import OimError
+from oim.files import config_path
 
-RECENT_FILE = Path(os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config") / "oim-viewer" / "recent.json"
+RECENT_FILE_NAME = "recent.json"  # File > Open's recent models, in the config folder (oim.files.config_path)
 
 
 def window_title(model_name: str) -> str:
@@ -75,6 +75,12 @@ class BackgroundJobs:
             else:
                 self.error_message = ""
                 self._remember(prepared.model.path)
+                # A model's own base colours are shown as it comes (the eighth pass's checkbox turns them off);
+                # what was turned on for the last model's colours goes off again, a choice of the user's or a tour's stays.
+                own = prepared.model.base_colour is not None
+                if own or getattr(self, "_colour_for_model", False):
+                    self.state.colour_texture = own
+                self._colour_for_model = own
                 self._start_bake(prepared)
             if self._queued_open is not None:
                 (kind, what, *keep_pitch), self._queued_open = self._queued_open, None
@@ -160,7 +166,7 @@ class BackgroundJobs:
 
     def _read_recent(self) -> list[str]:
         try:
-            recent = json.loads(RECENT_FILE.read_text())
+            recent = json.loads(config_path(RECENT_FILE_NAME).read_text())
             return [p for p in recent if isinstance(p, str)][:10] if isinstance(recent, list) else []
         except (OSError, ValueError, RecursionError):  # unreadable, not UTF-8, not JSON, nested too deep
             return []
@@ -170,8 +176,9 @@ class BackgroundJobs:
             return
         self.recent = [path] + [p for p in self.recent if p != path][:9]
         try:
-            RECENT_FILE.parent.mkdir(parents=True, exist_ok=True)
-            RECENT_FILE.write_text(json.dumps(self.recent))
+            recent_file = config_path(RECENT_FILE_NAME)
+            recent_file.parent.mkdir(parents=True, exist_ok=True)
+            recent_file.write_text(json.dumps(self.recent))
         except OSError:
             pass
 
