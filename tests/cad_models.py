@@ -17,8 +17,13 @@ def gear_mesh(teeth: int = 40, samples_per_tooth: int = 40, wall_rows: int = 4, 
 
     angle = np.linspace(0, 2 * np.pi, teeth * samples_per_tooth, endpoint=False)
     phase = (angle * teeth / (2 * np.pi)) % 1.0
-    # Root 0.85, tip 1.0: a trapezoid tooth (flank, tip, flank, root) in each period.
-    outer = np.interp(phase, [0, 0.15, 0.35, 0.5, 0.65, 1.0], [0.85, 0.85, 1.0, 1.0, 0.85, 0.85])
+    # Root 0.85, tip 1.0 in each period: curved flanks (as an involute bulges), a rounded tip and a
+    # flat root, with sharp corners where they meet.
+    rise = np.clip((phase - 0.15) / 0.2, 0, 1)
+    fall = np.clip((0.65 - phase) / 0.2, 0, 1)
+    flank = np.where(phase < 0.35, rise, np.where(phase > 0.5, fall, 1.0))
+    tip = np.where((phase >= 0.35) & (phase <= 0.5), 0.01 * np.sin((phase - 0.35) / 0.15 * np.pi), 0.0)
+    outer = 0.85 + 0.15 * np.sqrt(flank) + tip
     inner = np.full_like(angle, 0.3)
     half = 0.12
     ring = len(angle)
