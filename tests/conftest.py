@@ -1,4 +1,5 @@
-"""Test tiers: pure (always), GL on EGL (skipped with the reason when no context can be made)."""
+"""Test tiers: pure (always), GL on EGL (skipped with the reason when no context can be made, a
+failure under OIM_REQUIRE_ALL=1 as .ci/run sets it: tests/required.py)."""
 
 from __future__ import annotations
 
@@ -14,6 +15,8 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))  # for tests/scenes.py
+
+from required import program, unavailable  # noqa: E402 (tests/ is on the path from the line above)
 
 np.seterr(all="raise")  # a silent NaN or overflow anywhere fails the test that caused it
 
@@ -66,14 +69,13 @@ def _is_real(value: str | None) -> bool:
 def display():
     """A display of this test's own: an Xvfb started for it at a free number far from :0 (the
     ambient one, or another session's), ready when Xvfb says so on -displayfd, stopped after."""
-    if shutil.which("Xvfb") is None:
-        pytest.skip("Xvfb is not installed (apt-get install xvfb): window tests need a display")
+    xvfb = program("Xvfb", why="window tests need a display (apt-get install xvfb)")
     for _ in range(20):
         number = random.randrange(100, 30000)
         if Path(f"/tmp/.X{number}-lock").exists() or Path(f"/tmp/.X11-unix/X{number}").exists():
             continue
         read_end, write_end = os.pipe()
-        server = subprocess.Popen(["Xvfb", f":{number}", "-displayfd", str(write_end), "-screen", "0", "1600x1000x24",
+        server = subprocess.Popen([xvfb, f":{number}", "-displayfd", str(write_end), "-screen", "0", "1600x1000x24",
                                    "-nolisten", "tcp"], pass_fds=[write_end], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         os.close(write_end)
         with os.fdopen(read_end) as stream:
@@ -83,7 +85,7 @@ def display():
         server.kill()
         server.wait(timeout=10)
     else:
-        pytest.skip("Xvfb did not start on any of 20 free display numbers")
+        unavailable("Xvfb did not start on any of 20 free display numbers")
     yield f":{number}"
     server.terminate()
     server.wait(timeout=10)
@@ -100,7 +102,7 @@ def gl_ctx():
     try:
         ctx = create_headless_context()
     except OimError as error:
-        pytest.skip(f"no OpenGL context: {error}")
+        unavailable(f"no OpenGL context: {error}")
     _SESSION_CONTEXT.append(ctx)
     yield ctx
     _SESSION_CONTEXT.clear()
@@ -126,8 +128,19 @@ def _gl_errors_clean(request):
         assert ctx.error == "GL_NO_ERROR"
 
 
+@pytest.fixture(scope="session")
+def node():
+    return program("node", why="plan.js, the live page's plan, is checked in node (apt-get install nodejs)")
+
+
+@pytest.fixture(scope="session")
+def chromium():
+    return program("chromium", "chromium-browser", why="the live page's canvas is checked in a real browser (apt-get install chromium)")
+
+
 def pytest_collection_modifyitems(items):
-    """A test in a real window (the Xvfb `display` fixture) is slow: seconds each, out of the quick lane."""
+    """A test in a real window (the Xvfb `display` fixture) or a real browser (`chromium`) is slow:
+    seconds each, out of the quick lane."""
     for item in items:
-        if "display" in getattr(item, "fixturenames", ()):
+        if {"display", "chromium"} & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.slow)

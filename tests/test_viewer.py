@@ -1,6 +1,7 @@
 """The viewer in a real window under Xvfb, driven by synthetic input (tests/viewer_driver.py).
 
-Skipped, with the reason, when Xvfb is not installed (.ci/run installs it). Each scenario runs in
+Skipped, with the reason, when Xvfb is not installed or does not start (a failure under
+OIM_REQUIRE_ALL=1, which .ci/run sets; it installs Xvfb). Each scenario runs in
 its own process with a time limit, so a hung window cannot hang the test run.
 """
 

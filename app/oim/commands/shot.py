@@ -55,8 +55,12 @@ class ShotOptions:
     supersample: bool = False
     crease_deg: float = defaults.CREASE_DEG  # computed normals split at this angle
     probe: tuple[int, int] | None = None  # a pixel (x from the left, y from the top) to explain pass by pass
-    sweep: int | None = None  # frames of the light orbiting the model, written as a GIF to `out`
+    sweep: int | None = None  # frames of the light orbiting the model, written as a GIF or MP4 to `out`
+    turntable: int | None = None  # frames of the model turning through 360 degrees, written as a GIF or MP4 to `out`
     frame_delay_ms: int | None = None  # GIF frame delay; None: the animation's own default
+    fps: float | None = None  # an animation's frame rate (a GIF's delay is 1000 / fps ms); None: its default
+    passes_off: frozenset = frozenset()  # indices into the plan turned off (a viewer state's pass switches)
+    passes_shown: int | None = None  # only the first k drawn passes (a viewer state's "after pass k"); None: all
     timing_frames: int = defaults.TIMING_FRAMES  # frames timed per mode (median); 0: no timing runs
     limits: LoadLimits | None = None  # file and texture size limits (--max-file-mb, --max-texture-size)
     wireframe: bool = False  # the tessellation over the per-vertex and OIM pictures (never in what is measured)
@@ -66,11 +70,18 @@ class ShotOptions:
     def gif(self) -> bool:
         return self.out is not None and self.out.suffix.lower() == ".gif"
 
+    @property
+    def animated(self) -> bool:
+        """An animation to `out`: a GIF (--sweep, --turntable, --passes) or an MP4 (--sweep, --turntable)."""
+        from oim.video import is_video
+
+        return self.gif or is_video(self.out)
+
 
 def analysis_wanted(options: ShotOptions) -> bool:
     """A single mode to a single PNG is a screenshot: no reference, metrics or timing runs."""
-    return (options.mode == "all" and not options.gif) or options.out_dir is not None or options.probe is not None or (
-        options.passes and not options.gif) or options.verify
+    return (options.mode == "all" and not options.animated) or options.out_dir is not None or options.probe is not None or (
+        options.passes and not options.animated) or options.verify
 
 
 # Peak memory of a shot, measured with /usr/bin/time at 1024^2 to 4096^2 on Mesa llvmpipe
@@ -181,10 +192,14 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
         reference_scene = scene if prepared.source is None else scene.drawing(prepared.source)
         try:
             frame = scene.frame(options.camera, options.lighting)
-            if options.gif:
-                _write_animation(options, scene, reference_scene, frame, status)
+            if options.passes_off or options.passes_shown is not None:  # a viewer state's pass choices (--state)
+                frame = replace(frame, plan=tuple(apply_user_choices(frame.plan, options.passes_off, options.passes_shown)))
+            if options.animated:
+                from oim.animation import write_animation  # Pillow and the captions: not a screenshot's
+
+                write_animation(options, scene, reference_scene, frame, status)
             if not analysis_wanted(options):
-                if not options.gif:
+                if not options.animated:
                     mode = ModeName(options.mode)
                     save_png(options.out or Path("oim-shot.png"), _picture(reference_scene if mode is ModeName.REFERENCE else scene,
                                                                             mode, frame, options))
@@ -344,20 +359,6 @@ def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_ren
     }
 
 
-def _write_animation(options: ShotOptions, scene, reference_scene, frame: Frame, status=lambda message: None) -> None:
-    """`--sweep N`: the light orbiting in N frames; else (`--passes`): the passes accumulating."""
-    from oim import animation
-
-    if options.sweep:
-        pictures = animation.sweep_frames(scene, reference_scene, options.camera, options.lighting, options.sweep,
-                                          progress=lambda done: status(f"sweep: frame {done} of {options.sweep}"))
-        delay = options.frame_delay_ms or animation.SWEEP_DELAY_MS
-    else:
-        pictures = animation.pass_frames(scene, frame)
-        delay = options.frame_delay_ms or animation.PASSES_DELAY_MS
-    animation.write_gif(options.out, pictures, delay)
-
-
 def _picture(scene, name: ModeName, frame: Frame, options: ShotOptions) -> np.ndarray:
     return wireframe_image(scene, name, frame) if options.wireframe and name in WIREFRAME_MODES else scene.image_uint8(name, frame)
 
@@ -398,7 +399,7 @@ def _write_outputs(options, plan, images, heat, mask, errors, times, pass_images
         write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
         if pass_images:
             write(out_dir / "passes.png", lambda: contact_sheet(plan, pass_images))
-    if (options.out is not None or options.out_dir is None) and not options.gif:
+    if (options.out is not None or options.out_dir is None) and not options.animated:
         out = options.out or Path("oim-shot.png")
         write(out, all_in_one if options.mode == "all" else images[ModeName(options.mode)])
         if pass_images:
