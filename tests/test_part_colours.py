@@ -119,11 +119,9 @@ def test_an_obj_reads_map_kd_on_one_material_and_kd_on_the_other(tmp_path):
 def test_a_part_whose_texture_cannot_be_used_gets_a_note_saying_why():
     image = checker(RED, YELLOW)
     parts = [PartColour("wheel", 3, None, image, np.array([0.5, 0.5, 0.5, 1.0])),
-             PartColour("tyre", 3, np.array([[0, 0], [40, 0], [0, 40.0]]), image, np.ones(4)),
-             PartColour("paint", 3, None, None, np.ones(4), vertex_colours=True)]
+             PartColour("tyre", 3, np.array([[0, 0], [40, 0], [0, 40.0]]), image, np.ones(4))]
     merged = merge_base_colours(parts)
     assert merged.notes == (
-        "part 'paint': its vertex colours are not used (the passes read the base colour from a texture)",
         "part 'wheel': its texture is not used: the part has no texture coordinates (drawn in its colour factor)",
         "part 'tyre': its texture is repeated 40 x 40 times across it, more than one atlas tile holds (16): drawn in the "
         "texture's average colour")
@@ -176,3 +174,34 @@ def test_a_duck_is_yellow_by_default_and_cream_when_turned_off(tmp_path):
     lit, unlit = _base_colour_at_pixels(on, off, mask)
     ratio = np.median(lit / np.maximum(unlit, 1), axis=0)
     assert np.allclose(ratio, np.array([250, 210, 20]) / 255, atol=0.02), ratio
+
+
+def test_vertex_colours_become_tiles_that_read_the_interpolated_colour(tmp_path):
+    """Each triangle's tile holds the linear blend of its corners' colours: at the triangle's centroid
+    and at its corners the texture reads what GL's interpolation of the vertex colours gives."""
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    colours = np.round((sphere.vertices * 0.4 + 0.5) * 255).astype(np.uint8)
+    trimesh.Trimesh(sphere.vertices, sphere.faces, vertex_colors=np.c_[colours, np.full(len(colours), 255, np.uint8)],
+                    process=False).export(tmp_path / "painted.ply")
+    model = load_model(tmp_path / "painted.ply")
+    assert model.base_colour is not None and model.notes == ()
+    corners = model.texture_uvs[model.faces].astype(np.float64)  # (F, 3, 2)
+    expected_corners = colours[np.asarray(sphere.faces)].astype(np.float64)  # the loader keeps the faces' order
+    assert np.abs(sample(model.base_colour, corners.reshape(-1, 2)).reshape(-1, 3, 3) - expected_corners).max() <= 1
+    centroid = _bilinear(model.base_colour, corners.mean(axis=1))
+    assert np.abs(centroid - expected_corners.mean(axis=1)).max() <= 1.0
+
+
+def _bilinear(image: np.ndarray, uvs: np.ndarray) -> np.ndarray:
+    """GL's bilinear read at UVs (v up; image rows top first)."""
+    height, width = image.shape[:2]
+    x = uvs[:, 0] * width - 0.5
+    y = (1 - uvs[:, 1]) * height - 0.5
+    x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    fx, fy = (x - x0)[:, None], (y - y0)[:, None]
+
+    def at(i, j):
+        return image[np.clip(j, 0, height - 1), np.clip(i, 0, width - 1)].astype(np.float64)
+
+    return (at(x0, y0) * (1 - fx) * (1 - fy) + at(x0 + 1, y0) * fx * (1 - fy) + at(x0, y0 + 1) * (1 - fx) * fy
+            + at(x0 + 1, y0 + 1) * fx * fy)

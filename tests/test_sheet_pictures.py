@@ -30,8 +30,7 @@ def test_an_untimed_sheet_says_so_once_and_a_timed_one_gives_each_panes_time():
 
 def test_the_reference_says_its_figures_are_its_own_8_bit_rounding():
     lines = caption(ModeName.REFERENCE, ERROR, None, (), OPTIONS)
-    assert lines[1] == "8-bit rounding of its float values: max 0.50  RMSE 0.29  p99 0.50 LSB"
-    assert "measured against" in lines[2]
+    assert lines[1:] == ["max 0.50  RMSE 0.29  p99 0.50 LSB", "(against its own float values: the 8-bit rounding)"]
     assert caption(ModeName.OIM, ERROR, None, (), OPTIONS)[1] == "max 0.50  RMSE 0.29  p99 0.50 LSB"
 
 

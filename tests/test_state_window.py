@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 from PIL import Image
 
-import test_viewer
 from test_viewer import ROOT, drive
 
 DRIVER = Path(__file__).with_name("state_driver.py")
@@ -28,13 +27,10 @@ def tiles(png: Path, modes: list[str], size: tuple[int, int]) -> dict[str, np.nd
     return {mode: sheet[:height, index * (width + GAP): index * (width + GAP) + width] for index, mode in enumerate(modes)}
 
 
-display = test_viewer.display  # the module's own X server (a fixture of module scope)
-
-
 @pytest.fixture(scope="module")
-def saved(display, tmp_path_factory):
+def saved(module_display, tmp_path_factory):
     folder = tmp_path_factory.mktemp("f12")
-    result = drive(display, "save", folder, driver=DRIVER)
+    result = drive(module_display, "save", folder, driver=DRIVER)
     return result, folder
 
 

@@ -21,7 +21,7 @@ def caption(name: ModeName, error: ErrorMetrics, frame_ms: float | None, plan: t
              clamp_first: ErrorMetrics | None = None) -> list[str]:
     figures = f"max {error.max_lsb:.2f}  RMSE {error.rmse_lsb:.2f}  p99 {error.p99_lsb:.2f} LSB"
     if name is ModeName.REFERENCE:  # measured against its own float values: what storing it in 8 bits rounds off
-        lines = [name.label, f"8-bit rounding of its float values: {figures}", "(the float values are what the others are measured against)"]
+        lines = [name.label, figures, "(against its own float values: the 8-bit rounding)"]
     else:
         lines = [name.label, figures]
     if frame_ms is not None:  # untimed, the legend says so once

@@ -5,7 +5,7 @@ A glTF truck has a texture for its body, another for its wheels and only a colou
 glass; an OBJ has `map_Kd` on one material and `Kd` on another. The per-vertex, OIM and reference
 passes read one base-colour texture (the original's eighth pass), so the parts' colours become
 tiles of one image: a texture as it is (repeated in its tile as many times as its coordinates run
-over 0..1), a factor as a small solid tile, each tile's border extended by a few texels so
+over 0..1), a factor as a small solid tile, vertex colours as a tile per triangle, each tile's border extended by a few texels so
 filtering never reaches a neighbour's colour. GL-free; what cannot be used is said in a note.
 """
 
@@ -31,11 +31,11 @@ class PartColour:
     uvs: np.ndarray | None  # (n, 2), v up (GL's convention; images are top row first)
     image: object | None  # a PIL image, decoded only when merged
     factor: np.ndarray  # (4,) RGBA from 0 to 1: glTF's baseColorFactor, OBJ's Kd; white when none is given
-    vertex_colours: bool = False
+    vertex_colours: np.ndarray | None = None  # (n, 3) from 0 to 1, one per vertex, each triangle's own (see unwelded)
 
     @property
     def coloured(self) -> bool:
-        return self.image is not None or not np.allclose(self.factor[:3], 1.0)
+        return self.image is not None or not np.allclose(self.factor[:3], 1.0) or self.vertex_colours is not None
 
 
 def part_colour(name: str, visual, vertices: int, uvs: np.ndarray | None) -> PartColour:
@@ -51,8 +51,20 @@ def part_colour(name: str, visual, vertices: int, uvs: np.ndarray | None) -> Par
     factor = WHITE if factor is None else np.asarray(factor, dtype=np.float64).reshape(-1)[:4] / 255.0
     if len(factor) == 3:
         factor = np.append(factor, 1.0)
-    vertex_colours = getattr(visual, "kind", None) == "vertex"
-    return PartColour(name, vertices, uvs, image, factor, vertex_colours)
+    colours = None
+    if getattr(visual, "kind", None) == "vertex" and image is None:
+        colours = np.asarray(visual.vertex_colors, dtype=np.float64)[:, :3] / 255.0
+        colours = colours if len(colours) == vertices else None
+    return PartColour(name, vertices, uvs, image, factor, colours)
+
+
+def unwelded(part: PartColour, faces: np.ndarray) -> PartColour:
+    """A vertex-coloured part with each triangle's corners its own vertices (the loader unwelds the
+    part the same way), so that each triangle can read its own tile (see _vertex_colour_tiles)."""
+    from dataclasses import replace
+
+    return replace(part, vertices=3 * len(faces), vertex_colours=part.vertex_colours[faces].reshape(-1, 3),
+                   uvs=None if part.uvs is None else part.uvs[faces].reshape(-1, 2))
 
 
 @dataclass
@@ -65,8 +77,7 @@ class MergedColour:
 def merge_base_colours(parts: list[PartColour]) -> MergedColour | None:
     """One texture for all the parts, or None when no part has a colour of its own (the model is then
     drawn with the procedural base colour only when asked, as before)."""
-    notes = [f"part '{part.name}': its vertex colours are not used (the passes read the base colour from a texture)"
-             for part in parts if part.vertex_colours and not part.coloured]
+    notes: list[str] = []
     if not any(part.coloured for part in parts):
         return None
     shared = _one_shared_image(parts)
@@ -117,6 +128,8 @@ def _tile(part: PartColour):
     def centre():
         return np.full((count, 2), 0.5)
 
+    if part.vertex_colours is not None:
+        return _vertex_colour_tiles(part.vertex_colours * factor)
     if part.image is None:
         return _solid(factor), centre, ""
     if part.uvs is None:
@@ -138,6 +151,38 @@ def _tile(part: PartColour):
             f"atlas tile holds ({MAX_REPEATS}): drawn in the texture's average colour")
     tiled = np.tile(image, (repeats[1], repeats[0], 1))  # rows repeat upwards as v does: the same image either way
     return tiled, lambda: (uvs - low) / repeats, ""
+
+
+VERTEX_TILE = 4  # texels a side of each vertex-coloured triangle's tile
+
+
+def _vertex_colour_tiles(colours: np.ndarray):
+    """Vertex colours as a texture: each triangle (three consecutive vertices) gets a VERTEX_TILE square
+    tile whose texels hold the linear blend of its corners' colours at their centres, its corners at
+    the centres of three corner texels. Bilinear filtering of a linear function is that function, so
+    inside the triangle the texture reads what GL's interpolation of the colours gives (to 8 bits;
+    where the blend runs past 0 or 1 outside the triangle it is clamped there)."""
+    triangles = colours.reshape(-1, 3, 3)
+    count = len(triangles)
+    side = int(np.ceil(np.sqrt(count)))
+    texel = (np.arange(VERTEX_TILE) + 0.5 - 0.5) / (VERTEX_TILE - 1)  # 0 at the first centre, 1 at the last
+    u, v = np.meshgrid(texel, texel[::-1])  # image rows top first; v up
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    tiles = a[:, None, None] + u[None, ..., None] * (b - a)[:, None, None] + v[None, ..., None] * (c - a)[:, None, None]
+    image = np.zeros((side * VERTEX_TILE, side * VERTEX_TILE, 3))
+    rows, columns = np.divmod(np.arange(count), side)
+    grid = image.reshape(side, VERTEX_TILE, side, VERTEX_TILE, 3)
+    grid[rows, :, columns] = tiles
+    image = np.round(np.clip(image, 0, 1) * 255).astype(np.uint8)
+    size = side * VERTEX_TILE
+    corner = np.array([[0.5, 0.5], [VERTEX_TILE - 0.5, 0.5], [0.5, VERTEX_TILE - 0.5]])  # texel units, v up within the tile
+
+    def mapper():
+        x = columns[:, None] * VERTEX_TILE + corner[None, :, 0]
+        y_up = (side - 1 - rows)[:, None] * VERTEX_TILE + corner[None, :, 1]
+        return np.stack([x / size, y_up / size], axis=-1).reshape(-1, 2)
+
+    return image, mapper, ""
 
 
 def _solid(colour: np.ndarray) -> np.ndarray:

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from oim import defaults
-from oim.core.mesh.base_colour import MergedColour, PartColour, merge_base_colours, part_colour
+from oim.core.mesh.base_colour import MergedColour, PartColour, merge_base_colours, part_colour, unwelded
 from oim.core.mesh.declared_sizes import LoadLimits, check_declared_sizes, check_texture_size
 from oim.core.mesh.format_problems import describe_parse_error, no_faces_problem, off_problem
 from oim.core.mesh.graph import manifold_edge_pairs
@@ -348,8 +348,15 @@ def _flatten_scene(path: Path, scene, limits: LoadLimits):
                 normals = np.asarray(geometry.vertex_normals, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
         uv = getattr(geometry.visual, "uv", None)
         uv = None if uv is None or len(uv) != len(vertices) else np.asarray(uv, dtype=np.float64)
-        parts.append((positions, np.asarray(faces, dtype=np.int64), normals, uv))
-        colours.append(part_colour(str(geometry_name), geometry.visual, len(vertices), uv))
+        faces = np.asarray(faces, dtype=np.int64)
+        colour = part_colour(str(geometry_name), geometry.visual, len(vertices), uv)
+        if colour.vertex_colours is not None:  # each triangle reads a tile of its own: its corners become its own vertices
+            colour = unwelded(colour, faces)
+            positions, uv = positions[faces].reshape(-1, 3), None if uv is None else uv[faces].reshape(-1, 2)
+            normals = None if normals is None else normals[faces].reshape(-1, 3)
+            faces = np.arange(3 * len(faces)).reshape(-1, 3)
+        parts.append((positions, faces, normals, uv))
+        colours.append(colour)
         if colours[-1].image is not None:
             check_texture_size(path, *colours[-1].image.size, limits)  # PIL has read only the header so far
     if not parts:
