@@ -233,6 +233,9 @@ def test_a_tiny_model_far_from_the_origin_stored_as_text_renders_like_the_unit_m
     ("empty.off", "OFF\n", "not a valid .off file (it ends after 'OFF'"),
     ("short.off", "OFF\n3\n", "not a valid .off file (line 2: the counts line"),
     ("words.off", "OFF\nfoo bar baz\n", "not a valid .off file (line 2: the counts line"),
+    ("notes.glb", "hello, these are shopping notes\n", "not a valid .glb file (it does not begin with glTF's binary header"),
+    ("notes.gltf", "hello, these are shopping notes\n", "not a valid .gltf file (its text is not JSON (Expecting value at line 1"),
+    ("other.gltf", '{"asset": 3}', "not a valid .gltf file (its JSON has no 'asset' object"),
 ])
 def test_a_file_that_is_not_its_format_is_named_with_the_rule_it_breaks(tmp_path, name, text, expected):
     """A text file renamed .obj or .stl is not "a point cloud of 0 points"; a bad OFF names its line,
@@ -252,3 +255,5 @@ def test_a_parse_error_in_pythons_words_is_said_in_the_files(tmp_path):
     assert describe_parse_error(ValueError("not enough values to unpack (expected 3, got 2)")) == "its contents do not follow the format"
     assert describe_parse_error(ValueError("invalid literal for int() with base 10: 'x'")) == "its contents do not follow the format"
     assert describe_parse_error(ValueError("OFF file is missing the vertex/face count line")) == "OFF file is missing the vertex/face count line"
+    assert describe_parse_error(KeyError("model.gltf")) == "its contents do not follow the format"  # only the key's name
+    assert describe_parse_error(ValueError("DaeMalformedError: XML Parsing Error: line 1")) == "XML Parsing Error: line 1"

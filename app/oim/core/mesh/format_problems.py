@@ -14,16 +14,37 @@ _TEXT_BYTES = 1 << 20  # enough of a text model to find its first problem
 
 # Python's own words, which describe the parser's code, not the file: replaced by a plain sentence.
 _INTERNAL = re.compile(r"unpack|invalid literal|could not convert|reshape|inhomogeneous|out of bounds|index \d+ is|"
-                       r"object has no attribute|not subscriptable|unsupported operand|NoneType|list index|string index")
+                       r"object has no attribute|not subscriptable|unsupported operand|NoneType|list index|string index|"
+                       r"buffer size must be|multiple of element size")
 
 
 def describe_parse_error(error: Exception) -> str:
     """The parser's message without Python's exception name; Python's own wording (a failed
     unpack, a bad int literal) becomes what it means for the file."""
     text = str(error).strip().splitlines()[0] if str(error).strip() else ""
-    if not text or _INTERNAL.search(text):
+    text = re.sub(r"^[A-Z]\w*(Error|Exception): ", "", text)  # a library's own class name in its message
+    if not text or isinstance(error, KeyError) or _INTERNAL.search(text):  # a KeyError's text is only the missing key
         return "its contents do not follow the format"
     return text
+
+
+def gltf_problem(path: Path, file_type: str) -> str | None:
+    """What makes a file no glTF: a .glb without the binary header, a .gltf that is not JSON or has no 'asset'."""
+    import json
+
+    with path.open("rb") as stream:
+        head = stream.read(_TEXT_BYTES)
+    if file_type == "glb":
+        return None if head[:4] == b"glTF" else "it does not begin with glTF's binary header ('glTF')"
+    try:
+        document = json.loads(head.decode("utf-8"))
+    except UnicodeDecodeError:
+        return "its text is not UTF-8 (a .gltf file is JSON)"
+    except json.JSONDecodeError as error:
+        return f"its text is not JSON ({error.msg} at line {error.lineno}, column {error.colno})"
+    if not isinstance(document, dict) or not isinstance(document.get("asset"), dict):
+        return "its JSON has no 'asset' object, which every glTF document has"
+    return None
 
 
 def off_problem(path: Path) -> str | None:

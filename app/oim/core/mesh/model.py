@@ -15,7 +15,7 @@ import numpy as np
 from oim import defaults
 from oim.core.mesh.base_colour import MergedColour, PartColour, merge_base_colours, part_colour, unwelded
 from oim.core.mesh.declared_sizes import LoadLimits, check_declared_sizes, check_texture_size
-from oim.core.mesh.format_problems import describe_parse_error, no_faces_problem, off_problem
+from oim.core.mesh.format_problems import describe_parse_error, gltf_problem, no_faces_problem, off_problem
 from oim.core.mesh.graph import manifold_edge_pairs
 from oim.errors import OimError
 
@@ -319,7 +319,8 @@ def _load_trimesh_scene(path: Path, file_type: str):
             raise OimError(f"{path}: not a valid .{file_type} file (its text is not UTF-8 or ASCII)") from None
         raise OimError(f"{path}: reading .{file_type} needs the Python module '{error.name}'") from None
     except Exception as error:  # trimesh raises anything from ValueError to IndexError on bad bytes
-        problem = off_problem(path) if file_type == "off" else None
+        problem = (off_problem(path) if file_type == "off" else gltf_problem(path, file_type) if file_type in ("glb", "gltf")
+                   and not load_options else None)
         raise OimError(f"{path}: not a valid .{file_type} file ({problem or describe_parse_error(error)})") from None
     return scene
 
