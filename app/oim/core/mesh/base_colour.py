@@ -58,13 +58,21 @@ def part_colour(name: str, visual, vertices: int, uvs: np.ndarray | None) -> Par
     return PartColour(name, vertices, uvs, image, factor, colours)
 
 
-def unwelded(part: PartColour, faces: np.ndarray) -> PartColour:
-    """A vertex-coloured part with each triangle's corners its own vertices (the loader unwelds the
-    part the same way), so that each triangle can read its own tile (see _vertex_colour_tiles)."""
+def unwelded(part: PartColour, arrays: tuple) -> tuple[PartColour, tuple]:
+    """A vertex-coloured part, and its (positions, faces, normals, uvs), with each triangle's corners
+    its own vertices, so that each triangle can read a tile of its own (see _vertex_colour_tiles);
+    any other part as it is."""
+    if part.vertex_colours is None:
+        return part, arrays
     from dataclasses import replace
 
-    return replace(part, vertices=3 * len(faces), vertex_colours=part.vertex_colours[faces].reshape(-1, 3),
-                   uvs=None if part.uvs is None else part.uvs[faces].reshape(-1, 2))
+    positions, faces, normals, uvs = arrays
+
+    def corners(values):
+        return None if values is None else values[faces].reshape(-1, values.shape[1])
+
+    colour = replace(part, vertices=3 * len(faces), vertex_colours=corners(part.vertex_colours), uvs=corners(part.uvs))
+    return colour, (corners(positions), np.arange(3 * len(faces)).reshape(-1, 3), corners(normals), corners(uvs))
 
 
 @dataclass

@@ -349,14 +349,9 @@ def _flatten_scene(path: Path, scene, limits: LoadLimits):
                 normals = np.asarray(geometry.vertex_normals, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
         uv = getattr(geometry.visual, "uv", None)
         uv = None if uv is None or len(uv) != len(vertices) else np.asarray(uv, dtype=np.float64)
-        faces = np.asarray(faces, dtype=np.int64)
         colour = part_colour(str(geometry_name), geometry.visual, len(vertices), uv)
-        if colour.vertex_colours is not None:  # each triangle reads a tile of its own: its corners become its own vertices
-            colour = unwelded(colour, faces)
-            positions, uv = positions[faces].reshape(-1, 3), None if uv is None else uv[faces].reshape(-1, 2)
-            normals = None if normals is None else normals[faces].reshape(-1, 3)
-            faces = np.arange(3 * len(faces)).reshape(-1, 3)
-        parts.append((positions, faces, normals, uv))
+        colour, part = unwelded(colour, (positions, np.asarray(faces, dtype=np.int64), normals, uv))
+        parts.append(part)
         colours.append(colour)
         if colours[-1].image is not None:
             check_texture_size(path, *colours[-1].image.size, limits)  # PIL has read only the header so far
@@ -376,7 +371,7 @@ def _flatten_scene(path: Path, scene, limits: LoadLimits):
     try:
         merged = merge_base_colours(colours)
     except Exception as error:  # PIL raises OSError, ValueError, SyntaxError ... on bad image bytes
-        raise OimError(f"{path}: its base-colour texture cannot be decoded ({_describe(error)})") from None
+        raise OimError(f"{path}: its base-colour texture cannot be decoded ({describe_parse_error(error)})") from None
     return positions, faces, normals, uvs, merged
 
 
@@ -423,11 +418,6 @@ def _zero_geometry_hint(path: str | Path) -> str:
             "and no Draco decoder is installed (pip install DracoPy); decompress it first (for example `gltf-transform copy` or Blender)"
         )
     return "the geometry decoded as all zeros"
-
-
-def _describe(error: Exception) -> str:
-    text = str(error).strip().splitlines()[0] if str(error).strip() else ""
-    return f"{type(error).__name__}: {text}" if text else type(error).__name__
 
 
 def subdivide_midpoint(model: Model) -> Model:
