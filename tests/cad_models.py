@@ -60,9 +60,43 @@ def gear_mesh(teeth: int = 40, samples_per_tooth: int = 40, wall_rows: int = 4, 
     return corners.reshape(-1, 3), np.arange(len(corners) * 3).reshape(-1, 3)
 
 
-def gear_stl(path: Path, **options) -> Path:
+def gear_stl(path: Path, chamfered: bool = False, **options) -> Path:
     import trimesh
 
-    positions, faces = gear_mesh(**options)
+    positions, faces = (chamfered_gear_mesh if chamfered else gear_mesh)(**options)
     trimesh.Trimesh(positions, faces, process=False).export(path)
     return path
+
+
+def chamfered_gear_mesh(teeth: int = 60, samples_per_tooth: int = 60, chamfer: float = 0.006) -> tuple[np.ndarray, np.ndarray]:
+    """A gear as a CAD tool tessellates one: curved flanks, and a narrow 45-degree chamfer band
+    between each side and each wall. 100,800 faces, each triangle its own three vertices; unwrapped
+    in pieces (more than 30,000 faces), its chamfers break into thousands of charts, the
+    smallest a tenth of a texel at 1024."""
+    angle = np.linspace(0, 2 * np.pi, teeth * samples_per_tooth, endpoint=False)
+    phase = (angle * teeth / (2 * np.pi)) % 1.0
+    rise, fall = np.clip((phase - 0.15) / 0.2, 0, 1), np.clip((0.65 - phase) / 0.2, 0, 1)
+    outer = 0.85 + 0.15 * np.sqrt(np.where(phase < 0.35, rise, np.where(phase > 0.5, fall, 1.0)))
+    inner = np.full_like(angle, 0.3)
+    half, ring = 0.12, len(angle)
+    here, nxt = np.arange(ring), np.roll(np.arange(ring), -1)
+    triangles = []
+
+    def loop(radius, z):
+        return np.stack([radius * np.cos(angle), radius * np.sin(angle), np.full(ring, z)], -1)
+
+    def band(a, b, inward=False):  # quads between two loops, facing out (or in, for the hub)
+        quad = [a[here], a[nxt], b[nxt], b[here]]
+        order = ((0, 2, 1), (0, 3, 2)) if inward else ((0, 1, 2), (0, 2, 3))
+        triangles.extend(np.stack([quad[k] for k in corners], 1) for corners in order)
+
+    rows = np.linspace(-half + chamfer, half - chamfer, 5)
+    for radius, step, inward in ((outer, -chamfer, False), (inner, chamfer, True)):
+        for z0, z1 in zip(rows[:-1], rows[1:]):
+            band(loop(radius, z0), loop(radius, z1), inward)
+        band(loop(radius, half - chamfer), loop(radius + step, half), inward)
+        band(loop(radius + step, -half), loop(radius, -half + chamfer), inward)
+    band(loop(outer - chamfer, half), loop(inner + chamfer, half))
+    band(loop(inner + chamfer, -half), loop(outer - chamfer, -half))
+    corners = np.concatenate(triangles)
+    return corners.reshape(-1, 3), np.arange(len(corners) * 3).reshape(-1, 3)
