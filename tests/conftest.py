@@ -3,7 +3,6 @@ failure under OIM_REQUIRE_ALL=1 as .ci/run sets it: tests/required.py)."""
 
 from __future__ import annotations
 
-import contextlib
 import os
 import random
 import shutil
@@ -70,20 +69,6 @@ def _is_real(value: str | None) -> bool:
 def display():
     """A display of this test module's own: an Xvfb started for it at a free number far from :0 (the
     ambient one, or another session's), ready when Xvfb says so on -displayfd, stopped after."""
-    with _own_xvfb() as name:
-        yield name
-
-
-@pytest.fixture(scope="module")
-def module_display():
-    """`display` for a module-scoped fixture (one window run whose result several tests read): an
-    Xvfb of the module's own, never the ambient display."""
-    with _own_xvfb() as name:
-        yield name
-
-
-@contextlib.contextmanager
-def _own_xvfb():
     xvfb = program("Xvfb", why="window tests need a display (apt-get install xvfb)")
     for _ in range(20):
         number = random.randrange(100, 30000)
@@ -101,11 +86,9 @@ def _own_xvfb():
         server.wait(timeout=10)
     else:
         unavailable("Xvfb did not start on any of 20 free display numbers")
-    try:
-        yield f":{number}"
-    finally:
-        server.terminate()
-        server.wait(timeout=10)
+    yield f":{number}"
+    server.terminate()
+    server.wait(timeout=10)
 
 
 _SESSION_CONTEXT = []  # gl_ctx's context, once made
@@ -159,5 +142,5 @@ def pytest_collection_modifyitems(items):
     """A test in a real window (the Xvfb `display` fixture) or a real browser (`chromium`) is slow:
     seconds each, out of the quick lane."""
     for item in items:
-        if {"display", "module_display", "chromium"} & set(getattr(item, "fixturenames", ())):
+        if {"display", "chromium"} & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.slow)

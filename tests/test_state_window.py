@@ -28,9 +28,9 @@ def tiles(png: Path, modes: list[str], size: tuple[int, int]) -> dict[str, np.nd
 
 
 @pytest.fixture(scope="module")
-def saved(module_display, tmp_path_factory):
+def saved(display, tmp_path_factory):
     folder = tmp_path_factory.mktemp("f12")
-    result = drive(module_display, "save", folder, driver=DRIVER)
+    result = drive(display, "save", folder, driver=DRIVER)
     return result, folder
 
 
