@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from oim import defaults
-from oim.core.mesh.base_colour import MergedColour, PartColour, merge_base_colours, part_colour
+from oim.core.mesh.base_colour import MergedColour, PartColour, merge_base_colours, part_colour, unwelded
 from oim.core.mesh.declared_sizes import LoadLimits, check_declared_sizes, check_texture_size
-from oim.core.mesh.format_problems import describe_parse_error, no_faces_problem, off_problem
+from oim.core.mesh.format_problems import describe_parse_error, gltf_problem, no_faces_problem, off_problem
 from oim.core.mesh.graph import manifold_edge_pairs
 from oim.errors import OimError
 
@@ -319,7 +319,8 @@ def _load_trimesh_scene(path: Path, file_type: str):
             raise OimError(f"{path}: not a valid .{file_type} file (its text is not UTF-8 or ASCII)") from None
         raise OimError(f"{path}: reading .{file_type} needs the Python module '{error.name}'") from None
     except Exception as error:  # trimesh raises anything from ValueError to IndexError on bad bytes
-        problem = off_problem(path) if file_type == "off" else None
+        problem = (off_problem(path) if file_type == "off" else gltf_problem(path, file_type) if file_type in ("glb", "gltf")
+                   and not load_options else None)
         raise OimError(f"{path}: not a valid .{file_type} file ({problem or describe_parse_error(error)})") from None
     return scene
 
@@ -348,8 +349,10 @@ def _flatten_scene(path: Path, scene, limits: LoadLimits):
                 normals = np.asarray(geometry.vertex_normals, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
         uv = getattr(geometry.visual, "uv", None)
         uv = None if uv is None or len(uv) != len(vertices) else np.asarray(uv, dtype=np.float64)
-        parts.append((positions, np.asarray(faces, dtype=np.int64), normals, uv))
-        colours.append(part_colour(str(geometry_name), geometry.visual, len(vertices), uv))
+        colour = part_colour(str(geometry_name), geometry.visual, len(vertices), uv)
+        colour, part = unwelded(colour, (positions, np.asarray(faces, dtype=np.int64), normals, uv))
+        parts.append(part)
+        colours.append(colour)
         if colours[-1].image is not None:
             check_texture_size(path, *colours[-1].image.size, limits)  # PIL has read only the header so far
     if not parts:
@@ -368,7 +371,7 @@ def _flatten_scene(path: Path, scene, limits: LoadLimits):
     try:
         merged = merge_base_colours(colours)
     except Exception as error:  # PIL raises OSError, ValueError, SyntaxError ... on bad image bytes
-        raise OimError(f"{path}: its base-colour texture cannot be decoded ({_describe(error)})") from None
+        raise OimError(f"{path}: its base-colour texture cannot be decoded ({describe_parse_error(error)})") from None
     return positions, faces, normals, uvs, merged
 
 
@@ -415,11 +418,6 @@ def _zero_geometry_hint(path: str | Path) -> str:
             "and no Draco decoder is installed (pip install DracoPy); decompress it first (for example `gltf-transform copy` or Blender)"
         )
     return "the geometry decoded as all zeros"
-
-
-def _describe(error: Exception) -> str:
-    text = str(error).strip().splitlines()[0] if str(error).strip() else ""
-    return f"{type(error).__name__}: {text}" if text else type(error).__name__
 
 
 def subdivide_midpoint(model: Model) -> Model:
