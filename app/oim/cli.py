@@ -77,7 +77,7 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
                         "lighting: for open surfaces seen from behind (B in the viewer)")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> OimParser:
     parser = OimParser(prog="oim", description="Orthogonal Illumination Maps: bake, render and compare multipass lighting.",
                        epilog="`oim MODEL [options]` is `oim view MODEL [options]`; plain `oim` opens the viewer on the "
                               "bundled bunny. A file named like a command opens with `oim view NAME` or `oim ./NAME`.")
@@ -317,7 +317,7 @@ def _shot_with(args: argparse.Namespace, early) -> int:
         timing_frames=args.timing_frames, wireframe=args.wireframe, verify=args.verify,
         limits=_load_limits(args),
     )
-    if len(models) > 1:
+    if len(models) > 1 and options.out_dir is not None:  # checked above: a batch has --out-dir
         with output_folder(options.out_dir, "--out-dir"):
             return _shot_batch(models, options, early.take())
     if options.out or not options.out_dir:
@@ -331,10 +331,10 @@ def _shot_with(args: argparse.Namespace, early) -> int:
     return 0
 
 
-def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
+def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
     """The --light options (or the default light) as (unit direction, colour times --intensity), for `shot` and `view`."""
     from oim.core.lighting.light import unit_light_direction
-    from oim.core.lighting.passes import MAX_LIGHTS
+    from oim.core.lighting.passes import MAX_LIGHTS, rgb
 
     given = args.light or [(defaults.LIGHT_WORLD, None)]
     if len(given) > MAX_LIGHTS:
@@ -342,10 +342,10 @@ def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, ...], tuple
     lights = []
     for direction, colour in given:
         length = sum(c * c for c in direction) ** 0.5
-        unit = tuple(unit_light_direction(direction))
+        unit = rgb(unit_light_direction(direction))
         if abs(length - 1.0) > 1e-6 and tuple(direction) != defaults.LIGHT_WORLD:  # the default is documented as normalised
             print(f"note: light direction {direction} normalised (its length was {length:.6g})", file=sys.stderr)
-        lights.append((unit, tuple(c * args.intensity for c in (colour or args.light_colour))))
+        lights.append((unit, rgb(c * args.intensity for c in (colour or args.light_colour))))
     return lights
 
 
@@ -366,7 +366,7 @@ def _check_animation_and_probe(args: argparse.Namespace) -> None:
             raise OimError(f"--probe {x},{y} is outside the {width}x{height} image (X from 0 to {width - 1}, Y from 0 to {height - 1})")
 
 
-def _shot_batch(models: list[str], options, ctx) -> int:
+def _shot_batch(models: list[str | None], options, ctx) -> int:
     """Several models in one process and one GL context; exit 2 when any of them failed."""
     from oim.commands.shot import batch_summary, run_batch
 

@@ -62,7 +62,7 @@ def encode_png(pixels: np.ndarray) -> bytes:
     np.subtract(flat[1:], flat[:-1], out=rows[1:, 1:])  # modulo 256, as PNG defines it
 
     header = struct.pack(">IIBBBBB", width, height, 8, PNG_COLOUR_TYPES[channels], 0, 0, 0)
-    idat = isal_zlib.compress(memoryview(rows.reshape(-1)), PNG_DEFLATE_LEVEL)  # lets go of the GIL, as zlib does
+    idat = isal_zlib.compress(memoryview(rows.reshape(-1)), PNG_DEFLATE_LEVEL)  # type: ignore[arg-type]  # numpy's stubs: an array is a buffer  # lets go of the GIL, as zlib does
     return b"\x89PNG\r\n\x1a\n" + png_chunk(b"IHDR", header) + png_chunk(b"IDAT", idat) + png_chunk(b"IEND", b"")
 
 

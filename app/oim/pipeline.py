@@ -66,7 +66,9 @@ def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
         if worker is not None:
             worker.cancel()
     if key is not None and atlas.final:
-        high = {} if source is None else {"high_positions": source.positions, "high_normals": source.normals, "high_faces": source.faces}
+        high: dict[str, np.ndarray | None] = {}
+        if source is not None:
+            high = {"high_positions": source.positions, "high_normals": source.normals, "high_faces": source.faces}
         if model.base_colour is not None:
             high |= {"base_colour": model.base_colour, "texture_uvs": model.texture_uvs}
         write_entry(key, positions=model.positions, normals=model.normals, faces=model.faces, uvs=model.uvs,

@@ -14,7 +14,7 @@ import numpy as np
 from oim import defaults
 from oim.core.camera import OrbitCamera
 from oim.core.lighting.light import unit_light_direction
-from oim.core.lighting.passes import PassOrder
+from oim.core.lighting.passes import PassOrder, rgb
 
 PANE_MODES = ("vertex", "oim", "reference", "heatmap", "heatmap-vertex")
 PANE_LABELS = {"vertex": "per-vertex", "oim": "OIM multipass", "reference": "per-pixel reference", "heatmap": "error of OIM (heatmap)",
@@ -103,7 +103,7 @@ class ViewerState:
         right, up = view[:3, 0], view[:3, 1]
         world_per_pixel = 2 * camera.distance * math.tan(math.radians(camera.fov_deg) / 2) / max(pane_height, 1)
         target = np.asarray(camera.target) - (dx_pixels * right - dy_pixels * up) * world_per_pixel
-        self.camera = replace(camera, target=tuple(float(t) for t in target))
+        self.camera = replace(camera, target=rgb(target))
         self.changed()
 
     def zoom(self, wheel_steps: float) -> None:

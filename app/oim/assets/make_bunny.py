@@ -13,6 +13,7 @@ import json
 import re
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import trimesh
@@ -41,7 +42,7 @@ def write_bunny_ply(positions: np.ndarray, cells: np.ndarray, out: Path) -> None
 def main() -> None:
     source = Path(sys.argv[1])
     if source.suffix == ".ply":  # the bundled file itself: same positions and faces, normals (re)made
-        mesh = trimesh.load(source, process=False)
+        mesh: Any = trimesh.load(source, process=False)  # a trimesh.Trimesh
         positions, cells = np.asarray(mesh.vertices, np.float32), np.asarray(mesh.faces, np.int64)
     else:
         positions, cells = read_npm_bunny(source)

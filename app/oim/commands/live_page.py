@@ -21,6 +21,7 @@ import json
 import zlib
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -116,8 +117,10 @@ class LivePage:
 
     def __init__(self, scenes, ctx, size: int):
         self.scenes, self.ctx, self.size = scenes, ctx, size
-        self.steps, self.models, self.renderers = [], {}, {}
-        self.multiplied = set()  # the models some step multiplies by their base colour: only theirs travel
+        self.steps: list[Any] = []
+        self.models: dict[Any, Any] = {}
+        self.renderers: dict[Any, Any] = {}
+        self.multiplied: set[Any] = set()  # the models some step multiplies by their base colour: only theirs travel
 
     def _renderer(self, state: ViewerState):
         from oim.gl.bake import bake_oim_maps

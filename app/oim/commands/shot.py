@@ -152,7 +152,7 @@ class DrawnShot:
     metrics: dict  # _metrics' part, known once drawn
     notes: list
     images: dict  # ModeName -> (H, W, 3) uint8
-    reference: np.ndarray
+    reference: np.ndarray | None  # let go of once measured
     mask: np.ndarray
     times: dict
     clamped_reference: np.ndarray | None  # the reference with the framebuffer's clamp before the texture
@@ -260,6 +260,7 @@ def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
     the futures of the PNGs, which are made (the sheets) and deflated on `png`'s thread while
     the caller goes on; metrics.json is written here."""
     options, images, mask = shot.options, shot.images, shot.mask
+    assert shot.reference is not None  # measured once, then let go of
     errors, worst = measure_images(images, shot.reference, mask)
     # Painted here, not on the PNG thread with the sheets: a batch of 10 took 1.6 s so, against 1.9.
     heat = {name: paint_heatmap(worst[name], mask, HEAT_FULL_SCALE_LSB) for name in (ModeName.VERTEX, ModeName.OIM)}
@@ -300,6 +301,7 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
     ISA-L let go of the GIL; moderngl does not, but glFinish is waited for without it). A model
     that fails gets its error in the summary and the others still run. `ctx`: as for run_shot."""
     entries: list[BatchEntry] = []
+    assert options.out_dir is not None  # a batch is written into a folder (the CLI requires --out-dir)
     own_context = ctx is None
     ctx = create_headless_context() if own_context else ctx
     unwritten: list[tuple[int, list]] = []  # (entry index, PNG futures), oldest first
@@ -342,6 +344,7 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
                 shown = f"model {number} of {len(models)}, {name}"
                 start = time.perf_counter()
                 shot = replace(options, model=model, out=None, out_dir=options.out_dir / folder)
+                drawn: DrawnShot | dict | Exception
                 try:
                     drawn = draw_shot(shot, lambda message: status(f"{shown}: {message}"), ctx)
                 except Exception as error:
@@ -352,9 +355,10 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
                     pending = None
                     written(keep=1)
                 if isinstance(drawn, Exception):
-                    entries.append(BatchEntry(name, shot.out_dir, failed_after, error=failure(name, drawn)))
+                    entries.append(BatchEntry(name, options.out_dir / folder, failed_after, error=failure(name, drawn)))
                 else:
-                    pending = (name, shot.out_dir, start, measuring.submit(finish_shot, drawn, png))
+                    assert isinstance(drawn, DrawnShot)  # a shot with out_dir is measured, not only a picture
+                    pending = (name, options.out_dir / folder, start, measuring.submit(finish_shot, drawn, png))
             if pending is not None:
                 settle(pending)
             written(keep=0)
@@ -440,6 +444,7 @@ def _write_animation(options: ShotOptions, scene, reference_scene, frame: Frame,
     else:
         pictures = animation.pass_frames(scene, frame)
         delay = options.frame_delay_ms or animation.PASSES_DELAY_MS
+    assert options.out is not None  # an animation is asked for as --out FILE.gif
     animation.write_gif(options.out, pictures, delay)
 
 

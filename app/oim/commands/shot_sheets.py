@@ -77,7 +77,7 @@ def write_sheet_in_strips(path: Path, tiles: list, columns: int = SHEET_COLUMNS)
     previous = np.zeros(sheet_width * 3, np.uint8)
     with replacing(path) as temporary, open(temporary, "wb") as stream:
         stream.write(b"\x89PNG\r\n\x1a\n" + png_chunk(b"IHDR", struct.pack(">IIBBBBB", sheet_width, sheet_height, 8, 2, 0, 0, 0)))
-        bands = {}
+        bands: dict[int, np.ndarray] = {}
         for start in range(0, sheet_height, STRIP_ROWS):
             stop = min(start + STRIP_ROWS, sheet_height)
             strip = np.full((stop - start, sheet_width, 3), SHEET_GREY, np.uint8)
@@ -101,7 +101,7 @@ def write_sheet_in_strips(path: Path, tiles: list, columns: int = SHEET_COLUMNS)
             np.subtract(flat[0], previous, out=filtered[0, 1:])
             np.subtract(flat[1:], flat[:-1], out=filtered[1:, 1:])
             previous = flat[-1].copy()
-            data = deflate.compress(memoryview(filtered.reshape(-1)))
+            data = deflate.compress(memoryview(filtered.reshape(-1)))  # type: ignore[arg-type]  # numpy's stubs: an array is a buffer
             if data:
                 stream.write(png_chunk(b"IDAT", data))
         stream.write(png_chunk(b"IDAT", deflate.flush()) + png_chunk(b"IEND", b""))

@@ -3,6 +3,8 @@ image against the strategy's CPU model run by the executor on the CPU-sampled te
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from oim.core.lighting.draw_kinds import DRAW_KINDS
@@ -14,10 +16,10 @@ def draws_json(frame) -> list[dict]:
     (a multitex2 draw lists its two maps); a blend draw keeps a pass's map, colour, blend and reason."""
     strategy = STRATEGIES[frame.strategy]
     lights, tail = strategy.light_draws(frame.plan)
-    entries = []
+    entries: list[dict[str, Any]] = []
     for draw in [draw for light in lights for draw in light] + tail:
         maps = [step.map_name for step in draw.steps]
-        entry = {"draw": draw.kind.value, "maps": maps}
+        entry: dict[str, Any] = {"draw": draw.kind.value, "maps": maps}
         if DRAW_KINDS[draw.kind].draws_passes:
             (step,) = draw.steps
             entry |= {"map": step.map_name, "colour": list(step.colour), "blend": step.blend.value, "reason": step.reason}

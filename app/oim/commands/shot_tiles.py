@@ -33,7 +33,7 @@ def tile_matrix(size: tuple[int, int], left: int, top: int, tile_size: tuple[int
     bottom = height - top - tile_height  # GL counts rows from the bottom
     scale = glm.vec3(width / tile_width, height / tile_height, 1.0)
     offset = glm.vec3((width - 2 * left) / tile_width - 1.0, (height - 2 * bottom) / tile_height - 1.0, 0.0)
-    return glm.translate(offset) * glm.scale(scale)
+    return glm.translate(offset) * glm.scale(scale)  # type: ignore[return-value]  # pyglm's stubs type mat4 * mat4 as mat4x2
 
 
 def tiles(size: tuple[int, int], side: int | None = None):
@@ -71,7 +71,7 @@ def draw_in_tiles(scene, reference_scene, frame: Frame, size: tuple[int, int], c
         narrowed = tile_matrix(size, left, top, tile_size)
 
         def in_tile(whole: Frame) -> Frame:
-            return replace(whole, model_view_projection=narrowed * whole.model_view_projection)
+            return replace(whole, model_view_projection=narrowed * whole.model_view_projection)  # type: ignore[arg-type]  # pyglm's stubs
 
         rows, columns = slice(top, top + tile_size[1]), slice(left, left + tile_size[0])
         tile_frame = in_tile(frame)

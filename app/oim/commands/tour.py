@@ -19,7 +19,7 @@ import numpy as np
 from oim.compose import labelled_row, save_png, to_uint8
 from oim.files import write_text
 from oim.core.metrics import error_heatmap, error_metrics
-from oim.core.lighting.passes import apply_user_choices
+from oim.core.lighting.passes import MAP_NAMES, apply_user_choices
 from oim.commands.live_page import LivePage
 from oim.core.lighting.precision import PRECISIONS
 from oim.tour.steps import Tour, TourStep, equation_values, fill_equation
@@ -140,7 +140,8 @@ def _render_step(scenes: _Scenes, state: ViewerState, step: TourStep, keep=None)
 
         from oim.core.lighting.probe import probe_pixel_in
 
-        x, y = probe_xy = probe_pixel_in((0, 0, *scene.size), state.probe)
+        width, height = scene.size
+        x, y = probe_xy = probe_pixel_in((0, 0, width, height), state.probe)
         probe = probe_frame(scene, frame, x, y, vertex=images[ModeName.VERTEX][y, x] * 255, reference=reference[y, x] * 255)
         probe_lines = describe(probe.as_json(), state.precision)
         for pixels, _ in tiles:
@@ -164,9 +165,9 @@ def _render_step(scenes: _Scenes, state: ViewerState, step: TourStep, keep=None)
         preview = atlas_preview(maps)
         side = rows[0].shape[1] // 7 - 4
         map_tiles = [(_fit(preview, side), ["atlas (normals)"])]
-        for index, name in enumerate(("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-")):
+        for index, map_name in enumerate(MAP_NAMES):
             stored = maps.stored("f1")[index][::-1]  # top row at v = 1, as the atlas preview
-            map_tiles.append((_fit(np.repeat(stored[..., None], 3, axis=-1), side), [name]))
+            map_tiles.append((_fit(np.repeat(stored[..., None], 3, axis=-1), side), [map_name]))
         rows.append(labelled_row(map_tiles, columns=7))
     if keep is not None:
         keep({"images": images, "reference": reference, "mask": mask, "frame": frame, "model": prepared.model,

@@ -62,16 +62,19 @@ def read_entry(path: Path, valid: Callable[[dict[str, np.ndarray]], bool] = lamb
     except FileNotFoundError:
         return None
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
-        return _discard(path, f"damaged ({_reason(error, path)})")
+        _discard(path, f"damaged ({_reason(error, path)})")
+        return None
     stored_format = entry.pop(FORMAT_KEY, None)
     if stored_format is None or stored_format.shape != () or int(stored_format) != CACHE_FORMAT:
-        return _discard(path, "from another version of oim")
+        _discard(path, "from another version of oim")
+        return None
     try:
         usable = valid(entry)
     except Exception:  # a foreign entry can lack a name or have any shape; `valid` need not guard each
         usable = False
     if not usable:
-        return _discard(path, "damaged (its arrays do not fit the key)")
+        _discard(path, "damaged (its arrays do not fit the key)")
+        return None
     touch(path)
     return entry
 
@@ -90,7 +93,7 @@ def write_entry(file: Path, **arrays) -> None:
     try:
         file.parent.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=file.parent, prefix=file.stem + ".", suffix=TEMPORARY_SUFFIX, delete=False) as stream:
-            np.savez(stream, **arrays, **{FORMAT_KEY: np.int64(CACHE_FORMAT)})
+            np.savez(stream, **arrays, **{FORMAT_KEY: np.int64(CACHE_FORMAT)})  # type: ignore[arg-type]  # numpy's stubs: savez's keyword arrays
         os.replace(stream.name, file)  # atomic: a reader never sees half an entry
     except OSError as error:
         _note_once("write", f"cannot write the cache in {file.parent} ({error.strerror or error}); "

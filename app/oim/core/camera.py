@@ -39,7 +39,7 @@ class OrbitCamera:
         return glm.perspective(vertical, aspect, near, self.distance + 1.5)
 
     def model_view_projection(self, aspect: float) -> glm.mat4:
-        return self.projection(aspect) * self.view()
+        return self.projection(aspect) * self.view()  # type: ignore[return-value]  # pyglm's stubs type mat4 * mat4 as mat4x2
 
     def orbited(self, d_yaw: float, d_pitch: float) -> OrbitCamera:
         return replace(self, yaw_deg=self.yaw_deg + d_yaw, pitch_deg=max(-89.0, min(89.0, self.pitch_deg + d_pitch)))

@@ -64,7 +64,7 @@ def measure_images(images: dict, reference: np.ndarray, mask: np.ndarray) -> tup
     reference, and taking the covered pixels out of an image costs as much as measuring them."""
     if not mask.any():
         raise ValueError("no covered pixel to measure")
-    per_pixel_blocks = {key: [] for key in images}
+    per_pixel_blocks: dict[str, list[np.ndarray]] = {key: [] for key in images}
     square_sums, values = dict.fromkeys(images, 0.0), dict.fromkeys(images, 0)
     for rows in _row_blocks(mask.shape):
         # The covered pixels' indices once, taken from every image: a boolean mask is turned into

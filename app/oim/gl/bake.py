@@ -150,6 +150,7 @@ def average_2x2(texels: np.ndarray) -> np.ndarray:
 def transfer_texels(ctx: moderngl.Context, model: Model, size: int, source: Model, max_distance: float) -> tuple[np.ndarray, int]:
     """Rasterise the low-poly `model`, then replace each covered texel's normal by the source's."""
     texels, positions = rasterise_surface(ctx, model, size)
+    assert positions is not None  # rasterised with positions=True
     return transfer_rasterised(texels, positions, model, source, max_distance)
 
 
@@ -212,7 +213,7 @@ def rasterise_surface(ctx: moderngl.Context, model: Model, size: int, positions:
     triangle = model.positions[model.faces].astype(np.float64)
     face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
     face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
-    uv = model.uvs[model.faces].astype(np.float64)
+    uv = model.atlas_uvs[model.faces].astype(np.float64)
     barycentric = np.broadcast_to(np.eye(3), (len(model.faces), 3, 3))
     attributes = np.concatenate([model.normals[model.faces], model.positions[model.faces], barycentric], axis=2).astype(np.float64)
     margin = 1.5 / size

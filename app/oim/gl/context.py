@@ -12,7 +12,7 @@ REQUIRED_GL_VERSION = 330
 def create_headless_context() -> moderngl.Context:
     """An OpenGL 3.3+ core context with no window and no X server (Mesa llvmpipe works)."""
     try:
-        ctx = moderngl.create_context(standalone=True, backend="egl", require=REQUIRED_GL_VERSION)
+        ctx = moderngl.create_context(standalone=True, backend="egl", require=REQUIRED_GL_VERSION)  # type: ignore[arg-type]  # moderngl's stubs
     except Exception as error:
         reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
         raise OimError(
@@ -60,6 +60,8 @@ class EarlyContext:
         self._thread.join()
         if self._error is not None:
             raise self._error
+        if self._ctx is None:
+            raise OimError("the GL context was given back")
         if not self._taken:
             self._ctx.__enter__()  # eglMakeCurrent here (moderngl's context manager; never left)
             self._taken = True

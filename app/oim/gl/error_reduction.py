@@ -62,15 +62,16 @@ class ErrorReduction:
         if image.size != self._size:
             self._make_levels(image.size)
         self.ctx.enable_only(moderngl.NOTHING)
-        source = None
+        source: moderngl.Texture | None = None
         for index, (texture, framebuffer) in enumerate(self._levels):
-            framebuffer.viewport = (0, 0, *texture.size)
+            width, height = texture.size
+            framebuffer.viewport = (0, 0, width, height)
             framebuffer.use()
             if index == 0:
                 image.use(0)
                 reference.use(1)
                 self._vaos[self.from_images].render(moderngl.TRIANGLES, vertices=3)
-            else:
+            elif source is not None:
                 source.use(0)
                 self._vaos[self.fold].render(moderngl.TRIANGLES, vertices=3)
             source = texture

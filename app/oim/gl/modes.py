@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
+from typing import Any
 
 from pyglm import glm
 import moderngl
@@ -64,7 +65,7 @@ class Frame:
 
 
 class RenderMode:
-    name: ModeName
+    name: ModeName | str  # a ModeName, or MAPS_DOT (the maps' own error, not a pane)
 
     def render(self, frame: Frame, target: RenderTarget) -> None:
         raise NotImplementedError
@@ -148,8 +149,8 @@ class FloatResolve:
         """target += max(0, source): one light's result into the sum of the lights."""
         target.use()
         self.ctx.enable_only(moderngl.BLEND)
-        self.ctx.blend_func = moderngl.ONE, moderngl.ONE
-        self.ctx.blend_equation = moderngl.FUNC_ADD
+        self.ctx.blend_func = moderngl.ONE, moderngl.ONE  # type: ignore[assignment]  # moderngl's stubs
+        self.ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]  # moderngl's stubs
         self._draw(source, 65504.0)  # the largest half float: no ceiling
 
     def _draw(self, source: RenderTarget, ceiling: float) -> None:
@@ -165,7 +166,7 @@ class FloatResolve:
 class ReferenceMode(_LitMode):
     """Per-pixel lighting in float32, the interpolated normal renormalised per fragment."""
 
-    name = ModeName.REFERENCE
+    name: ModeName | str = ModeName.REFERENCE
     program_file = "reference.glsl"
 
     def __init__(self, ctx: moderngl.Context, mesh: GpuMesh, resolve: FloatResolve, base_colour=None):
@@ -211,7 +212,7 @@ class OimMode(RenderMode):
         self.program = load_program(ctx, "oim_pass.glsl")
         self.mesh = mesh
         self.vao = mesh.vertex_array(self.program)
-        self.targets: dict[str, RenderTarget] = {}  # role -> target: the float image, one light, the sweep
+        self.targets: dict[str, Any] = {}  # role -> target: the float image, one light, the sweep
         self._strategy_resources = None  # made for the first frame drawn with a strategy other than blend
 
     @property

@@ -10,12 +10,15 @@ depth-only pass first.
 
 from __future__ import annotations
 
+from typing import Any, Callable, Protocol, Sequence
+
 import moderngl
 
 from oim.core.lighting.emulate import pass_colour
 from oim.core.lighting.maps import partner_map_index
 from oim.core.lighting.passes import Blend, PassStep
 from oim.core.lighting.precision import PrecisionModel, TargetFormat
+from oim.gl.bake import IlluminationTextures
 from oim.gl.resources import RenderTarget, matching_target
 
 PARTNER_MAP_UNIT = 1  # the OIM pass's second map: the partner a back face reads when two-sided
@@ -28,6 +31,33 @@ BLEND_FUNCTIONS = {
     Blend.MODULATE: (moderngl.DST_COLOR, moderngl.ZERO),  # framebuffer * fragment
 }
 BLEND_EQUATIONS = {Blend.REVERSE_SUBTRACT: moderngl.FUNC_REVERSE_SUBTRACT, Blend.CLAMP: moderngl.MAX}
+
+
+class PassFrame(Protocol):
+    """What the GL back ends read of a frame (gl/modes.Frame, which they cannot import: it imports them)."""
+
+    @property
+    def precision(self) -> PrecisionModel: ...
+
+    @property
+    def model_view_projection(self) -> Any: ...  # a glm.mat4
+
+    @property
+    def two_sided(self) -> bool: ...
+
+    @property
+    def strategy(self) -> str: ...
+
+
+class PassMode(Protocol):
+    """What the GL back ends use of the OIM mode that owns them (gl/modes.OimMode)."""
+
+    ctx: moderngl.Context
+    program: moderngl.Program  # the OIM pass program, oim_pass.glsl
+    vao: moderngl.VertexArray  # the mesh with that program
+    maps: IlluminationTextures
+    resolve: Any  # gl/modes.FloatResolve: resolve(source, target) and add_clamped_at_zero(source, target)
+    base_colour: Callable[[], moderngl.Texture] | None
 
 
 class GlTarget:
@@ -47,7 +77,7 @@ class GlBackend:
     copies each state itself). `targets`: role -> RenderTarget, kept between frames by the mode.
     """
 
-    def __init__(self, mode, frame, display: RenderTarget | None, size, targets: dict):
+    def __init__(self, mode: PassMode, frame: PassFrame, display: RenderTarget | None, size: tuple[int, int], targets: dict[str, Any]):
         self.mode, self.ctx, self.frame = mode, mode.ctx, frame
         self.precision: PrecisionModel = frame.precision
         self.display, self.size, self.targets = display, size, targets
@@ -65,11 +95,13 @@ class GlBackend:
         target.render_target.use_and_clear()
         target.fresh, target.depth_laid = True, False
 
-    def draw(self, steps: tuple[PassStep, ...], target: GlTarget) -> None:
+    def draw(self, steps: Sequence[PassStep], target: GlTarget) -> None:
         for step in steps:
             self._draw_pass(step, target)
 
-    def draw_with_depth_rules(self, target: GlTarget, adds: bool, set_blend, render) -> None:
+    draw_steps = draw  # the passes themselves, whatever a subclass's draw() takes
+
+    def draw_with_depth_rules(self, target: GlTarget, adds: bool, set_blend: Callable[[], None], render: Callable[[], None]) -> None:
         """One draw of the mesh into `target` under the depth rules above: a draw that adds to a
         fresh target lays depth itself (LESS, blending off); any other first draw gets a depth-only
         pass first; the rest draw with LEQUAL, depth writes off, blended as `set_blend()` sets it.
@@ -87,13 +119,13 @@ class GlBackend:
         render()
         render_target.framebuffer.depth_mask = True
         ctx.blend_func = moderngl.ONE, moderngl.ONE
-        ctx.blend_equation = moderngl.FUNC_ADD
+        ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]  # moderngl's stubs
         target.fresh, target.depth_laid = False, True
 
     def _draw_pass(self, step: PassStep, target: GlTarget) -> None:
         def set_blend() -> None:
             self.ctx.blend_func = BLEND_FUNCTIONS[step.blend]
-            self.ctx.blend_equation = BLEND_EQUATIONS.get(step.blend, moderngl.FUNC_ADD)
+            self.ctx.blend_equation = BLEND_EQUATIONS.get(step.blend, moderngl.FUNC_ADD)  # type: ignore[assignment]  # moderngl's stubs
 
         self.draw_with_depth_rules(target, step.blend is Blend.ADD, set_blend, lambda: self._render_pass(step))
 
@@ -125,7 +157,7 @@ class GlBackend:
         ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
         ctx.depth_func = "<"
         ctx.blend_func = moderngl.ONE, moderngl.ONE
-        ctx.blend_equation = moderngl.FUNC_ADD
+        ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]  # moderngl's stubs
         program["model_view_projection"].write(self.frame.model_view_projection.to_bytes())
         program["pass_colour"].value = (0.0, 0.0, 0.0)
         program["use_texture_uv"].value = False

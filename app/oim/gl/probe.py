@@ -11,6 +11,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
+from oim.core.lighting.passes import rgb
 from oim.core.lighting.precision import TargetFormat
 from oim.core.lighting.strategies import STRATEGIES
 from oim.gl.modes import Frame
@@ -54,7 +55,7 @@ class TexelProbe:
         self.program["illumination_maps"].value = tuple(range(6))
         self.program["base_colour"].value = 6
         self.vao.render(moderngl.TRIANGLES)
-        target.framebuffer.scissor = None
+        target.framebuffer.scissor = None  # type: ignore[assignment]  # moderngl's stubs
         viewport = (x, gl_y, 1, 1)
         base_colour = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4, attachment=2, dtype="f4"), np.float32)
         depth = np.frombuffer(target.framebuffer.read(viewport=viewport, components=1, attachment=-1, dtype="f4"), np.float32)
@@ -85,7 +86,7 @@ class TexelProbe:
         scene.textures.textures[0].use(0)
         program["illumination_map"].value = 0
         self.uv_vao.render(moderngl.TRIANGLES)
-        target.framebuffer.scissor = None
+        target.framebuffer.scissor = None  # type: ignore[assignment]  # moderngl's stubs
         return np.frombuffer(target.framebuffer.read(viewport=viewport, components=4, dtype="f4"), np.float32).reshape(1, 4)
 
     def release(self) -> None:
@@ -99,10 +100,10 @@ def read_pixel(target: RenderTarget, x: int, y: int) -> tuple[float, float, floa
     """One pixel (x from the left, y from the top) of a target, in 0-255 units (float targets unclamped)."""
     viewport = (x, target.size[1] - 1 - y, 1, 1)
     if target.format is TargetFormat.RGBA8:
-        raw = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4), np.uint8).astype(np.float64)
+        raw: np.ndarray = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4), np.uint8).astype(np.float64)
     else:
         raw = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4, dtype="f4"), np.float32) * 255.0
-    return tuple(float(v) for v in raw[:3])
+    return rgb(raw[:3])
 
 
 def probe_frame(scene, frame: Frame, x: int, y: int, vertex=None, reference=None):
@@ -132,7 +133,7 @@ class LiveProbe:
         vertex = read_pixel(rendered["vertex"], x, y) if "vertex" in rendered else None
         reference = None
         if reference_float is not None:
-            reference = tuple(min(max(v, 0.0), 255.0) for v in read_pixel(reference_float, x, y))
+            reference = rgb(min(max(v, 0.0), 255.0) for v in read_pixel(reference_float, x, y))
         gpu = read_pixel(rendered["oim"], x, y) if "oim" in rendered else None
         return probe_pixel(frame.plan, texels, frame.precision, x, y, covered, vertex, reference, strategy=frame.strategy,
                            normal_texels=self.sampler.normal_texels), gpu

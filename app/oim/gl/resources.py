@@ -57,7 +57,7 @@ class RenderTarget:
         # moderngl keeps a viewport per framebuffer and `ctx.viewport = ...` writes it into whichever
         # framebuffer is bound: restore ours, or a renderer of another size leaves its size here.
         self.framebuffer.viewport = (0, 0, *self.size)
-        self.framebuffer.scissor = None
+        self.framebuffer.scissor = None  # type: ignore[assignment]  # moderngl's stubs
         self.framebuffer.use()
         self.framebuffer.depth_mask = True
         self.framebuffer.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
@@ -77,7 +77,7 @@ class RenderTarget:
         width, height = self.size
         if self.format is TargetFormat.RGBA8:
             raw = np.frombuffer(self._drawn().read(components=4, attachment=attachment), np.uint8)
-            pixels = raw.reshape(height, width, 4).astype(np.float32) / 255.0
+            pixels: np.ndarray = raw.reshape(height, width, 4).astype(np.float32) / 255.0
         else:
             raw = np.frombuffer(self._drawn().read(components=4, attachment=attachment, dtype="f4"), np.float32)
             pixels = raw.reshape(height, width, 4)

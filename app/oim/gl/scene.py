@@ -5,6 +5,7 @@ from __future__ import annotations
 import statistics
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -13,7 +14,7 @@ from pyglm import glm
 from oim.core.camera import OrbitCamera
 from oim.core.lighting.light import Lighting, light_to_object
 from oim.core.mesh.model import Model
-from oim.core.lighting.passes import MAX_LIGHTS, plan_lights
+from oim.core.lighting.passes import MAX_LIGHTS, plan_lights, rgb
 from oim.core.lighting.precision import PrecisionModel, TargetFormat
 from oim.core.lighting.strategies import STRATEGIES
 from oim.gl.bake import Filtering, IlluminationTextures, OimMaps
@@ -49,7 +50,7 @@ def camera_in_object_space(model_view_projection) -> tuple[float, float, float]:
     """The eye point of a perspective model-view-projection: where clip x, y and w are all zero."""
     matrix = np.frombuffer(model_view_projection.to_bytes(), np.float32).reshape(4, 4).T.astype(np.float64)
     rows = matrix[[0, 1, 3]]
-    return tuple(float(v) for v in np.linalg.solve(rows[:, :3], -rows[:, 3]))
+    return rgb(np.linalg.solve(rows[:, :3], -rows[:, 3]))
 
 
 def base_colour_texture(ctx: moderngl.Context, model: Model) -> moderngl.Texture:
@@ -76,7 +77,7 @@ class _MadeOnFirstUse:
     """A mapping whose values are made on first use: a screenshot of one mode compiles one program."""
 
     def __init__(self, factories: dict):
-        self.factories, self.made = factories, {}
+        self.factories, self.made = factories, dict[Any, Any]()
 
     def __getitem__(self, name):
         if name not in self.made:
@@ -95,8 +96,8 @@ class SceneRenderer:
         self._world_to_object = glm.inverse(glm.mat3(self.model_matrix))
         self.ctx, self.model, self.maps, self.precision, self.size = ctx, model, maps, precision, size
         self.mesh = GpuMesh(ctx, model)
-        self._base_colour = None  # made on first use: its mip-maps cost 60 ms on llvmpipe
-        self._facing_vao = None  # facing_away_fraction's, made on first use
+        self._base_colour: moderngl.Texture | None = None  # made on first use: its mip-maps cost 60 ms on llvmpipe
+        self._facing_vao: moderngl.VertexArray | None = None  # facing_away_fraction's, made on first use
         self.textures = IlluminationTextures(ctx, maps, precision.map_dtype, filtering)
         self._map_sampler = None  # (the textures it models, the CPU's sampler of them)
         self.resolve = FloatResolve(ctx)
@@ -146,7 +147,7 @@ class SceneRenderer:
 
     def frame(self, camera: OrbitCamera, lighting: Lighting) -> Frame:
         """Bring the light into object space once, plan the passes once; every mode shares the result."""
-        lights = tuple((tuple(glm.normalize(self._world_to_object * glm.vec3(light_to_object(direction)))), tuple(colour))
+        lights = tuple((rgb(glm.normalize(self._world_to_object * glm.vec3(light_to_object(direction)))), rgb(colour))  # type: ignore[call-overload]  # pyglm's stubs: mat3 * vec3
                        for direction, colour in lighting.lights)
         map_max = self.textures.map_max
         if lighting.two_sided:  # a back face reads the partner map: a pass is needed if either map can add
@@ -156,20 +157,20 @@ class SceneRenderer:
                            quantised_colour=self.precision.quantised_colour,
                            colour_texture=lighting.colour_texture, ambient_first=lighting.ambient_first)
         width, height = self.size
-        return Frame(camera.model_view_projection(width / height) * self.model_matrix, lights[0][0], lights[0][1],
+        return Frame(camera.model_view_projection(width / height) * self.model_matrix, lights[0][0], lights[0][1],  # type: ignore[arg-type]  # pyglm
                      lighting.material, tuple(plan), self.precision, lighting.ambient, lights, lighting.colour_texture,
                      two_sided=lighting.two_sided, strategy=lighting.strategy)
 
-    def render(self, name: ModeName, frame: Frame) -> RenderTarget:
+    def render(self, name: ModeName | str, frame: Frame) -> RenderTarget:
         target = self.targets[name]
         self.modes[name].render(frame, target)
         return target
 
-    def image(self, name: ModeName, frame: Frame) -> np.ndarray:
+    def image(self, name: ModeName | str, frame: Frame) -> np.ndarray:
         """(H, W, 3) float32 8-bit values k/255, top row first."""
         return self.render(name, frame).read_rgb()
 
-    def image_uint8(self, name: ModeName, frame: Frame) -> np.ndarray:
+    def image_uint8(self, name: ModeName | str, frame: Frame) -> np.ndarray:
         """(H, W, 3) uint8, top row first: the screenshot, without a float round trip."""
         return self.render(name, frame).read_uint8()
 
@@ -294,7 +295,8 @@ class SceneRenderer:
         if self._facing_vao is None:  # made once: the viewer measures whenever its view settles, the mesh keeps each one made
             self._facing_vao = self.mesh.vertex_array(program)
         vao = self._facing_vao
-        target = RenderTarget(self.ctx, tuple(min(side, largest_side) for side in self.size), TargetFormat.RGBA8)
+        width, height = self.size
+        target = RenderTarget(self.ctx, (min(width, largest_side), min(height, largest_side)), TargetFormat.RGBA8)
         try:
             target.use_and_clear()
             self.ctx.enable_only(moderngl.DEPTH_TEST)

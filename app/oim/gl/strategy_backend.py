@@ -11,17 +11,21 @@ full-screen by the GL_ACCUM program.
 from __future__ import annotations
 
 
+from typing import Any, Sequence
+
 import moderngl
 import numpy as np
 
 from oim.core.lighting.draw_kinds import ACCUM_ONE, DRAW_KINDS, Draw, DrawKind
 from oim.core.lighting.executor import Recorder
+from oim.core.lighting.passes import PassStep
 from oim.core.lighting.precision import TargetFormat
 from oim.core.lighting.strategies import STRATEGIES
 from oim.core.lighting.strategy_models import stored_rgb_normal_map
-from oim.gl.pass_backend import GlBackend, GlTarget
+from oim.gl.bake import IlluminationTextures
+from oim.gl.pass_backend import GlBackend, GlTarget, PassFrame, PassMode
 from oim.gl.programs import load_program
-from oim.gl.resources import matching_target
+from oim.gl.resources import RenderTarget, matching_target
 from oim.gl.strategy_draws import (
     ACCUMULATION, COLOUR_BUFFER, GL_DRAW_KINDS, StripShows, full_screen_vertex_array, packed_map_words, packed_maps, run_full_screen,
     strategy_program,
@@ -36,8 +40,9 @@ class StrategyResources:
         self.ctx, self.mesh = ctx, mesh
         self.vertex_arrays: dict = {}  # program -> its vertex array (the mesh's, or none for full-screen)
         self.full_screen: list = []  # the vertex arrays of no buffer, released here (the mesh releases its own)
-        self._normal_map = None  # (the illumination textures it goes with, the texture)
-        self._packed = None  # (the illumination textures they go with, (positive, negative) textures)
+        self._normal_map: tuple[IlluminationTextures, moderngl.Texture] | None = None  # (the illumination textures it goes with, the texture)
+        # (the illumination textures they go with, (positive, negative) textures, or the one of map words)
+        self._packed: tuple[IlluminationTextures, tuple[moderngl.Texture, ...]] | None = None
 
     def vertex_array(self, program: moderngl.Program, full_screen: bool) -> moderngl.VertexArray:
         if program not in self.vertex_arrays:
@@ -109,19 +114,20 @@ class StrategyResources:
 class StrategyGlBackend(GlBackend):
     """GlBackend whose draw() takes a strategy's Draw. `resources`: the mode's StrategyResources."""
 
-    def __init__(self, mode, frame, display, size, targets: dict, strategy_name: str, resources: StrategyResources):
+    def __init__(self, mode: PassMode, frame: PassFrame, display: RenderTarget | None, size: tuple[int, int], targets: dict[str, Any],
+                 strategy_name: str, resources: StrategyResources):
         super().__init__(mode, frame, display, size, targets)
         self.strategy, self.resources = STRATEGIES[strategy_name], resources
         self.accumulation_empty = False
 
-    def draw(self, draw, target: GlTarget) -> None:
-        """A Draw as its kind's entry in GL_DRAW_KINDS draws it; a tuple of steps as passes."""
-        if isinstance(draw, tuple):
-            super().draw(draw, target)
-        else:
+    def draw(self, draw: Draw | Sequence[PassStep], target: GlTarget) -> None:
+        """A Draw as its kind's entry in GL_DRAW_KINDS draws it; plain steps as passes."""
+        if isinstance(draw, Draw):
             GL_DRAW_KINDS[draw.kind].draw(self, draw, target)
+        else:
+            super().draw(draw, target)
 
-    def program(self, kind: DrawKind):
+    def program(self, kind: DrawKind) -> tuple[moderngl.Program, moderngl.VertexArray]:
         """The kind's program at this frame's precision and its vertex array (the mesh's, or none for full-screen)."""
         entry = GL_DRAW_KINDS[kind]
         map_words = entry.map_words and len(self.resources.packed_maps(self.mode.maps)) == 1

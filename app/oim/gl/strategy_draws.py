@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, replace
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Protocol, Sequence
 
 import moderngl
 import numpy as np
@@ -21,10 +21,10 @@ from oim.core.lighting.draw_kinds import (
     ACCUM_ONE, DRAW_KINDS, MAX_TEXTURE_UNITS, Draw, DrawKind, KindBlend, combine_colours, dot3_colour, dot3_light_colour,
     shader_map_colours,
 )
-from oim.core.lighting.passes import Blend
+from oim.core.lighting.passes import Blend, PassStep
 from oim.core.lighting.precision import PrecisionModel, TargetFormat
 from oim.core.lighting.sampling import WEIGHT_BITS
-from oim.gl.pass_backend import GlBackend, GlTarget
+from oim.gl.pass_backend import GlTarget, PassFrame, PassMode
 from oim.gl.programs import load_program
 from oim.gl.resources import matching_target
 
@@ -92,12 +92,37 @@ def _return_uniforms(program, draw: Draw, precision: PrecisionModel, maps, norma
 
 # Each kind's draw on the back end (a StrategyGlBackend): (backend, draw, target).
 
-def _draw_passes(backend, draw: Draw, target: GlTarget) -> None:
+class StrategyGl(Protocol):
+    """What a kind's GL draw uses of the strategies' GL back end (strategy_backend.StrategyGlBackend)."""
+
+    ctx: moderngl.Context
+    mode: PassMode
+    frame: PassFrame
+    precision: PrecisionModel
+    size: tuple[int, int]
+    targets: dict[str, Any]
+    resources: Any  # its StrategyResources: the normal map, the packed maps, the vertex arrays
+    accumulation_empty: bool
+
+    def program(self, kind: DrawKind) -> tuple[moderngl.Program, moderngl.VertexArray]: ...
+
+    def accumulation_target(self) -> GlTarget: ...
+
+    def clear(self, target: GlTarget) -> None: ...
+
+    def draw_steps(self, steps: Sequence[PassStep], target: GlTarget) -> None: ...
+
+    def _draw_pass(self, step: PassStep, target: GlTarget) -> None: ...
+
+    def draw_with_depth_rules(self, target: GlTarget, adds: bool, set_blend: Callable[[], None], render: Callable[[], None]) -> None: ...
+
+
+def _draw_passes(backend: StrategyGl, draw: Draw, target: GlTarget) -> None:
     """BLEND: the draw's steps as GlBackend draws passes."""
-    GlBackend.draw(backend, draw.steps, target)
+    backend.draw_steps(draw.steps, target)
 
 
-def _draw_mesh(backend, draw: Draw, target: GlTarget) -> None:
+def _draw_mesh(backend: StrategyGl, draw: Draw, target: GlTarget) -> None:
     """The mesh once with the kind's program, under GlBackend's depth rules, blended as DRAW_KINDS says."""
     program, vertex_array = backend.program(draw.kind)
     inputs = GL_DRAW_KINDS[draw.kind].inputs(backend)
@@ -110,7 +135,7 @@ def _draw_mesh(backend, draw: Draw, target: GlTarget) -> None:
     backend.draw_with_depth_rules(target, DRAW_KINDS[draw.kind].blend.adds(draw), lambda: set_blend_state(backend.ctx, draw), render)
 
 
-def _draw_accumulate(backend, draw: Draw, target: GlTarget) -> None:
+def _draw_accumulate(backend: StrategyGl, draw: Draw, target: GlTarget) -> None:
     """The term into the cleared colour buffer (the blend pass program, depth laid, blending off),
     then GL_ACCUM: the colour buffer times +-w, in whole steps, added to the accumulation."""
     colour_buffer = backend.targets[COLOUR_BUFFER] = matching_target(backend.ctx, backend.targets.get(COLOUR_BUFFER),
@@ -131,7 +156,7 @@ def _draw_accumulate(backend, draw: Draw, target: GlTarget) -> None:
     run_full_screen(vertex_array)
 
 
-def _draw_return(backend, draw: Draw, target: GlTarget) -> None:
+def _draw_return(backend: StrategyGl, draw: Draw, target: GlTarget) -> None:
     """GL_RETURN: the accumulation times the gain, clamped, written over the target; then emptied."""
     accumulation = backend.accumulation_target()
     if not backend.accumulation_empty:  # a light with no term
@@ -165,9 +190,9 @@ class GlDrawKind:
     program: str
     defines: Callable[[PrecisionModel, int, bool], dict[str, Any]]
     set_uniforms: Callable[..., None]
-    draw: Callable[[Any, Draw, GlTarget], None]
+    draw: Callable[[StrategyGl, Draw, GlTarget], None]
     full_screen: bool = False
-    inputs: Callable[[Any], dict[str, Any]] = lambda backend: {}
+    inputs: Callable[[StrategyGl], dict[str, Any]] = lambda backend: {}
     map_words: bool = False
     strip_alone: StripShows = StripShows.DRAW_ALONE
     strip_after: StripShows = StripShows.TARGET
@@ -216,7 +241,8 @@ def packed_maps(stored: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     the same stored values and dtype."""
     stored = np.asarray(stored)
     alpha = np.zeros(stored.shape[1:], stored.dtype)
-    return tuple(np.ascontiguousarray(np.stack([stored[side], stored[side + 2], stored[side + 4], alpha], axis=-1)) for side in (0, 1))
+    positive, negative = (np.ascontiguousarray(np.stack([stored[side], stored[side + 2], stored[side + 4], alpha], axis=-1)) for side in (0, 1))
+    return positive, negative
 
 
 def packed_map_words(stored: np.ndarray) -> np.ndarray | None:
@@ -241,8 +267,8 @@ def set_blend_state(ctx: moderngl.Context, draw: Draw) -> None:
         ctx.disable(moderngl.BLEND)
         return
     ctx.enable(moderngl.BLEND)
-    ctx.blend_func = moderngl.ONE, moderngl.ONE
-    ctx.blend_equation = moderngl.FUNC_REVERSE_SUBTRACT if blend.sign(draw) < 0 else moderngl.FUNC_ADD
+    ctx.blend_func = moderngl.ONE, moderngl.ONE  # type: ignore[assignment]  # moderngl's stubs
+    ctx.blend_equation = moderngl.FUNC_REVERSE_SUBTRACT if blend.sign(draw) < 0 else moderngl.FUNC_ADD  # type: ignore[assignment]  # moderngl's stubs
 
 
 def full_screen_vertex_array(ctx: moderngl.Context, program: moderngl.Program) -> moderngl.VertexArray:

@@ -56,8 +56,8 @@ class WireframeOverlay:
         framebuffer.depth_mask = False
         target.use()
         ctx.depth_func = "<="
-        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
-        ctx.blend_equation = moderngl.FUNC_ADD
+        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA  # type: ignore[assignment]  # moderngl's stubs
+        ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]  # moderngl's stubs
         ctx.wireframe = True  # the triangles as lines (glPolygonMode), each edge drawn by its faces
         ctx.polygon_offset = (-1.0, -1.0)  # the edges a little in front of their own faces
         vao.render(moderngl.TRIANGLES)

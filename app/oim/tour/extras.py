@@ -218,7 +218,8 @@ def _filtering_row(scenes, state, frame, mask, probe_xy, side, values, evidence)
     atlas = atlas_preview(maps)
     dimmed = ~maps.covered[::-1]
     edge = np.argwhere(dimmed & np.roll(~dimmed, 1, axis=1))
-    spot = tuple(int(v) for v in edge[len(edge) // 2][::-1]) if len(edge) else (atlas.shape[1] // 2, atlas.shape[0] // 2)
+    column, row = (int(v) for v in edge[len(edge) // 2][::-1]) if len(edge) else (atlas.shape[1] // 2, atlas.shape[0] // 2)
+    spot = (column, row)
     tiles.append((zoomed(atlas, spot, side, 8), ["atlas at a chart border (x8)", "dimmed: gutter texels, filled"]))
     values["gutter_share"] = gutter_share(maps)
     evidence["covered_texels"] = maps.covered

@@ -187,8 +187,8 @@ def vector_diagram(light_world: Sequence[float], light_object: Sequence[float], 
         width = texels[index] * bar * 2.2
         draw.rectangle([left + 42, y + 2, left + 42 + max(width, 1), y + row_height * 0.55], fill=axis_colours[axis])
         text = f"{'+' if sign > 0 else '-'} {abs(weight):.2f} x {texels[index]:.2f} = {product + 0.0:+.3f}" if weight else "Li = 0: no pass"
-        colour = tuple(int(c) for c in ADDED) if product > 0 else tuple(int(c) for c in SUBTRACTED) if product < 0 else (160, 160, 160)
-        draw.text((left + 42 + bar * 2.3, y), text, fill=colour, font=small)
+        shade = tuple(int(c) for c in ADDED) if product > 0 else tuple(int(c) for c in SUBTRACTED) if product < 0 else (160, 160, 160)
+        draw.text((left + 42 + bar * 2.3, y), text, fill=shade, font=small)
     draw.text((left, side - 1.4 * font.size), f"L.N = {total:+.3f}  ->  max(0, L.N) = {max(total, 0.0):.3f}",
               fill=(255, 214, 64), font=small)
     return np.asarray(picture)

@@ -86,7 +86,8 @@ def draw_file_browser(viewer) -> None:
     scale = viewer.ui_scale
     imgui.set_next_window_size((620 * scale, 460 * scale), imgui.Cond_.first_use_ever)
     title = "Open a tour" if browser.for_tour else WINDOW_TITLE
-    visible, browser.is_open = imgui.begin(f"{title}###file-browser", browser.is_open)
+    visible, is_open = imgui.begin(f"{title}###file-browser", browser.is_open)
+    browser.is_open = bool(is_open)
     chosen = None
     if visible:
         if imgui.button("Up") and browser.folder.parent != browser.folder:

@@ -101,8 +101,8 @@ class ImguiRenderer:
         ctx = self.ctx
         ctx.viewport = (0, 0, fb_width, fb_height)
         ctx.enable_only(moderngl.BLEND)
-        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
-        ctx.blend_equation = moderngl.FUNC_ADD
+        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA  # type: ignore[assignment]  # moderngl's stubs
+        ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]  # moderngl's stubs
         left, top = draw_data.display_pos
         projection = glm.ortho(left, left + width, top + height, top, -1.0, 1.0)
         self.program["projection"].write(projection.to_bytes())

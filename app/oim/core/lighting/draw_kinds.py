@@ -18,8 +18,8 @@ from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
-from oim.core.lighting.emulate import CpuBackend, CpuTarget, pass_colour
-from oim.core.lighting.passes import RGB, Blend, PassStep, colour_8bit
+from oim.core.lighting.emulate import CpuTarget, Store, pass_colour
+from oim.core.lighting.passes import RGB, Blend, PassStep, colour_8bit, rgb
 from oim.core.lighting.precision import PrecisionModel, TargetFormat, quantise_unorm8
 
 # The accumulation buffer modelled: 16 bits signed per channel, fixed point in [-1, 1] (the
@@ -94,7 +94,7 @@ def shader_map_colours(draw: Draw, precision: PrecisionModel) -> list[tuple[floa
     """The signed colour of each of the six maps in a SHADER draw: +colour added, -colour subtracted, 0 absent."""
     colours = [(0.0, 0.0, 0.0)] * 6
     for step in draw.steps:
-        colours[step.map_index] = tuple(step.blend.sign * c for c in _as_given(step.colour, precision))
+        colours[step.map_read] = rgb(step.blend.sign * c for c in _as_given(step.colour, precision))
     return colours
 
 
@@ -110,8 +110,8 @@ def dot3_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, fl
 
 def _as_given(colour: Sequence[float], precision: PrecisionModel) -> tuple[float, float, float]:
     if precision.quantised_colour:
-        return tuple(colour_8bit(c) for c in colour)
-    return tuple(float(c) for c in colour)
+        return rgb(colour_8bit(c) for c in colour)
+    return rgb(colour)
 
 
 # The CPU models. A fragment model: (draw, texels (6, ...), precision, normal_texels (3, ...) or None)
@@ -125,11 +125,13 @@ class StrategyCpu(Protocol):
     precision: PrecisionModel
     fixed_point: bool
     storage: type
-    store: Callable[[np.ndarray], np.ndarray] | None
+    store: Store
     normal_texels: np.ndarray | None
     accumulation: np.ndarray
 
     def _clamp(self, unclamped: np.ndarray, target: CpuTarget) -> np.ndarray: ...
+
+    def draw_steps(self, steps: Sequence[PassStep], target: CpuTarget) -> None: ...
 
 
 Fragment = Callable[[Draw, np.ndarray, PrecisionModel, "np.ndarray | None"], np.ndarray]
@@ -141,25 +143,27 @@ def _map(texels: np.ndarray, step: PassStep) -> np.ndarray:
     return np.ones(texels.shape[1:] + (1,)) if step.map_index is None else texels[step.map_index][..., None]
 
 
-def _combine_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels) -> np.ndarray:
+def _combine_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels: np.ndarray | None) -> np.ndarray:
     products = [_map(texels, step) * np.asarray(colour, dtype=np.float32)
                 for step, colour in zip(draw.steps, combine_colours(draw, precision))]
     if precision.target is not TargetFormat.RGBA8:  # float stages: the sum as a fragment program computes it, unclamped
-        return sum(products)
+        total: np.ndarray = sum(products[1:], products[0])
+        return total
     stage = np.zeros(products[0].shape)
     for product in products:  # each stage stored in 8 bits and clamped to [0, 1]
         stage = np.clip(np.round(stage + product * 255.0), 0.0, 255.0)
     return stage
 
 
-def _shader_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels) -> np.ndarray:
+def _shader_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels: np.ndarray | None) -> np.ndarray:
     colours = shader_map_colours(draw, precision)
     total = sum(texels[index][..., None] * np.asarray(colours[index], dtype=np.float32) for index in range(6))
     total = np.maximum(total, 0.0)  # the light's clamp at 0, once
-    return np.round(total * 255.0) if precision.target is TargetFormat.RGBA8 else total
+    fragment: np.ndarray = np.round(total * 255.0) if precision.target is TargetFormat.RGBA8 else total
+    return fragment
 
 
-def _dot3_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels) -> np.ndarray:
+def _dot3_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels: np.ndarray | None) -> np.ndarray:
     if normal_texels is None:
         raise ValueError("the dot3 strategy needs the RGB normal map's texels (normal_texels)")
     fixed = precision.target is TargetFormat.RGBA8
@@ -169,17 +173,20 @@ def _dot3_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, no
     if fixed:  # the combiner's result clamped to [0, 1] and stored in 8 bits
         dot = np.round(np.clip(dot, 0.0, 1.0) * 255.0) / 255.0
     product = np.maximum(dot, 0.0)[..., None] * np.asarray(dot3_colour(draw, precision), dtype=np.float32)
-    return np.round(product * 255.0) if fixed else product
+    fragment: np.ndarray = np.round(product * 255.0) if fixed else product
+    return fragment
 
 
 def _cpu_passes(backend: StrategyCpu, draw: Draw, target: CpuTarget) -> None:
     """BLEND: the draw's steps as the CPU back end blends passes."""
-    CpuBackend.draw(backend, draw.steps, target)
+    backend.draw_steps(draw.steps, target)
 
 
 def _cpu_fragment(backend: StrategyCpu, draw: Draw, target: CpuTarget) -> None:
     """A draw of one fragment (its kind's `fragment`) blended into the target as its kind's blend says."""
     kind = DRAW_KINDS[draw.kind]
+    if kind.fragment is None:
+        raise ValueError(f"a {draw.kind.value} draw has no fragment model")
     fragment = kind.blend.sign(draw) * kind.fragment(draw, backend.texels, backend.precision, backend.normal_texels)
     target.clamped = ""
     with np.errstate(under="ignore"):
@@ -195,7 +202,7 @@ def _cpu_accumulate(backend: StrategyCpu, draw: Draw, target: CpuTarget) -> None
     GL step computes it), added with the draw's sign to the accumulation buffer."""
     (step,) = draw.steps
     fragment = _map(backend.texels, step) * np.asarray(accumulate_colour(draw, backend.precision), dtype=np.float32)
-    colour_buffer = quantise_unorm8(fragment) if backend.store is None else backend.store(fragment)
+    colour_buffer = quantise_unorm8(fragment) if backend.fixed_point else backend.store(fragment)
     scale = np.float32(np.float32(draw.value) * np.float32(ACCUM_ONE))
     backend.accumulation = backend.accumulation + draw.sign * np.round(colour_buffer.astype(np.float32) * scale).astype(np.int64)
 
@@ -228,9 +235,9 @@ def _passes_label(draw: Draw) -> tuple[str, int]:
     return text, steps[0].blend.sign if steps[0].blend in (Blend.ADD, Blend.REVERSE_SUBTRACT) else 0
 
 
-def _first_step_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, ...]:
+def _first_step_colour(draw: Draw, precision: PrecisionModel) -> RGB:
     """The probe's colour of a draw: its first step's, as the GPU gets it (a RETURN of no scale-up: its gain)."""
-    return pass_colour(draw.steps[0], precision) if draw.steps else (draw.value,) * 3
+    return pass_colour(draw.steps[0], precision) if draw.steps else (draw.value, draw.value, draw.value)
 
 
 def _alone_as_added(draw: Draw) -> Draw:
@@ -265,7 +272,7 @@ class KindModel:
     draws: int = 1
     strip_states: int = 1
     reads_normal_map: bool = False
-    probe_colour: Callable[[Draw, PrecisionModel], tuple[float, ...]] = _first_step_colour
+    probe_colour: Callable[[Draw, PrecisionModel], RGB] = _first_step_colour
     alone: Callable[[Draw], Draw] = _alone_positive
 
     @property

@@ -7,23 +7,24 @@ returns what the framebuffer holds after each pass.
 
 from __future__ import annotations
 
-from typing import Iterator, Sequence
+from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
 from oim.core.lighting.executor import execute
 from oim.core.lighting.maps import six_maps
-from oim.core.lighting.passes import Blend, PassStep, colour_8bit, drawn_passes
+from oim.core.lighting.passes import RGB, Blend, PassStep, colour_8bit, drawn_passes, rgb
 from oim.core.lighting.precision import PrecisionModel, TargetFormat, quantise_unorm8
 
 
-def pass_colour(step: PassStep, precision: PrecisionModel) -> tuple[float, float, float]:
+def pass_colour(step: PassStep, precision: PrecisionModel) -> RGB:
     """The colour the GPU is given for this pass: rounded to 8 bits where the precision model says so."""
     if precision.quantised_colour:
-        return tuple(colour_8bit(c) for c in step.colour)
-    return tuple(float(c) for c in step.colour)
+        return rgb(colour_8bit(c) for c in step.colour)
+    return rgb(step.colour)
 
 
+Store = Callable[[np.ndarray], np.ndarray]  # a float target's rounding of values to its format
 HALF_ROUNDINGS = ("toward-zero", "nearest")  # GL leaves float-to-half rounding to the driver: llvmpipe's first
 
 
@@ -54,8 +55,8 @@ class CpuBackend:
         self.texels = np.asarray(texels, dtype=np.float64)
         self.precision = precision
         self.fixed_point = precision.target is TargetFormat.RGBA8
-        self.storage = np.int64 if self.fixed_point else np.float16 if precision.target is TargetFormat.RGBA16F else np.float32
-        self.store = None if self.fixed_point else _float_store(precision.target, half_rounding)
+        self.storage: type = np.int64 if self.fixed_point else np.float16 if precision.target is TargetFormat.RGBA16F else np.float32
+        self.store: Store = _whole_lsb if self.fixed_point else _float_store(precision.target, half_rounding)
 
     def target(self, fmt: TargetFormat, role: str = "image") -> CpuTarget:
         if fmt is not self.precision.target:
@@ -72,9 +73,10 @@ class CpuBackend:
 
     def read(self, target: CpuTarget) -> np.ndarray:
         """The unresolved framebuffer (..., 3), float64, 1 = full scale."""
-        return target.values / 255.0 if self.fixed_point else target.values.astype(np.float64)
+        values: np.ndarray = target.values / 255.0 if self.fixed_point else target.values.astype(np.float64)
+        return values
 
-    def texel(self, step: PassStep):
+    def texel(self, step: PassStep) -> np.ndarray | float:
         """What each pixel reads for this pass: (..., 1), (..., 3) for the base colour, or 1."""
         if step.blend is Blend.MODULATE:
             return np.moveaxis(self.texels[6:9], 0, -1) if len(self.texels) >= 9 else 1.0
@@ -83,6 +85,8 @@ class CpuBackend:
     def draw(self, steps: Sequence[PassStep], target: CpuTarget) -> None:
         for step in steps:
             self._blend(step, target)
+
+    draw_steps = draw  # the passes themselves, whatever a subclass's draw() takes
 
     def _blend(self, step: PassStep, target: CpuTarget) -> None:
         fragment = self.texel(step) * np.asarray(pass_colour(step, self.precision), dtype=np.float32)  # a float uniform
@@ -122,7 +126,8 @@ class CpuBackend:
     @staticmethod
     def _clamp(unclamped: np.ndarray, target: CpuTarget) -> np.ndarray:
         target.clamped = "at 0" if (unclamped < 0).any() else "at 1" if (unclamped > 255).any() else ""
-        return np.clip(unclamped, 0, 255)
+        clamped: np.ndarray = np.clip(unclamped, 0, 255)
+        return clamped
 
     def resolve(self, target: CpuTarget) -> np.ndarray:
         return resolve(self.read(target))
@@ -146,7 +151,12 @@ def accumulate_passes(
         yield backend.read(target)
 
 
-def _float_store(target: TargetFormat, half_rounding: str):
+def _whole_lsb(values: np.ndarray) -> np.ndarray:
+    """A fixed-point target keeps whole LSB itself (CpuBackend rounds at each blend): no float store."""
+    raise ValueError("an RGBA8 target stores whole LSB, not floats")
+
+
+def _float_store(target: TargetFormat, half_rounding: str) -> Store:
     """How a float target stores a value: a half float rounded as `half_rounding` says, or a float32."""
     if target is TargetFormat.RGBA16F:
         return _half_toward_zero if half_rounding == "toward-zero" else (lambda values: np.asarray(values).astype(np.float16))
@@ -171,7 +181,8 @@ def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: Precisi
                 half_rounding: str = "toward-zero") -> np.ndarray:
     """The 8-bit OIM image (..., 3), as floats k/255, that the GPU should produce from these texels:
     the executor run on the CPU back end."""
-    return execute(plan, CpuBackend(texels, precision, half_rounding), precision.target)
+    image: np.ndarray = execute(plan, CpuBackend(texels, precision, half_rounding), precision.target)
+    return image
 
 
 def texels_from_normals(normals: np.ndarray, map_dtype: str = "f1") -> np.ndarray:

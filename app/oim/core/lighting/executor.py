@@ -14,6 +14,8 @@ A back end says only how; it knows nothing of lights:
     backend.add_clamped_at_zero(source, target)   target += max(0, source), a blend: rounded as a pass is
     backend.resolve(target)                the 8-bit image (the CPU back end returns it as k/255)
 
+`Backend` below says these as a Protocol over the back end's own kind of target.
+
 `draws` groups the passes of one target into draws: one pass a draw (the original's multipass)
 by default; a strategy that draws 2 or 4 maps at once (multitexturing), or the whole plan in one
 shader, is another `draws` and a back end whose draw() takes several steps: the strategies
@@ -25,12 +27,28 @@ viewer's pass strip copies the GL target after each pass.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Protocol, Sequence, TypeVar
 
 from oim.core.lighting.passes import PassStep, drawn_passes, light_groups
 from oim.core.lighting.precision import TargetFormat
 
-Draws = Callable[[Sequence[PassStep]], list]  # tuples of PassSteps, or strategies' Draws (with .steps)
+Draws = Callable[[Sequence[PassStep]], list[Any]]  # tuples of PassSteps, or strategies' Draws (with .steps)
+TargetT = TypeVar("TargetT")
+
+
+class Backend(Protocol[TargetT]):
+    """The five calls of a back end (the module's docstring), over its own kind of target: the CPU's
+    CpuTarget, GL's GlTarget. `draw` takes one of what `draws` gives: a tuple of PassSteps or a Draw."""
+
+    def target(self, fmt: TargetFormat, role: str) -> TargetT: ...
+
+    def clear(self, target: TargetT) -> None: ...
+
+    def draw(self, draw: Any, target: TargetT) -> None: ...
+
+    def add_clamped_at_zero(self, source: TargetT, target: TargetT) -> None: ...
+
+    def resolve(self, target: TargetT) -> Any: ...
 
 
 def one_pass_per_draw(steps: Sequence[PassStep]) -> list[tuple[PassStep, ...]]:
@@ -51,28 +69,35 @@ class Operation:
     draw: Any = None  # for "draw" by a strategy: its Draw (what kind of draw, its values); None for plain passes
 
 
-class Recorder:
-    """Hears every operation; this one does nothing. The probe and the pass strip override it."""
+class Recorder(Protocol):
+    """Hears every operation: the probe's trace and the pass strips. A class that names Recorder as
+    its base gets these, which do nothing, and overrides what it listens to."""
 
-    def before(self, backend, operation: Operation) -> None:
+    def before(self, backend: Any, operation: Operation) -> None:
         """Called before the operation changes its target."""
+        return None
 
-    def after(self, backend, operation: Operation) -> None:
+    def after(self, backend: Any, operation: Operation) -> None:
         """Called once the operation is done."""
+        return None
+
+
+class SilentRecorder(Recorder):
+    """The recorder of a frame nobody listens to."""
 
 
 SUM_OF_THE_LIGHTS = "sum of the lights"
 
 
-def execute(plan: Sequence[PassStep], backend, fmt: TargetFormat, recorder: Recorder | None = None,
-            draws: Draws = one_pass_per_draw):
+def execute(plan: Sequence[PassStep], backend: Backend[TargetT], fmt: TargetFormat, recorder: Recorder | None = None,
+            draws: Draws = one_pass_per_draw) -> Any:
     """Run the drawn passes of `plan` on `backend` into a target of format `fmt`; its resolve.
 
     One light: every pass, in the order of the plan, into one framebuffer. Several lights: each
     light's passes into a light target of its own, which is added clamped at 0 into the image
     target (max(0, L1.N) + max(0, L2.N) is not max(0, L1.N + L2.N)); then the global passes.
     """
-    recorder = recorder or Recorder()
+    recorder = recorder or SilentRecorder()
     image = backend.target(fmt, "image")
     groups, tail = light_groups(plan)
     if len(groups) <= 1:
@@ -91,7 +116,7 @@ def execute(plan: Sequence[PassStep], backend, fmt: TargetFormat, recorder: Reco
     return backend.resolve(image)
 
 
-def _draw_all(steps: Sequence[PassStep], target, name: str, backend, recorder: Recorder, draws: Draws) -> None:
+def _draw_all(steps: Sequence[PassStep], target: TargetT, name: str, backend: Backend[TargetT], recorder: Recorder, draws: Draws) -> None:
     for draw in draws(steps):
         strategy_draw = None if isinstance(draw, tuple) else draw
         operation = Operation("draw", tuple(draw.steps) if strategy_draw else draw, target, name, draw=strategy_draw)

@@ -5,15 +5,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
-from oim.core.lighting.passes import PassOrder
+from oim.core.lighting.passes import RGB, PassOrder
 from oim.errors import OimError
 
 
+Direction = Sequence[float] | np.ndarray  # three components
+LightSpec = tuple[RGB, RGB]  # (direction in world space, colour)
 
-def unit_light_direction(direction) -> np.ndarray:
+
+def unit_light_direction(direction: Direction) -> np.ndarray:
     """The direction as a unit float64 3-vector; zero length, NaN or infinity is the user's error."""
     vector = np.asarray(direction, dtype=np.float64).reshape(-1)
     if vector.shape != (3,) or not np.isfinite(vector).all():
@@ -24,7 +28,7 @@ def unit_light_direction(direction) -> np.ndarray:
     return vector / length
 
 
-def light_to_object(direction_world) -> tuple[float, float, float]:
+def light_to_object(direction_world: Direction) -> tuple[float, float, float]:
     """A world-space light direction, normalised, as the first step of bringing it into object space.
 
     Normals go to world space with the inverse transpose of M, so L_w . N_w = (M^-1 L_w) . N_o: the
@@ -47,7 +51,7 @@ class Lighting:
     order: PassOrder = PassOrder.ADDITIVE_FIRST
     ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
     skip_passes: bool = True  # drop passes that cannot change an 8-bit pixel
-    extra_lights: tuple = ()  # more lights, (direction in world space, colour) each: up to MAX_LIGHTS in all
+    extra_lights: tuple[LightSpec, ...] = ()  # more lights, (direction in world space, colour) each: up to MAX_LIGHTS in all
     colour_texture: bool = False  # the original's eighth pass: times the base-colour texture
     ambient_first: bool = False  # the original's order (the subtractive passes then eat into the ambient)
     two_sided: bool = False  # back faces lit with the opposite normal: for open surfaces seen from behind
@@ -58,7 +62,7 @@ class Lighting:
             raise OimError(f"two-sided lighting is drawn with --strategy blend only, not {self.strategy}")
 
     @property
-    def lights(self) -> tuple:
+    def lights(self) -> tuple[LightSpec, ...]:
         return ((self.direction_world, self.colour),) + tuple(self.extra_lights)
 
 

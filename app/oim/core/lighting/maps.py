@@ -13,7 +13,8 @@ def map_plane(normals: np.ndarray, index: int) -> np.ndarray:
     """Map `index` (MAP_NAMES order: axis index // 2, the negative half when odd) of normals (..., 3),
     in the normals' own float type."""
     sign = -1.0 if index % 2 else 1.0
-    return np.clip(sign * normals[..., index // 2], 0.0, 1.0)
+    plane: np.ndarray = np.clip(sign * normals[..., index // 2], 0.0, 1.0)
+    return plane
 
 
 def six_maps(normals: np.ndarray) -> np.ndarray:
@@ -23,7 +24,8 @@ def six_maps(normals: np.ndarray) -> np.ndarray:
 
 def stored_8bit(plane: np.ndarray) -> np.ndarray:
     """A map plane as an 8-bit unorm texture stores it: round(255 v) (v already in [0, 1])."""
-    return np.round(plane * 255.0).astype(np.uint8)
+    stored: np.ndarray = np.round(plane * 255.0).astype(np.uint8)
+    return stored
 
 
 def partner_map_index(map_index: int) -> int:

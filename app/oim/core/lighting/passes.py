@@ -12,13 +12,19 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, replace
-from typing import Sequence
+from typing import AbstractSet, Iterable, Sequence
 
 AXES = "xyz"
 # Map index 2*axis + side, side 0 for the positive half (Ni+), 1 for the negative half (Ni-).
 MAP_NAMES = ("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-")
 
 RGB = tuple[float, float, float]
+
+
+def rgb(values: Iterable[float]) -> RGB:
+    """Three channels as the RGB tuple of floats a colour is kept in."""
+    red, green, blue = values
+    return float(red), float(green), float(blue)
 
 
 class Blend(enum.Enum):
@@ -69,6 +75,13 @@ class PassStep:
     @property
     def drawn(self) -> bool:
         return not self.skipped
+
+    @property
+    def map_read(self) -> int:
+        """The map a diffuse term reads (map_index; only the constant-colour steps have none)."""
+        if self.map_index is None:
+            raise ValueError(f"a {self.map_name} step reads no map")
+        return self.map_index
 
 
 def drawn_passes(plan: Sequence[PassStep]) -> list[PassStep]:
@@ -182,7 +195,7 @@ def plan_lights(
     if ambient_first:
         gain = math.prod(1.0 + step.colour[0] for step in steps if step.blend is Blend.SCALE_UP and step.light == 0)
         reason = "ambient Ca Cd first, as the original did (it laid depth)" + (f", scaled by {1 / gain:.3f} with light 1" if gain > 1 else "")
-        ambient_steps = [replace(step, colour=tuple(c / gain for c in step.colour), reason=reason, light=0)
+        ambient_steps = [replace(step, colour=rgb(c / gain for c in step.colour), reason=reason, light=0)
                          for step in ambient_steps if step.blend is Blend.ADD]
         steps = ambient_steps + steps
     else:
@@ -195,7 +208,7 @@ def plan_lights(
 
 def ambient_passes(ambient: Sequence[float], material_colour: Sequence[float], target_clamps: bool) -> list[PassStep]:
     """Ca Cd, after every diffuse pass; on a float target behind a clamp of the diffuse sum at 0."""
-    ambient_colour = tuple(float(a) * float(cd) for a, cd in zip(ambient, material_colour))
+    ambient_colour = rgb(float(a) * float(cd) for a, cd in zip(ambient, material_colour))
     if not any(c > 0 for c in ambient_colour):
         return []
     steps = []
@@ -216,7 +229,7 @@ def _additive_peak(additive: list[PassStep], maxima: Sequence[float]) -> float:
     peaks = []
     for channel in range(3):
         weights = [step.colour[channel] for step in additive]
-        by_maps = sum(w * maxima[step.map_index] for w, step in zip(weights, additive))
+        by_maps = sum(w * maxima[step.map_read] for w, step in zip(weights, additive))
         peaks.append(min(by_maps, math.sqrt(sum(w * w for w in weights))))
     return max(peaks, default=0.0)
 
@@ -231,14 +244,14 @@ def _skipped_below_half_lsb(step: PassStep, maxima: Sequence[float], quantised_c
     if not step.drawn:
         return step
     colour = [colour_8bit(c) if quantised_colour else c for c in step.colour]
-    largest = max(colour) * maxima[step.map_index]
+    largest = max(colour) * maxima[step.map_read]
     if largest >= HALF_LSB:
         return step
     return replace(step, skipped=f"adds at most {largest * 255:.3f} LSB before rounding: its fragment rounds to 0")
 
 
 def _scaled(step: PassStep, scale: float) -> PassStep:
-    colour: RGB = tuple(c * scale for c in step.colour)  # type: ignore[assignment]
+    colour = rgb(c * scale for c in step.colour)
     return PassStep(step.map_index, colour, step.blend, step.reason + f", scaled by {scale:.3f} against saturation", step.skipped, step.light)
 
 
@@ -258,7 +271,7 @@ def _scale_up_passes(factor: float, light_index: int = 0) -> list[PassStep]:
             for step_factor in factors]
 
 
-def apply_user_choices(plan: Sequence[PassStep], turned_off: set[int] = frozenset(), shown: int | None = None) -> list[PassStep]:
+def apply_user_choices(plan: Sequence[PassStep], turned_off: AbstractSet[int] = frozenset(), shown: int | None = None) -> list[PassStep]:
     """The plan with the passes the user turned off marked skipped, cut after `shown` drawn passes.
 
     `turned_off` holds indices into the plan; `shown` counts drawn passes ("after pass k of n").

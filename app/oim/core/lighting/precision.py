@@ -5,10 +5,12 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
+import numpy.typing as npt
 
-from oim.core.lighting.passes import Blend
+from oim.core.lighting.passes import Blend, PassStep
 
 
 class TargetFormat(enum.Enum):
@@ -40,12 +42,13 @@ PRECISIONS = {
 }
 
 
-def quantise_unorm8(value):
+def quantise_unorm8(value: npt.ArrayLike) -> np.ndarray:
     """Round [0, 1] values to the nearest of the 256 levels of an 8-bit unorm, as GL does."""
-    return np.round(np.clip(value, 0.0, 1.0) * 255.0) / 255.0
+    levels: np.ndarray = np.round(np.clip(value, 0.0, 1.0) * 255.0) / 255.0
+    return levels
 
 
-def arithmetic_bound_lsb(precision: str, plan) -> float:
+def arithmetic_bound_lsb(precision: str, plan: Sequence[PassStep]) -> float:
     """The worst error of OIM's arithmetic for this plan, in LSB, over any unit normal.
 
     8bit: three non-zero diffuse passes, each 0.5 (fragment) + 0.5 n_i (colour) + 0.5 k_i (map),

@@ -11,15 +11,16 @@ Values are in 0-255 units (floats): one 8-bit LSB is 1.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
 from oim.core.lighting.draw_kinds import DRAW_KINDS
 from oim.core.lighting.emulate import CpuBackend, pass_colour
 from oim.core.lighting.executor import Operation, Recorder, execute
-from oim.core.lighting.passes import PassStep
+from oim.core.lighting.passes import PassStep, rgb
 from oim.core.lighting.precision import PrecisionModel
+from oim.core.lighting.strategy_models import StrategyCpuBackend
 
 RGB = tuple[float, float, float]
 ADD_CLAMPED_AT_ZERO = "add-clamped-at-0"  # ProbedPass.blend of one light's result added to the sum
@@ -36,7 +37,7 @@ class ProbedPass:
     target: str  # which framebuffer: "light 1" ... when lights accumulate apart, else "framebuffer"
     clamped: str = ""  # "at 0" / "at 1" where the fixed-point clamp changed a channel
 
-    def as_json(self) -> dict:
+    def as_json(self) -> dict[str, Any]:
         return {name: list(value) if isinstance(value, tuple) else value for name, value in asdict(self).items()}
 
 
@@ -56,7 +57,7 @@ class PixelProbe:
             return None
         return float(max(abs(a - b) for a, b in zip(self.oim, self.reference)))
 
-    def as_json(self) -> dict:
+    def as_json(self) -> dict[str, Any]:
         return {"x": self.x, "y": self.y, "covered": self.covered, "passes": [p.as_json() for p in self.passes],
                 "oim": list(self.oim), "vertex": None if self.vertex is None else list(self.vertex),
                 "reference": None if self.reference is None else list(self.reference), "error_lsb": self.error_lsb}
@@ -64,7 +65,7 @@ class PixelProbe:
 
 def probe_pixel(plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel, x: int, y: int, covered: bool,
                 vertex: RGB | None = None, reference: RGB | None = None, half_rounding: str = "toward-zero",
-                strategy: str = "blend", normal_texels=None) -> PixelProbe:
+                strategy: str = "blend", normal_texels: np.ndarray | None = None) -> PixelProbe:
     """Replay `plan` on one pixel. texels: (6,) or (9,) what it reads from each map (and the base colour).
 
     The executor on the CPU back end, that pixel only, with a recorder taking each operation down;
@@ -90,13 +91,14 @@ def probe_pixel(plan: Sequence[PassStep], texels: np.ndarray, precision: Precisi
 class PassRecorder(Recorder):
     """Takes down each operation of the CPU back end as a ProbedPass (values of the first pixel, 0-255)."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.records: list[ProbedPass] = []
-        self._before = None
+        self._before = np.zeros((1, 3))
 
     def before(self, backend: CpuBackend, operation: Operation) -> None:
         self._before = backend.read(operation.target)
         if operation.draw is not None and DRAW_KINDS[operation.draw.kind].leaves_accumulation:
+            assert isinstance(backend, StrategyCpuBackend)  # a strategy's draw is drawn by its back end
             self._before = backend.read_accumulation()
 
     def after(self, backend: CpuBackend, operation: Operation) -> None:
@@ -108,16 +110,17 @@ class PassRecorder(Recorder):
                                            operation.target_name, target.clamped))
             return
         if operation.draw is not None and not DRAW_KINDS[operation.draw.kind].draws_passes:
+            assert isinstance(backend, StrategyCpuBackend)
             self.records.append(_strategy_record(backend, operation, self._before))
             return
         (step,) = operation.steps  # the CPU back end draws one pass a draw
-        texel = backend.texel(step)
-        texel = float(texel) if np.ndim(texel) == 0 else _rgb(texel[0]) if np.shape(texel)[-1] == 3 else float(texel[0, 0])
+        read = np.asarray(backend.texel(step))
+        texel = float(read) if read.ndim == 0 else _rgb(read[0]) if read.shape[-1] == 3 else float(read[0, 0])
         self.records.append(ProbedPass(step.map_name, step.blend.value, pass_colour(step, backend.precision), texel,
                                        _rgb(self._before[0] * 255), _rgb(after[0] * 255), operation.target_name, target.clamped))
 
 
-def _strategy_record(backend, operation: Operation, before: np.ndarray) -> ProbedPass:
+def _strategy_record(backend: StrategyCpuBackend, operation: Operation, before: np.ndarray) -> ProbedPass:
     """A strategy's draw as a ProbedPass: its kind and maps, the colour of its first term, the texel
     it read first; an accumulation's values are the accumulation buffer's (signed, 255 = 1)."""
     draw = operation.draw
@@ -128,21 +131,22 @@ def _strategy_record(backend, operation: Operation, before: np.ndarray) -> Probe
     else:
         after = backend.read(operation.target)
     colour = kind.probe_colour(draw, backend.precision)
+    texel: float | RGB
     if kind.reads_normal_map and backend.normal_texels is not None:
         texel = _rgb(backend.normal_texels[:, 0])
     else:
-        texel = float(backend.texel(draw.steps[0])[0, 0]) if draw.steps and draw.steps[0].map_index is not None else 1.0
-    return ProbedPass(kind.probe_name(draw), draw.kind.value, tuple(float(c) for c in colour), texel, _rgb(before[0] * 255),
+        texel = float(np.asarray(backend.texel(draw.steps[0]))[0, 0]) if draw.steps and draw.steps[0].map_index is not None else 1.0
+    return ProbedPass(kind.probe_name(draw), draw.kind.value, rgb(colour), texel, _rgb(before[0] * 255),
                       _rgb(after[0] * 255), target, operation.target.clamped)
 
 
-def _rgb(values) -> RGB:
-    return tuple(float(v) for v in np.asarray(values, dtype=np.float64).reshape(-1)[:3])
+def _rgb(values: Any) -> RGB:
+    return rgb(np.asarray(values, dtype=np.float64).reshape(-1)[:3])
 
 
-def probe_lines(probe: dict, precision: str) -> list[str]:
+def probe_lines(probe: dict[str, Any], precision: str) -> list[str]:
     """A probe (as in metrics.json) as text for the terminal: one line per pass, values in LSB."""
-    def triple(values) -> str:
+    def triple(values: Sequence[float]) -> str:
         return "(" + ", ".join(f"{v:6.1f}" for v in values) + ")"
 
     head = f"probe ({probe['x']}, {probe['y']}), {precision}"

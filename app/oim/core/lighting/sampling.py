@@ -66,17 +66,20 @@ def sample_bilinear(stored: np.ndarray, uv: np.ndarray) -> np.ndarray:
         planes = stored.astype(np.int64)
         wx, wy = (np.round(weight[:, axis] * 2**WEIGHT_BITS).astype(np.int64) for axis in (0, 1))
         top, bottom = _lerp_8bit(planes[:, r0, c0], planes[:, r0, c1], wx), _lerp_8bit(planes[:, r1, c0], planes[:, r1, c1], wx)
-        return _lerp_8bit(top, bottom, wy) / 255.0
+        filtered: np.ndarray = _lerp_8bit(top, bottom, wy) / 255.0
+        return filtered
     planes = texel_values(stored)
     wx, wy = weight[:, 0], weight[:, 1]
     top = planes[:, r0, c0] * (1 - wx) + planes[:, r0, c1] * wx
     bottom = planes[:, r1, c0] * (1 - wx) + planes[:, r1, c1] * wx
-    return top * (1 - wy) + bottom * wy
+    mixed: np.ndarray = top * (1 - wy) + bottom * wy
+    return mixed
 
 
 def _lerp_8bit(low: np.ndarray, high: np.ndarray, weight: np.ndarray) -> np.ndarray:
     """Fixed-point lerp of 8-bit values by a weight in 1/256ths, rounded."""
-    return low + (((high - low) * weight + 2 ** (WEIGHT_BITS - 1)) >> WEIGHT_BITS)
+    lerped: np.ndarray = low + (((high - low) * weight + 2 ** (WEIGHT_BITS - 1)) >> WEIGHT_BITS)
+    return lerped
 
 
 def sample_trilinear(levels: list[np.ndarray], uv: np.ndarray, level: np.ndarray) -> np.ndarray:

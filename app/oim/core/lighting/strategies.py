@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 from oim.core.lighting.draw_kinds import DRAW_KINDS, MAX_TEXTURE_UNITS, Draw, DrawKind
-from oim.core.lighting.passes import Blend, PassStep, light_groups
+from oim.core.lighting.passes import Blend, PassStep, light_groups, rgb
 from oim.core.lighting.precision import PrecisionModel
 
 
@@ -64,11 +64,11 @@ def accumulated(steps: Sequence[PassStep]) -> list[Draw]:
     steps become the RETURN's value: glAccum(GL_RETURN, gain) multiplies as it writes.
     """
     draws: list[Draw] = []
-    gain, scale_steps = 1.0, []
+    gain, scale_steps = 1.0, list[PassStep]()
     for step in steps:
         if step.blend in (Blend.ADD, Blend.REVERSE_SUBTRACT):
             weight = max(step.colour)
-            colour = tuple(c / weight for c in step.colour) if weight > 0 else (0.0, 0.0, 0.0)
+            colour = rgb(c / weight for c in step.colour) if weight > 0 else (0.0, 0.0, 0.0)
             draws.append(Draw(DrawKind.ACCUMULATE, (step,), sign=step.blend.sign, value=weight, colour=colour))
         elif step.blend is Blend.SCALE_UP:
             gain *= 1.0 + step.colour[0]  # a scale-up colour is grey
@@ -108,7 +108,7 @@ def signed_weights(terms: Sequence[PassStep]) -> list[list[float]]:
     """
     weights = [[0.0] * 3 for _ in range(3)]
     for step in terms:
-        axis, side = divmod(step.map_index, 2)
+        axis, side = divmod(step.map_read, 2)
         sign = step.blend.sign * (1 if side == 0 else -1)
         weights[axis] = [sign * c for c in step.colour]
     return weights
@@ -125,8 +125,8 @@ def dot3_draw(terms: tuple[PassStep, ...]) -> Draw:
     brightest = max(range(3), key=lambda channel: lengths[channel])
     if lengths[brightest] == 0:
         return Draw(DrawKind.DOT3, terms, colour=(0.0, 0.0, 0.0))
-    light = tuple(weights[axis][brightest] / lengths[brightest] for axis in range(3))
-    return Draw(DrawKind.DOT3, terms, colour=tuple(lengths), light=light)
+    light = rgb(weights[axis][brightest] / lengths[brightest] for axis in range(3))
+    return Draw(DrawKind.DOT3, terms, colour=rgb(lengths), light=light)
 
 
 @dataclass(frozen=True)

@@ -41,9 +41,9 @@ def rgb_normal_map(normals: np.ndarray, map_dtype: str = "f1") -> np.ndarray:
 def stored_rgb_normal_map(normals: np.ndarray, map_dtype: str = "f1") -> np.ndarray:
     """The RGB normal map (3, S, S) as the GPU stores it: uint8 for "f1", float16 / float32 else."""
     values = rgb_normal_map(normals, map_dtype)
-    if map_dtype == "f1":
-        return np.round(values * 255).astype(np.uint8)
-    return values.astype(np.float16 if map_dtype == "f2" else np.float32)
+    float_type = np.float16 if map_dtype == "f2" else np.float32
+    stored: np.ndarray = np.round(values * 255).astype(np.uint8) if map_dtype == "f1" else values.astype(float_type)
+    return stored
 
 
 class StrategyCpuBackend(CpuBackend):
@@ -58,16 +58,17 @@ class StrategyCpuBackend(CpuBackend):
         self.normal_texels = normal_texels
         self.accumulation = np.zeros(self.texels.shape[1:] + (3,), dtype=np.int64)
 
-    def draw(self, draw, target: CpuTarget) -> None:
-        """A Draw as its kind's CPU model draws it (DRAW_KINDS); a tuple of steps as passes."""
-        if isinstance(draw, tuple):
-            super().draw(draw, target)
-        else:
+    def draw(self, draw: Draw | Sequence[PassStep], target: CpuTarget) -> None:
+        """A Draw as its kind's CPU model draws it (DRAW_KINDS); plain steps as passes."""
+        if isinstance(draw, Draw):
             DRAW_KINDS[draw.kind].cpu_draw(self, draw, target)
+        else:
+            super().draw(draw, target)
 
     def read_accumulation(self) -> np.ndarray:
         """The accumulation buffer's signed value (..., 3), A / ACCUM_ONE."""
-        return self.accumulation / ACCUM_ONE
+        value: np.ndarray = self.accumulation / ACCUM_ONE
+        return value
 
 
 def model_draws(
@@ -94,4 +95,5 @@ def emulate_strategy(strategy: Strategy, plan: Sequence[PassStep], texels: np.nd
     """The 8-bit image (..., 3), as floats k/255, that `strategy` gives for this plan and these texels:
     the executor on the strategy's CPU back end, with the strategy's draws (for blend, emulate_oim)."""
     backend = StrategyCpuBackend(texels, precision, half_rounding, normal_texels)
-    return execute(plan, backend, precision.target, recorder, draws=strategy.draws)
+    image: np.ndarray = execute(plan, backend, precision.target, recorder, draws=strategy.draws)
+    return image

@@ -9,6 +9,8 @@ GL-free. Used by `oim bench` (the hard-edge series) and by the tests, so both li
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from oim.core.mesh.model import Model, build_model
@@ -89,7 +91,7 @@ def cad_part(crease_deg: float = 30.0) -> Model:
         fin = trimesh.creation.box(extents=(0.02, 0.14, 0.5))
         fin.apply_translation((0.85 + 0.03 * k, 0.15 + 0.07, 0.3))
         parts.append(fin)
-    mesh = trimesh.util.concatenate(parts)
+    mesh: Any = trimesh.util.concatenate(parts)  # a trimesh.Trimesh
     return build_model("cad-part", np.asarray(mesh.vertices), np.asarray(mesh.faces), crease_deg=crease_deg)
 
 

@@ -9,6 +9,7 @@ import logging
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -58,6 +59,13 @@ class Model:
     @property
     def name(self) -> str:
         return Path(self.path).name
+
+    @property
+    def atlas_uvs(self) -> np.ndarray:
+        """The UVs the maps are baked at: an unwrapped model's `uvs` (a model fresh from its file may have none)."""
+        if self.uvs is None:
+            raise ValueError(f"{self.name} has no UVs yet: unwrap it first")
+        return self.uvs
 
     def with_vertices(self, vertex_map: np.ndarray, faces: np.ndarray, uvs: np.ndarray) -> Model:
         """The same surface re-indexed (for example by an unwrap), vertex i taken from vertex_map[i]."""
@@ -291,7 +299,8 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
     if file_type not in trimesh.available_formats():
         raise OimError(f"{path}: unknown model format '.{file_type}' (supported: {SUPPORTED_FORMATS}; trimesh also reads "
                        f"{', '.join(sorted(set(trimesh.available_formats()) - set(MODEL_SUFFIXES)))})")
-    source, load_options = path, {}
+    source: Any = path  # the file, or its bytes decompressed
+    load_options: dict[str, Any] = {}
     if file_type in ("glb", "gltf") and _mentions_draco(path):
         from oim.core.mesh.draco import decoder_available, decompress_draco_gltf
 
@@ -299,9 +308,9 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
             import io
 
             source = io.BytesIO(decompress_draco_gltf(path))
-            load_options = {"file_type": "glb", "resolver": trimesh.resolvers.FilePathResolver(path)}
+            load_options = {"file_type": "glb", "resolver": trimesh.resolvers.FilePathResolver(str(path))}
     try:
-        scene = trimesh.load(source, process=False, force="scene", **load_options)
+        scene: Any = trimesh.load(source, process=False, force="scene", **load_options)  # a trimesh.Scene
     except ModuleNotFoundError as error:
         # trimesh falls back to charset detection for text that is not UTF-8: garbage, not a missing feature.
         if error.name == "charset_normalizer":
@@ -338,7 +347,8 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
         if image is not None and min(image.size) < 4:
             image = None  # trimesh's placeholder for UVs without a material (2 x 2), not a texture
         if image is not None:
-            check_texture_size(path, *image.size, limits)  # PIL has read only the header so far
+            width, height = image.size
+            check_texture_size(path, width, height, limits)  # PIL has read only the header so far
         images.append(None if image is None else id(image))
         if image is not None and len(images) == 1:
             first_image = image

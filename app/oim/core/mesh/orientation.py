@@ -67,7 +67,7 @@ def repair_orientation(positions: np.ndarray, faces: np.ndarray) -> OrientationR
     paired = np.zeros(3 * count, bool)
     paired[first] = paired[second] = True
     closed = np.bincount(surface, (~paired.reshape(count, 3)).any(axis=1), minlength=surfaces) == 0
-    centre = np.stack([np.bincount(surface, area * corners[:, :, axis].mean(axis=1), minlength=surfaces) for axis in range(3)], 1)
+    centre: np.ndarray = np.stack([np.bincount(surface, area * corners[:, :, axis].mean(axis=1), minlength=surfaces) for axis in range(3)], 1)
     centre /= np.maximum(np.bincount(surface, area, minlength=surfaces), 1e-300)[:, None]
     relative = corners - centre[surface][:, None, :]
     volume = np.bincount(surface, sign * np.einsum("fk,fk->f", relative[:, 0], np.cross(relative[:, 1], relative[:, 2])),

@@ -327,8 +327,8 @@ def uv_atlas_problem(uvs: np.ndarray, faces: np.ndarray, positions: np.ndarray |
     elif collapsed.mean() > 0.01:
         return f"{collapsed.mean():.0%} of the faces have zero area in UV space"
     coverage = uv_coverage(uvs, faces, OVERLAP_CHECK_SIZE)
-    covered = np.count_nonzero(coverage)
-    overlapped = np.count_nonzero(coverage > 1)
+    covered = int(np.count_nonzero(coverage))
+    overlapped = int(np.count_nonzero(coverage > 1))
     if covered == 0 or overlapped > OVERLAP_TOLERANCE * covered:
         return f"charts overlap on {overlapped / max(covered, 1):.1%} of the covered texels"
     return None
@@ -371,7 +371,7 @@ def scale_patches_by_need(model: Model) -> np.ndarray:
     patch_curvature = np.sqrt(np.bincount(patch, area * curvature**2, minlength=patches) / np.maximum(patch_area, 1e-30))
     scale = np.clip(patch_curvature / reference, PATCH_SCALE_MIN, PATCH_SCALE_MAX)
     # Each vertex moves with its patch: a vertex index carries one normal, hence belongs to one patch.
-    centre = np.stack([np.bincount(patch, area * triangle[:, :, axis].mean(axis=1), minlength=patches) for axis in range(3)], axis=1)
+    centre: np.ndarray = np.stack([np.bincount(patch, area * triangle[:, :, axis].mean(axis=1), minlength=patches) for axis in range(3)], axis=1)
     centre /= np.maximum(patch_area, 1e-30)[:, None]
     vertex_patch = np.zeros(len(positions), np.int64)
     vertex_patch[faces.reshape(-1)] = np.repeat(patch, 3)

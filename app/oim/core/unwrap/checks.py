@@ -79,7 +79,7 @@ def chart_statistics(model: Model, map_size: int) -> ChartStatistics:
     corner_key = np.concatenate([model.positions, model.uvs], axis=1)
     vertex = np.unique(corner_key, axis=0, return_inverse=True)[1].reshape(-1)
     faces = vertex[model.faces.astype(np.int64)]
-    corners = model.uvs[model.faces].astype(np.float64)
+    corners = model.atlas_uvs[model.faces].astype(np.float64)
     area = np.abs(_cross2(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])) / 2
     # Faces and vertices as one graph: a face joins its three vertices, so charts are its components.
     count = len(faces)
@@ -151,7 +151,7 @@ def faces_sharing_texels_across_hard_edges(model: Model, gap_uv: float = HARD_ED
         here, there = order[partner], order[partner + offset]
         a, b = corner_vertex[here], corner_vertex[there]
         differ = _dot(model.normals[a], model.normals[b]) < SAME_NORMAL_COSINE
-        close = np.linalg.norm(model.uvs[a] - model.uvs[b], axis=1) < gap_uv
+        close = np.linalg.norm(model.atlas_uvs[a] - model.atlas_uvs[b], axis=1) < gap_uv
         hit = differ & close
         shared[here[hit] // 3] = shared[there[hit] // 3] = True
     return shared

@@ -28,7 +28,7 @@ def normal_bends(model: Model, map_size: int) -> tuple[np.ndarray, np.ndarray]:
     and each face's area (3D), both (F,). Edges between charts (no shared UV vertices) are not bends
     the map has to follow: each chart is baked on its own."""
     faces = model.faces.astype(np.int64)
-    corners = model.uvs[faces].astype(np.float64) * map_size
+    corners = model.atlas_uvs[faces].astype(np.float64) * map_size
     normals = model.normals[faces].astype(np.float64)
     du, dv = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
     det = du[:, 0] * dv[:, 1] - du[:, 1] * dv[:, 0]
