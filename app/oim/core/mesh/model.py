@@ -60,13 +60,6 @@ class Model:
     def name(self) -> str:
         return Path(self.path).name
 
-    @property
-    def atlas_uvs(self) -> np.ndarray:
-        """The UVs the maps are baked at: an unwrapped model's `uvs` (a model fresh from its file may have none)."""
-        if self.uvs is None:
-            raise ValueError(f"{self.name} has no UVs yet: unwrap it first")
-        return self.uvs
-
     def with_vertices(self, vertex_map: np.ndarray, faces: np.ndarray, uvs: np.ndarray) -> Model:
         """The same surface re-indexed (for example by an unwrap), vertex i taken from vertex_map[i]."""
         return replace(
@@ -293,21 +286,26 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
             return simple
     file_type = path.suffix.lower().lstrip(".")
     _check_format_modules(path, file_type)
+    scene = _load_trimesh_scene(path, file_type)
+    return _flatten_scene(path, scene, limits)
+
+
+def _load_trimesh_scene(path: Path, file_type: str):
+    """The file read by trimesh as a scene graph (Draco-compressed glTF decoded first); bad bytes are one line."""
     import trimesh  # heavy: only when a file is actually loaded
 
     logging.getLogger("trimesh").setLevel(logging.CRITICAL)  # its warnings become our one-line errors
     if file_type not in trimesh.available_formats():
         raise OimError(f"{path}: unknown model format '.{file_type}' (supported: {SUPPORTED_FORMATS}; trimesh also reads "
                        f"{', '.join(sorted(set(trimesh.available_formats()) - set(MODEL_SUFFIXES)))})")
-    source: Any = path  # the file, or its bytes decompressed
-    load_options: dict[str, Any] = {}
+    source, load_options = path, dict[str, Any]()
     if file_type in ("glb", "gltf") and _mentions_draco(path):
         from oim.core.mesh.draco import decoder_available, decompress_draco_gltf
 
         if decoder_available():  # without DracoPy, trimesh reads zeros and the error below says why
             import io
 
-            source = io.BytesIO(decompress_draco_gltf(path))
+            source = io.BytesIO(decompress_draco_gltf(path))  # type: ignore[assignment]  # the file's bytes, decompressed
             load_options = {"file_type": "glb", "resolver": trimesh.resolvers.FilePathResolver(str(path))}
     try:
         scene: Any = trimesh.load(source, process=False, force="scene", **load_options)  # a trimesh.Scene
@@ -318,7 +316,11 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
         raise OimError(f"{path}: reading .{file_type} needs the Python module '{error.name}'") from None
     except Exception as error:  # trimesh raises anything from ValueError to IndexError on bad bytes
         raise OimError(f"{path}: not a valid .{file_type} file ({_describe(error)})") from None
+    return scene
 
+
+def _flatten_scene(path: Path, scene, limits: LoadLimits):
+    """Every mesh of the scene graph in one set of arrays, transforms applied, and the base-colour texture they share."""
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]] = []
     images = []
     points = 0
@@ -347,8 +349,7 @@ def _read_scene(path: Path, limits: LoadLimits) -> tuple[np.ndarray, np.ndarray,
         if image is not None and min(image.size) < 4:
             image = None  # trimesh's placeholder for UVs without a material (2 x 2), not a texture
         if image is not None:
-            width, height = image.size
-            check_texture_size(path, width, height, limits)  # PIL has read only the header so far
+            check_texture_size(path, image.size[0], image.size[1], limits)  # PIL has read only the header so far
         images.append(None if image is None else id(image))
         if image is not None and len(images) == 1:
             first_image = image
