@@ -7,6 +7,7 @@ import math
 import pytest
 
 from oim.commands.bench import BenchPlan, BenchPoint, pareto_front, run_bench
+from oim.core.mesh.options import ModelOptions
 from oim.defaults import STRATEGY_NAMES
 
 
@@ -31,7 +32,7 @@ def test_tiny_sweep_writes_every_output_and_per_vertex_improves_with_subdivision
     plan = BenchPlan((0, 1, 2), (128,), ("8bit", "32f"), ("bilinear",), (160, 160), 2, (1 / 8,), (256,))
     # Smooth normals (crease 180): per-vertex converging under subdivision is a property of a smooth
     # field; at 30 degrees the bunny's few folded faces outweigh it on 160 x 160 pixels.
-    results = run_bench([None], tmp_path, plan, crease_deg=180.0)
+    results = run_bench([None], tmp_path, plan, model_options=ModelOptions(crease_deg=180.0))
     for name in ("results.csv", "results.json", "pareto.png", "summary.md"):
         assert (tmp_path / name).stat().st_size > 100, name
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))

@@ -209,20 +209,20 @@ def test_the_early_unwrap_child_starts_only_for_an_uncached_model_and_is_used(tm
     import shutil
 
     from oim.core.unwrap import prestarted as prestarted_unwrap
-    from oim.core.mesh.model import DEFAULT_CREASE_DEG, DEFAULT_MAX_FACES
+    from oim.core.mesh.options import ModelOptions
     from oim.pipeline import prepare_model
 
     monkeypatch.setenv("OIM_CACHE_DIR", str(tmp_path / "cache"))
     model = tmp_path / "bunny.ply"
     shutil.copy(bundled_model("bunny.ply"), model)
-    options = {"max_faces": DEFAULT_MAX_FACES, "simplify": None, "crease_deg": DEFAULT_CREASE_DEG}
-    prestarted_unwrap.start_early(model, **options)
+    options = ModelOptions()  # prepare_model's default: the same cache key
+    prestarted_unwrap.start_early(model, options)
     early = prestarted_unwrap._early
     assert early is not None
     prepared = prepare_model(str(model))
     assert prestarted_unwrap.take_early() is None and early.process.poll() == 0  # it did the unwrap and ended
     assert prepared.atlas.source == "xatlas"
-    prestarted_unwrap.start_early(model, **options)  # cached now: nothing to start
+    prestarted_unwrap.start_early(model, options)  # cached now: nothing to start
     assert prestarted_unwrap.take_early() is None
-    prestarted_unwrap.start_early(tmp_path / "missing.ply", **options)
+    prestarted_unwrap.start_early(tmp_path / "missing.ply", options)
     assert prestarted_unwrap.take_early() is None

@@ -9,12 +9,17 @@ import os
 import sys
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from oim import defaults
 from oim.cli_options import require
 from oim.cli_output import _progress_bar, _spinner, check_output_file, output_folder, print_shot_results
 from oim.cli_parser import COMMANDS, GLOBAL_FLAGS, build_parser
 from oim.errors import OimError
+
+if TYPE_CHECKING:  # imported where it is built: oim --help and a one-line error stay fast
+    from oim.core.mesh.options import ModelOptions
+
 
 def with_view_command(argv: list[str]) -> list[str]:
     """`oim MODEL [options]` means `oim view MODEL [options]`, as `f3d MODEL` and `meshlab MODEL` do.
@@ -121,8 +126,7 @@ def _shot(args: argparse.Namespace) -> int:
     from oim.resources import model_path
 
     if not args.scene:  # a cold start: xatlas's child loads on the other core while this process imports
-        start_early(model_path((args.model or [None])[0]), max_faces=args.max_faces, simplify=args.simplify,
-                    crease_deg=args.crease)
+        start_early(model_path((args.model or [None])[0]), model_options(args))
     early = EarlyContext()  # EGL starts on another thread while the modules below load
     try:
         return _shot_with(args, early)
@@ -150,11 +154,9 @@ def _shot_with(args: argparse.Namespace, early) -> int:
                           colour_texture=args.colour_texture, ambient_first=args.ambient_first, two_sided=args.two_sided, strategy=args.strategy),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size or defaults.MAP_SIZE, map_size_by_need=args.map_size is None, precision=args.precision, filtering=args.filtering,
-        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
-        unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
-        probe=args.probe, sweep=args.sweep, frame_delay_ms=args.frame_delay, crease_deg=args.crease,
+        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), model_options=model_options(args),
+        scene=args.scene, supersample=args.supersample, probe=args.probe, sweep=args.sweep, frame_delay_ms=args.frame_delay,
         timing_frames=args.timing_frames, wireframe=args.wireframe, verify=args.verify,
-        limits=_load_limits(args),
     )
     if len(models) > 1 and options.out_dir is not None:  # checked above: a batch has --out-dir
         with output_folder(options.out_dir, "--out-dir"):
@@ -219,10 +221,12 @@ def _shot_batch(models: list[str | None], options, ctx) -> int:
     return 2 if failed else 0
 
 
-def _load_limits(args: argparse.Namespace):
-    from oim.core.mesh.declared_sizes import LoadLimits
+def model_options(args: argparse.Namespace) -> ModelOptions:
+    """The model options of `view`, `shot` and `bake` (_add_model_options' flags), once."""
+    from oim.core.mesh.options import ModelOptions
 
-    return LoadLimits(args.max_faces, args.max_file_mb, args.max_texture_size)
+    return ModelOptions(max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, crease_deg=args.crease,
+                        max_file_mb=args.max_file_mb, max_texture_size=args.max_texture_size)
 
 
 def _pitch(args: argparse.Namespace) -> float:
@@ -236,8 +240,7 @@ def _bake(args: argparse.Namespace) -> int:
 
     with output_folder(args.out_dir, "--out-dir"), _spinner("oim bake") as status:
         report = run_bake(args.model, args.out_dir, map_size=args.map_size or defaults.MAP_SIZE, size_by_need=args.map_size is None,
-                          storage=args.precision, max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify,
-                          supersample=args.supersample, crease_deg=args.crease, limits=_load_limits(args), status=status)
+                          storage=args.precision, model_options=model_options(args), supersample=args.supersample, status=status)
     print(f"wrote {args.out_dir}/ ({len(report['maps'])} maps, atlas.png, maps.json; bake {report['timings']['bake_s']:.3f} s, "
           f"{report['uv_source']} UVs)")
     return 0
@@ -287,6 +290,7 @@ def _bench(args: argparse.Namespace) -> int:
     if find_spec("matplotlib") is None:  # before the sweep, not after it
         raise OimError("oim bench plots pareto.png with matplotlib, not installed: pip install 'oim-viewer[bench]'")
     from oim.commands.bench import BenchPlan, run_bench
+    from oim.core.mesh.options import ModelOptions
 
     from dataclasses import replace
 
@@ -298,7 +302,7 @@ def _bench(args: argparse.Namespace) -> int:
     scenes = tuple(args.scene or ())
     models = args.models or ([] if scenes else [None])
     with output_folder(args.out_dir, "--out-dir"), _progress_bar("oim bench", plan.count(len(models) + len(scenes))) as advance:
-        results = run_bench(models, args.out_dir, plan, advance, scenes, crease_deg=args.crease)
+        results = run_bench(models, args.out_dir, plan, advance, scenes, ModelOptions(crease_deg=args.crease))
     for ratio in results["oim_pass_ratio"]:
         print(f"{ratio['model']}: OIM frame {ratio['oim_frame_ms']:.2f} ms = {ratio['ratio']:.3f} x "
               f"({ratio['passes']} passes x {ratio['one_textured_pass_ms']:.2f} ms)")

@@ -9,11 +9,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from oim.core.unwrap.atlas import DEFAULT_UNWRAP_TIMEOUT_S, AtlasInfo, prepare_atlas
+from oim.core.unwrap.atlas import AtlasInfo, prepare_atlas
 from oim.core.cache import read_entry, write_entry
 from oim.core.cache_keys import prepared_model_key
-from oim.core.mesh.declared_sizes import LoadLimits
-from oim.core.mesh.model import DEFAULT_CREASE_DEG, DEFAULT_MAX_FACES, Model, load_model
+from oim.core.mesh.model import Model, load_model
+from oim.core.mesh.options import DEFAULT_MODEL_OPTIONS, ModelOptions
 from oim.errors import OimError
 from oim.resources import model_path
 
@@ -31,18 +31,16 @@ class PreparedModel:
         return self.atlas.seconds
 
 
-def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
-                  unwrap_timeout_s: float = DEFAULT_UNWRAP_TIMEOUT_S, simplify: int | None = None,
-                  crease_deg: float = DEFAULT_CREASE_DEG, limits: LoadLimits | None = None) -> PreparedModel:
+def prepare_model(path: str | None, options: ModelOptions = DEFAULT_MODEL_OPTIONS) -> PreparedModel:
     """Load and unwrap, or take both from the cache when the file has not changed since.
 
     The cache is keyed by the file's path, size and modification time, so a second `oim shot` of
-    the same file skips trimesh and xatlas altogether. The crease angle is part of the key: it
-    decides the normals, and with them where the atlas is cut.
+    the same file skips trimesh and xatlas altogether, and by the options that change the result
+    (ModelOptions.key_parts): the crease angle decides the normals, and with them where the atlas is cut.
     """
     start = time.perf_counter()
     file = model_path(path)
-    key = prepared_model_key(file, max_faces, simplify, crease_deg)
+    key = prepared_model_key(file, options)
     cached = read_entry(key, _valid_prepared) if key is not None else None
     if cached is not None:
         return _prepared_from_entry(cached, time.perf_counter() - start)
@@ -51,17 +49,17 @@ def prepare_model(path: str | None, *, max_faces: int = DEFAULT_MAX_FACES,
     # The child `oim shot` started first of all, or one started now, while the file loads; ended if not needed.
     worker = take_early() or (PrestartedUnwrap() if file.is_file() else None)
     try:
-        model = load_model(file, max_faces=max_faces, crease_deg=crease_deg, limits=limits)
+        model = load_model(file, max_faces=options.max_faces, crease_deg=options.crease_deg, limits=options.limits)
         source = None
-        if simplify is not None and simplify < len(model.faces):
+        if options.simplify is not None and options.simplify < len(model.faces):
             from oim.core.mesh.transfer import simplify as decimate
 
-            source, model = model, decimate(model, simplify)
+            source, model = model, decimate(model, options.simplify)
         load_s = time.perf_counter() - start
         # The bake that follows a cold start needs scipy.ndimage (0.2 s to import): import it
         # while this thread only waits for xatlas's child.
         threading.Thread(target=importlib.import_module, args=("scipy.ndimage",), daemon=True).start()
-        model, atlas = prepare_atlas(model, timeout_s=unwrap_timeout_s, worker=worker)
+        model, atlas = prepare_atlas(model, timeout_s=options.unwrap_timeout_s, worker=worker)
     finally:
         if worker is not None:
             worker.cancel()

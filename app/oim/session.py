@@ -15,6 +15,7 @@ from oim import defaults
 from oim.core.camera import OrbitCamera
 from oim.core.lighting.light import unit_light_direction
 from oim.core.lighting.passes import PassOrder, rgb
+from oim.core.mesh.options import ModelOptions
 
 PANE_MODES = ("vertex", "oim", "reference", "heatmap", "heatmap-vertex")
 PANE_LABELS = {"vertex": "per-vertex", "oim": "OIM multipass", "reference": "per-pixel reference", "heatmap": "error of OIM (heatmap)",
@@ -78,6 +79,11 @@ class ViewerState:
     def pick_map_size(self, size: int) -> None:
         """A map size the user (or a tour step) chose: kept as it is, never grown by texel need."""
         self.map_size, self.map_size_by_need = size, False
+
+    def model_options(self, **fields) -> ModelOptions:
+        """What a (re)load prepares the model with: this state's simplify and crease, and `fields`
+        (max_faces, unwrap_timeout_s: the command line's)."""
+        return ModelOptions(simplify=self.simplify, crease_deg=self.crease_deg, **fields)
 
     def start_as(self, lights, intensity, ambient, yaw_deg, pitch_deg, precision, filtering, wireframe, two_sided=False, strategy="blend") -> None:
         """`oim view`'s light, camera and rendering options (shot's, checked by the same parser)."""

@@ -41,9 +41,9 @@ def timed(owner, name, label):
     setattr(owner, name, wrapper)
 start = time.perf_counter()
 from oim.core.unwrap import prestarted as prestarted_unwrap  # no numpy: the xatlas child starts first, as `oim shot` starts it
-from oim import defaults
+from oim.core.mesh.options import ModelOptions
 from oim.resources import model_path
-prestarted_unwrap.start_early(model_path(None), max_faces=defaults.MAX_FACES, simplify=None, crease_deg=defaults.CREASE_DEG)
+prestarted_unwrap.start_early(model_path(None), ModelOptions())
 from oim import cli
 import oim.commands.shot as shot
 from oim.core.unwrap import atlas

@@ -32,6 +32,7 @@ def make_source(path: Path) -> None:
 def main(runs: int) -> None:
     from oim.gl.bake import bake_oim_maps
     from oim.gl.context import create_headless_context
+    from oim.core.mesh.options import ModelOptions
     from oim.pipeline import prepare_model
 
     source = Path(tempfile.mkdtemp()) / "source-100k.ply"
@@ -42,7 +43,7 @@ def main(runs: int) -> None:
         os.environ["OIM_CACHE_DIR"] = tempfile.mkdtemp()
         for times in (cold, warm):
             start = time.perf_counter()
-            prepared = prepare_model(str(source), simplify=5000)
+            prepared = prepare_model(str(source), ModelOptions(simplify=5000))
             maps = bake_oim_maps(ctx, prepared.model, 1024, prepared.atlas.gutter_uv, source=prepared.source)
             times.append(time.perf_counter() - start)
     print(f"source {len(prepared.source.faces):,} faces -> {len(prepared.model.faces):,}; 1024 x 1024; "

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from oim import defaults
 from oim.compose import save_png
 from oim.core.unwrap.atlas import fallback_notice, map_size_for_atlas
+from oim.core.mesh.options import DEFAULT_MODEL_OPTIONS, ModelOptions
 from oim.core.unwrap.checks import chart_statistics
 from oim.files import replacing, write_text
 from oim.core.lighting.passes import MAP_NAMES
@@ -22,14 +22,13 @@ from oim.pipeline import prepare_model
 MAP_FILE_NAMES = tuple(name.replace("+", "pos").replace("-", "neg") for name in MAP_NAMES)  # Nxpos.png, ...
 
 
-def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, size_by_need: bool = False, max_faces: int, unwrap_timeout_s: float,
-             simplify: int | None = None, supersample: bool = False, crease_deg: float = defaults.CREASE_DEG, limits=None,
+def run_bake(model: str | None, out: Path, *, map_size: int, storage: str, size_by_need: bool = False,
+             model_options: ModelOptions = DEFAULT_MODEL_OPTIONS, supersample: bool = False,
              status=lambda message: None) -> dict:
     """Bake and write the maps; `status` hears each step (the CLI shows it on a terminal only)."""
     dtype = MAP_FORMATS[storage]
     status("loading and unwrapping")
-    prepared = prepare_model(model, max_faces=max_faces, unwrap_timeout_s=unwrap_timeout_s, simplify=simplify,
-                             crease_deg=crease_deg, limits=limits)
+    prepared = prepare_model(model, model_options)
     by_need = prepared.model if size_by_need and prepared.source is None else None  # high-to-low: the maps hold the original
     map_size, size_note = map_size_for_atlas(prepared.atlas, map_size, prepared.model.path, by_need)
     for note in (fallback_notice(prepared.atlas), size_note):

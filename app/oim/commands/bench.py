@@ -22,6 +22,7 @@ import numpy as np
 from oim.commands.bench_strategies import STRATEGY_METHOD, strategy_count, strategy_series
 from oim.core.camera import OrbitCamera
 from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
+from oim.core.mesh.options import DEFAULT_MODEL_OPTIONS, ModelOptions
 from oim.files import replacing, write_text
 from oim import defaults
 from oim.core.lighting.light import unit_light_direction
@@ -93,7 +94,7 @@ class BenchPlan:
 
 
 def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lambda description: None,
-              scenes: tuple[str, ...] = (), crease_deg: float = defaults.CREASE_DEG) -> dict:
+              scenes: tuple[str, ...] = (), model_options: ModelOptions = DEFAULT_MODEL_OPTIONS) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     camera = OrbitCamera()
     lighting = Lighting(tuple(unit_light_direction(defaults.LIGHT_WORLD)), material=defaults.MATERIAL_COLOUR)
@@ -102,7 +103,7 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
     ctx = create_headless_context()
     try:
         gl_renderer = renderer_name(ctx)
-        for prepared in [prepare_model(path, crease_deg=crease_deg) for path in models] + [prepare_scene(name) for name in scenes]:
+        for prepared in [prepare_model(path, model_options) for path in models] + [prepare_scene(name) for name in scenes]:
             model, name, source, matrix = prepared.model, prepared.model.name, prepared.source, prepared.model_matrix
             bake_times, baked = {}, {}
             for map_size in plan.map_sizes:  # each map size is baked once and reused by every series

@@ -19,7 +19,7 @@ from oim.compose import save_png
 from oim.core.unwrap.atlas import fallback_notice, map_size_for_atlas
 from oim.core.unwrap.checks import chart_statistics
 from oim.core.camera import OrbitCamera
-from oim.core.mesh.declared_sizes import LoadLimits
+from oim.core.mesh.options import DEFAULT_MODEL_OPTIONS, ModelOptions
 from oim.core.lighting.passes import apply_user_choices, drawn_passes
 from oim.core.metrics import error_metrics, measure_images, paint_heatmap, vertex_below_oim_estimate
 from oim.core.lighting.precision import PRECISIONS
@@ -48,17 +48,13 @@ class ShotOptions:
     precision: str = "8bit"
     filtering: str = "bilinear"
     camera: OrbitCamera = OrbitCamera()
-    max_faces: int = defaults.MAX_FACES
-    unwrap_timeout_s: float = defaults.UNWRAP_TIMEOUT_S
-    simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
+    model_options: ModelOptions = DEFAULT_MODEL_OPTIONS  # faces, file and texture limits, unwrap timeout, simplify, crease
     scene: str | None = None  # a built-in scene instead of a model file ("terrain")
     supersample: bool = False
-    crease_deg: float = defaults.CREASE_DEG  # computed normals split at this angle
     probe: tuple[int, int] | None = None  # a pixel (x from the left, y from the top) to explain pass by pass
     sweep: int | None = None  # frames of the light orbiting the model, written as a GIF to `out`
     frame_delay_ms: int | None = None  # GIF frame delay; None: the animation's own default
     timing_frames: int = defaults.TIMING_FRAMES  # frames timed per mode (median); 0: no timing runs
-    limits: LoadLimits | None = None  # file and texture size limits (--max-file-mb, --max-texture-size)
     wireframe: bool = False  # the tessellation over the per-vertex and OIM pictures (never in what is measured)
     verify: bool = False  # the strategy's CPU model on the same maps, against the GPU's OIM image (metrics.json "verify")
 
@@ -235,8 +231,7 @@ def _prepare(options: ShotOptions, status):
     if options.scene:
         prepared = prepare_scene(options.scene)
     else:
-        prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
-                                 simplify=options.simplify, crease_deg=options.crease_deg, limits=options.limits)
+        prepared = prepare_model(options.model, options.model_options)
     # A grid fallback on a dense mesh needs larger maps (or is refused): announced, never silent.
     by_need = prepared.model if options.map_size_by_need and prepared.source is None else None  # high-to-low: the maps hold the original
     map_size, size_note = map_size_for_atlas(prepared.atlas, options.map_size, prepared.model.path, by_need)

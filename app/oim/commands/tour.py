@@ -52,8 +52,7 @@ class _Scenes:
 
         key = (state.model_path, state.scene, state.simplify, state.crease_deg, state.map_size)
         if key not in self.bakes:
-            prepared = prepare_scene(state.scene) if state.scene else prepare_model(state.model_path, simplify=state.simplify,
-                                                                                    crease_deg=state.crease_deg)
+            prepared = prepare_scene(state.scene) if state.scene else prepare_model(state.model_path, state.model_options())
             maps = bake_oim_maps(self.ctx, prepared.model, state.map_size, prepared.atlas.gutter_uv, source=prepared.source)
             self.bakes[key] = prepared, maps
         prepared, maps = self.bakes[key]

@@ -12,6 +12,8 @@ import os
 import sys
 from pathlib import Path
 
+from oim.core.mesh.options import ModelOptions  # numpy-free, as this module
+
 ENTRY_SUFFIX = ".npz"
 PREPARED_FORMAT = 6  # bump when loading or unwrapping changes what a cached model holds
 
@@ -38,7 +40,7 @@ def entry_path(kind: str, parts: list, cache_dir: Path | None = None) -> Path:
     return (cache_dir or cache_directory()) / f"{kind}-{digest.hexdigest()[:32]}{ENTRY_SUFFIX}"
 
 
-def prepared_model_key(file: Path, max_faces: int, simplify: int | None, crease_deg: float) -> Path | None:
+def prepared_model_key(file: Path, options: ModelOptions) -> Path | None:
     """The entry of the loaded and unwrapped model: keyed by the file's path, size and modification
     time and the options that change the result; None when `file` is not a readable file."""
     try:
@@ -47,4 +49,4 @@ def prepared_model_key(file: Path, max_faces: int, simplify: int | None, crease_
         return None  # load_model reports the problem
     if not file.is_file():
         return None
-    return entry_path("model", [str(file.resolve()), stat.st_size, stat.st_mtime_ns, max_faces, simplify, float(crease_deg), PREPARED_FORMAT])
+    return entry_path("model", [str(file.resolve()), stat.st_size, stat.st_mtime_ns, *options.key_parts, PREPARED_FORMAT])

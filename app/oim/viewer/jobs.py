@@ -36,8 +36,7 @@ class BackgroundJobs:
         self.state.model_path, self.state.scene = path, None
         self.loading_path = path or "the bundled bunny"
         self.status_message = f"loading {self.loading_path}..."
-        self.loading = self.worker.submit(prepare_model, path, simplify=self.state.simplify, crease_deg=self.state.crease_deg,
-                                          **self.load_options)
+        self.loading = self.worker.submit(prepare_model, path, self.state.model_options(**self.load_options))
         self.request_redraw()
 
     def open_scene(self, name: str, keep_pitch: bool = False) -> None:

@@ -12,6 +12,7 @@ import subprocess
 from pathlib import Path
 
 from oim.core.cache_keys import prepared_model_key
+from oim.core.mesh.options import ModelOptions
 from oim.core.unwrap.child import worker_command
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -48,11 +49,11 @@ class PrestartedUnwrap:
 _early: PrestartedUnwrap | None = None
 
 
-def start_early(file: Path, *, max_faces: int, simplify: int | None, crease_deg: float) -> None:
+def start_early(file: Path, options: ModelOptions) -> None:
     """Start the child now if `file`'s unwrap is not cached (the next `prepare_model` of it takes it).
     A cached entry that turns out damaged is recomputed with a child started then, as without this."""
     global _early
-    key = prepared_model_key(file, max_faces, simplify, crease_deg)
+    key = prepared_model_key(file, options)
     if _early is None and key is not None and not key.exists():
         _early = PrestartedUnwrap(worker_command("--stdin"))
 
