@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from oim import defaults
-from oim.cli_options import require
+from oim.cli_options import check_animation_and_probe, require
 from oim.cli_output import _progress_bar, _spinner, check_output_file, output_folder, print_shot_results
 from oim.cli_parser import COMMANDS, GLOBAL_FLAGS, build_parser
 from oim.errors import OimError
@@ -34,6 +34,15 @@ def with_view_command(argv: list[str]) -> list[str]:
         return argv
     first = next(index for index, arg in enumerate(argv) if arg not in GLOBAL_FLAGS)
     return [*argv[:first], "view", *argv[first:]]
+
+
+def _mistyped_command(argv: list[str]) -> str | None:
+    """`oim shto model.glb`: a first word that is no file and is close to a command's name is that command mistyped."""
+    import difflib
+
+    word = next((arg for arg in argv if not arg.startswith("-")), None)
+    close = difflib.get_close_matches(word, COMMANDS, n=1, cutoff=0.6) if word and not Path(word).exists() else []
+    return f"{word}: not a command (did you mean `oim {close[0]}`?)" if close else None
 
 
 def run() -> None:
@@ -66,6 +75,8 @@ def _main(argv: list[str] | None) -> tuple[int, str]:
     parser = build_parser()
     given = list(sys.argv[1:] if argv is None else argv)
     argv = with_view_command(given)
+    if argv != given and (meant := _mistyped_command(argv[argv.index("view") + 1:])):
+        parser.error(meant)
     args = parser.parse_args(argv)
     if args.command is None:  # plain `oim` (with global options only) opens the viewer
         args = parser.parse_args([*argv, "view"])
@@ -106,6 +117,25 @@ def _view(args: argparse.Namespace) -> int:
         from oim.tour.steps import load_tour
 
         tour = load_tour(args.tour or None)
+    if args.state is not None:  # a saved view: its model, camera, lights and options (checked before a window opens)
+        from oim.state_file import load_state
+
+        if args.model or args.scene:
+            raise OimError(f"--state {args.state} names the model: give no MODEL or --scene with it")
+        saved = load_state(args.state, build_parser())
+        check_display()
+        from oim.viewer.app import viewer_for_state
+
+        viewer = viewer_for_state(saved, max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, tour=tour)
+        if not args.benchmark:
+            viewer.run()
+            return 0
+        from oim.viewer.benchmark import benchmark, benchmark_summary
+
+        measured = benchmark(viewer, args.benchmark)
+        print(benchmark_summary(measured), file=sys.stderr)
+        print(json.dumps(measured))
+        return 0
     check_display()  # before importing the window stack: say so in one line
     # The state multiplies by the intensity itself (its slider): the lights go in at intensity 1.
     look = {"lights": look_lights(argparse.Namespace(**{**vars(args), "intensity": 1.0})), "intensity": args.intensity,
@@ -125,6 +155,16 @@ def _shot(args: argparse.Namespace) -> int:
     from oim.gl.context import EarlyContext
     from oim.resources import model_path
 
+    args.saved_state = None
+    if args.state is not None:  # first: the state names the model that xatlas's child prestarts on
+        from oim.state_file import load_state
+
+        if args.model:
+            raise OimError(f"--state {args.state} names the model: give no MODEL with it")
+        args.saved_state = saved = load_state(args.state, build_parser())
+        state = saved.state
+        args.model, args.scene, args.simplify, args.crease = [state.model_path], state.scene, state.simplify, state.crease_deg
+        args.size = saved.pane_size  # --probe is checked against the pane drawn
     if not args.scene:  # a cold start: xatlas's child loads on the other core while this process imports
         start_early(model_path((args.model or [None])[0]), model_options(args))
     early = EarlyContext()  # EGL starts on another thread while the modules below load
@@ -146,7 +186,7 @@ def _shot_with(args: argparse.Namespace, early) -> int:
     models = args.model or [None]
     if len(models) > 1 and (args.out_dir is None or args.out is not None):
         raise OimError(f"{len(models)} models need --out-dir DIR (one sub-folder each) and no --out")
-    _check_animation_and_probe(args)
+    check_animation_and_probe(args)
     options = ShotOptions(
         model=models[0],
         lighting=Lighting(lights[0][0], lights[0][1], args.material_colour, PassOrder(args.order),
@@ -155,9 +195,14 @@ def _shot_with(args: argparse.Namespace, early) -> int:
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size or defaults.MAP_SIZE, map_size_by_need=args.map_size is None, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), model_options=model_options(args),
-        scene=args.scene, supersample=args.supersample, probe=args.probe, sweep=args.sweep, frame_delay_ms=args.frame_delay,
+        scene=args.scene, supersample=args.supersample, probe=args.probe, sweep=args.sweep, turntable=args.turntable, fps=args.fps,
+        frame_delay_ms=args.frame_delay,
         timing_frames=args.timing_frames, wireframe=args.wireframe, verify=args.verify,
     )
+    if args.state is not None:
+        from oim.state_file import shot_options_for
+
+        options = shot_options_for(args.saved_state, options)
     if len(models) > 1 and options.out_dir is not None:  # checked above: a batch has --out-dir
         with output_folder(options.out_dir, "--out-dir"):
             return _shot_batch(models, options, early.take())
@@ -188,23 +233,6 @@ def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, float, floa
             print(f"note: light direction {direction} normalised (its length was {length:.6g})", file=sys.stderr)
         lights.append((unit, rgb(c * args.intensity for c in (colour or args.light_colour))))
     return lights
-
-
-def _check_animation_and_probe(args: argparse.Namespace) -> None:
-    gif = args.out is not None and args.out.suffix.lower() == ".gif"
-    if args.sweep and not gif:
-        raise OimError("--sweep writes an animated GIF: give --out FILE.gif")
-    if gif and not (args.sweep or args.passes):
-        raise OimError(f"{args.out}: a GIF is an animation: add --sweep N (the light orbiting) or --passes (the passes accumulating)")
-    if gif and args.sweep and args.passes:
-        raise OimError("--sweep and --passes each make their own GIF: give one of them")
-    if args.frame_delay and not gif:
-        raise OimError("--frame-delay is for an animated GIF (--out FILE.gif with --sweep or --passes)")
-    if args.probe is not None:
-        x, y = args.probe
-        width, height = args.size
-        if not (0 <= x < width and 0 <= y < height):
-            raise OimError(f"--probe {x},{y} is outside the {width}x{height} image (X from 0 to {width - 1}, Y from 0 to {height - 1})")
 
 
 def _shot_batch(models: list[str | None], options, ctx) -> int:

@@ -13,7 +13,7 @@ import enum
 from dataclasses import dataclass, field
 from typing import Any
 
-from pyglm import glm
+from oim.glm import glm
 import moderngl
 
 from oim.core.lighting.executor import Operation, Recorder, execute, one_pass_per_draw

@@ -115,18 +115,25 @@ def signed_weights(terms: Sequence[PassStep]) -> list[list[float]]:
 
 
 def dot3_draw(terms: tuple[PassStep, ...]) -> Draw:
-    """The DOT3 draw: the light direction and Cl Cd are what the terms' weights factor into.
+    """The DOT3 draw: Cl Cd as the plan made it (the terms' light_colour), and the light direction
+    the terms' weights factor into.
 
-    Every channel's weights are L times that channel's Cl Cd, and L is a unit vector, so each
-    channel's length is its Cl Cd and the brightest channel's direction is L.
+    Every channel's weights are L times that channel's Cl Cd, and L is a unit vector, so the
+    brightest channel's weights divided by their length are L. (Cl Cd is not recovered so, as
+    each channel's length: that is Cl Cd only up to rounding, and q8 of it then broke ties such
+    as 0.9 x 255 = 229.5 either way, by light.)
     """
+    if any(step.light_colour is None for step in terms):
+        raise ValueError("a dot3 draw takes Cl Cd from the plan's terms (PassStep.light_colour), and one has none")
+    colour = terms[0].light_colour
+    assert colour is not None  # a diffuse term carries its light's Cl Cd
     weights = signed_weights(terms)
     lengths = [math.sqrt(sum(weights[axis][channel] ** 2 for axis in range(3))) for channel in range(3)]
     brightest = max(range(3), key=lambda channel: lengths[channel])
     if lengths[brightest] == 0:
         return Draw(DrawKind.DOT3, terms, colour=(0.0, 0.0, 0.0))
     light = rgb(weights[axis][brightest] / lengths[brightest] for axis in range(3))
-    return Draw(DrawKind.DOT3, terms, colour=rgb(lengths), light=light)
+    return Draw(DrawKind.DOT3, terms, colour=rgb(colour), light=light)
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ class ModelOptions:
     whether an unwrap that took long is kept (a grid atlas after a timeout is not cached)."""
 
     max_faces: int = defaults.MAX_FACES
-    unwrap_timeout_s: float = defaults.UNWRAP_TIMEOUT_S
+    unwrap_timeout_s: float | None = defaults.UNWRAP_TIMEOUT_S  # None: no limit (a tour's, a benchmark's load)
     simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
     crease_deg: float = defaults.CREASE_DEG  # computed normals split where faces meet at more than this
     max_file_mb: float = defaults.MAX_FILE_MB
@@ -33,4 +33,5 @@ class ModelOptions:
     def key_parts(self) -> tuple[int, int | None, float]:
         """The options the prepared model depends on, in the order the cache key has always had them."""
         return self.max_faces, self.simplify, float(self.crease_deg)
-DEFAULT_MODEL_OPTIONS = ModelOptions()  # what a call that names none prepares with
+DEFAULT_MODEL_OPTIONS = ModelOptions()  # what a call that names none prepares with (the viewer's unwrap timeout)
+UNTIMED = ModelOptions(unwrap_timeout_s=None)  # shot, bake, bench: no unwrap time limit, one picture on a busy machine and an idle one
