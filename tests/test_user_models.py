@@ -225,8 +225,8 @@ def test_shot_gives_xatlas_no_time_limit_and_the_viewer_one(monkeypatch):
 
     for command in (["shot"], ["bake", "--out-dir", "x"], ["view"]):
         assert build_parser().parse_args(command).unwrap_timeout is None
-    assert ShotOptions.__dataclass_fields__["unwrap_timeout_s"].default is None
-    assert inspect.signature(prepare_model).parameters["unwrap_timeout_s"].default == defaults.UNWRAP_TIMEOUT_S
+    assert ShotOptions.__dataclass_fields__["model_options"].default.unwrap_timeout_s is None
+    assert inspect.signature(prepare_model).parameters["options"].default.unwrap_timeout_s == defaults.UNWRAP_TIMEOUT_S
     seen = []
 
     def fake_run(command, capture_output, timeout, cwd):

@@ -94,7 +94,7 @@ def _square_size(low: int, high: int):
 MIN_SIMPLIFIED_FACES = 4  # quadric decimation keeps at least a tetrahedron
 _simplify_faces = _number(MIN_SIMPLIFIED_FACES, integer=True)
 
-MAP_SIZES = tuple(2**k for k in range(6, 13))  # 64 ... 4096
+MAP_SIZES = defaults.MAP_SIZES  # 64 ... 4096
 
 
 def _int_range(low: int, high: int, what: str):

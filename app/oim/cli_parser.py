@@ -10,11 +10,12 @@ from pathlib import Path
 from typing import Any
 
 from oim import defaults
+from oim.core.lighting.passes import PASS_ORDERS
 from oim.cli_options import (OimParser, Renamed, Version, _crease, _floats, _image_size, _int_range, _light, _map_size, _number,
                              _pixel, _precision, _simplify_faces, _square_size, _triple)
 
 MODES = ("vertex", "oim", "reference", "all")
-PRECISIONS = ("8bit", "16f", "32f")
+PRECISIONS = defaults.PRECISION_NAMES
 
 
 @dataclass(frozen=True)
@@ -90,7 +91,7 @@ LOOK_OPTIONS = (
            help="ambient light Ca, added as Ca Cd after the subtractive passes (default 0,0,0)"),
     option("--precision", choices=PRECISIONS, default="8bit",
            help="8bit: RGBA8 as in 1999 (default); 16f: RGBA16F accumulation; 32f: float maps and target"),
-    option("--filtering", choices=("nearest", "bilinear", "mipmap"), default="bilinear", help="map filtering (default bilinear)"),
+    option("--filtering", choices=defaults.FILTERINGS, default="bilinear", help="map filtering (default bilinear)"),
     option("--strategy", choices=defaults.STRATEGY_NAMES, default="blend",
            help="how the six terms reach the framebuffer: blending (default), the accumulation buffer, 2 or 4 texture units, "
                 "DOT3, one shader pass (docs/strategies.md)"),
@@ -161,7 +162,7 @@ SHOT_OPTIONS = (
                 "its model, camera, lights, options, strategy, map size and pane size replace those options (default: none)"),
     option("--verify", action="store_true", help="run the strategy's CPU model on the same maps and write its "
            "difference from the GPU (max_lsb, exact_fraction) into metrics.json as verify"),
-    option("--order", choices=("additive-first", "subtractive-first"), default="additive-first",
+    option("--order", choices=PASS_ORDERS, default="additive-first",
            help="OIM pass order; subtractive-first shows what the clamp does to a naive order (default %(default)s)"),
 )
 

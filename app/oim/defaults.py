@@ -22,6 +22,12 @@ TIMING_FRAMES = 0
 # The brightest light, --intensity times a light colour component: each doubling of the peak costs
 # a scale-up pass at 8 bits (docs/precision.md), so this bounds the plan at about 8 of them.
 MAX_LIGHT_INTENSITY = 16.0
-# The names of core/lighting/strategies.STRATEGIES, in its order (that module imports numpy; a test keeps them equal).
 ANIMATION_FPS = 12.5  # --sweep's and --turntable's frames a second: a 48-frame turn in about four seconds
-STRATEGY_NAMES = ("blend", "accum", "multitex2", "multitex4", "dot3", "shader")
+# The vocabularies, once (here, where the CLI reads them before numpy is imported): the CLI's choices,
+# the viewer's menus, the tour's and the state file's checks derive from them, and the modules that
+# give each name its meaning are keyed by them (tests/test_vocabularies.py holds all of it).
+MAP_SIZES = tuple(2**k for k in range(6, 13))  # 64 ... 4096: every size a map is baked at (gl/bake.py)
+PRECISION_NAMES = ("8bit", "16f", "32f")  # core/lighting/precision.PRECISIONS
+FILTERINGS = ("nearest", "bilinear", "mipmap")  # gl/bake.Filtering, core/lighting/sampling
+STRATEGY_NAMES = ("blend", "accum", "multitex2", "multitex4", "dot3", "shader")  # core/lighting/strategies.STRATEGIES
+# The pass orders are core/lighting/passes.PassOrder's values (PASS_ORDERS there: that module is as light as this one).

@@ -17,15 +17,15 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from oim import defaults
 from oim.core.camera import OrbitCamera
-from oim.core.lighting.passes import PassOrder, rgb
+from oim.core.lighting.passes import PASS_ORDERS, PassOrder, rgb
 from oim.errors import OimError
 from oim.session import PANE_MODES, ViewerState
 
 STATE_FORMAT = "oim-state"  # the "format" field of a saved state
 STATE_VERSION = 1
-PRECISIONS = ("8bit", "16f", "32f")
-FILTERINGS = ("nearest", "bilinear", "mipmap")
+PRECISIONS, FILTERINGS = defaults.PRECISION_NAMES, defaults.FILTERINGS
 
 
 @dataclass(frozen=True)
@@ -165,7 +165,6 @@ def load_state(path: Path, parser=None) -> SavedState:
 
 
 def _viewer_state(path: Path, fields: _Fields) -> SavedState:
-    from oim import defaults
     from oim.core.lighting.light import unit_light_direction
     from oim.core.lighting.passes import MAX_LIGHTS
 
@@ -202,7 +201,7 @@ def _viewer_state(path: Path, fields: _Fields) -> SavedState:
     options = fields.child("options")
     state.precision = str(options.text("precision", "8bit", PRECISIONS))
     state.filtering = str(options.text("filtering", "bilinear", FILTERINGS))
-    state.order = PassOrder(options.text("order", PassOrder.ADDITIVE_FIRST.value, [order.value for order in PassOrder]))
+    state.order = PassOrder(options.text("order", PassOrder.ADDITIVE_FIRST.value, PASS_ORDERS))
     state.colour_texture = options.flag("colour_texture", state.colour_texture)
     state.ambient_first = options.flag("ambient_first", False)
     state.two_sided = options.flag("two_sided", False)

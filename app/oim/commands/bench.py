@@ -80,7 +80,7 @@ class BenchPlan:
 
     @staticmethod
     def full() -> BenchPlan:
-        return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), ("8bit", "16f", "32f"), Filtering.ALL, (800, 800), 31,
+        return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), defaults.PRECISION_NAMES, Filtering.ALL, (800, 800), 31,
                          (1 / 32, 1 / 8, 1 / 2), (256, 1024), (256, 1024))
 
     @staticmethod

@@ -19,10 +19,10 @@ import numpy as np
 from oim.core.lighting.emulate import emulate_oim, texels_from_normals
 from oim.core.lighting.light import unit_light_direction
 from oim.core.lighting.passes import plan_passes
+from oim.defaults import PRECISION_NAMES
 from oim.core.lighting.precision import PRECISIONS, arithmetic_bound_lsb
 from oim.errors import OimError
 
-PRECISION_NAMES = ("8bit", "16f", "32f")
 
 
 @dataclass

@@ -20,16 +20,16 @@ from oim.core.lighting.precision import TargetFormat
 from oim.gl.programs import load_program
 from oim.gl.resources import RenderTarget
 
-MAP_SIZES = tuple(2**k for k in range(6, 13))  # 64 ... 4096
+MAP_SIZES = defaults.MAP_SIZES  # 64 ... 4096
 DEFAULT_MAP_SIZE = defaults.MAP_SIZE
 MAP_FORMATS = {"8bit": "f1", "16f": "f2", "32f": "f4"}  # name on the command line (as --precision) -> moderngl dtype
 
 
 class Filtering:
-    NEAREST = "nearest"
-    BILINEAR = "bilinear"
-    MIPMAP = "mipmap"  # trilinear; filtered normals are shorter than 1, so OIM computes L.avg(N)
-    ALL = (NEAREST, BILINEAR, MIPMAP)
+    """defaults.FILTERINGS by name. MIPMAP is trilinear; filtered normals are shorter than 1, so OIM computes L.avg(N)."""
+
+    NEAREST, BILINEAR, MIPMAP = defaults.FILTERINGS
+    ALL = defaults.FILTERINGS
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ import numpy as np
 from oim.compose import labelled_row, to_uint8
 from oim.core.lighting.light import unit_light_direction
 from oim.core.lighting.passes import Blend, apply_user_choices, drawn_passes
+from oim.defaults import FILTERINGS
 from oim.core.metrics import error_heatmap, error_metrics
 from oim.tour.figures import (
     changed_by, changed_pixels_picture, contribution_picture, interior_values, naive_order, opposite_passes, vector_diagram,
@@ -23,7 +24,7 @@ from oim.tour.figures import (
 
 # The lights of the "lights" figure beside the step's own: one on an axis, and the diagonal.
 AXIS_LIGHT, DIAGONAL_LIGHT = (0.0, 1.0, 0.0), (1.0, 1.0, 1.0)
-FILTERINGS_SHOWN = ("nearest", "bilinear", "mipmap")
+FILTERINGS_SHOWN = FILTERINGS  # every one
 ZOOM = 4
 
 

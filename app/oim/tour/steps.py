@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from oim.defaults import STRATEGY_NAMES
+from oim.core.lighting.passes import PASS_ORDERS
+from oim.defaults import FILTERINGS, MAP_SIZES, PRECISION_NAMES, STRATEGY_NAMES
 from oim.errors import OimError
 
 if sys.version_info >= (3, 11):
@@ -25,10 +26,7 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 PANE_MODES = ("vertex", "oim", "reference", "heatmap", "heatmap-vertex")
-PRECISION_NAMES = ("8bit", "16f", "32f")
-FILTERINGS = ("nearest", "bilinear", "mipmap")
-ORDERS = ("additive-first", "subtractive-first")
-MAP_SIZES = tuple(2**k for k in range(6, 13))
+ORDERS = PASS_ORDERS
 FIGURES = ("heatmap", "passes", "maps", "changed", "lights", "filtering", "vectors", "worked-pixel", "strategies", "cross-section")
 MAP_VIEWS = ("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas", "none")  # the viewer's map window
 MAX_TOUR_BYTES = 1 << 20  # a tour is text: a megabyte is a hundred tours

@@ -7,6 +7,7 @@ import math
 from imgui_bundle import imgui
 from pyglm import glm
 
+from oim import defaults
 from oim.core.lighting.passes import PassOrder
 from oim.viewer.keymap import documented_rows
 from oim.viewer.pass_strip import blend_colour, draw_pass_strip
@@ -252,17 +253,17 @@ def _panel(viewer, frame) -> None:
         changed |= _pass_controls(viewer, frame)
 
     if imgui.collapsing_header("Maps and precision", imgui.TreeNodeFlags_.default_open):
-        precisions = ["8bit", "16f", "32f"]
+        precisions = list(defaults.PRECISION_NAMES)
         picked = imgui.combo("precision", precisions.index(state.precision), precisions)
         if picked[0]:
             state.precision = precisions[picked[1]]
             viewer.apply_precision_and_filtering()
-        filterings = ["nearest", "bilinear", "mipmap"]
+        filterings = list(defaults.FILTERINGS)
         picked = imgui.combo("filtering", filterings.index(state.filtering), filterings)
         if picked[0]:
             state.filtering = filterings[picked[1]]
             viewer.apply_precision_and_filtering()
-        sizes = [str(2**k) for k in range(6, 13)]
+        sizes = [str(size) for size in defaults.MAP_SIZES]
         picked = imgui.combo("map size", sizes.index(str(state.map_size)), sizes)
         if picked[0]:
             state.pick_map_size(int(sizes[picked[1]]))

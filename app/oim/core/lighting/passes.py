@@ -46,6 +46,9 @@ class PassOrder(enum.Enum):
     NAIVE = "subtractive-first"  # for teaching: early subtractions clamp at 0 and are lost
 
 
+PASS_ORDERS = tuple(order.value for order in PassOrder)  # --order's choices, the tour's and the state file's
+
+
 HALF_LSB = 0.5 / 255  # a pass that cannot add this much to any pixel changes no 8-bit pixel
 MAX_LIGHTS = 4  # shaders get it as a define
 GLOBAL = -1  # PassStep.light of a pass that belongs to no one light (the ambient)

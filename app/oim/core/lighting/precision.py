@@ -11,6 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from oim.core.lighting.passes import Blend, PassStep
+from oim.defaults import PRECISION_NAMES
 
 
 class TargetFormat(enum.Enum):
@@ -32,13 +33,14 @@ class PrecisionModel:
     description: str
 
 
-PRECISIONS = {
-    "8bit": PrecisionModel("8bit", "f1", True, TargetFormat.RGBA8,
-                           "8-bit maps, 8-bit premultiplied colours, RGBA8 framebuffer (1999 hardware)"),
-    "16f": PrecisionModel("16f", "f1", False, TargetFormat.RGBA16F,
-                          "8-bit maps, float colours, RGBA16F accumulation, one final clamp and quantisation"),
-    "32f": PrecisionModel("32f", "f4", False, TargetFormat.RGBA32F,
-                          "float maps, float colours, RGBA32F accumulation, one final clamp"),
+EIGHT_BIT, HALF, SINGLE = PRECISION_NAMES
+PRECISIONS = {  # keyed by defaults.PRECISION_NAMES, in its order
+    EIGHT_BIT: PrecisionModel(EIGHT_BIT, "f1", True, TargetFormat.RGBA8,
+                              "8-bit maps, 8-bit premultiplied colours, RGBA8 framebuffer (1999 hardware)"),
+    HALF: PrecisionModel(HALF, "f1", False, TargetFormat.RGBA16F,
+                         "8-bit maps, float colours, RGBA16F accumulation, one final clamp and quantisation"),
+    SINGLE: PrecisionModel(SINGLE, "f4", False, TargetFormat.RGBA32F,
+                           "float maps, float colours, RGBA32F accumulation, one final clamp"),
 }
 
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from oim.defaults import FILTERINGS
+
 # llvmpipe interpolates 8-bit textures with fixed-point weights of this many bits (the sub-texel
 # position is rounded to 1/256 of a texel): modelled so, the CPU's bilinear texel equals the GPU's.
 WEIGHT_BITS = 8
@@ -120,7 +122,7 @@ class MapSampler:
     "bilinear" or "mipmap" (LINEAR_MIPMAP_LINEAR over levels 0 ... max_level, built once)."""
 
     def __init__(self, stored: np.ndarray, filtering: str, max_level: int):
-        if filtering not in ("nearest", "bilinear", "mipmap"):
+        if filtering not in FILTERINGS:
             raise ValueError(f"filtering must be nearest, bilinear or mipmap, got {filtering!r}")
         self.stored, self.filtering, self.max_level = stored, filtering, max_level
         self._levels: list[np.ndarray] | None = None
