@@ -19,7 +19,7 @@ from oim.compose import save_png
 from oim.core.unwrap.atlas import fallback_notice, map_size_for_atlas
 from oim.core.unwrap.checks import chart_statistics
 from oim.core.camera import OrbitCamera
-from oim.core.mesh.declared_sizes import LoadLimits
+from oim.core.mesh.options import UNTIMED, ModelOptions
 from oim.core.lighting.passes import apply_user_choices, drawn_passes
 from oim.core.metrics import error_metrics, measure_images, paint_heatmap, vertex_below_oim_estimate
 from oim.core.lighting.precision import PRECISIONS
@@ -48,12 +48,10 @@ class ShotOptions:
     precision: str = "8bit"
     filtering: str = "bilinear"
     camera: OrbitCamera = OrbitCamera()
-    max_faces: int = defaults.MAX_FACES
-    unwrap_timeout_s: float | None = None  # no limit: the same picture however busy the machine (defaults.py)
-    simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
+    # faces, file and texture limits, unwrap timeout (none: one picture however busy the machine), simplify, crease
+    model_options: ModelOptions = UNTIMED
     scene: str | None = None  # a built-in scene instead of a model file ("terrain")
     supersample: bool = False
-    crease_deg: float = defaults.CREASE_DEG  # computed normals split at this angle
     probe: tuple[int, int] | None = None  # a pixel (x from the left, y from the top) to explain pass by pass
     sweep: int | None = None  # frames of the light orbiting the model, written as a GIF or MP4 to `out`
     turntable: int | None = None  # frames of the model turning through 360 degrees, written as a GIF or MP4 to `out`
@@ -62,7 +60,6 @@ class ShotOptions:
     passes_off: frozenset = frozenset()  # indices into the plan turned off (a viewer state's pass switches)
     passes_shown: int | None = None  # only the first k drawn passes (a viewer state's "after pass k"); None: all
     timing_frames: int = defaults.TIMING_FRAMES  # frames timed per mode (median); 0: no timing runs
-    limits: LoadLimits | None = None  # file and texture size limits (--max-file-mb, --max-texture-size)
     wireframe: bool = False  # the tessellation over the per-vertex and OIM pictures (never in what is measured)
     verify: bool = False  # the strategy's CPU model on the same maps, against the GPU's OIM image (metrics.json "verify")
 
@@ -163,7 +160,7 @@ class DrawnShot:
     metrics: dict  # _metrics' part, known once drawn
     notes: list
     images: dict  # ModeName -> (H, W, 3) uint8
-    reference: np.ndarray
+    reference: np.ndarray | None  # let go of once measured
     mask: np.ndarray
     times: dict
     clamped_reference: np.ndarray | None  # the reference with the framebuffer's clamp before the texture
@@ -250,8 +247,7 @@ def _prepare(options: ShotOptions, status):
     if options.scene:
         prepared = prepare_scene(options.scene)
     else:
-        prepared = prepare_model(options.model, max_faces=options.max_faces, unwrap_timeout_s=options.unwrap_timeout_s,
-                                 simplify=options.simplify, crease_deg=options.crease_deg, limits=options.limits)
+        prepared = prepare_model(options.model, options.model_options)
     # A grid fallback on a dense mesh needs larger maps (or is refused): announced, never silent.
     by_need = prepared.model if options.map_size_by_need and prepared.source is None else None  # high-to-low: the maps hold the original
     map_size, size_note = map_size_for_atlas(prepared.atlas, options.map_size, prepared.model.path, by_need)
@@ -307,6 +303,7 @@ def finish_shot(shot: DrawnShot, png: ThreadPoolExecutor) -> tuple[dict, list]:
     the futures of the PNGs, which are made (the sheets) and deflated on `png`'s thread while
     the caller goes on; metrics.json is written here."""
     options, images, mask = shot.options, shot.images, shot.mask
+    assert shot.reference is not None  # measured once, then let go of
     errors, worst = measure_images(images, shot.reference, mask)
     # Painted here, not on the PNG thread with the sheets: a batch of 10 took 1.6 s so, against 1.9.
     heat = {name: paint_heatmap(worst[name], mask, HEAT_FULL_SCALE_LSB) for name in (ModeName.VERTEX, ModeName.OIM)}

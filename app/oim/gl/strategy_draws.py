@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, replace
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Protocol, Sequence
 
 import moderngl
 import numpy as np
@@ -23,10 +23,10 @@ from oim.core.lighting.draw_kinds import (
     dot3_light_colour, shader_map_colours,
 )
 from oim.core.lighting.maps import partner_map_index
-from oim.core.lighting.passes import Blend
+from oim.core.lighting.passes import Blend, PassStep
 from oim.core.lighting.precision import PrecisionModel, TargetFormat
 from oim.core.lighting.sampling import WEIGHT_BITS
-from oim.gl.pass_backend import GlBackend, GlTarget
+from oim.gl.pass_backend import GlTarget, PassFrame, PassMode
 from oim.gl.programs import load_program
 from oim.gl.resources import matching_target
 
@@ -59,7 +59,7 @@ def _combine_uniforms(program, draw: Draw, precision: PrecisionModel, maps, norm
         raise ValueError(f"{len(draw.steps)} terms for a program of {units} texture units")
     for unit, step in enumerate(draw.steps):
         maps[step.map_index].use(unit)
-        maps[partner_map_index(step.map_index)].use(units + unit)  # what a back face reads, two-sided
+        maps[partner_map_index(step.map_read)].use(units + unit)  # what a back face reads, two-sided
     colours = combine_colours(draw, precision) + [(0.0, 0.0, 0.0)] * (units - len(draw.steps))
     program["term_maps"].value = tuple(range(units))
     program["partner_maps"].value = tuple(range(units, 2 * units))
@@ -97,12 +97,37 @@ def _return_uniforms(program, draw: Draw, precision: PrecisionModel, maps, norma
 
 # Each kind's draw on the back end (a StrategyGlBackend): (backend, draw, target).
 
-def _draw_passes(backend, draw: Draw, target: GlTarget) -> None:
+class StrategyGl(Protocol):
+    """What a kind's GL draw uses of the strategies' GL back end (strategy_backend.StrategyGlBackend)."""
+
+    ctx: moderngl.Context
+    mode: PassMode
+    frame: PassFrame
+    precision: PrecisionModel
+    size: tuple[int, int]
+    targets: dict[str, Any]
+    resources: Any  # its StrategyResources: the normal map, the packed maps, the vertex arrays
+    accumulation_empty: bool
+
+    def program(self, kind: DrawKind) -> tuple[moderngl.Program, moderngl.VertexArray]: ...
+
+    def accumulation_target(self) -> GlTarget: ...
+
+    def clear(self, target: GlTarget) -> None: ...
+
+    def draw_steps(self, steps: Sequence[PassStep], target: GlTarget) -> None: ...
+
+    def _draw_pass(self, step: PassStep, target: GlTarget) -> None: ...
+
+    def draw_with_depth_rules(self, target: GlTarget, adds: bool, set_blend: Callable[[], None], render: Callable[[], None]) -> None: ...
+
+
+def _draw_passes(backend: StrategyGl, draw: Draw, target: GlTarget) -> None:
     """BLEND: the draw's steps as GlBackend draws passes."""
-    GlBackend.draw(backend, draw.steps, target)
+    backend.draw_steps(draw.steps, target)
 
 
-def _draw_mesh(backend, draw: Draw, target: GlTarget) -> None:
+def _draw_mesh(backend: StrategyGl, draw: Draw, target: GlTarget) -> None:
     """The mesh once with the kind's program, under GlBackend's depth rules, blended as DRAW_KINDS says."""
     program, vertex_array = backend.program(draw.kind)
     inputs = GL_DRAW_KINDS[draw.kind].inputs(backend)
@@ -116,7 +141,7 @@ def _draw_mesh(backend, draw: Draw, target: GlTarget) -> None:
     backend.draw_with_depth_rules(target, DRAW_KINDS[draw.kind].blend.adds(draw), lambda: set_blend_state(backend.ctx, draw), render)
 
 
-def _draw_accumulate(backend, draw: Draw, target: GlTarget) -> None:
+def _draw_accumulate(backend: StrategyGl, draw: Draw, target: GlTarget) -> None:
     """The term into the cleared colour buffer (the blend pass program, depth laid, blending off),
     then GL_ACCUM: the colour buffer times +-w, in whole steps, added to the accumulation."""
     colour_buffer = backend.targets[COLOUR_BUFFER] = matching_target(backend.ctx, backend.targets.get(COLOUR_BUFFER),
@@ -137,7 +162,7 @@ def _draw_accumulate(backend, draw: Draw, target: GlTarget) -> None:
     run_full_screen(vertex_array)
 
 
-def _draw_return(backend, draw: Draw, target: GlTarget) -> None:
+def _draw_return(backend: StrategyGl, draw: Draw, target: GlTarget) -> None:
     """GL_RETURN: the accumulation times the gain, clamped, written over the target; then emptied."""
     accumulation = backend.accumulation_target()
     if not backend.accumulation_empty:  # a light with no term
@@ -171,9 +196,9 @@ class GlDrawKind:
     program: str
     defines: Callable[[PrecisionModel, int, bool], dict[str, Any]]
     set_uniforms: Callable[..., None]
-    draw: Callable[[Any, Draw, GlTarget], None]
+    draw: Callable[[StrategyGl, Draw, GlTarget], None]
     full_screen: bool = False
-    inputs: Callable[[Any], dict[str, Any]] = lambda backend: {}
+    inputs: Callable[[StrategyGl], dict[str, Any]] = lambda backend: {}
     map_words: bool = False
     strip_alone: StripShows = StripShows.DRAW_ALONE
     strip_after: StripShows = StripShows.TARGET
@@ -222,7 +247,8 @@ def packed_maps(stored: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     the same stored values and dtype."""
     stored = np.asarray(stored)
     alpha = np.zeros(stored.shape[1:], stored.dtype)
-    return tuple(np.ascontiguousarray(np.stack([stored[side], stored[side + 2], stored[side + 4], alpha], axis=-1)) for side in (0, 1))
+    positive, negative = (np.ascontiguousarray(np.stack([stored[side], stored[side + 2], stored[side + 4], alpha], axis=-1)) for side in (0, 1))
+    return positive, negative
 
 
 def packed_map_words(stored: np.ndarray) -> np.ndarray | None:
@@ -247,8 +273,8 @@ def set_blend_state(ctx: moderngl.Context, draw: Draw) -> None:
         ctx.disable(moderngl.BLEND)
         return
     ctx.enable(moderngl.BLEND)
-    ctx.blend_func = moderngl.ONE, moderngl.ONE
-    ctx.blend_equation = moderngl.FUNC_REVERSE_SUBTRACT if blend.sign(draw) < 0 else moderngl.FUNC_ADD
+    ctx.blend_func = moderngl.ONE, moderngl.ONE  # type: ignore[assignment]  # moderngl's stubs
+    ctx.blend_equation = moderngl.FUNC_REVERSE_SUBTRACT if blend.sign(draw) < 0 else moderngl.FUNC_ADD  # type: ignore[assignment]  # moderngl's stubs
 
 
 def full_screen_vertex_array(ctx: moderngl.Context, program: moderngl.Program) -> moderngl.VertexArray:

@@ -5,10 +5,13 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
+import numpy.typing as npt
 
-from oim.core.lighting.passes import Blend
+from oim.core.lighting.passes import Blend, PassStep
+from oim.defaults import PRECISION_NAMES
 
 
 class TargetFormat(enum.Enum):
@@ -30,22 +33,24 @@ class PrecisionModel:
     description: str
 
 
-PRECISIONS = {
-    "8bit": PrecisionModel("8bit", "f1", True, TargetFormat.RGBA8,
-                           "8-bit maps, 8-bit premultiplied colours, RGBA8 framebuffer (1999 hardware)"),
-    "16f": PrecisionModel("16f", "f1", False, TargetFormat.RGBA16F,
-                          "8-bit maps, float colours, RGBA16F accumulation, one final clamp and quantisation"),
-    "32f": PrecisionModel("32f", "f4", False, TargetFormat.RGBA32F,
-                          "float maps, float colours, RGBA32F accumulation, one final clamp"),
+EIGHT_BIT, HALF, SINGLE = PRECISION_NAMES
+PRECISIONS = {  # keyed by defaults.PRECISION_NAMES, in its order
+    EIGHT_BIT: PrecisionModel(EIGHT_BIT, "f1", True, TargetFormat.RGBA8,
+                              "8-bit maps, 8-bit premultiplied colours, RGBA8 framebuffer (1999 hardware)"),
+    HALF: PrecisionModel(HALF, "f1", False, TargetFormat.RGBA16F,
+                         "8-bit maps, float colours, RGBA16F accumulation, one final clamp and quantisation"),
+    SINGLE: PrecisionModel(SINGLE, "f4", False, TargetFormat.RGBA32F,
+                           "float maps, float colours, RGBA32F accumulation, one final clamp"),
 }
 
 
-def quantise_unorm8(value):
+def quantise_unorm8(value: npt.ArrayLike) -> np.ndarray:
     """Round [0, 1] values to the nearest of the 256 levels of an 8-bit unorm, as GL does."""
-    return np.round(np.clip(value, 0.0, 1.0) * 255.0) / 255.0
+    levels: np.ndarray = np.round(np.clip(value, 0.0, 1.0) * 255.0) / 255.0
+    return levels
 
 
-def arithmetic_bound_lsb(precision: str, plan) -> float:
+def arithmetic_bound_lsb(precision: str, plan: Sequence[PassStep]) -> float:
     """The worst error of OIM's arithmetic for this plan, in LSB, over any unit normal.
 
     8bit: three non-zero diffuse passes, each 0.5 (fragment) + 0.5 n_i (colour) + 0.5 k_i (map),

@@ -122,7 +122,7 @@ def _one_shared_image(parts: list[PartColour]) -> np.ndarray | None:
     if first is None or any(part.image is not first or part.uvs is None or not np.allclose(part.factor[:3], factor)
                             for part in parts):
         return None
-    if any(part.uvs.min() < -1e-3 or part.uvs.max() > 1 + 1e-3 for part in parts):
+    if any(np.asarray(part.uvs).min() < -1e-3 or np.asarray(part.uvs).max() > 1 + 1e-3 for part in parts):
         return None  # repeats: tiled in the merged atlas
     image = _rgb(first)
     return image if np.allclose(factor, 1.0) else np.round(image * factor).astype(np.uint8)

@@ -9,6 +9,7 @@ import logging
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -302,17 +303,17 @@ def _load_trimesh_scene(path: Path, file_type: str):
     if file_type not in trimesh.available_formats():
         raise OimError(f"{path}: unknown model format '.{file_type}' (supported: {SUPPORTED_FORMATS}; trimesh also reads "
                        f"{', '.join(sorted(set(trimesh.available_formats()) - set(MODEL_SUFFIXES)))})")
-    source, load_options = path, {}
+    source, load_options = path, dict[str, Any]()
     if file_type in ("glb", "gltf") and _mentions_draco(path):
         from oim.core.mesh.draco import decoder_available, decompress_draco_gltf
 
         if decoder_available():  # without DracoPy, trimesh reads zeros and the error below says why
             import io
 
-            source = io.BytesIO(decompress_draco_gltf(path))
-            load_options = {"file_type": "glb", "resolver": trimesh.resolvers.FilePathResolver(path)}
+            source = io.BytesIO(decompress_draco_gltf(path))  # type: ignore[assignment]  # the file's bytes, decompressed
+            load_options = {"file_type": "glb", "resolver": trimesh.resolvers.FilePathResolver(str(path))}
     try:
-        scene = trimesh.load(source, process=False, force="scene", **load_options)
+        scene: Any = trimesh.load(source, process=False, force="scene", **load_options)  # a trimesh.Scene
     except ModuleNotFoundError as error:
         # trimesh falls back to charset detection for text that is not UTF-8: garbage, not a missing feature.
         if error.name == "charset_normalizer":
@@ -354,7 +355,7 @@ def _flatten_scene(path: Path, scene, limits: LoadLimits):
         parts.append(part)
         colours.append(colour)
         if colours[-1].image is not None:
-            check_texture_size(path, *colours[-1].image.size, limits)  # PIL has read only the header so far
+            check_texture_size(path, *colours[-1].image.size, limits)  # type: ignore[attr-defined, call-arg]  # a PIL image, its header read so far
     if not parts:
         if (problem := no_faces_problem(path, path.suffix.lower().lstrip("."))) is not None:
             raise OimError(f"{path}: {problem}")
