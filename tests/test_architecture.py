@@ -105,16 +105,13 @@ def test_the_cycle_finder_finds_a_cycle(monkeypatch):
 MAX_FILE_LINES = 450
 MAX_SCRIPT_LINES = 500  # the live page's scripts (web/*.js)
 MAX_FUNCTION_LINES = 80
-# Being split (issue 26: the composed viewer); each must leave this list, not grow.
-STILL_LONG = {"viewer/app.py:Viewer.__init__", "viewer/ui.py:_panel"}
-STILL_LONG_FILES = {"viewer/ui.py"}
 
 
 def test_no_source_file_is_too_long():
     limits = {".py": MAX_FILE_LINES, ".js": MAX_SCRIPT_LINES}
     long = {str(path.relative_to(APP)): lines for path in APP.rglob("*") if path.suffix in limits
             and (lines := len(path.read_text().splitlines())) > limits[path.suffix]}
-    assert set(long) == STILL_LONG_FILES, long
+    assert long == {}
 
 
 def function_lengths(path: Path) -> dict[str, int]:
@@ -144,5 +141,4 @@ def test_the_function_reader_counts_a_function_s_lines(tmp_path):
 def test_no_function_is_over_80_lines():
     long = {f"{path.relative_to(APP)}:{name}": lines for path in APP.rglob("*.py")
             for name, lines in function_lengths(path).items() if lines > MAX_FUNCTION_LINES}
-    assert set(long) - STILL_LONG == set(), long
-    assert STILL_LONG <= set(long), f"{STILL_LONG - set(long)} are short now: take them off STILL_LONG"
+    assert long == {}

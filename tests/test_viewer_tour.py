@@ -44,14 +44,15 @@ def test_the_state_values_are_what_equation_values_gives_and_the_rest_is_measure
 def stand_in(step, **fields):
     """A viewer as the panel reads it: a measured bunny, its tour on `step`."""
     maps, model = object(), SimpleNamespace(name="bunny.ply", faces=[0] * 3674)
-    viewer = SimpleNamespace(loading=None, baking=None, loading_path="the bundled bunny", maps=maps, errors_of=maps,
-                             prepared=SimpleNamespace(model=model, source=None), pane_errors={"vertex": (55.0, 3.72), "oim": (2.72, 0.68)},
+    jobs = SimpleNamespace(loading=None, baking=None, loading_path="the bundled bunny", baking_model=None)
+    panes = SimpleNamespace(maps=maps, errors_of=maps, prepared=SimpleNamespace(model=model, source=None),
+                            pane_errors={"vertex": (55.0, 3.72), "oim": (2.72, 0.68)}, probe=SimpleNamespace(covered=True))
+    viewer = SimpleNamespace(jobs=jobs, panes=panes, messages=SimpleNamespace(status=""),
                              state=SimpleNamespace(lights=[[(0.3, 0.5, 0.8), (1, 1, 1)]], precision="8bit", map_size=1024,
                                                    intensity=1.0, ambient=(0, 0, 0), probe=(0.5, 0.5), strategy="blend"),
-                             probe=SimpleNamespace(covered=True),
                              tour=SimpleNamespace(player=SimpleNamespace(step=step), measured={"heat_scale": "8"}, measured_for=(maps, 1)))
     for name, value in fields.items():
-        setattr(viewer, name, value)
+        setattr(jobs if hasattr(jobs, name) else panes, name, value)
     return viewer
 
 
@@ -68,7 +69,7 @@ def test_measured_figures_fill_the_equation_and_the_pages_are_marked_and_named()
 
 @pytest.mark.parametrize("fields, said", [
     ({"loading": object(), "loading_path": "the terrain scene"}, "once the terrain scene is loaded"),
-    ({"baking": object(), "_baking_model": SimpleNamespace(model=SimpleNamespace(name="terrain"))}, "maps of terrain are baked"),
+    ({"baking": object(), "baking_model": SimpleNamespace(model=SimpleNamespace(name="terrain"))}, "maps of terrain are baked"),
     ({"errors_of": object()}, "bunny.ply's first frame"),  # the new model's maps are on, not measured yet
 ])
 def test_while_a_model_loads_the_panel_says_measuring_and_shows_no_previous_figure(fields, said):

@@ -35,13 +35,13 @@ def until_measured(viewer: Viewer, seconds: float = 120) -> None:
 
 
 def panel(viewer: Viewer) -> dict:
-    frame = viewer.current_frame()[0] if viewer.scene is not None else None
+    frame = viewer.panes.current_frame()[0] if viewer.panes.scene is not None else None
     text, notes = panel_equation(viewer, frame)
     step = viewer.tour.player.step
     values = live_values(viewer, frame) if measuring(viewer) is None else {}
     return {"title": step.title, "text": text, "notes": notes, "measuring": measuring(viewer),
             "missing": [name for name in equation_fields(step.equation) if name not in values], "values": values,
-            "probe_gpu": None if viewer.probe_gpu is None else [float(c) for c in viewer.probe_gpu]}
+            "probe_gpu": None if viewer.panes.probe_gpu is None else [float(c) for c in viewer.panes.probe_gpu]}
 
 
 def shot(viewer: Viewer, path: Path) -> None:
@@ -82,12 +82,12 @@ def main(scenario: str, out: str | None) -> dict:
             viewer.request_redraw()
             viewer.step(wait=False)
             result["loading"] = panel(viewer)
-            result["loading_pane_errors"] = {k: list(v) for k, v in viewer.pane_errors.items()}
+            result["loading_pane_errors"] = {k: list(v) for k, v in viewer.panes.pane_errors.items()}
             if folder is not None:
                 shot(viewer, folder / "followup-terrain-loading.png")
             until_measured(viewer)
             result["loaded"] = panel(viewer)
-            result["faces"] = len(viewer.prepared.model.faces)
+            result["faces"] = len(viewer.panes.prepared.model.faces)
             if folder is not None:
                 shot(viewer, folder / "followup-terrain-loaded.png")
             for title, name in (("A worked pixel", "worked-pixel"), ("Object space", "object-space"), ("Precision", "precision")):

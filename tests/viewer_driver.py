@@ -16,11 +16,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from oim.viewer.app import Viewer  # noqa: E402
+from oim.viewer.panes import PANEL_WIDTH  # noqa: E402
 
 
 def settle(viewer: Viewer, frames: int = 4) -> None:
     deadline = time.perf_counter() + 90
-    while (viewer.scene is None or viewer.loading is not None or viewer.baking is not None) and time.perf_counter() < deadline:
+    while (viewer.panes.scene is None or viewer.jobs.loading is not None or viewer.jobs.baking is not None) and time.perf_counter() < deadline:
         viewer.step(wait=False)
         time.sleep(0.01)
     for _ in range(frames):
@@ -136,8 +137,8 @@ KEY_CHECKS = {
     "larger text": (lambda v: v.set_text_scale(1.0), lambda v: v.text_scale),
     "smaller text": (lambda v: v.set_text_scale(1.5), lambda v: v.text_scale),
     "normal text": (lambda v: v.set_text_scale(2.0), lambda v: v.text_scale),
-    "help": (lambda v: setattr(v, "show_help", False), lambda v: v.show_help),
-    "close": (lambda v: (setattr(v.file_browser, "is_open", False), setattr(v, "show_help", True)), lambda v: v.show_help),
+    "help": (lambda v: setattr(v.ui, "show_help", False), lambda v: v.ui.show_help),
+    "close": (lambda v: (setattr(v.file_browser, "is_open", False), setattr(v.ui, "show_help", True)), lambda v: v.ui.show_help),
     "quit": (_no_setup, lambda v: v.window.is_closing),
 }
 
@@ -181,7 +182,7 @@ def main(scenario: str, out: str | None) -> dict:
         shown = panes(viewer, before)
         result["vertex_vs_oim"] = float(np.abs(shown[0].astype(float) - shown[1]).mean())
         result["oim_vs_reference"] = float(np.abs(shown[1].astype(float) - shown[2]).mean())
-        result["errors"] = {k: list(v) for k, v in viewer.pane_errors.items()}
+        result["errors"] = {k: list(v) for k, v in viewer.panes.pane_errors.items()}
         if scenario == "light":
             result["before"] = model_brightness(panes(viewer, before)[1])
             drag(viewer, 2, centre_of(viewer, 1), (80, 0))  # right drag to the right
@@ -215,21 +216,21 @@ def main(scenario: str, out: str | None) -> dict:
                               + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in sphere.faces))
             viewer.open_model(str(coarse))
             settle(viewer)
-            result["vertices_before"] = len(viewer.prepared.model.positions)
+            result["vertices_before"] = len(viewer.panes.prepared.model.positions)
             viewer.state.crease_deg = 180.0
             viewer.reload_with_crease()
             settle(viewer)
-            result["vertices_after"] = len(viewer.prepared.model.positions)
-            result["normals_after"] = viewer.prepared.model.normals_source
+            result["vertices_after"] = len(viewer.panes.prepared.model.positions)
+            result["normals_after"] = viewer.panes.prepared.model.normals_source
         elif scenario == "bad_file":
             bad = Path(out).with_suffix(".ply") if out else Path("/tmp/oim-bad.ply")
             bad.write_bytes(b"this is not a ply file")
-            name = viewer.prepared.model.name
+            name = viewer.panes.prepared.model.name
             viewer.open_model(str(bad))
             settle(viewer)
             with_ui = viewer.screenshot_pixels(include_ui=True)
-            result["error_message"] = viewer.error_message
-            result["model_after"] = viewer.prepared.model.name
+            result["error_message"] = viewer.messages.error
+            result["model_after"] = viewer.panes.prepared.model.name
             result["model_before"] = name
             result["pane_std_after"] = [float(p.std()) for p in panes(viewer, viewer.screenshot_pixels())]
             top = with_ui[: int(60 * viewer.ui_scale)]
@@ -255,8 +256,8 @@ def main(scenario: str, out: str | None) -> dict:
             result["window_change"] = float(np.abs(opened.astype(float) - closed).mean())
             viewer.open_model(viewer.file_browser.choose(files[0]))  # what Open (or a double click) does
             settle(viewer)
-            result["model_after"] = viewer.prepared.model.name
-            result["recent"] = viewer.recent[:1]
+            result["model_after"] = viewer.panes.prepared.model.name
+            result["recent"] = viewer.jobs.recent[:1]
             result["remembered"] = str(type(viewer.file_browser).remembered(viewer.file_browser.state_file).folder)
         elif scenario == "fallback":
             import trimesh
@@ -270,9 +271,9 @@ def main(scenario: str, out: str | None) -> dict:
             viewer.open_model(str(dense))
             settle(viewer)
             with_ui = viewer.screenshot_pixels(include_ui=True)
-            result["notice_message"] = viewer.notice_message
-            result["model_after"] = viewer.prepared.model.name
-            result["errors"] = {k: list(v) for k, v in viewer.pane_errors.items()}
+            result["notice_message"] = viewer.messages.notice
+            result["model_after"] = viewer.panes.prepared.model.name
+            result["errors"] = {k: list(v) for k, v in viewer.panes.pane_errors.items()}
             top = with_ui[: int(90 * viewer.ui_scale)]
             amber = (top[..., 0] > 120) & (top[..., 1] > 70) & (top[..., 1] < 120) & (top[..., 2] < 40)
             result["amber_notice_pixels"] = int(amber.sum())
@@ -285,11 +286,11 @@ def main(scenario: str, out: str | None) -> dict:
             from oim.gl.modes import ModeName
             from oim.gl.scene import reference_and_mask
 
-            frame, _ = viewer.current_frame()
-            reference, mask = reference_and_mask(viewer.scene, viewer.reference_scene, frame)
-            shot = error_metrics(viewer.scene.image(ModeName.OIM, frame), reference, mask)
+            frame, _ = viewer.panes.current_frame()
+            reference, mask = reference_and_mask(viewer.panes.scene, viewer.panes.reference_scene, frame)
+            shot = error_metrics(viewer.panes.scene.image(ModeName.OIM, frame), reference, mask)
             result["shot_oim"] = [shot.max_lsb, shot.rmse_lsb]
-            result["faces"] = len(viewer.prepared.model.faces)
+            result["faces"] = len(viewer.panes.prepared.model.faces)
         elif scenario == "screenshot":
             from oim.compose import save_png
 
@@ -302,7 +303,7 @@ def main(scenario: str, out: str | None) -> dict:
             keys = viewer.window.keys
             result["counter"] = [viewer.tour.player.counter]
             result["states"] = [tour_state(viewer)]
-            result["panel_left"] = viewer.window.buffer_size[0] - viewer._pixels(viewer.PANEL_WIDTH)
+            result["panel_left"] = viewer.window.buffer_size[0] - viewer.panes.pixels(PANEL_WIDTH)
             result["panes_right"] = max(x + w for x, _, w, _ in viewer.pane_rects())
             images = [viewer.screenshot_pixels()]
             for key in (keys.RIGHT, keys.PAGE_DOWN, keys.SPACE):  # steps 2, 3, 4: the clicker's keys too
@@ -334,7 +335,7 @@ def main(scenario: str, out: str | None) -> dict:
             bad.write_text('[[step]]\ntitle = "x"\ntext = "y"\n[step.set]\nprecision = "12bit"\n')
             viewer.on_files_dropped([str(bad)])  # a teacher's broken tour, dropped on the window
             settle(viewer)
-            result["bad_tour_message"] = viewer.error_message
+            result["bad_tour_message"] = viewer.messages.error
             result["counter_after_bad_tour"] = viewer.tour.player.counter
             press(viewer, keys.T)  # leave: the state stays
             result["after_leaving"] = tour_state(viewer)
@@ -346,12 +347,12 @@ def main(scenario: str, out: str | None) -> dict:
             viewer.on_mouse_press(x + 20, y + 40, 1)  # on the bunny's back
             viewer.on_mouse_release(x + 20, y + 40, 1)
             settle(viewer)
-            probe = viewer.probe
+            probe = viewer.panes.probe
             result["probing"] = viewer.state.probing
             result["covered"] = probe.covered
             result["passes"] = len(probe.passes)
-            result["drawn"] = len([s for s in viewer.current_frame()[0].plan if s.drawn])
-            result["oim"], result["gpu"] = list(probe.oim), list(viewer.probe_gpu)
+            result["drawn"] = len([s for s in viewer.panes.current_frame()[0].plan if s.drawn])
+            result["oim"], result["gpu"] = list(probe.oim), list(viewer.panes.probe_gpu)
             result["reference"] = list(probe.reference)
             result["camera_yaw_change"] = viewer.state.camera.yaw_deg - 30.0  # a probe click does not orbit
             with_ui = viewer.screenshot_pixels(include_ui=True)
@@ -360,7 +361,7 @@ def main(scenario: str, out: str | None) -> dict:
                                                 for rx, ry, rw, rh in viewer.pane_rects()]
             viewer.state.set_light((-0.2, 0.9, 0.4))  # the numbers follow the light
             settle(viewer)
-            result["oim_after_light"], result["gpu_after_light"] = list(viewer.probe.oim), list(viewer.probe_gpu)
+            result["oim_after_light"], result["gpu_after_light"] = list(viewer.panes.probe.oim), list(viewer.panes.probe_gpu)
         elif scenario == "text_scale":
             keys = viewer.window.keys
             before = viewer.pane_rects()[0][2]
@@ -387,14 +388,14 @@ def main(scenario: str, out: str | None) -> dict:
             from oim.core.metrics import error_heatmap, error_metrics
             from oim.gl.modes import ModeName
 
-            strip_before = viewer.thumbnail_renders
+            strip_before = viewer.panes.thumbnail_renders
             viewer.state.pane_count = 4  # the layout changes, not what the thumbnails show
             viewer.state.heat_full_scale_lsb = 4.0
             viewer.state.changed()
             settle(viewer)
-            result["strip_renders_for_layout"] = viewer.thumbnail_renders - strip_before
+            result["strip_renders_for_layout"] = viewer.panes.thumbnail_renders - strip_before
             shown = panes(viewer, viewer.screenshot_pixels())
-            scene = viewer.scene
+            scene = viewer.panes.scene
             reference_target = scene.modes[ModeName.REFERENCE].float_target
             reference = np.clip(reference_target.read()[..., :3], 0, 1)
             mask = reference_target.read_coverage()
@@ -404,11 +405,11 @@ def main(scenario: str, out: str | None) -> dict:
             heat = error_heatmap(renders["oim"], reference, mask, viewer.state.heat_full_scale_lsb)
             result["heatmap_worst_difference"] = int(np.abs(shown[3].astype(int) - heat).max())
             result["heatmap_pixels"] = int(mask.sum())
-            result["errors"] = {k: list(v) for k, v in viewer.pane_errors.items()}  # for this layout
-            strip_before = viewer.thumbnail_renders
+            result["errors"] = {k: list(v) for k, v in viewer.panes.pane_errors.items()}  # for this layout
+            strip_before = viewer.panes.thumbnail_renders
             viewer.state.set_light((-0.5, 0.4, 0.7))
             settle(viewer)
-            result["strip_renders_for_light"] = viewer.thumbnail_renders - strip_before
+            result["strip_renders_for_light"] = viewer.panes.thumbnail_renders - strip_before
             result["cpu_errors"] = {m: [error_metrics(renders[m], reference, mask).max_lsb, error_metrics(renders[m], reference, mask).rmse_lsb]
                                     for m in ("vertex", "oim")}
         elif scenario == "keys":
@@ -469,15 +470,15 @@ def main(scenario: str, out: str | None) -> dict:
                 viewer.state.strategy = name
                 viewer.state.changed()
                 settle(viewer)
-                frame, _ = viewer.current_frame()
+                frame, _ = viewer.panes.current_frame()
                 pane = panes(viewer, viewer.screenshot_pixels())[1]
-                headless = viewer.scene.image_uint8(ModeName.OIM, frame)  # the pane's scene and frame, drawn again
+                headless = viewer.panes.scene.image_uint8(ModeName.OIM, frame)  # the pane's scene and frame, drawn again
                 x, y = headless.shape[1] // 2, headless.shape[0] // 2
                 result["strategies"][name] = {
-                    "frame_strategy": frame.strategy, "labels": viewer.strip_labels,
+                    "frame_strategy": frame.strategy, "labels": viewer.panes.strip_labels,
                     "pane_vs_headless": float(np.abs(pane.astype(float) - headless[: pane.shape[0], : pane.shape[1]]).max()),
-                    "probe_kinds": [step.blend for step in probe_frame(viewer.scene, frame, x, y).passes],
-                    "oim_error": list(viewer.pane_errors.get("oim", ()))}
+                    "probe_kinds": [step.blend for step in probe_frame(viewer.panes.scene, frame, x, y).passes],
+                    "oim_error": list(viewer.panes.pane_errors.get("oim", ()))}
         elif scenario == "idle":
             import resource
 

@@ -29,24 +29,24 @@ def repairs(viewer, folder: Path) -> dict:
     result = {}
     viewer.open_model(str(faulty_models.inward_sphere(folder)))
     settle(viewer)
-    result["sphere_notice"] = viewer.notice_message
+    result["sphere_notice"] = viewer.messages.notice
     result["sphere_amber_pixels"] = amber_pixels(viewer)
     save_png(folder / "inward-sphere.png", viewer.screenshot_pixels(include_ui=True))
     viewer.open_model(str(faulty_models.open_sheet(folder, flipped=True)))  # faces down, seen and lit from above
     settle(viewer)
-    result["sheet_notice"], result["sheet_facing_note"] = viewer.notice_message, viewer.facing_note
+    result["sheet_notice"], result["sheet_facing_note"] = viewer.messages.notice, viewer.messages.facing_note
     result["sheet_amber_pixels"] = amber_pixels(viewer)
     save_png(folder / "facing-away.png", viewer.screenshot_pixels(include_ui=True))
     result["lit_one_sided"] = oim_pane_lit(viewer)
-    viewer.notice_message = ""  # what a click on the bar does
+    viewer.messages.notice = ""  # what a click on the bar does
     viewer.state.orbit(20, 0)  # a new view, still from the sheet's back: measured again, the closed notice stays closed
     settle(viewer)
-    result["dismissed_notice_after_orbit"], result["facing_note_after_orbit"] = viewer.notice_message, viewer.facing_note
+    result["dismissed_notice_after_orbit"], result["facing_note_after_orbit"] = viewer.messages.notice, viewer.messages.facing_note
     viewer.state.orbit(-20, 0)
     press(viewer, viewer.window.keys.B)
     settle(viewer)
     result["two_sided"] = viewer.state.two_sided
-    result["two_sided_notice"], result["two_sided_facing_note"] = viewer.notice_message, viewer.facing_note
+    result["two_sided_notice"], result["two_sided_facing_note"] = viewer.messages.notice, viewer.messages.facing_note
     result["lit_two_sided"] = oim_pane_lit(viewer)
     result["two_sided_amber_pixels"] = amber_pixels(viewer)
     save_png(folder / "two-sided.png", viewer.screenshot_pixels(include_ui=True))

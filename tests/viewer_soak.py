@@ -66,7 +66,7 @@ def cycle_actions(viewer: Viewer, bad_file: Path):
     def set_precision(precision, filtering):
         def act():
             state.precision, state.filtering = precision, filtering
-            viewer.apply_precision_and_filtering()
+            viewer.panes.apply_precision_and_filtering()
         return act
 
     def set_map_size(size):
@@ -140,13 +140,13 @@ def soak(seconds: float, seconds_per_action: float = 0.15, size: tuple[int, int]
             cycles += 1
             samples.append({"cycle": cycles, "seconds": round(time.perf_counter() - start, 1), "rss_mb": round(resident_mb(), 1),
                             "gl_objects": live_gl_objects(), "ui_textures": len(viewer.ui_renderer._textures),
-                            "model": viewer.prepared.model.name})
+                            "model": viewer.panes.prepared.model.name})
             print(json.dumps(samples[-1]), file=sys.stderr, flush=True)
             if time.perf_counter() - start >= seconds and cycles >= min_cycles:
                 break
     finally:
         viewer.close()
-    return {"samples": samples, "gl_errors": errors, "last_error_message": viewer.error_message}
+    return {"samples": samples, "gl_errors": errors, "last_error_message": viewer.messages.error}
 
 
 def faults(screenshot: str | None = None) -> dict:
@@ -157,7 +157,7 @@ def faults(screenshot: str | None = None) -> dict:
     glfw = viewer.glfw
     try:
         settle(viewer)
-        bunny_faces = len(viewer.prepared.model.faces)
+        bunny_faces = len(viewer.panes.prepared.model.faces)
         # Tiny and minimised: draw through them, then back to the normal size.
         seen = []
         for size in ((1, 1), (7, 3), (200, 1), (1, 300)):
@@ -170,8 +170,8 @@ def faults(screenshot: str | None = None) -> dict:
         glfw.restore_window(viewer.window._window)
         glfw.set_window_size(viewer.window._window, 1280, 720)
         settle(viewer)
-        result["after_resizes"] = {"sizes_seen": seen, "gl_error": viewer.ctx.error, "faces": len(viewer.prepared.model.faces),
-                                   "error_message": viewer.error_message}
+        result["after_resizes"] = {"sizes_seen": seen, "gl_error": viewer.ctx.error, "faces": len(viewer.panes.prepared.model.faces),
+                                   "error_message": viewer.messages.error}
 
         # A model opened while a bake still runs: the torus's 128 maps are in the cache, the
         # bunny's are not; the torus is opened while the bunny's bake runs. The bunny's maps must
@@ -181,27 +181,27 @@ def faults(screenshot: str | None = None) -> dict:
         settle(viewer)
         viewer.open_model(None)
         deadline = time.perf_counter() + 60
-        while viewer.baking is None and time.perf_counter() < deadline:
+        while viewer.jobs.baking is None and time.perf_counter() < deadline:
             viewer.step(wait=False)
-        baking_when_opened = viewer.baking is not None
+        baking_when_opened = viewer.jobs.baking is not None
         viewer.open_model(str(ASSETS / "ridged_torus.obj"))
         # The worker runs one job at a time: when the load is done the bake is too, and the next
         # step sees both at once (the order in which the bunny's maps used to land on the torus).
-        viewer.loading.result(timeout=60)
+        viewer.jobs.loading.result(timeout=60)
         settle(viewer)
-        maps_size = viewer.maps.size
+        maps_size = viewer.panes.maps.size
         from oim.gl.bake import read_cached_bake
 
-        prepared = viewer.prepared
+        prepared = viewer.panes.prepared
         own = read_cached_bake(prepared.model, 128, prepared.atlas.gutter_uv, prepared.source)
-        result["maps_are_the_models_own"] = own is not None and bool((own.stored("f1") == viewer.maps.stored("f1")).all())
-        result["open_while_baking"] = {"baking_when_opened": baking_when_opened, "model": viewer.prepared.model.name,
-                                       "maps_size": maps_size, "scene_faces": viewer.scene.model.faces.shape[0]
-                                       if hasattr(viewer.scene, "model") else None, "gl_error": viewer.ctx.error,
-                                       "error_message": viewer.error_message}
+        result["maps_are_the_models_own"] = own is not None and bool((own.stored("f1") == viewer.panes.maps.stored("f1")).all())
+        result["open_while_baking"] = {"baking_when_opened": baking_when_opened, "model": viewer.panes.prepared.model.name,
+                                       "maps_size": maps_size, "scene_faces": viewer.panes.scene.model.faces.shape[0]
+                                       if hasattr(viewer.panes.scene, "model") else None, "gl_error": viewer.ctx.error,
+                                       "error_message": viewer.messages.error}
 
         # A bake that fails half-way (its CPU half raises): the model on screen stays.
-        shown = viewer.prepared.model.name
+        shown = viewer.panes.prepared.model.name
         original = viewer_jobs.finish_bake_off_thread
 
         def failing(*args, **kwargs):
@@ -217,11 +217,11 @@ def faults(screenshot: str | None = None) -> dict:
             from oim.compose import save_png
 
             save_png(Path(screenshot), viewer.screenshot_pixels(include_ui=True))
-        result["failing_bake"] = {"error_message": viewer.error_message, "model": viewer.prepared.model.name, "shown_before": shown,
-                                  "maps_size": viewer.maps.size, "gl_error": viewer.ctx.error}
+        result["failing_bake"] = {"error_message": viewer.messages.error, "model": viewer.panes.prepared.model.name, "shown_before": shown,
+                                  "maps_size": viewer.panes.maps.size, "gl_error": viewer.ctx.error}
         viewer.rebake()  # the same size again, now working
         settle(viewer)
-        result["after_failing_bake"] = {"maps_size": viewer.maps.size, "error_message": viewer.error_message}
+        result["after_failing_bake"] = {"maps_size": viewer.panes.maps.size, "error_message": viewer.messages.error}
         result["bunny_faces"] = bunny_faces
     finally:
         viewer.close()

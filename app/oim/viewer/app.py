@@ -10,16 +10,18 @@ from __future__ import annotations
 
 import os
 import sys
+import textwrap
 import time
-from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
+import numpy as np
 
 from oim.errors import OimError
 from oim.viewer.file_browser import FileBrowser, native_dialog_available
-from oim.viewer.jobs import BackgroundJobs
+from oim.viewer.jobs import ModelJobs
 from oim.viewer.keymap import binding_for
 from oim.viewer.panes import PaneRenderer
+from oim.viewer.parts import Messages, Redraw, UiScale
 from oim.viewer.tour_control import ViewerTour
 
 
@@ -30,132 +32,86 @@ def check_display() -> None:
                        "or run the viewer on a virtual screen with `xvfb-run -a oim view`")
 
 
-class Viewer(BackgroundJobs, PaneRenderer):
+class Viewer:
+    """The window shell: it opens the window, builds the parts and hands each what it needs, turns
+    input into their calls, and runs the loop. The parts: the jobs (load and bake in the background),
+    the panes (what is on screen, drawn and measured), the tour, and the interface (ui.py)."""
+
     def __init__(self, model: str | None = None, size: tuple[int, int] = (1280, 720), visible: bool = True,
                  map_size: int | None = None, simplify: int | None = None, scene: str | None = None,
                  crease_deg: float | None = None, tour=None, max_faces: int | None = None,
                  unwrap_timeout_s: float | None = None, supersample: bool = False, look: dict | None = None):
         check_display()
         import glfw
-        import moderngl
         from imgui_bundle import imgui
-        from moderngl_window.context.glfw.window import Window
 
-        from oim.core.metrics import HEAT_BACKGROUND, HEAT_RAMP
-        from oim.gl.programs import load_program
-        from oim.viewer.imgui_renderer import ImguiRenderer
-        from oim.session import ViewerState
-
-        self.glfw, self.imgui, self.moderngl = glfw, imgui, moderngl
-        try:
-            self.window = Window(title="OIM viewer", size=size, gl_version=(3, 3), vsync=False, resizable=True,
-                                 visible=visible, samples=0)
-        except Exception as error:
-            raise OimError(f"cannot open a window ({error}); try `oim shot`, or `xvfb-run -a oim view`") from None
-        self.ctx = self.window.ctx
-        self.window.exit_key = None  # Esc is ours: it closes what is open (keymap.py)
-        self.window.fullscreen_key = None  # F11 is a row of the key map like every other key
-        self.state = ViewerState()
-        if map_size:
-            self.state.map_size = map_size
-        else:
-            self.state.map_size_by_need = True
-        if crease_deg is not None:
-            self.state.crease_deg = crease_deg
-        if look:
-            self.state.start_as(**look)
-        self.imgui_context = imgui.create_context()
-        io = imgui.get_io()
-        io.set_ini_filename("")  # no imgui.ini next to wherever the user started us
+        from oim.gl.pane_display import PaneDisplay
         from oim.viewer.fonts import load_ui_font
+        from oim.viewer.imgui_renderer import ImguiRenderer
+        from oim.viewer.ui import ViewerUI
 
+        self.glfw, self.imgui = glfw, imgui
+        self.window = _open_window(size, visible)
+        self.ctx = self.window.ctx
+        self.state = _starting_state(map_size, crease_deg, simplify, look)
+        self.imgui_context = imgui.create_context()
+        imgui.get_io().set_ini_filename("")  # no imgui.ini next to wherever the user started us
         self.ui_font = load_ui_font(imgui)
         self.ui_renderer = ImguiRenderer(self.ctx)
-        self._ui_scale = 1.0
-        self._scale_ui_for_dpi()
-        # One program per way of showing a pane (0 one image, 1 wipe, 2 heatmap): no branch per pixel.
-        self.pane_programs = [load_program(self.ctx, "pane.glsl", {"RAMP_SIZE": len(HEAT_RAMP), "SHOW": show}) for show in range(3)]
-        for program in self.pane_programs:
-            for unit, sampler in enumerate(("left_image", "right_image")):
-                if sampler in program:
-                    program[sampler].value = unit
-        heatmap = self.pane_programs[2]
-        heatmap["ramp"].write((HEAT_RAMP / 255.0).astype("f4").tobytes())
-        heatmap["background"].value = (HEAT_BACKGROUND / 255.0,) * 3
-        self.pane_vaos = [self.ctx.vertex_array(program, []) for program in self.pane_programs]
-        self._timer_query = self.ctx.query(time=True)  # made once: no GL object is created per frame
-        from oim.gl.error_reduction import ErrorReduction
-
-        self.error_reduction = ErrorReduction(self.ctx)  # the live error figures, reduced on the GPU
-        self.profile_parts = False  # --benchmark: finish and time each part of a frame
-        self.part_samples: dict[str, list[float]] = {}
-        self.worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-load")
-        self.scene = None  # SceneRenderer of the current model
-        self.full_plan = ()  # this frame's plan before the user's choices (pass switches, pass k of n)
-        self.thumbnails = None  # SceneRenderer at thumbnail size, for the pass strip
-        self.prepared = None
-        self.maps = None
-        self.loading: Future | None = None
-        self.loading_path: str | None = None
-        self.baking: Future | None = None
-        self.error_message = ""
-        self.status_message = ""
-        self.notice_message = ""  # what loading repaired, a fallback atlas, a larger map than asked: one line each (amber bar)
-        self.facing_note = ""  # the facing-away warning in the notice, while the view on screen earns it
-        self._facing_looks = None  # the model, camera and lighting it was measured for
-        self.show_help = False
-        self.close_popups = False  # Esc: close imgui's open menus and popups in the next frame
-        self.include_ui_in_screenshots = False
-        self.pane_errors: dict[str, tuple[float, float]] = {}
-        self.errors_of = None  # the maps the pane errors were last measured with
-        self.pane_times: dict[str, float] = {}
-        self._errors_version = -1
-        self._errors_time = 0.0
-        self._last_change = time.perf_counter()
-        self._seen_version = -1
-        self._drawn_version = -1
-        self._redraw_frames = 2
-        self._drag = None  # what the current mouse drag does: "orbit", "pan", "light", "wipe", "ui"
-        self._last_time = time.perf_counter()
-        self.frame_ms = 0.0
-        self._thumb_targets: list = []
-        self.strip_labels = None  # a strategy's pass strip: (label, sign) a draw; None: the plan's passes
-        self._thumb_shows = None  # what the pass strip last drew: re-drawn only when that changes
-        self.thumbnail_renders = 0  # how often the strip was drawn (the tests count them)
-        self._thumb_time = 0.0
-        self._map_images: list = []
-        self.recent = self._read_recent()
-        self.state.simplify = simplify
-        self.tour = ViewerTour(self)
-        self.probe = None  # the PixelProbe of state.probe, measured with the last frame drawn
-        self.probe_gpu = None  # the OIM pane's own pixel there, to show that the replay matches it
-        self._live_probe = None
-        self._queued_open = None  # ("model", path) or ("scene", name, keep_pitch), opened when the current load ends
-        self._text_scale = 1.0
-        self.file_browser = FileBrowser.remembered()  # File > Open when no native dialog tool is installed
+        self.scale = UiScale(dpi=self._content_scale())
+        if self.scale.dpi != 1.0:  # HiDPI: ImGui's sizes and fonts by the monitor's content scale
+            imgui.get_style().scale_all_sizes(self.scale.dpi)
+            imgui.get_style().font_scale_dpi = self.scale.dpi
+        self.messages, self.redraw = Messages(), Redraw()
+        self.display = PaneDisplay(self.ctx)
+        self.panes = PaneRenderer(self.state, self.window, self.scale, self.messages, self.redraw, self.display, self.ui_renderer)
         # The model options of `oim view`, as `oim shot` takes them (None: the pipeline's default).
-        self.load_options = {k: v for k, v in (("max_faces", max_faces), ("unwrap_timeout_s", unwrap_timeout_s)) if v is not None}
-        self.supersample = supersample
-        self.reference_scene = None  # the original surface, when the maps are baked high-to-low
-        self.wireframe_overlay = None  # made when the wireframe is first turned on
+        load_options = {k: v for k, v in (("max_faces", max_faces), ("unwrap_timeout_s", unwrap_timeout_s)) if v is not None}
+        self.jobs = ModelJobs(self.ctx, self.state, self.messages, self.redraw, self.panes.use_maps, self._set_title,
+                              load_options, supersample)
+        self.tour = ViewerTour(self.state, self.messages, self.redraw, self.jobs, self.panes)
+        self.file_browser = FileBrowser.remembered()  # File > Open when no native dialog tool is installed
+        self.ui = ViewerUI(self)
+        self.frame_ms = 0.0
+        self._seen_version = self._drawn_version = -1
+        self._drag = None  # what the current mouse drag does: "orbit", "pan", "light", "wipe", "probe", "ui"
+        self._last_time = time.perf_counter()
         self._connect_events()
         if scene:
-            self.open_scene(scene, keep_pitch=bool(look))  # `oim view` chose the pitch: the user's, or the scene's default
+            self.jobs.open_scene(scene, keep_pitch=bool(look))  # `oim view` chose the pitch: the user's, or the scene's default
         else:
-            self.open_model(model)
+            self.jobs.open_model(model)
         if tour is not None:
             self.tour.start(tour)
 
-    # --- frames ------------------------------------------------------------------------------
+    def _set_title(self, title: str) -> None:
+        self.window.title = title
+
+    def _content_scale(self) -> float:
+        try:
+            scale = max(self.glfw.get_window_content_scale(self.window._window))
+        except Exception:
+            return 1.0
+        return scale if scale > 0 else 1.0
+
+    # --- the actions the keys, the menus and the tour share ----------------------------------
+
+    def open_model(self, path: str | None) -> None:
+        self.jobs.open_model(path)
+
+    def rebake(self) -> None:
+        self.jobs.rebake(self.panes.prepared)
+
+    def reload_with_crease(self) -> None:
+        self.jobs.reload_with_crease(self.panes.prepared)
 
     def request_redraw(self, frames: int = 2) -> None:
-        # ImGui settles a frame after the input that changed it, so draw a couple.
-        self._redraw_frames = max(self._redraw_frames, frames)
+        self.redraw.request(frames)
+
+    # --- frames ------------------------------------------------------------------------------
 
     def needs_redraw(self) -> bool:
-        return (self._redraw_frames > 0 or self.state.version != self._drawn_version or self.state.sweep
-                or self.loading is not None or self.baking is not None
-                or self.tour.moving)
+        return self.redraw.frames > 0 or self.state.version != self._drawn_version or self.state.sweep or self.jobs.busy or self.tour.moving
 
     def run(self) -> None:
         while not self.window.is_closing:
@@ -169,10 +125,10 @@ class Viewer(BackgroundJobs, PaneRenderer):
             glfw.wait_events_timeout(0.5)  # sleeps: no busy loop while idle
         else:
             glfw.poll_events()
-        self._poll_background_work()
+        self.jobs.poll()
         now = time.perf_counter()
         if self.state.version != self._seen_version:
-            self._seen_version, self._last_change = self.state.version, now
+            self._seen_version, self.redraw.last_change = self.state.version, now
         elapsed, self._last_time = now - self._last_time, now
         if self.state.sweep:
             self.state.advance_sweep(min(elapsed, 0.1))
@@ -192,25 +148,64 @@ class Viewer(BackgroundJobs, PaneRenderer):
         io.display_size = (width, height)
         io.display_framebuffer_scale = (fb_width / max(width, 1), fb_height / max(height, 1))
         io.delta_time = max(elapsed, 1e-4)
-        self.ctx.screen.use()
-        self.ctx.viewport = (0, 0, fb_width, fb_height)
-        self.ctx.clear(0.11, 0.11, 0.12)
+        self.display.begin_frame((fb_width, fb_height))
         frame = None
-        if self.scene is not None:
-            frame = self._render_panes()
+        parts = self.panes.parts
+        if self.panes.scene is not None:
+            frame, rendered = self.panes.render()
+            part = time.perf_counter()
+            self.tour.measure(frame, rendered)  # last: it may draw the OIM target again
+            parts.done("tour figures", part)
         part = time.perf_counter()
         imgui.new_frame()
-        from oim.viewer import ui
-
-        ui.draw(self, frame)
+        self.ui.draw(frame)
         imgui.render()
-        part = self._part_done("UI built", part)
+        part = parts.done("UI built", part)
         if include_ui:
             self.ui_renderer.render(imgui.get_draw_data())
-            self._part_done("UI drawn", part)
+            parts.done("UI drawn", part)
         self._drawn_version = self.state.version
-        self._redraw_frames = max(self._redraw_frames - 1, 0)
+        self.redraw.frames = max(self.redraw.frames - 1, 0)
         self.frame_ms = (time.perf_counter() - start) * 1e3
+
+    # --- screenshots -------------------------------------------------------------------------
+
+    def screenshot_pixels(self, include_ui: bool = False) -> np.ndarray:
+        """(H, W, 3) uint8 of the window, top row first: the panes, with or without the UI."""
+        self.draw_frame(include_ui=include_ui)
+        return self.display.read_screen(self.window.buffer_size)
+
+    def panes_with_captions(self) -> np.ndarray:
+        """The panes side by side with their captions under them, laid out as `oim shot`'s all.png
+        (not the window, whose UI would leave grey where it was)."""
+        from oim.compose import labelled_row
+        from oim.viewer.captions import pane_caption
+
+        pixels = self.screenshot_pixels(include_ui=False)
+        if self.panes.scene is None:
+            return pixels
+        frame, _ = self.panes.current_frame()
+        height = pixels.shape[0]
+        rects = self.panes.pane_rects()
+        width = min(w for _, _, w, _ in rects)  # the last pane takes the odd pixels: every tile at one size
+        # labelled_row's font is width / 32 pixels (at least 12), a character about 0.6 of it: wrapped
+        # to the tile, a caption never runs on under the next pane.
+        characters = max(16, int(width / (0.6 * max(12, width // 32))))
+        tiles = [(pixels[height - (y + h): height - y, x: x + width],
+                  [part for line in pane_caption(self.panes, index, frame)[1] for part in textwrap.wrap(line, characters)])
+                 for index, (x, y, w, h) in enumerate(rects)]
+        return labelled_row(tiles)
+
+    def save_screenshot(self) -> Path:
+        from oim.compose import save_png
+
+        path = Path(f"oim-screenshot-{time.strftime('%Y%m%d-%H%M%S')}.png").resolve()
+        save_png(path, self.screenshot_pixels(True) if self.ui.include_ui_in_screenshots else self.panes_with_captions())
+        print(f"saved {path}", flush=True)
+        self.messages.status = f"saved {path}"
+        self.redraw.request()
+        return path
+
     # --- input -------------------------------------------------------------------------------
 
     def _connect_events(self) -> None:
@@ -230,9 +225,12 @@ class Viewer(BackgroundJobs, PaneRenderer):
         scale = self.window.buffer_size[0] / max(self.window.size[0], 1)
         return x * scale, self.window.buffer_size[1] - y * scale
 
+    def pane_rects(self):
+        return self.panes.pane_rects()
+
     def pane_at(self, x: float, y: float) -> int | None:
         px, py = self._pixel(x, y)
-        for index, (rx, ry, rw, rh) in enumerate(self.pane_rects()):
+        for index, (rx, ry, rw, rh) in enumerate(self.panes.pane_rects()):
             if rx <= px < rx + rw and ry <= py < ry + rh:
                 return index
         return None
@@ -272,7 +270,7 @@ class Viewer(BackgroundJobs, PaneRenderer):
         self.imgui.get_io().add_mouse_pos_event(x, y)
         self.request_redraw()
         scale = self.window.buffer_size[0] / max(self.window.size[0], 1)
-        pane_size = self._pane_size()
+        pane_size = self.panes.pane_size()
         if self._drag == "orbit":
             self.state.orbit(dx, dy)
         elif self._drag == "pan":
@@ -282,21 +280,21 @@ class Viewer(BackgroundJobs, PaneRenderer):
         elif self._drag == "probe" and self.pane_at(x, y) is not None:
             self._place_probe(x, y, self.pane_at(x, y))
         elif self._drag == "wipe":
-            rx, _, rw, _ = self.pane_rects()[0]
+            rx, _, rw, _ = self.panes.pane_rects()[0]
             self.state.wipe_position = min(max((self._pixel(x, y)[0] - rx) / rw, 0.02), 0.98)
             self.state.changed()
 
     def _place_probe(self, x: float, y: float, pane: int) -> None:
         """The probe at this window point, as fractions of the pane (so every pane shows the same pixel)."""
-        from oim.viewer.probe_panel import probe_position
+        from oim.core.lighting.probe import probe_position
 
-        rect = self.pane_rects()[pane]
+        rect = self.panes.pane_rects()[pane]
         px, py = self._pixel(x, y)
         self.state.probe = probe_position(rect, px - rect[0], rect[1] + rect[3] - py)
         self.state.changed()
 
     def _near_divider(self, x: float) -> bool:
-        rx, _, rw, _ = self.pane_rects()[0]
+        rx, _, rw, _ = self.panes.pane_rects()[0]
         return abs(self._pixel(x, 0)[0] - (rx + self.state.wipe_position * rw)) < 8 * self.ui_scale
 
     def on_scroll(self, x_offset, y_offset) -> None:
@@ -358,50 +356,54 @@ class Viewer(BackgroundJobs, PaneRenderer):
 
     def set_text_scale(self, scale: float) -> None:
         """Scale the whole interface (text, widgets, panel, strip) for a projector: 1 to 3."""
-        scale = min(max(round(scale * 4) / 4, 1.0), 3.0)
-        if scale == self._text_scale:
-            return
-        style = self.imgui.get_style()
-        style.scale_all_sizes(scale / self._text_scale)
-        style.font_scale_main = scale
-        self._ui_scale *= scale / self._text_scale
-        self._text_scale = scale
-        self.state.changed()
+        if self.scale.set_text(scale, self.imgui.get_style()):
+            self.state.changed()
 
     @property
     def text_scale(self) -> float:
-        return self._text_scale
+        return self.scale.text
 
     @property
     def ui_scale(self) -> float:
-        return self._ui_scale
-
-    def _scale_ui_for_dpi(self) -> None:
-        """HiDPI: scale ImGui's sizes and fonts by the monitor's content scale."""
-        try:
-            scale = max(self.glfw.get_window_content_scale(self.window._window))
-        except Exception:
-            scale = 1.0
-        self._ui_scale = scale if scale > 0 else 1.0
-        style = self.imgui.get_style()
-        if self._ui_scale != 1.0:
-            style.scale_all_sizes(self._ui_scale)
-            style.font_scale_dpi = self._ui_scale
+        return self.scale.ui
 
     def close(self) -> None:
-        self.worker.shutdown(wait=False, cancel_futures=True)
-        self._release_probe()
-        for scene in (self.scene, self.thumbnails, self.reference_scene):
-            if scene is not None:
-                scene.release()
-        for target in self._thumb_targets:
-            target.release()
-        self.error_reduction.release()
-        if self.wireframe_overlay is not None:
-            self.wireframe_overlay.release()
+        self.jobs.close()
+        self.panes.release()
+        self.display.release()
         self.ui_renderer.release()
         self.imgui.destroy_context(self.imgui_context)
         self.window.destroy()
+
+
+def _open_window(size: tuple[int, int], visible: bool):
+    from moderngl_window.context.glfw.window import Window
+
+    try:
+        window = Window(title="OIM viewer", size=size, gl_version=(3, 3), vsync=False, resizable=True, visible=visible, samples=0)
+    except Exception as error:
+        raise OimError(f"cannot open a window ({error}); try `oim shot`, or `xvfb-run -a oim view`") from None
+    window.exit_key = None  # Esc is ours: it closes what is open (keymap.py)
+    window.fullscreen_key = None  # F11 is a row of the key map like every other key
+    return window
+
+
+def _starting_state(map_size: int | None, crease_deg: float | None, simplify: int | None, look: dict | None):
+    """The state `oim view`'s options ask for (`look`: the light, camera and rendering options)."""
+    from oim.session import ViewerState
+
+    state = ViewerState()
+    if map_size:
+        state.map_size = map_size
+    else:
+        state.map_size_by_need = True
+    if crease_deg is not None:
+        state.crease_deg = crease_deg
+    if look:
+        state.start_as(**look)
+    state.simplify = simplify
+    return state
+
 
 def _imgui_key(imgui, keys, key):
     table = {keys.TAB: imgui.Key.tab, keys.LEFT: imgui.Key.left_arrow, keys.RIGHT: imgui.Key.right_arrow,

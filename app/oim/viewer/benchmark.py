@@ -14,9 +14,9 @@ def benchmark(viewer, frames: int) -> dict:
     panes and the pass strip each drawn alone, which the frame is compared with (`overhead_ratio`).
     """
     deadline = time.perf_counter() + 120
-    while viewer.scene is None and time.perf_counter() < deadline:
+    while viewer.panes.scene is None and time.perf_counter() < deadline:
         viewer.step(wait=False)
-        if viewer.scene is None and viewer.loading is None and viewer.baking is None and viewer.error_message:
+        if viewer.panes.scene is None and viewer.jobs.loading is None and viewer.jobs.baking is None and viewer.messages.error:
             viewer.close()  # the model did not load: its error is on stderr already
             raise SystemExit(2)
     viewer.state.sweep = True
@@ -37,14 +37,14 @@ def benchmark(viewer, frames: int) -> dict:
     # CPU time of the whole process (llvmpipe's rasterising threads included) per frame: less
     # disturbed than the wall clock when other work shares the cores.
     cpu_median = statistics.median(cpu_times[5:])
-    viewer.profile_parts, viewer.part_samples = True, {}
+    viewer.panes.parts.on, viewer.panes.parts.samples = True, {}
     profiled = timed_frames(frames)
-    viewer.profile_parts = False
+    viewer.panes.parts.on = False
     # Parts that run on some frames only (the strip at most four times a second, the error figures
     # twice, the tour's when the picture settles) are averaged over every frame; the panes and the UI run each frame: their median.
     periodic = ("error figures", "pass strip", "tour figures")
     parts = {name: (sum(samples) / len(samples) if name in periodic else statistics.median(samples))
-             for name, samples in viewer.part_samples.items()}
+             for name, samples in viewer.panes.parts.samples.items()}
     parts["swap and events"] = max(statistics.median(profiled) - sum(parts.values()), 0.0)
 
     # Each pane's own cost, and the pass strip's, alone: wall clock to glFinish (llvmpipe's timer
@@ -60,18 +60,18 @@ def benchmark(viewer, frames: int) -> dict:
             samples.append((time.perf_counter() - start) * 1e3)
         return statistics.median(samples)
 
-    frame, _ = viewer.current_frame()
+    frame, _ = viewer.panes.current_frame()
     per_pane = {}
     for mode in viewer.state.visible_modes():
         if mode in ("vertex", "oim", "reference"):
-            scene = (viewer.reference_scene or viewer.scene) if mode == "reference" else viewer.scene
+            scene = (viewer.panes.reference_scene or viewer.panes.scene) if mode == "reference" else viewer.panes.scene
             per_pane[mode] = alone(lambda: scene.render(ModeName(mode), frame))
-    strip = alone(lambda: viewer._draw_thumbnails(frame.plan)) if viewer.state.show_pass_strip else 0.0
+    strip = alone(lambda: viewer.panes.draw_thumbnails(frame.plan)) if viewer.state.show_pass_strip else 0.0
     budget = sum(per_pane.values()) + strip
     result = {"frames": frames, "median_ms": median, "fps": 1e3 / median, "size": viewer.window.buffer_size,
-              "panes": viewer.state.pane_count, "pane_size": viewer.scene.size, "pane_ms": per_pane, "pass_strip_ms": strip,
+              "panes": viewer.state.pane_count, "pane_size": viewer.panes.scene.size, "pane_ms": per_pane, "pass_strip_ms": strip,
               "overhead_ratio": median / budget, "parts_ms": parts, "cpu_ms": cpu_median, "profiled_median_ms": statistics.median(profiled),
-              "pane_gl_timer_ms": viewer.pane_times, "gl_renderer": viewer.ctx.info["GL_RENDERER"],
+              "pane_gl_timer_ms": viewer.panes.pane_times, "gl_renderer": viewer.ctx.info["GL_RENDERER"],
               "strategy": viewer.state.strategy}
     viewer.close()
     return result

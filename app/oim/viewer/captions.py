@@ -6,25 +6,25 @@ from oim.core.metrics import vertex_below_oim_estimate
 from oim.session import HEATMAP_OF, PANE_LABELS
 
 
-def pass_count_line(viewer, frame) -> str:
+def pass_count_line(panes, frame) -> str:
     """"4 of 6 passes shown": stepping ("after pass k of n") or switching passes off hides passes
     that the plan draws; "skipped" is said only of passes the plan itself skips."""
-    planned = viewer.full_plan or frame.plan
+    planned = panes.full_plan or frame.plan
     drawable = sum(1 for step in planned if step.drawn)
     shown = sum(1 for step in frame.plan if step.drawn)
     skipped = len(planned) - drawable
     line = f"{shown} of {drawable} passes shown" + (f", {skipped} skipped by the plan" if skipped else "")
-    if viewer.state.strategy != "blend":
+    if panes.state.strategy != "blend":
         from oim.core.lighting.strategies import STRATEGIES
 
-        draws = STRATEGIES[viewer.state.strategy].draw_count(frame.plan)
-        line = f"{viewer.state.strategy}: {draws} draw{'' if draws == 1 else 's'}; " + line
+        draws = STRATEGIES[panes.state.strategy].draw_count(frame.plan)
+        line = f"{panes.state.strategy}: {draws} draw{'' if draws == 1 else 's'}; " + line
     return line
 
 
-def pane_caption(viewer, index: int, frame) -> tuple[list[str], list[str]]:
+def pane_caption(panes, index: int, frame) -> tuple[list[str], list[str]]:
     """(the modes pane `index` shows, its caption lines): the mode, its live error, the heatmap's scale, the passes."""
-    state = viewer.state
+    state = panes.state
     if index == 0 and state.wipe:
         names = [PANE_LABELS[m] for m in state.wipe_modes]
         modes = list(state.wipe_modes)
@@ -36,8 +36,8 @@ def pane_caption(viewer, index: int, frame) -> tuple[list[str], list[str]]:
         key = HEATMAP_OF.get(mode, mode)
         if key == "reference":
             lines.append("(float, the reference; shown at 8 bits)")
-        elif key in viewer.pane_errors:
-            worst, rmse = viewer.pane_errors[key]
+        elif key in panes.pane_errors:
+            worst, rmse = panes.pane_errors[key]
             partial = " (a partial sum)" if key == "oim" and state.passes_shown is not None else ""
             lines.append(f"{key}: max {worst:.2f}  RMSE {rmse:.2f} LSB{partial}")
             below_estimate = vertex_below_oim_estimate(rmse, state.precision) if key == "vertex" else None
@@ -45,5 +45,5 @@ def pane_caption(viewer, index: int, frame) -> tuple[list[str], list[str]]:
     if any(mode in HEATMAP_OF for mode in modes):
         lines.append(f"black 0, white >= {state.heat_full_scale_lsb:g} LSB")
     if "oim" in modes or (index == 0 and state.wipe):
-        lines.append(pass_count_line(viewer, frame))
+        lines.append(pass_count_line(panes, frame))
     return modes, lines

@@ -99,7 +99,7 @@ def draw_file_browser(viewer) -> None:
         folders, files = browser.listing()
         if browser.problem:
             imgui.text_colored((1.0, 0.45, 0.4, 1.0), browser.problem)
-        recent = [] if browser.for_tour else [Path(p) for p in viewer.recent]
+        recent = [] if browser.for_tour else [Path(p) for p in viewer.jobs.recent]
         list_height = imgui.get_content_region_avail()[1] - (imgui.get_frame_height_with_spacing() * (2 + min(len(recent), 5)))
         imgui.begin_child("entries", (0, max(list_height, 80 * scale)), imgui.ChildFlags_.borders)
         for folder in folders:

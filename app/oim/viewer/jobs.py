@@ -2,7 +2,9 @@
 process, as always) and baking its maps (the GPU half on the window's thread, where its GL context
 is current; the CPU half on the worker), the recent files, and putting new maps on screen.
 
-A mixin of the Viewer (app.py): it reads and sets the viewer's state, scene and messages.
+ModelJobs is given what it needs (app.py): the GL context (the GPU half of a bake), the state (what
+to load, at which size), the messages, the redraw, and `show(prepared, maps)`, which puts the
+finished maps on screen (the panes). It keeps only what is in flight.
 """
 
 from __future__ import annotations
@@ -10,7 +12,9 @@ from __future__ import annotations
 import json
 import os
 import sys
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
+from typing import Callable
 
 from oim.errors import OimError
 
@@ -22,7 +26,25 @@ def window_title(model_name: str) -> str:
     return f"{model_name} - OIM viewer"
 
 
-class BackgroundJobs:
+class ModelJobs:
+    def __init__(self, ctx, state, messages, redraw, show: Callable, set_title: Callable[[str], None],
+                 load_options: dict, supersample: bool = False):
+        self.ctx, self.state, self.messages, self.redraw = ctx, state, messages, redraw
+        self.show, self.set_title = show, set_title
+        self.load_options = load_options  # the model options of `oim view`, as `oim shot` takes them
+        self.supersample = supersample
+        self.worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-load")
+        self.loading: Future | None = None
+        self.loading_path: str | None = None
+        self.baking: Future | None = None
+        self.baking_model = None  # the prepared model whose maps are being baked
+        self.queued_open = None  # ("model", path) or ("scene", name, keep_pitch), opened when the current load ends
+        self.recent = read_recent()
+
+    @property
+    def busy(self) -> bool:
+        return self.loading is not None or self.baking is not None
+
     # --- model loading -----------------------------------------------------------------------
 
     def open_model(self, path: str | None) -> None:
@@ -30,15 +52,15 @@ class BackgroundJobs:
         from oim.pipeline import prepare_model
 
         if self.loading is not None and not self.loading.done():
-            self._queued_open = ("model", path)  # the newest wish wins; the current load finishes first
-            self.status_message = f"{path or 'the bundled bunny'} opens when the current load is done"
+            self.queued_open = ("model", path)  # the newest wish wins; the current load finishes first
+            self.messages.status = f"{path or 'the bundled bunny'} opens when the current load is done"
             return
         self.state.model_path, self.state.scene = path, None
         self.loading_path = path or "the bundled bunny"
-        self.status_message = f"loading {self.loading_path}..."
+        self.messages.status = f"loading {self.loading_path}..."
         self.loading = self.worker.submit(prepare_model, path, simplify=self.state.simplify, crease_deg=self.state.crease_deg,
                                           **self.load_options)
-        self.request_redraw()
+        self.redraw.request()
 
     def open_scene(self, name: str, keep_pitch: bool = False) -> None:
         """keep_pitch: the camera's pitch was chosen for this scene (`oim view --pitch`, a tour step)
@@ -49,49 +71,48 @@ class BackgroundJobs:
         from oim.pipeline import prepare_scene
 
         if self.loading is not None and not self.loading.done():
-            self._queued_open = ("scene", name, keep_pitch)
+            self.queued_open = ("scene", name, keep_pitch)
             return
         self.state.scene = name
         self.loading_path = f"the {name} scene"
-        self.status_message = f"making {self.loading_path}..."
+        self.messages.status = f"making {self.loading_path}..."
         self.loading = self.worker.submit(prepare_scene, name)
         if name == "terrain" and not keep_pitch:  # looking across it, as the original demo did
             self.state.camera = with_fields(self.state.camera, pitch_deg=defaults.TERRAIN_PITCH_DEG)
-        self.request_redraw()
+        self.redraw.request()
 
-    def _poll_background_work(self) -> None:
-
+    def poll(self) -> None:
         if self.loading is not None and self.loading.done():
             future, self.loading = self.loading, None
             try:
                 prepared = future.result()
             except OimError as error:
-                self.error_message = str(error)  # the previous model stays loaded
-                self.status_message = ""
+                self.messages.error = str(error)  # the previous model stays loaded
+                self.messages.status = ""
                 print(f"oim: error: {error}", file=sys.stderr)  # the terminal hears it too
             except Exception as error:  # a bug, not the user's mistake: still no crash, and it is shown
-                self.error_message = f"{self.loading_path}: unexpected {type(error).__name__}: {error}"
-                self.status_message = ""
+                self.messages.error = f"{self.loading_path}: unexpected {type(error).__name__}: {error}"
+                self.messages.status = ""
             else:
-                self.error_message = ""
+                self.messages.error = ""
                 self._remember(prepared.model.path)
                 self._start_bake(prepared)
-            if self._queued_open is not None:
-                (kind, what, *keep_pitch), self._queued_open = self._queued_open, None
+            if self.queued_open is not None:
+                (kind, what, *keep_pitch), self.queued_open = self.queued_open, None
                 self.open_scene(what, *keep_pitch) if kind == "scene" else self.open_model(what)
-            self.request_redraw()
+            self.redraw.request()
         if self.baking is not None and self.baking.done():
             future, self.baking = self.baking, None
             try:
                 maps = future.result()
             except Exception as error:
-                self.error_message = f"bake failed: {error}"
+                self.messages.error = f"bake failed: {error}"
             else:
-                self._use_maps(self._baking_model, maps)  # the model these maps were baked for
-                if self.error_message.startswith("bake failed"):
-                    self.error_message = ""
-            self.status_message = ""
-            self.request_redraw()
+                self._use_maps(self.baking_model, maps)  # the model these maps were baked for
+                if self.messages.error.startswith("bake failed"):
+                    self.messages.error = ""
+            self.messages.status = ""
+            self.redraw.request()
 
     def _start_bake(self, prepared) -> None:
         from oim.core.unwrap.atlas import fallback_notice, map_size_for_atlas
@@ -103,11 +124,11 @@ class BackgroundJobs:
             by_need = prepared.model if self.state.map_size_by_need and source is None else None  # high-to-low: the maps hold the original
             size, size_note = map_size_for_atlas(prepared.atlas, size, prepared.model.path, by_need)
         except OimError as error:
-            self.error_message = str(error)  # the previous model stays loaded
+            self.messages.error = str(error)  # the previous model stays loaded
             return
         # What `oim shot` prints as note: lines, in its order: the loader's repairs, the atlas, the map size.
-        self.notice_message = "\n".join((*model_notes(prepared), *(note for note in (fallback_notice(prepared.atlas), size_note) if note)))
-        self.facing_note, self._facing_looks = "", None  # measured again on the new model's first settled frame
+        self.messages.notice = "\n".join((*model_notes(prepared), *(note for note in (fallback_notice(prepared.atlas), size_note) if note)))
+        self.messages.facing_note = ""  # measured again on the new model's first settled frame
         cached = read_cached_bake(prepared.model, size, gutter, source, supersample=self.supersample)
         if cached is not None:
             # A bake still running for the model shown before is forgotten: its maps must not
@@ -115,55 +136,29 @@ class BackgroundJobs:
             self.baking = None
             self._use_maps(prepared, cached)
             return
-        self.status_message = f"baking {size}x{size} maps" + (" from the original surface..." if source is not None else "...")
+        self.messages.status = f"baking {size}x{size} maps" + (" from the original surface..." if source is not None else "...")
         texels, positions = rasterise_surface(self.ctx, prepared.model, size * (2 if self.supersample else 1),
                                               positions=source is not None)  # GPU: this thread
-        self._baking_model = prepared
+        self.baking_model = prepared
         self.baking = self.worker.submit(finish_bake_off_thread, texels, positions, prepared.model, gutter, source, self.supersample)
 
     def _use_maps(self, prepared, maps) -> None:
-        from oim.core.lighting.precision import PRECISIONS
-        from oim.gl.scene import SceneRenderer
+        self.show(prepared, maps)
+        self.messages.status = f"{prepared.model.name}: {len(prepared.model.faces):,} faces, {prepared.atlas.source} UVs"
+        self.set_title(window_title(prepared.model.name))
 
-        self._release_probe()
-        for old in (self.scene, self.thumbnails, self.reference_scene):
-            if old is not None:
-                old.release()
-        self.prepared, self.maps = prepared, maps
-        self.pane_errors = {}  # the previous model's: its first frame here measures them again
-        precision, filtering, matrix = PRECISIONS[self.state.precision], self.state.filtering, prepared.model_matrix
-        self.scene = SceneRenderer(self.ctx, prepared.model, maps, precision, filtering, self._pane_size(), matrix)
-        self.thumbnails = SceneRenderer(self.ctx, prepared.model, maps, precision, filtering, (112, 112), matrix)
-        self.reference_scene = None if prepared.source is None else self.scene.drawing(prepared.source)
-        self._release_map_images()
-        self.status_message = f"{prepared.model.name}: {len(prepared.model.faces):,} faces, {prepared.atlas.source} UVs"
-        self.window.title = window_title(prepared.model.name)
-        self.state.changed()
+    def reload_with_crease(self, shown) -> None:
+        """The crease angle decides the normals, hence the atlas and the maps: load the model `shown` again."""
+        if shown is not None and shown.model_matrix is None:  # not a built-in scene: it has a file
+            self.open_model(shown.model.path)
 
-    def reload_with_crease(self) -> None:
-        """The crease angle decides the normals, hence the atlas and the maps: load the model again."""
-        if self.prepared is not None and self.prepared.model_matrix is None:  # not a built-in scene: it has a file
-            self.open_model(self.prepared.model.path)
+    def rebake(self, shown) -> None:
+        """Bake the maps of the model `shown` again (a new map size)."""
+        if shown is not None and self.baking is None:
+            self._start_bake(shown)
 
-    def rebake(self) -> None:
-        if self.prepared is not None and self.baking is None:
-            self._start_bake(self.prepared)
-
-    def apply_precision_and_filtering(self) -> None:
-        from oim.core.lighting.precision import PRECISIONS
-
-        if self.scene is not None:
-            for scene in (self.scene, self.thumbnails):
-                scene.set_maps(self.maps, PRECISIONS[self.state.precision], self.state.filtering)
-            self._release_map_images()
-        self.state.changed()
-
-    def _read_recent(self) -> list[str]:
-        try:
-            recent = json.loads(RECENT_FILE.read_text())
-            return [p for p in recent if isinstance(p, str)][:10] if isinstance(recent, list) else []
-        except (OSError, ValueError, RecursionError):  # unreadable, not UTF-8, not JSON, nested too deep
-            return []
+    def close(self) -> None:
+        self.worker.shutdown(wait=False, cancel_futures=True)
 
     def _remember(self, path: str) -> None:
         if "assets" in Path(path).parts and Path(path).name == "bunny.ply":
@@ -174,6 +169,14 @@ class BackgroundJobs:
             RECENT_FILE.write_text(json.dumps(self.recent))
         except OSError:
             pass
+
+
+def read_recent() -> list[str]:
+    try:
+        recent = json.loads(RECENT_FILE.read_text())
+        return [p for p in recent if isinstance(p, str)][:10] if isinstance(recent, list) else []
+    except (OSError, ValueError, RecursionError):  # unreadable, not UTF-8, not JSON, nested too deep
+        return []
 
 
 def finish_bake_off_thread(texels, positions, model, gutter_uv, source, supersample=False):

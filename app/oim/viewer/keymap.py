@@ -37,14 +37,14 @@ def close_what_is_open(viewer) -> None:
 
     state = viewer.state
     if imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level):
-        viewer.close_popups = True  # done inside the next frame, where imgui allows it
+        viewer.ui.close_popups = True  # done inside the next frame, where imgui allows it
     elif viewer.file_browser.is_open:
         viewer.file_browser.is_open = False
     elif state.map_view is not None:
         state.map_view = None
         state.changed()
-    elif viewer.show_help:
-        viewer.show_help = False
+    elif viewer.ui.show_help:
+        viewer.ui.show_help = False
 
 
 def _toggle(attribute: str):
@@ -61,9 +61,9 @@ def _preset(name: str):
 def _step_pass(delta: int):
     def step(viewer) -> None:
         state = viewer.state
-        if viewer.scene is None:
+        if viewer.panes.scene is None:
             return
-        total = len([s for s in viewer.current_frame()[1] if s.drawn])
+        total = len([s for s in viewer.panes.current_frame()[1] if s.drawn])
         shown = total if state.passes_shown is None else state.passes_shown
         shown = max(0, min(total, shown + delta))
         state.passes_shown = None if shown == total else shown
@@ -88,7 +88,7 @@ def _toggle_tour(viewer) -> None:
 
 
 def _toggle_help(viewer) -> None:
-    viewer.show_help = not viewer.show_help
+    viewer.ui.show_help = not viewer.ui.show_help
 
 
 def _toggle_fullscreen(viewer) -> None:

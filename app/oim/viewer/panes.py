@@ -2,49 +2,97 @@
 the wipe, a heatmap), the wireframe over them, the live error figures reduced on the GPU, the
 probe, the pass strip's thumbnails, the maps as UI images, and screenshots.
 
-A mixin of the Viewer (app.py): it draws with the viewer's scene, state and GL context.
+PaneRenderer owns what is on screen (the model, its maps and their scene renderers) and is given
+what it draws with (app.py): the state, the window (its sizes), the interface's scale, the
+messages, the redraw, and the GL of the panes (gl/pane_display.py), which is the only place here
+that talks to the GPU besides the scene renderers.
 """
 
 from __future__ import annotations
 
-import textwrap
 import time
 from dataclasses import replace
-from pathlib import Path
 
-import numpy as np
+from oim.gl.pane_display import HEATMAP, ONE_IMAGE, WIPE, PaneDisplay, PartTimer
+
+PANEL_WIDTH = 380  # logical pixels, times the UI scale
+STRIP_HEIGHT = 200
+MENU_HEIGHT = 22
+THUMBNAIL_SIZE = (112, 112)
 
 
 class PaneRenderer:
-    def _part_done(self, name: str, start: float) -> float:
-        """--benchmark's breakdown of a frame: with `profile_parts` on, finish this part's GL work and
-        record its wall time (llvmpipe rasterises at a flush: without the finish, a part's cost would
-        land on whichever part flushes next). Returns when the next part starts."""
-        if not self.profile_parts:
-            return start
-        self.ctx.finish()
-        now = time.perf_counter()
-        self.part_samples.setdefault(name, []).append((now - start) * 1e3)
-        return now
+    def __init__(self, state, window, scale, messages, redraw, display: PaneDisplay, ui_renderer):
+        self.state, self.window, self.scale = state, window, scale
+        self.messages, self.redraw = messages, redraw
+        self.display, self.ui_renderer = display, ui_renderer
+        self.parts = PartTimer(display)  # --benchmark: finish and time each part of a frame
+        self.prepared = None  # the model on screen (PreparedModel) and its maps
+        self.maps = None
+        self.scene = None  # SceneRenderer of the model on screen
+        self.reference_scene = None  # the original surface, when the maps are baked high-to-low
+        self.thumbnails = None  # SceneRenderer at thumbnail size, for the pass strip
+        self.full_plan = ()  # this frame's plan before the user's choices (pass switches, pass k of n)
+        self.pane_errors: dict[str, tuple[float, float]] = {}
+        self.errors_of = None  # the maps the pane errors were last measured with
+        self.pane_times: dict[str, float] = {}
+        self.probe = None  # the PixelProbe of state.probe, measured with the last frame drawn
+        self.probe_gpu = None  # the OIM pane's own pixel there, to show that the replay matches it
+        self.thumb_targets: list = []  # the pass strip: (a pass alone, the target after it) a pass
+        self.strip_labels = None  # a strategy's pass strip: (label, sign) a draw; None: the plan's passes
+        self.thumbnail_renders = 0  # how often the strip was drawn (the tests count them)
+        self.wireframe_overlay = None  # made when the wireframe is first turned on
+        self._live_probe = None
+        self._errors_version = -1
+        self._errors_time = 0.0
+        self._facing_looks = None  # the model, camera and lighting the facing-away warning was measured for
+        self._thumb_shows = None  # what the pass strip last drew: re-drawn only when that changes
+        self._thumb_time = 0.0
+        self._map_images: list = []
+        self._map_textures: list = []
+        self._atlas_texture = None
 
-    PANEL_WIDTH = 380  # logical pixels, times the UI scale
-    STRIP_HEIGHT = 200
+    def use_maps(self, prepared, maps) -> None:
+        """Put a model with its new maps on screen (the previous one's renderers are released)."""
+        from oim.core.lighting.precision import PRECISIONS
+        from oim.gl.scene import SceneRenderer
 
-    def _pane_size(self) -> tuple[int, int]:
+        self._release_probe()
+        self._release_scenes()
+        self.prepared, self.maps = prepared, maps
+        self.pane_errors = {}  # the previous model's: its first frame here measures them again
+        precision, filtering, matrix = PRECISIONS[self.state.precision], self.state.filtering, prepared.model_matrix
+        self.scene = SceneRenderer(self.display.ctx, prepared.model, maps, precision, filtering, self.pane_size(), matrix)
+        self.thumbnails = SceneRenderer(self.display.ctx, prepared.model, maps, precision, filtering, THUMBNAIL_SIZE, matrix)
+        self.reference_scene = None if prepared.source is None else self.scene.drawing(prepared.source)
+        self._release_map_images()
+        self.state.changed()
+
+    def apply_precision_and_filtering(self) -> None:
+        from oim.core.lighting.precision import PRECISIONS
+
+        if self.scene is not None:
+            for scene in (self.scene, self.thumbnails):
+                scene.set_maps(self.maps, PRECISIONS[self.state.precision], self.state.filtering)
+            self._release_map_images()
+        self.state.changed()
+
+    def pane_size(self) -> tuple[int, int]:
         rects = self.pane_rects()
         return rects[0][2], rects[0][3]
 
-    def _pixels(self, logical: float) -> int:
-        return int(round(logical * self.ui_scale * self.window.buffer_size[1] / max(self.window.size[1], 1)))
+    def pixels(self, logical: float) -> int:
+        """Logical pixels (times the UI scale) in framebuffer pixels."""
+        return int(round(logical * self.scale.ui * self.window.buffer_size[1] / max(self.window.size[1], 1)))
 
     def pane_rects(self):
         """The panes, beside the panel and above the pass strip (neither covers a pane)."""
         from oim.session import pane_rects
 
         state = self.state
-        return pane_rects(self.window.buffer_size, state.pane_count, self._pixels(22),
-                          self._pixels(self.PANEL_WIDTH) if state.show_panel else 0,
-                          self._pixels(self.STRIP_HEIGHT) if state.show_pass_strip and self.scene is not None else 0)
+        return pane_rects(self.window.buffer_size, state.pane_count, self.pixels(MENU_HEIGHT),
+                          self.pixels(PANEL_WIDTH) if state.show_panel else 0,
+                          self.pixels(STRIP_HEIGHT) if state.show_pass_strip and self.scene is not None else 0)
 
     def current_frame(self):
         """The Frame every pane draws this time: the camera, the light, the user's pass choices."""
@@ -55,62 +103,53 @@ class PaneRenderer:
         plan = apply_user_choices(frame.plan, state.passes_off, state.passes_shown)
         return replace(frame, plan=tuple(plan)), frame.plan
 
-    def _render_panes(self):
+    def render(self):
+        """Every shown pane drawn and measured for this frame; returns the Frame they drew."""
         from oim.gl.modes import ModeName
-        from oim.session import HEATMAP_OF
 
-        moderngl = self.moderngl
-        self.scene.resize(self._pane_size())
+        self.scene.resize(self.pane_size())
         reference_scene = self.reference_scene or self.scene  # high-to-low: the original surface is the reference
-        reference_scene.resize(self._pane_size())
+        reference_scene.resize(self.pane_size())
         frame, self.full_plan = self.current_frame()  # the UI's pass table reads the plan from here
         needed = self.state.rendered_modes()
         if self.state.probe is not None:  # the probe shows every mode's value at its pixel
             needed |= {"vertex", "oim", "reference"}
         rendered = {}
-        query = self._timer_query
         part = time.perf_counter()
         for mode in ("vertex", "oim", "reference"):
             if mode in needed:  # hidden panes are not rendered
-                with query:
-                    target = (reference_scene if mode == "reference" else self.scene).render(ModeName(mode), frame)
-                self.pane_times[mode] = query.elapsed / 1e6
-                rendered[mode] = target
-                part = self._part_done(f"pane {mode}", part)
+                drawer = reference_scene if mode == "reference" else self.scene
+                rendered[mode], self.pane_times[mode] = self.display.timed_ms(lambda: drawer.render(ModeName(mode), frame))
+                part = self.parts.done(f"pane {mode}", part)
         shown = self._with_wireframe(frame, rendered)
-        part = self._part_done("wireframe", part)
-        self.ctx.screen.use()
+        part = self.parts.done("wireframe", part)
         reference_float = reference_scene.modes[ModeName.REFERENCE].float_target if "reference" in rendered else None
-        for index, (x, y, w, h) in enumerate(self.pane_rects()):
-            self.ctx.viewport = (x, y, w, h)
-            self.ctx.enable_only(moderngl.NOTHING)
-            mode = self.state.pane_modes[index]
-            if index == 0 and self.state.wipe:
-                show, (left, right) = 1, self.state.wipe_modes
-                shown[left].colour[0].use(0)
-                shown[right].colour[0].use(1)
-                self.pane_programs[show]["divider"].value = self.state.wipe_position
-            elif mode in HEATMAP_OF:
-                show = 2
-                rendered[HEATMAP_OF[mode]].colour[0].use(0)
-                reference_float.colour[0].use(1)
-                self.pane_programs[show]["full_scale_lsb"].value = self.state.heat_full_scale_lsb
-            else:
-                show = 0
-                shown[mode].colour[0].use(0)
-            self.pane_vaos[show].render(moderngl.TRIANGLES, vertices=3)
-        part = self._part_done("panes shown", part)
+        self._show(rendered, shown, reference_float)
+        part = self.parts.done("panes shown", part)
         self._measure_errors(frame, rendered, reference_float)
-        part = self._part_done("error figures", part)
+        part = self.parts.done("error figures", part)
         self._render_thumbnails(frame)
-        part = self._part_done("pass strip", part)
+        part = self.parts.done("pass strip", part)
         self._measure_probe(frame, rendered, reference_float)
-        part = self._part_done("probe", part)
+        part = self.parts.done("probe", part)
         self._check_facing(frame)
-        part = self._part_done("facing away", part)
-        self.tour.measure(frame, rendered)  # last: it may draw the OIM target again
-        self._part_done("tour figures", part)
-        return frame
+        self.parts.done("facing away", part)
+        return frame, rendered
+
+    def _show(self, rendered: dict, shown: dict, reference_float) -> None:
+        from oim.session import HEATMAP_OF
+
+        state = self.state
+        for index, rect in enumerate(self.pane_rects()):
+            mode = state.pane_modes[index]
+            if index == 0 and state.wipe:
+                left, right = state.wipe_modes
+                self.display.show(rect, WIPE, shown[left].colour[0], shown[right].colour[0], state.wipe_position)
+            elif mode in HEATMAP_OF:
+                self.display.show(rect, HEATMAP, rendered[HEATMAP_OF[mode]].colour[0], reference_float.colour[0],
+                                  state.heat_full_scale_lsb)
+            else:
+                self.display.show(rect, ONE_IMAGE, shown[mode].colour[0])
 
     def _check_facing(self, frame) -> None:
         """`oim shot`'s facing-away warning, for the view on screen: measured when the picture settles
@@ -121,20 +160,20 @@ class PaneRenderer:
         looks = (self.scene, self.state.camera, self.state.lighting())
         if looks == self._facing_looks:
             return
-        if time.perf_counter() - self._last_change < 0.15:
-            self.request_redraw(1)  # come back once the picture settles: no extra draw per frame of a drag
+        if self.redraw.settling():
+            self.redraw.request(1)  # come back once the picture settles: no extra draw per frame of a drag
             return
         self._facing_looks = looks
         fraction = (self.reference_scene or self.scene).facing_away_fraction(frame)
-        self.ctx.screen.use()
+        self.display.to_screen()
         note = facing_away_warning(fraction, frame.two_sided, "B (two-sided lighting)") if fraction > FACING_AWAY_WARNING else ""
-        lines = [line for line in self.notice_message.split("\n") if line]
-        shown = self.facing_note in lines
-        lines = [line for line in lines if line != self.facing_note]
-        if note and (shown or not self.facing_note):  # a new warning, or the shown one with its new figure
+        lines = [line for line in self.messages.notice.split("\n") if line]
+        shown = self.messages.facing_note in lines
+        lines = [line for line in lines if line != self.messages.facing_note]
+        if note and (shown or not self.messages.facing_note):  # a new warning, or the shown one with its new figure
             lines.append(note)
-        self.facing_note = note
-        self.notice_message = "\n".join(lines)
+        self.messages.facing_note = note
+        self.messages.notice = "\n".join(lines)
 
     def _with_wireframe(self, frame, rendered: dict) -> dict:
         """What the panes show: with the wireframe on, copies of the per-vertex and OIM renders with
@@ -145,7 +184,7 @@ class PaneRenderer:
         from oim.gl.wireframe import WIREFRAME_MODES, WireframeOverlay
 
         if self.wireframe_overlay is None:
-            self.wireframe_overlay = WireframeOverlay(self.ctx)
+            self.wireframe_overlay = WireframeOverlay(self.display.ctx)
         shown = dict(rendered)
         for mode in WIREFRAME_MODES:
             if mode.value in rendered:
@@ -155,7 +194,7 @@ class PaneRenderer:
     def _measure_probe(self, frame, rendered, reference_float) -> None:
         """The probe's numbers for this frame: they follow the light while it moves."""
         from oim.gl.probe import LiveProbe
-        from oim.viewer.probe_panel import probe_pixel_in
+        from oim.core.lighting.probe import probe_pixel_in
 
         if self.state.probe is None:
             self.probe = self.probe_gpu = None
@@ -165,7 +204,7 @@ class PaneRenderer:
         x, y = probe_pixel_in(self.pane_rects()[0], self.state.probe)
         x, y = min(x, self.scene.size[0] - 1), min(y, self.scene.size[1] - 1)
         self.probe, self.probe_gpu = self._live_probe.measure(frame, x, y, rendered, reference_float)
-        self.ctx.screen.use()
+        self.display.to_screen()
 
     def _release_probe(self) -> None:
         if self._live_probe is not None:
@@ -181,14 +220,13 @@ class PaneRenderer:
         if reference_float is None:  # no pane shows the reference: nothing to measure against
             self.errors_of = self.maps
             return
-        if now - self._last_change < 0.15 and now - self._errors_time < 0.5:
-            self.request_redraw(1)  # come back to measure once the picture settles
+        if self.redraw.settling() and now - self._errors_time < 0.5:
+            self.redraw.request(1)  # come back to measure once the picture settles
             return
         if self.reference_scene is None:  # one surface: the reference's coverage is the measured pixels
-            errors = {mode: self.error_reduction.measure(target.colour[0], reference_float.colour[0]) for mode, target in rendered.items()}
+            errors = {mode: self.display.measure(target.colour[0], reference_float.colour[0]) for mode, target in rendered.items()}
             if all(errors.values()):  # None: the reference covers no pixel
                 self.pane_errors = {mode: (error.max_lsb, error.rmse_lsb) for mode, error in errors.items()}
-            self.ctx.screen.use()
         else:
             from oim.core.metrics import error_metrics
             from oim.gl.scene import reference_and_mask
@@ -200,7 +238,7 @@ class PaneRenderer:
                 for mode, target in rendered.items():
                     metrics = error_metrics(target.read_uint8(), reference, mask)  # uint8 k counts as the float read's k/255
                     self.pane_errors[mode] = (metrics.max_lsb, metrics.rmse_lsb)
-            self.ctx.screen.use()
+            self.display.to_screen()
         self._errors_version, self._errors_time = self.state.version, now
         self.errors_of = self.maps
 
@@ -212,40 +250,36 @@ class PaneRenderer:
         if self._thumb_shows == shows or not self.state.show_pass_strip:
             return
         now = time.perf_counter()
-        enough = len(self._thumb_targets) >= 2 * self._strip_length(frame.plan)  # a plan grown by a light needs its thumbnails now
-        if enough and now - self._last_change < 0.15 and now - self._thumb_time < 0.25:
-            self.request_redraw(1)  # during a drag or a sweep, four times a second is enough
+        enough = len(self.thumb_targets) >= 2 * self._strip_length(frame.plan)  # a plan grown by a light needs its thumbnails now
+        if enough and self.redraw.settling() and now - self._thumb_time < 0.25:
+            self.redraw.request(1)  # during a drag or a sweep, four times a second is enough
             return
         self._thumb_shows, self._thumb_time = shows, now
-        self._draw_thumbnails(frame.plan)
+        self.draw_thumbnails(frame.plan)
 
-    def _draw_thumbnails(self, plan) -> None:
+    def draw_thumbnails(self, plan) -> None:
         from oim.core.lighting.passes import Blend
-        from oim.core.lighting.precision import TargetFormat
         from oim.gl.modes import ModeName
-        from oim.gl.resources import RenderTarget
 
         thumbs = self.thumbnails
         self.thumbnail_renders += 1
-        while len(self._thumb_targets) < 2 * self._strip_length(plan):
-            target = RenderTarget(self.ctx, thumbs.size, TargetFormat.RGBA8)
-            target.colour[0].swizzle = "RGB1"  # OIM writes alpha 0; ImGui would draw it transparent
-            self._thumb_targets.append(target)
+        while len(self.thumb_targets) < 2 * self._strip_length(plan):
+            self.thumb_targets.append(self.display.thumbnail_target(thumbs.size))
         base = thumbs.frame(self.state.camera, self.state.lighting())  # its own (square) projection
         oim = thumbs.modes[ModeName.OIM]
         self.strip_labels = None
         if base.strategy != "blend":  # the strategy's draws, from one frame drawn with a recorder
-            self.strip_labels = oim.render_strategy_strip(replace(base, plan=tuple(plan)), self._thumb_targets)
-            self.ctx.screen.use()
+            self.strip_labels = oim.render_strategy_strip(replace(base, plan=tuple(plan)), self.thumb_targets)
+            self.display.to_screen()
             return
         for index, step in enumerate(plan):
             alone = replace(step, blend=Blend.ADD, skipped="") if step.map_index is not None else step
-            oim.render(replace(base, plan=(alone,)), self._thumb_targets[2 * index])
-        after = self._thumb_targets[1: 2 * len(plan): 2]
+            oim.render(replace(base, plan=(alone,)), self.thumb_targets[2 * index])
+        after = self.thumb_targets[1: 2 * len(plan): 2]
         if not oim.render_after_each_pass(replace(base, plan=tuple(plan)), after):  # several lights: each prefix drawn
             for index in range(len(plan)):
                 oim.render(replace(base, plan=tuple(plan[: index + 1])), after[index])
-        self.ctx.screen.use()
+        self.display.to_screen()
 
     def _strip_length(self, plan) -> int:
         """Thumbnail pairs the strip needs: a plan step each, or for a strategy a draw each and an
@@ -263,11 +297,25 @@ class PaneRenderer:
 
             self._map_textures = list(self.scene.textures.textures)  # to unregister: the scene may be gone by then
             ids = [self.ui_renderer.register(texture) for texture in self._map_textures]
-            preview = atlas_preview(self.maps)[::-1]  # GL rows go bottom up
-            atlas = self.ctx.texture((preview.shape[1], preview.shape[0]), 3, np.ascontiguousarray(preview).tobytes())
-            self._atlas_texture = atlas
+            atlas = self._atlas_texture = self.display.image_texture(atlas_preview(self.maps))
             self._map_images = ids + [self.ui_renderer.register(atlas)]
         return self._map_images
+
+    def _release_scenes(self) -> None:
+        for scene in (self.scene, self.thumbnails, self.reference_scene):
+            if scene is not None:
+                scene.release()
+        self.scene = self.thumbnails = self.reference_scene = None
+
+    def release(self) -> None:
+        self._release_probe()
+        self._release_scenes()
+        self._release_map_images()
+        for target in self.thumb_targets:
+            target.release()
+        self.thumb_targets.clear()
+        if self.wireframe_overlay is not None:
+            self.wireframe_overlay.release()
 
     def _release_map_images(self) -> None:
         if self._map_images:
@@ -278,43 +326,3 @@ class PaneRenderer:
             self.ui_renderer.unregister(self._atlas_texture)
             self._atlas_texture.release()
         self._map_images = []
-
-    # --- screenshots -------------------------------------------------------------------------
-
-    def screenshot_pixels(self, include_ui: bool = False) -> np.ndarray:
-        """(H, W, 3) uint8 of the window, top row first: the panes, with or without the UI."""
-        self.draw_frame(include_ui=include_ui)
-        width, height = self.window.buffer_size
-        raw = self.ctx.screen.read(viewport=(0, 0, width, height), components=3, alignment=1)
-        return np.frombuffer(raw, np.uint8).reshape(height, width, 3)[::-1].copy()
-
-    def panes_with_captions(self) -> np.ndarray:
-        """The panes side by side with their captions under them, laid out as `oim shot`'s all.png
-        (not the window, whose UI would leave grey where it was)."""
-        from oim.compose import labelled_row
-        from oim.viewer.captions import pane_caption
-
-        pixels = self.screenshot_pixels(include_ui=False)
-        if self.scene is None:
-            return pixels
-        frame, _ = self.current_frame()
-        height = pixels.shape[0]
-        rects = self.pane_rects()
-        width = min(w for _, _, w, _ in rects)  # the last pane takes the odd pixels: every tile at one size
-        # labelled_row's font is width / 32 pixels (at least 12), a character about 0.6 of it: wrapped
-        # to the tile, a caption never runs on under the next pane.
-        characters = max(16, int(width / (0.6 * max(12, width // 32))))
-        tiles = [(pixels[height - (y + h): height - y, x: x + width],
-                  [part for line in pane_caption(self, index, frame)[1] for part in textwrap.wrap(line, characters)])
-                 for index, (x, y, w, h) in enumerate(rects)]
-        return labelled_row(tiles)
-
-    def save_screenshot(self) -> Path:
-        from oim.compose import save_png
-
-        path = Path(f"oim-screenshot-{time.strftime('%Y%m%d-%H%M%S')}.png").resolve()
-        save_png(path, self.screenshot_pixels(True) if self.include_ui_in_screenshots else self.panes_with_captions())
-        print(f"saved {path}", flush=True)
-        self.status_message = f"saved {path}"
-        self.request_redraw()
-        return path

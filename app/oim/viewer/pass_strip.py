@@ -6,6 +6,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from oim.core.lighting.passes import Blend
+from oim.viewer.panes import PANEL_WIDTH, STRIP_HEIGHT
 
 ADD_COLOUR = (0.35, 0.85, 0.45, 1.0)
 SUBTRACT_COLOUR = (0.95, 0.4, 0.35, 1.0)
@@ -18,16 +19,16 @@ def blend_colour(blend: Blend):
 
 def draw_pass_strip(viewer, frame) -> None:
     """Thumbnails: each pass's contribution (border: green adds, red subtracts) and the sum after it."""
-    targets = viewer._thumb_targets
+    targets = viewer.panes.thumb_targets
     if not targets or not viewer.state.show_pass_strip:
         return
-    height = viewer.STRIP_HEIGHT * viewer.ui_scale
+    height = STRIP_HEIGHT * viewer.ui_scale
     size = (height - 3.2 * imgui.get_text_line_height_with_spacing()) / 2
-    panel = viewer.PANEL_WIDTH * viewer.ui_scale if viewer.state.show_panel else 0
+    panel = PANEL_WIDTH * viewer.ui_scale if viewer.state.show_panel else 0
     imgui.set_next_window_pos((0, viewer.window.size[1] - height))
     imgui.set_next_window_size((viewer.window.size[0] - panel, height))
     flags = imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse | imgui.WindowFlags_.horizontal_scrollbar
-    labels = getattr(viewer, "strip_labels", None)
+    labels = viewer.panes.strip_labels
     if labels is not None:
         title = (f"{viewer.state.strategy}: each draw alone (green adds, red subtracts) and the target after it; accumulation "
                  "buffer: orange positive, blue negative")
@@ -61,7 +62,7 @@ def _strategy_strip(viewer, labels, size) -> None:
             imgui.same_line()
         imgui.begin_group()
         for row in (0, 1):
-            texture_id = viewer.ui_renderer.register(viewer._thumb_targets[2 * index + row].colour[0])
+            texture_id = viewer.ui_renderer.register(viewer.panes.thumb_targets[2 * index + row].colour[0])
             border = (ADD_COLOUR if sign > 0 else SUBTRACT_COLOUR if sign < 0 else OTHER_COLOUR) if row == 0 else (0.5, 0.5, 0.5, 1.0)
             cursor = imgui.get_cursor_screen_pos()
             imgui.image(imgui.ImTextureRef(texture_id), (size, size), (0, 1), (1, 0))

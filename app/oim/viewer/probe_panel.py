@@ -5,7 +5,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from oim.core.lighting.passes import Blend
-from oim.core.lighting.probe import probe_pixel_in, probe_position  # noqa: F401 (the viewer's names for them)
+from oim.core.lighting.probe import probe_pixel_in
 
 MARKER_COLOUR = imgui.IM_COL32(255, 214, 64, 255)
 CLAMP_COLOUR = (1.0, 0.55, 0.3, 1.0)
@@ -44,7 +44,7 @@ def draw_probe(viewer) -> None:
             return
     if changed:
         state.changed()
-    probe = viewer.probe
+    probe = viewer.panes.probe
     if state.probe is None or probe is None:
         imgui.text_wrapped("Click a pixel of any pane to see how OIM built it.")
         return
@@ -76,11 +76,11 @@ def draw_probe(viewer) -> None:
                 imgui.text(change)
         imgui.end_table()
     imgui.text(f"OIM        {_triple(probe.oim)}")
-    if viewer.probe_gpu is not None:
-        same = max(abs(a - b) for a, b in zip(viewer.probe_gpu, probe.oim)) <= 1.0
+    if viewer.panes.probe_gpu is not None:
+        same = max(abs(a - b) for a, b in zip(viewer.panes.probe_gpu, probe.oim)) <= 1.0
         imgui.same_line()
         imgui.text_colored((0.55, 0.9, 0.6, 1.0) if same else CLAMP_COLOUR, "= the GPU's pixel" if same else
-                           f"GPU {_triple(viewer.probe_gpu)}")
+                           f"GPU {_triple(viewer.panes.probe_gpu)}")
     if probe.vertex is not None:
         imgui.text(f"per-vertex {_triple(probe.vertex)}")
     if probe.reference is not None:

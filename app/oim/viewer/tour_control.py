@@ -6,8 +6,11 @@ from oim.errors import OimError
 
 
 class ViewerTour:
-    def __init__(self, viewer):
-        self.viewer = viewer
+    """The tour's part of the viewer, given what a step acts on: the state, the messages, the redraw,
+    the jobs (a step that loads or bakes) and the panes (what the step measures)."""
+
+    def __init__(self, state, messages, redraw, jobs, panes):
+        self.state, self.messages, self.redraw, self.jobs, self.panes = state, messages, redraw, jobs, panes
         self.player = None  # a TourPlayer while a tour is on
         # The step's figures beyond the pane errors, measured on the live frame (tour_values.py),
         # and the maps and state version they were measured with.
@@ -23,15 +26,14 @@ class ViewerTour:
         from oim.tour.steps import load_tour
         from oim.tour.player import TourPlayer
 
-        viewer = self.viewer
         try:
             tour = tour if tour is not None else load_tour()
         except OimError as error:
-            viewer.error_message = str(error)  # the viewer keeps running, with the tour it had
+            self.messages.error = str(error)  # the viewer keeps running, with the tour it had
             return
-        self.player = TourPlayer(tour, viewer.state, self._do_effects, self._drawn_pass_count)
+        self.player = TourPlayer(tour, self.state, self._do_effects, self._drawn_pass_count)
         self.player.go_to(0)
-        viewer.request_redraw()
+        self.redraw.request()
 
     def open_file(self, path: str) -> None:
         from oim.tour.steps import load_tour
@@ -39,26 +41,26 @@ class ViewerTour:
         try:
             self.start(load_tour(path))
         except OimError as error:
-            self.viewer.error_message = str(error)
+            self.messages.error = str(error)
 
     def stop(self) -> None:
         """Leave the tour; what the last step and the user set stays, to carry on from there."""
         if self.player is not None:
             self.player.finish_transition()
         self.player = None
-        self.viewer.state.changed()
+        self.state.changed()
 
     def next(self) -> None:
         self.player.next()
-        self.viewer.request_redraw()
+        self.redraw.request()
 
     def back(self) -> None:
         self.player.back()
-        self.viewer.request_redraw()
+        self.redraw.request()
 
     def go_to(self, index: int) -> None:
         self.player.go_to(index)
-        self.viewer.request_redraw()
+        self.redraw.request()
 
     def advance(self, seconds: float) -> None:
         if self.player is not None:
@@ -68,35 +70,32 @@ class ViewerTour:
         """What a step's settings need beyond the state: load, bake, swap the maps' storage."""
         from oim.tour.player import REBAKE, RELOAD, RESTORE_MAPS
 
-        viewer, state = self.viewer, self.viewer.state
+        state = self.state
         if RELOAD in effects:  # the new model is baked at the state's size, precision and filtering
             # The camera is the step's (or the user's), as on the exported page: the scene's default pitch is not imposed.
-            viewer.open_scene(state.scene, keep_pitch=True) if state.scene else viewer.open_model(state.model_path)
+            self.jobs.open_scene(state.scene, keep_pitch=True) if state.scene else self.jobs.open_model(state.model_path)
         elif REBAKE in effects:
-            viewer.rebake()
+            self.jobs.rebake(self.panes.prepared)
         elif RESTORE_MAPS in effects:
-            viewer.apply_precision_and_filtering()
+            self.panes.apply_precision_and_filtering()
 
     def _drawn_pass_count(self) -> int:
-        viewer = self.viewer
-        if viewer.scene is None:
+        if self.panes.scene is None:
             return 6
-        return len([step for step in viewer.current_frame()[1] if step.drawn])
+        return len([step for step in self.panes.current_frame()[1] if step.drawn])
 
     def measure(self, frame, rendered: dict) -> None:
         """The figures the step's equation asks for that this frame can give, once the picture settles."""
-        import time
-
         from oim.viewer.tour_values import frame_values, needed_values
 
-        viewer = self.viewer
+        panes = self.panes
         step = self.player.step if self.player is not None else None
         needed = needed_values(step)
         maps, version = self.measured_for
-        if not needed or (maps is viewer.maps and version == viewer.state.version):
+        if not needed or (maps is panes.maps and version == self.state.version):
             return
-        if time.perf_counter() - viewer._last_change < 0.15:  # moving: measured when it stops, as the pane errors
-            viewer.request_redraw(1)
+        if self.redraw.settling():  # moving: measured when it stops, as the pane errors
+            self.redraw.request(1)
             return
-        self.measured = frame_values(viewer, frame, rendered, needed)
-        self.measured_for = (viewer.maps, viewer.state.version)
+        self.measured = frame_values(panes, frame, rendered, needed)
+        self.measured_for = (panes.maps, self.state.version)

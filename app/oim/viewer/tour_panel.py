@@ -61,8 +61,8 @@ def draw_tour(viewer, frame) -> None:
         imgui.push_style_color(imgui.Col_.text, TRY_COLOUR)
         imgui.text_wrapped(f"Try it: {step.try_this}")
         imgui.pop_style_color()
-    if (viewer.loading is not None or viewer.baking is not None) and not step.equation:  # else the equation's note says it
-        imgui.text_disabled(viewer.status_message)
+    if (viewer.jobs.loading is not None or viewer.jobs.baking is not None) and not step.equation:  # else the equation's note says it
+        imgui.text_disabled(viewer.messages.status)
     imgui.separator()
 
 
@@ -70,16 +70,16 @@ def measuring(viewer) -> str | None:
     """What the step's figures wait for, in a line: a model loading or baking, or its first frame
     not measured yet (until then the numbers would be the previous model's); None once they are measured."""
     player = viewer.tour.player
-    if viewer.loading is not None:
-        return f"measuring once {viewer.loading_path} is loaded..."
-    if viewer.baking is not None:
-        return f"measuring once the maps of {viewer._baking_model.model.name} are baked..."
-    if viewer.maps is None:
+    if viewer.jobs.loading is not None:
+        return f"measuring once {viewer.jobs.loading_path} is loaded..."
+    if viewer.jobs.baking is not None:
+        return f"measuring once the maps of {viewer.jobs.baking_model.model.name} are baked..."
+    if viewer.panes.maps is None:
         return "measuring once a model is loaded..."
-    name = viewer.prepared.model.name
-    if viewer.errors_of is not viewer.maps:
+    name = viewer.panes.prepared.model.name
+    if viewer.panes.errors_of is not viewer.panes.maps:
         return f"measuring {name}'s first frame..."
-    if player is not None and needed_values(player.step) and viewer.tour.measured_for[0] is not viewer.maps:
+    if player is not None and needed_values(player.step) and viewer.tour.measured_for[0] is not viewer.panes.maps:
         return f"measuring {name}'s first frame..."
     return None
 
@@ -97,7 +97,7 @@ def panel_equation(viewer, frame) -> tuple[str, list[str]]:
     text = fill_equation(step.equation, {**marks, **values})
     redrawn = " and ".join(sorted({PAGE_VALUES[name] for name in marks}))
     notes = [f"{PAGE_MARK}: the exported page's figures (oim tour), which draws this step again {redrawn}"] if marks else []
-    off_the_model = viewer.state.probe is None or (viewer.probe is not None and not viewer.probe.covered)
+    off_the_model = viewer.state.probe is None or (viewer.panes.probe is not None and not viewer.panes.probe.covered)
     if needed_values(step) & WORKED and off_the_model:
         notes.append("The worked pixel's figures need the probe on the model: press P and click a pixel of it.")
     return text, notes
@@ -106,13 +106,13 @@ def panel_equation(viewer, frame) -> tuple[str, list[str]]:
 def live_values(viewer, frame) -> dict[str, str]:
     """This frame's numbers for the equation: the state's, the errors as the pane labels show them,
     and what the tour measured on this frame (tour_values.py)."""
-    if frame is None or viewer.prepared is None:
+    if frame is None or viewer.panes.prepared is None:
         return {}
     state = viewer.state
     values = equation_values(light_world=state.lights[0][0], light_object=frame.light_object, plan=frame.plan,
-                             errors=viewer.pane_errors, precision=state.precision, map_size=state.map_size,
-                             faces=len(viewer.prepared.model.faces), intensity=state.intensity, ambient=state.ambient,
+                             errors=viewer.panes.pane_errors, precision=state.precision, map_size=state.map_size,
+                             faces=len(viewer.panes.prepared.model.faces), intensity=state.intensity, ambient=state.ambient,
                              lights=len(state.lights), strategy=state.strategy)
-    if viewer.tour.measured_for[0] is viewer.maps:
+    if viewer.tour.measured_for[0] is viewer.panes.maps:
         values.update(viewer.tour.measured)
     return values

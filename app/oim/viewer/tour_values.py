@@ -36,8 +36,8 @@ def page_marks(step) -> dict[str, str]:
     return {name: PAGE_MARK for name in equation_fields(step.equation) if name in PAGE_VALUES}
 
 
-def frame_values(viewer, frame, rendered: dict, needed: frozenset[str]) -> dict[str, str]:
-    """The `needed` figures of the frame the viewer just drew (`rendered`: mode -> its target);
+def frame_values(panes, frame, rendered: dict, needed: frozenset[str]) -> dict[str, str]:
+    """The `needed` figures of the frame the panes just drew (`rendered`: mode -> its target);
     modes that no pane shows are drawn for it. The OIM target is drawn again without the
     subtractive passes when 'changed' is asked for: call this after everything else read it."""
     from oim.core.metrics import error_metrics
@@ -47,15 +47,15 @@ def frame_values(viewer, frame, rendered: dict, needed: frozenset[str]) -> dict[
 
     values = {}
     if "source_faces" in needed:
-        values["source_faces"] = extras.source_faces(viewer.prepared)
+        values["source_faces"] = extras.source_faces(panes.prepared)
     if "gutter_share" in needed:
-        values["gutter_share"] = extras.gutter_share(viewer.maps)
+        values["gutter_share"] = extras.gutter_share(panes.maps)
     if "heat_scale" in needed:
-        values["heat_scale"] = f"{viewer.state.heat_full_scale_lsb:g}"
+        values["heat_scale"] = f"{panes.state.heat_full_scale_lsb:g}"
     if not needed - WITHOUT_IMAGES:
         return values
-    scene = viewer.scene
-    reference_scene = viewer.reference_scene or scene
+    scene = panes.scene
+    reference_scene = panes.reference_scene or scene
     drawn = dict(rendered)
     for mode in ("vertex", "oim", "reference"):
         if mode not in drawn:
@@ -65,14 +65,14 @@ def frame_values(viewer, frame, rendered: dict, needed: frozenset[str]) -> dict[
         return values
     images = {ModeName(mode): drawn[mode].read_rgb() for mode in ("vertex", "oim")}
     errors = {name.value: error_metrics(image, reference, mask) for name, image in images.items()}
-    values.update(extras.measured_values(images, reference, mask, viewer.state, errors))
-    if needed & WORKED and viewer.state.probe is not None:
-        from oim.viewer.probe_panel import probe_pixel_in
+    values.update(extras.measured_values(images, reference, mask, panes.state, errors))
+    if needed & WORKED and panes.state.probe is not None:
+        from oim.core.lighting.probe import probe_pixel_in
 
-        x, y = probe_pixel_in(viewer.pane_rects()[0], viewer.state.probe)
+        x, y = probe_pixel_in(panes.pane_rects()[0], panes.state.probe)
         x, y = min(x, scene.size[0] - 1), min(y, scene.size[1] - 1)
         values.update(extras.worked_pixel(scene, frame, x, y, reference)[0])
     if needed & CHANGED:
         values.update(extras.without_opposite_passes(scene, frame, images[ModeName.OIM], mask)[0])
-    viewer.ctx.screen.use()
+    panes.display.to_screen()
     return values

@@ -9,8 +9,10 @@ from pyglm import glm
 
 from oim.core.lighting.passes import PassOrder
 from oim.viewer.keymap import documented_rows
+from oim.viewer.menu import draw_menu
 from oim.viewer.pass_strip import blend_colour, draw_pass_strip
 from oim.viewer.captions import pass_count_line, pane_caption
+from oim.viewer.panes import MENU_HEIGHT, PANEL_WIDTH
 from oim.viewer.probe_panel import draw_markers, draw_probe
 from oim.session import LIGHT_PRESETS, PANE_LABELS, PANE_MODES
 from oim.viewer.tour_panel import draw_tour
@@ -19,13 +21,30 @@ from oim.viewer.file_browser import draw_file_browser
 GIZMO_COLOUR = imgui.IM_COL32(255, 214, 64, 255)
 # The panel's longest widget labels: the widgets leave them this much room (at any font and scale).
 LONGEST_LABELS = ("heatmap white at (LSB)", "azimuth, elevation", "after pass k of n", "material colour")
+MAP_NAMES = ("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas")
+PRECISION_NAMES = ("8bit", "16f", "32f")
+FILTERING_NAMES = ("nearest", "bilinear", "mipmap")
+
+
+class ViewerUI:
+    """The interface's own state (what else it shows it reads from the viewer's parts each frame)."""
+
+    def __init__(self, viewer):
+        self.viewer = viewer  # the shell: its parts, and the actions the menus share with the keys
+        self.show_help = False
+        self.close_popups = False  # Esc: close imgui's open menus and popups in the next frame
+        self.include_ui_in_screenshots = False
+        self.map_window_layout = None  # the layout the map window was last placed for
+
+    def draw(self, frame) -> None:
+        draw(self.viewer, frame)
 
 
 def draw(viewer, frame) -> None:
-    if viewer.close_popups:  # Esc with a menu or a popup open: close it, and only it
+    if viewer.ui.close_popups:  # Esc with a menu or a popup open: close it, and only it
         imgui.internal.close_popup_to_level(0, True)
-        viewer.close_popups = False
-    _menu(viewer)
+        viewer.ui.close_popups = False
+    draw_menu(viewer)
     if frame is not None:
         _pane_labels(viewer, frame)
         draw_markers(viewer, _to_window)
@@ -33,7 +52,7 @@ def draw(viewer, frame) -> None:
     if frame is not None:
         draw_pass_strip(viewer, frame)
     _map_window(viewer)
-    if viewer.show_help:
+    if viewer.ui.show_help:
         _help(viewer)
     draw_file_browser(viewer)
     _messages(viewer)
@@ -44,91 +63,13 @@ def _to_window(viewer, x_pixels: float, y_pixels_from_bottom: float) -> tuple[fl
     return x_pixels / scale, (viewer.window.buffer_size[1] - y_pixels_from_bottom) / scale
 
 
-def _menu(viewer) -> None:
-    state = viewer.state
-    if not imgui.begin_main_menu_bar():
-        return
-    if imgui.begin_menu("File"):
-        if imgui.menu_item("Open...", "O", False)[0]:
-            viewer.open_file_dialog()
-        if imgui.begin_menu("Recent", bool(viewer.recent)):
-            for path in viewer.recent:
-                if imgui.menu_item(path, "", False)[0]:
-                    viewer.open_model(path)
-            imgui.end_menu()
-        if imgui.menu_item("Bundled bunny", "", False)[0]:
-            viewer.open_model(None)
-        if imgui.menu_item("Screenshot", "F12", False)[0]:
-            viewer.save_screenshot()
-        _, viewer.include_ui_in_screenshots = imgui.menu_item("Screenshots include the UI", "", viewer.include_ui_in_screenshots)
-        if imgui.menu_item("Quit", "Ctrl+Q", False)[0]:
-            viewer.window.close()
-        imgui.end_menu()
-    if imgui.begin_menu("View"):
-        for count in (1, 2, 3, 4):
-            if imgui.menu_item(f"{count} pane{'s' if count > 1 else ''}", "", state.pane_count == count)[0]:
-                state.pane_count = count
-                state.changed()
-        toggled_panel, state.show_panel = imgui.menu_item("Panel", "", state.show_panel)
-        toggled_strip, state.show_pass_strip = imgui.menu_item("Pass strip", "", state.show_pass_strip)
-        changed, state.wipe = imgui.menu_item("Wipe in pane 1", "D", state.wipe)
-        toggled_wireframe, state.wireframe = imgui.menu_item("Wireframe", "W", state.wireframe)
-        toggled_two_sided, state.two_sided = imgui.menu_item("Back faces lit (two-sided, blend only)", "B", state.two_sided)
-        changed |= toggled_wireframe or toggled_two_sided
-        changed |= toggled_panel or toggled_strip
-        if imgui.menu_item("Reset view", "R", False)[0]:
-            state.reset_view()
-        if imgui.begin_menu("Text size (projector)"):
-            for scale in (1.0, 1.25, 1.5, 2.0, 2.5):
-                if imgui.menu_item(f"{scale * 100:.0f} %", "Ctrl 0" if scale == 1.0 else "", viewer.text_scale == scale)[0]:
-                    viewer.set_text_scale(scale)
-            imgui.end_menu()
-        if imgui.menu_item("Full screen", "F11", viewer.window.fullscreen)[0]:
-            viewer.window.fullscreen = not viewer.window.fullscreen
-        if changed:
-            state.changed()
-        imgui.end_menu()
-    if imgui.begin_menu("Strategy"):
-        from oim.defaults import STRATEGY_NAMES
-
-        for name in STRATEGY_NAMES:
-            if imgui.menu_item(name, "", state.strategy == name)[0] and state.strategy != name:
-                state.strategy = name
-                state.changed()
-        imgui.end_menu()
-    if imgui.begin_menu("Tour"):
-        player = viewer.tour.player
-        if imgui.menu_item("Start the bundled tour" if player is None else "Leave the tour", "T", False)[0]:
-            viewer.tour.stop() if player is not None else viewer.tour.start()
-        if imgui.menu_item("Open a tour file...", "", False)[0]:
-            viewer.open_file_dialog(tour=True)
-        if player is not None:
-            imgui.separator()
-            for index, step in enumerate(player.tour.steps):
-                if imgui.menu_item(f"{index + 1}. {step.title}", "", index == player.index)[0]:
-                    viewer.tour.go_to(index)
-        imgui.end_menu()
-    if imgui.begin_menu("Help"):
-        if imgui.menu_item("Keys and mouse", "H", viewer.show_help)[0]:
-            viewer.show_help = not viewer.show_help
-        imgui.end_menu()
-    toggled, state.probing = imgui.menu_item("Probe (P)", "", state.probing)  # a toolbar toggle in the menu bar
-    if toggled:
-        state.changed()
-    if viewer.tour.player is not None:
-        imgui.text_colored((1.0, 0.84, 0.25, 1.0), f"   tour: {viewer.tour.player.counter}")
-    if viewer.status_message:
-        imgui.text_disabled(f"   {viewer.status_message}")
-    imgui.end_main_menu_bar()
-
-
 def _pane_labels(viewer, frame) -> None:
     """Each pane: its mode and live error against the reference; the light gizmo in every pane."""
     draw_list = imgui.get_background_draw_list()
     state = viewer.state
     for index, (x, y, w, h) in enumerate(viewer.pane_rects()):
         left, top = _to_window(viewer, x, y + h)
-        modes, lines = pane_caption(viewer, index, frame)
+        modes, lines = pane_caption(viewer.panes, index, frame)
         right, bottom = _to_window(viewer, x + w, y)
         if state.highlight is not None and state.highlight in modes:  # the tour says: look here
             draw_list.add_rect((left + 2, top + 2), (right - 2, bottom - 2), imgui.IM_COL32(255, 214, 64, 255), 0.0, 3.0 * viewer.ui_scale)
@@ -173,138 +114,152 @@ def _panel(viewer, frame) -> None:
     state = viewer.state
     if not state.show_panel:
         return
-    width, top = viewer.PANEL_WIDTH * viewer.ui_scale, 22 * viewer.ui_scale
+    width, top = PANEL_WIDTH * viewer.ui_scale, MENU_HEIGHT * viewer.ui_scale
     imgui.set_next_window_pos((viewer.window.size[0] - width, top))
     imgui.set_next_window_size((width, viewer.window.size[1] - top))
     imgui.begin("OIM", flags=imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse)
     # Widgets as wide as the panel allows with the longest label beside them, whole.
     imgui.push_item_width(-max(imgui.calc_text_size(label)[0] for label in LONGEST_LABELS) - imgui.get_style().item_inner_spacing[0])
-    changed = False
     draw_tour(viewer, frame)
     draw_probe(viewer)
+    changed = False
     if imgui.collapsing_header("Panes", imgui.TreeNodeFlags_.default_open):
-        value = imgui.slider_int("panes", state.pane_count, 1, 4)
-        if value[0]:
-            state.pane_count = value[1]
-            changed = True
-        for index in range(state.pane_count):
-            current = PANE_MODES.index(state.pane_modes[index])
-            picked = imgui.combo(f"pane {index + 1}", current, [PANE_LABELS[m] for m in PANE_MODES])
-            if picked[0]:
-                state.pane_modes[index] = PANE_MODES[picked[1]]
-                changed = True
-        flag = imgui.checkbox("wipe pane 1 between", state.wipe)
-        if flag[0]:
-            state.wipe, changed = flag[1], True
-        if state.wipe:
-            for side in (0, 1):
-                modes = ("vertex", "oim", "reference")
-                picked = imgui.combo(("left", "right")[side], modes.index(state.wipe_modes[side]), [PANE_LABELS[m] for m in modes])
-                if picked[0]:
-                    wipe = list(state.wipe_modes)
-                    wipe[side] = modes[picked[1]]
-                    state.wipe_modes, changed = tuple(wipe), True
-        scale = imgui.slider_float("heatmap white at (LSB)", state.heat_full_scale_lsb, 1.0, 64.0, "%.0f")
-        if scale[0]:
-            state.heat_full_scale_lsb, changed = scale[1], True
-
+        changed |= _panes_section(state)
     if imgui.collapsing_header("Light", imgui.TreeNodeFlags_.default_open):
-        for index in range(len(state.lights)):
-            if index:
-                imgui.same_line()
-            if imgui.radio_button(f"light {index + 1}", state.selected == index):
-                state.selected = index
-        imgui.same_line()
-        if imgui.small_button("+") :
-            state.add_light()
-        imgui.same_line()
-        if imgui.small_button("-"):
-            state.remove_light()
-        azimuth, elevation = state.light_azimuth_elevation()
-        moved = imgui.slider_float2("azimuth, elevation", [azimuth, elevation], -180.0, 180.0, "%.1f")
-        if moved[0]:
-            state.set_light_azimuth_elevation(moved[1][0], max(-90.0, min(90.0, moved[1][1])))
-        typed = imgui.input_float3("x, y, z", list(state.light_world), "%.3f", imgui.InputTextFlags_.enter_returns_true)
-        if typed[0] and any(typed[1]):
-            state.set_light(typed[1])
-        colour = imgui.color_edit3("light colour", list(state.light_colour))
-        if colour[0]:
-            state.light_colour, changed = tuple(colour[1]), True
-        intensity = imgui.slider_float("intensity", state.intensity, 0.0, 4.0, "%.2f")
-        if intensity[0]:
-            state.intensity, changed = intensity[1], True
-        material = imgui.color_edit3("material colour", list(state.material_colour))
-        if material[0]:
-            state.material_colour, changed = tuple(material[1]), True
-        ambient = imgui.color_edit3("ambient", list(state.ambient))
-        if ambient[0]:
-            state.ambient, changed = tuple(ambient[1]), True
-        sweep = imgui.checkbox("sweep around the model (L)", state.sweep)
-        if sweep[0]:
-            state.sweep, changed = sweep[1], True
-        for index, (name, direction) in enumerate(LIGHT_PRESETS.items()):
-            if index % 6:
-                imgui.same_line()
-            if imgui.small_button(name.replace("octant ", "")):
-                state.set_light(direction)
-
+        changed |= _light_section(state)
     if frame is not None and imgui.collapsing_header("OIM passes", imgui.TreeNodeFlags_.default_open):
         changed |= _pass_controls(viewer, frame)
-
     if imgui.collapsing_header("Maps and precision", imgui.TreeNodeFlags_.default_open):
-        precisions = ["8bit", "16f", "32f"]
-        picked = imgui.combo("precision", precisions.index(state.precision), precisions)
-        if picked[0]:
-            state.precision = precisions[picked[1]]
-            viewer.apply_precision_and_filtering()
-        filterings = ["nearest", "bilinear", "mipmap"]
-        picked = imgui.combo("filtering", filterings.index(state.filtering), filterings)
-        if picked[0]:
-            state.filtering = filterings[picked[1]]
-            viewer.apply_precision_and_filtering()
-        sizes = [str(2**k) for k in range(6, 13)]
-        picked = imgui.combo("map size", sizes.index(str(state.map_size)), sizes)
-        if picked[0]:
-            state.pick_map_size(int(sizes[picked[1]]))
-            viewer.rebake()
-        _crease_slider(viewer)
-        if viewer.baking is not None:
-            imgui.progress_bar(-1.0 * imgui.get_time(), (-1, 0), "baking...")
-        images = viewer.map_images()
-        if images:
-            size = 48 * viewer.ui_scale
-            for index, (image, name) in enumerate(zip(images, ["Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas"])):
-                if index:
-                    imgui.same_line()
-                imgui.begin_group()
-                if imgui.image_button(f"map{index}", imgui.ImTextureRef(image), (size, size), (0, 1), (1, 0)):
-                    viewer.state.map_view = index
-                imgui.text(name)
-                imgui.end_group()
-
+        _maps_section(viewer)
     if imgui.collapsing_header("Stats"):
-        info = viewer.ctx.info
-        imgui.text_wrapped(f"GL: {info['GL_RENDERER']}")
-        if viewer.prepared is not None:
-            model = viewer.prepared.model
-            imgui.text(f"{model.name}: {len(model.faces):,} triangles, {len(model.positions):,} vertices")
-            imgui.text(f"UVs: {viewer.prepared.atlas.source}")
-        imgui.text(f"frame: {viewer.frame_ms:.1f} ms (CPU side)")
-        for mode, ms in viewer.pane_times.items():
-            imgui.text(f"{mode}: {ms:.2f} ms (GL timer query)")
-        if frame is not None:
-            imgui.text(pass_count_line(viewer, frame))
+        _stats_section(viewer, frame)
     imgui.pop_item_width()
     imgui.end()
     if changed:
         state.changed()
 
 
+def _panes_section(state) -> bool:
+    """How many panes, what each shows, the wipe and the heatmap's scale; whether any changed."""
+    changed = False
+    value = imgui.slider_int("panes", state.pane_count, 1, 4)
+    if value[0]:
+        state.pane_count = value[1]
+        changed = True
+    for index in range(state.pane_count):
+        current = PANE_MODES.index(state.pane_modes[index])
+        picked = imgui.combo(f"pane {index + 1}", current, [PANE_LABELS[m] for m in PANE_MODES])
+        if picked[0]:
+            state.pane_modes[index] = PANE_MODES[picked[1]]
+            changed = True
+    flag = imgui.checkbox("wipe pane 1 between", state.wipe)
+    if flag[0]:
+        state.wipe, changed = flag[1], True
+    if state.wipe:
+        for side in (0, 1):
+            modes = ("vertex", "oim", "reference")
+            picked = imgui.combo(("left", "right")[side], modes.index(state.wipe_modes[side]), [PANE_LABELS[m] for m in modes])
+            if picked[0]:
+                wipe = list(state.wipe_modes)
+                wipe[side] = modes[picked[1]]
+                state.wipe_modes, changed = tuple(wipe), True
+    scale = imgui.slider_float("heatmap white at (LSB)", state.heat_full_scale_lsb, 1.0, 64.0, "%.0f")
+    if scale[0]:
+        state.heat_full_scale_lsb, changed = scale[1], True
+    return changed
+
+
+def _light_section(state) -> bool:
+    """The lights: which one, its direction, colour and intensity, the material and ambient, the sweep, the presets."""
+    changed = False
+    for index in range(len(state.lights)):
+        if index:
+            imgui.same_line()
+        if imgui.radio_button(f"light {index + 1}", state.selected == index):
+            state.selected = index
+    imgui.same_line()
+    if imgui.small_button("+"):
+        state.add_light()
+    imgui.same_line()
+    if imgui.small_button("-"):
+        state.remove_light()
+    azimuth, elevation = state.light_azimuth_elevation()
+    moved = imgui.slider_float2("azimuth, elevation", [azimuth, elevation], -180.0, 180.0, "%.1f")
+    if moved[0]:
+        state.set_light_azimuth_elevation(moved[1][0], max(-90.0, min(90.0, moved[1][1])))
+    typed = imgui.input_float3("x, y, z", list(state.light_world), "%.3f", imgui.InputTextFlags_.enter_returns_true)
+    if typed[0] and any(typed[1]):
+        state.set_light(typed[1])
+    colour = imgui.color_edit3("light colour", list(state.light_colour))
+    if colour[0]:
+        state.light_colour, changed = tuple(colour[1]), True
+    intensity = imgui.slider_float("intensity", state.intensity, 0.0, 4.0, "%.2f")
+    if intensity[0]:
+        state.intensity, changed = intensity[1], True
+    material = imgui.color_edit3("material colour", list(state.material_colour))
+    if material[0]:
+        state.material_colour, changed = tuple(material[1]), True
+    ambient = imgui.color_edit3("ambient", list(state.ambient))
+    if ambient[0]:
+        state.ambient, changed = tuple(ambient[1]), True
+    sweep = imgui.checkbox("sweep around the model (L)", state.sweep)
+    if sweep[0]:
+        state.sweep, changed = sweep[1], True
+    for index, (name, direction) in enumerate(LIGHT_PRESETS.items()):
+        if index % 6:
+            imgui.same_line()
+        if imgui.small_button(name.replace("octant ", "")):
+            state.set_light(direction)
+    return changed
+
+
+def _maps_section(viewer) -> None:
+    """Precision, filtering, map size and crease, and the six maps and the atlas as buttons that open them."""
+    state = viewer.state
+    for label, attribute, names in (("precision", "precision", PRECISION_NAMES), ("filtering", "filtering", FILTERING_NAMES)):
+        picked = imgui.combo(label, names.index(getattr(state, attribute)), list(names))
+        if picked[0]:
+            setattr(state, attribute, names[picked[1]])
+            viewer.panes.apply_precision_and_filtering()
+    sizes = [str(2**k) for k in range(6, 13)]
+    picked = imgui.combo("map size", sizes.index(str(state.map_size)), sizes)
+    if picked[0]:
+        state.pick_map_size(int(sizes[picked[1]]))
+        viewer.rebake()
+    _crease_slider(viewer)
+    if viewer.jobs.baking is not None:
+        imgui.progress_bar(-1.0 * imgui.get_time(), (-1, 0), "baking...")
+    images = viewer.panes.map_images()
+    if images:
+        size = 48 * viewer.ui_scale
+        for index, (image, name) in enumerate(zip(images, MAP_NAMES)):
+            if index:
+                imgui.same_line()
+            imgui.begin_group()
+            if imgui.image_button(f"map{index}", imgui.ImTextureRef(image), (size, size), (0, 1), (1, 0)):
+                state.map_view = index
+            imgui.text(name)
+            imgui.end_group()
+
+
+def _stats_section(viewer, frame) -> None:
+    imgui.text_wrapped(f"GL: {viewer.ctx.info['GL_RENDERER']}")
+    prepared = viewer.panes.prepared
+    if prepared is not None:
+        imgui.text(f"{prepared.model.name}: {len(prepared.model.faces):,} triangles, {len(prepared.model.positions):,} vertices")
+        imgui.text(f"UVs: {prepared.atlas.source}")
+    imgui.text(f"frame: {viewer.frame_ms:.1f} ms (CPU side)")
+    for mode, ms in viewer.panes.pane_times.items():
+        imgui.text(f"{mode}: {ms:.2f} ms (GL timer query)")
+    if frame is not None:
+        imgui.text(pass_count_line(viewer.panes, frame))
+
+
 def _pass_controls(viewer, frame) -> bool:
     """"After pass k of n", the pass order, and the pass table with a switch per pass."""
     state = viewer.state
     changed = False
-    full_plan = viewer.full_plan
+    full_plan = viewer.panes.full_plan
     drawable = sum(1 for index, step in enumerate(full_plan) if step.drawn and index not in state.passes_off)
     shown = drawable if state.passes_shown is None else min(state.passes_shown, drawable)
     slider = imgui.slider_int("after pass k of n", shown, 0, drawable, f"%d of {drawable}")
@@ -351,15 +306,15 @@ def _pass_controls(viewer, frame) -> bool:
 def _map_window(viewer) -> None:
     if viewer.state.map_view is None:
         return
-    images = viewer.map_images()
+    images = viewer.panes.map_images()
     if not images:
         return
-    name = ["Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas"][viewer.state.map_view]
+    name = MAP_NAMES[viewer.state.map_view]
     left, top, width, height = map_window_place(viewer)
     # Placed again whenever the layout or the tour's highlight changes (a tour step), else where the user left it.
     layout = (tuple(viewer.state.pane_modes[: viewer.state.pane_count]), viewer.state.highlight, viewer.window.size)
-    when = imgui.Cond_.always if layout != getattr(viewer, "_map_window_layout", None) else imgui.Cond_.appearing
-    viewer._map_window_layout = layout
+    when = imgui.Cond_.always if layout != viewer.ui.map_window_layout else imgui.Cond_.appearing
+    viewer.ui.map_window_layout = layout
     title_bar = imgui.get_frame_height() + 2 * imgui.get_style().window_padding[1]
     size = max(min(width - 2 * imgui.get_style().window_padding[0], height - title_bar), 32)
     imgui.set_next_window_pos((left, top), when)
@@ -373,7 +328,7 @@ def _map_window(viewer) -> None:
     imgui.end()
     if not keep:
         viewer.state.map_view = None
-        viewer._map_window_layout = None
+        viewer.ui.map_window_layout = None
 
 
 def map_window_place(viewer) -> tuple[float, float, float, float]:
@@ -407,15 +362,15 @@ def _help(viewer) -> None:
         imgui.end_table()
     imgui.end()
     if not keep:
-        viewer.show_help = False
+        viewer.ui.show_help = False
 
 
 def _messages(viewer) -> None:
     """An error (a bad file: the previous model stays loaded) in a red bar under the menu, and a
     notice (a fallback atlas and why, a larger map than asked) in an amber bar below it."""
     y = 26 * viewer.ui_scale
-    for attribute, prefix, colour in (("error_message", "error", (140, 24, 24)), ("notice_message", "note", (150, 100, 10))):
-        message = getattr(viewer, attribute, "")
+    for attribute, prefix, colour in (("error", "error", (140, 24, 24)), ("notice", "note", (150, 100, 10))):
+        message = getattr(viewer.messages, attribute)
         if not message:
             continue
         draw_list = imgui.get_foreground_draw_list()
@@ -426,7 +381,7 @@ def _messages(viewer) -> None:
         draw_list.add_rect_filled((4, y - 4), (12 + size[0], y + size[1] + 4), imgui.IM_COL32(*colour, 235))
         draw_list.add_text((8, y), imgui.IM_COL32(255, 255, 255, 255), text)
         if imgui.is_mouse_clicked(0) and y - 4 < imgui.get_mouse_pos()[1] < y + size[1] + 4:
-            setattr(viewer, attribute, "")
+            setattr(viewer.messages, attribute, "")
         y += size[1] + 10
 
 
