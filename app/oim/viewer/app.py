@@ -40,7 +40,7 @@ class Viewer:
     def __init__(self, model: str | None = None, size: tuple[int, int] = (1280, 720), visible: bool = True,
                  map_size: int | None = None, simplify: int | None = None, scene: str | None = None,
                  crease_deg: float | None = None, tour=None, max_faces: int | None = None,
-                 unwrap_timeout_s: float | None = None, supersample: bool = False, look: dict | None = None):
+                 unwrap_timeout_s: float | None = None, supersample: bool = False, look: dict | None = None, state=None):
         check_display()
         import glfw
         from imgui_bundle import imgui
@@ -53,7 +53,7 @@ class Viewer:
         self.glfw, self.imgui = glfw, imgui
         self.window = _open_window(size, visible)
         self.ctx = self.window.ctx
-        self.state = _starting_state(map_size, crease_deg, simplify, look)
+        self.state = _starting_state(state, map_size, crease_deg, simplify, look)
         self.imgui_context = imgui.create_context()
         imgui.get_io().set_ini_filename("")  # no imgui.ini next to wherever the user started us
         self.ui_font = load_ui_font(imgui)
@@ -78,7 +78,8 @@ class Viewer:
         self._last_time = time.perf_counter()
         self._connect_events()
         if scene:
-            self.jobs.open_scene(scene, keep_pitch=bool(look))  # `oim view` chose the pitch: the user's, or the scene's default
+            # `oim view` chose the pitch (the user's, a saved view's), or the scene's default
+            self.jobs.open_scene(scene, keep_pitch=bool(look) or state is not None)
         else:
             self.jobs.open_model(model)
         if tour is not None:
@@ -198,11 +199,16 @@ class Viewer:
 
     def save_screenshot(self) -> Path:
         from oim.compose import save_png
+        from oim.state_file import write_state
 
         path = Path(f"oim-screenshot-{time.strftime('%Y%m%d-%H%M%S')}.png").resolve()
         save_png(path, self.screenshot_pixels(True) if self.ui.include_ui_in_screenshots else self.panes_with_captions())
-        print(f"saved {path}", flush=True)
-        self.messages.status = f"saved {path}"
+        # Beside it, the view as data: `oim shot --state NAME.json` draws these panes again, `oim view --state` opens here.
+        maps = self.panes.maps
+        write_state(path.with_suffix(".json"), self.state, self.panes.pane_size(), maps.size if maps is not None else self.state.map_size,
+                    self.jobs.supersample, path.name, tuple(self.window.size))
+        print(f"saved {path} and {path.with_suffix('.json').name}", flush=True)
+        self.messages.status = f"saved {path} and {path.with_suffix('.json').name}"
         self.redraw.request()
         return path
 
@@ -388,11 +394,12 @@ def _open_window(size: tuple[int, int], visible: bool):
     return window
 
 
-def _starting_state(map_size: int | None, crease_deg: float | None, simplify: int | None, look: dict | None):
-    """The state `oim view`'s options ask for (`look`: the light, camera and rendering options)."""
+def _starting_state(state, map_size: int | None, crease_deg: float | None, simplify: int | None, look: dict | None):
+    """The state `oim view`'s options ask for (`look`: the light, camera and rendering options), on a
+    saved view's `state` if there is one (`oim view --state`, viewer_for_state)."""
     from oim.session import ViewerState
 
-    state = ViewerState()
+    state = state if state is not None else ViewerState()
     if map_size:
         state.map_size = map_size
     else:
@@ -412,6 +419,16 @@ def _imgui_key(imgui, keys, key):
              keys.HOME: imgui.Key.home, keys.END: imgui.Key.end, keys.A: imgui.Key.a, keys.C: imgui.Key.c,
              keys.V: imgui.Key.v, keys.X: imgui.Key.x, keys.Z: imgui.Key.z}
     return table.get(key)
+
+def viewer_for_state(saved, size: tuple[int, int] | None = None, **options) -> Viewer:
+    """A viewer opened at a saved view (oim.state_file.SavedState): its model, the state's camera,
+    lights and options, in a window of the size it was saved from (or `size`)."""
+    import copy
+
+    state = copy.deepcopy(saved.state)
+    return Viewer(state.model_path, size=size or saved.window_size or (1280, 720), map_size=state.map_size, simplify=state.simplify,
+                  scene=state.scene, crease_deg=state.crease_deg, supersample=saved.supersample, state=state, **options)
+
 
 def run_viewer(model: str | None, map_size: int | None = None, benchmark_frames: int = 0, size=(1280, 720),
                simplify: int | None = None, scene: str | None = None, crease_deg: float | None = None,

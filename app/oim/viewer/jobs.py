@@ -10,15 +10,15 @@ finished maps on screen (the panes). It keeps only what is in flight.
 from __future__ import annotations
 
 import json
-import os
 import sys
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Callable
 
 from oim.errors import OimError
+from oim.files import config_path
 
-RECENT_FILE = Path(os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config") / "oim-viewer" / "recent.json"
+RECENT_FILE_NAME = "recent.json"  # File > Open's recent models, in the config folder (oim.files.config_path)
 
 
 def window_title(model_name: str) -> str:
@@ -40,6 +40,7 @@ class ModelJobs:
         self.baking_model = None  # the prepared model whose maps are being baked
         self.queued_open = None  # ("model", path) or ("scene", name, keep_pitch), opened when the current load ends
         self.recent = read_recent()
+        self.colour_for_model = False  # the last model's own base colours turned the eighth pass on
 
     @property
     def busy(self) -> bool:
@@ -96,6 +97,12 @@ class ModelJobs:
             else:
                 self.messages.error = ""
                 self._remember(prepared.model.path)
+                # A model's own base colours are shown as it comes (the eighth pass's checkbox turns them off);
+                # what was turned on for the last model's colours goes off again, a choice of the user's or a tour's stays.
+                own = prepared.model.base_colour is not None
+                if own or self.colour_for_model:
+                    self.state.colour_texture = own
+                self.colour_for_model = own
                 self._start_bake(prepared)
             if self.queued_open is not None:
                 (kind, what, *keep_pitch), self.queued_open = self.queued_open, None
@@ -165,15 +172,16 @@ class ModelJobs:
             return
         self.recent = [path] + [p for p in self.recent if p != path][:9]
         try:
-            RECENT_FILE.parent.mkdir(parents=True, exist_ok=True)
-            RECENT_FILE.write_text(json.dumps(self.recent))
+            recent_file = config_path(RECENT_FILE_NAME)
+            recent_file.parent.mkdir(parents=True, exist_ok=True)
+            recent_file.write_text(json.dumps(self.recent))
         except OSError:
             pass
 
 
 def read_recent() -> list[str]:
     try:
-        recent = json.loads(RECENT_FILE.read_text())
+        recent = json.loads(config_path(RECENT_FILE_NAME).read_text())
         return [p for p in recent if isinstance(p, str)][:10] if isinstance(recent, list) else []
     except (OSError, ValueError, RecursionError):  # unreadable, not UTF-8, not JSON, nested too deep
         return []
