@@ -84,6 +84,19 @@ def test_the_readme_key_table_is_the_key_map():
     assert table == documented_rows()
 
 
+def test_the_help_names_each_key_in_one_row():
+    """A key in two rows of the help reads as two meanings (the probe's P was once a key row and a mouse row)."""
+    import re
+
+    from oim.viewer.keymap import documented_rows
+
+    rows_of: dict[str, list[str]] = {}
+    for binding, action in documented_rows():
+        for word in set(re.findall(r"\b(?:[A-Z]|F\d+)\b", binding)):  # single-letter keys and function keys
+            rows_of.setdefault(word, []).append(f"{binding}: {action}")
+    assert {key: rows for key, rows in rows_of.items() if len(rows) > 1} == {}
+
+
 def test_every_key_of_the_map_is_bound_once():
     from oim.viewer.keymap import KEY_MAP
 

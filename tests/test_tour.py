@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
+from dataclasses import replace
 import subprocess
 import sys
 from pathlib import Path
@@ -17,7 +18,7 @@ from oim.core.lighting.light import unit_light_direction
 from oim.core.lighting.passes import plan_passes
 from oim.tour.steps import EQUATION_VALUES, TourError, equation_fields, equation_values, fill_equation, load_tour
 from oim.session import ViewerState
-from oim.tour.player import REBAKE, RELOAD, RESTORE_MAPS, TourPlayer, apply_settings
+from oim.tour.player import REBAKE, RELOAD, RESTORE_MAPS, TourPlayer, apply_settings, in_force
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -126,6 +127,64 @@ def test_back_restores_the_state_the_user_left_including_their_own_changes():
     player.go_to(0, animate=False)
     after = {k: v for k, v in vars(state).items() if k != "version"}
     assert after == before
+
+
+def test_a_step_draws_the_way_its_text_says_whatever_the_user_picked_before():
+    """Dot3 picked at step 4 (the Strategy menu), then Next: step 5 talks about six blend passes in the
+    naive order, and shows them; the same for the order, precision, filtering and pass switches."""
+    from oim.core.lighting.passes import drawn_passes
+    from oim.core.lighting.strategies import STRATEGIES
+
+    tour = load_tour()
+    naive = next(i for i, step in enumerate(tour.steps) if step.title == "Why the additive passes come first")
+    state = ViewerState()
+    player = TourPlayer(tour, state, lambda effects: None)
+    player.go_to(naive - 1, animate=False)
+    state.strategy, state.precision, state.filtering, state.skip_passes = "dot3", "32f", "nearest", False  # the user's picks
+    state.changed()
+    player.next()
+    player.finish_transition()
+    assert (state.strategy, state.precision, state.filtering, state.skip_passes) == ("blend", "8bit", "bilinear", True)
+    assert state.order.value == "subtractive-first"
+    plan = plan_passes(tuple(unit_light_direction(state.lights[0][0])), order=state.order)
+    assert STRATEGIES[state.strategy].draw_count(plan) == len(drawn_passes(plan)) == 6  # the six blend passes of its text
+    # A step that names its strategy keeps it: the DOT3 step draws DOT3, and the one after it what the tour says there.
+    dot3 = next(i for i, step in enumerate(tour.steps) if step.settings.get("strategy") == "dot3")
+    player.go_to(dot3, animate=False)
+    assert state.strategy == "dot3"
+    state.strategy = "shader"
+    player.next()
+    assert state.strategy == in_force(tour, tour.steps[dot3 + 1])["strategy"] != "shader"
+
+
+def test_the_exported_page_and_the_viewer_agree_on_what_is_in_force():
+    """oim tour applies the steps in turn to a fresh state; the viewer, entering any step from any state,
+    sets the same strategy, order, precision and filtering there."""
+    tour = load_tour()
+    exported = ViewerState()
+    for index, step in enumerate(tour.steps):
+        apply_settings(exported, step, tour)
+        jumped = ViewerState()
+        jumped.strategy, jumped.precision, jumped.filtering = "accum", "16f", "mipmap"
+        player = TourPlayer(tour, jumped, lambda effects: None)
+        player.go_to(index, animate=False)
+        for attribute in ("strategy", "order", "precision", "filtering", "skip_passes", "colour_texture", "ambient_first"):
+            assert getattr(jumped, attribute) == getattr(exported, attribute), (index, attribute)
+
+
+def test_leaving_the_tour_gives_back_the_users_view():
+    tour = load_tour()
+    state = ViewerState()
+    state.strategy, state.precision, state.intensity, state.pane_count = "shader", "16f", 1.7, 2  # the user's view
+    state.camera = replace(state.camera, yaw_deg=123.0, pitch_deg=-10.0)
+    state.changed()
+    before = copy.deepcopy({k: v for k, v in vars(state).items() if k != "version"})
+    player = TourPlayer(tour, state, lambda effects: None)
+    player.go_to(len(tour.steps) - 1)  # through every step, a transition running
+    assert vars(state) != before
+    effects = player.leave()
+    assert {k: v for k, v in vars(state).items() if k != "version"} == before
+    assert RESTORE_MAPS in effects  # the maps go back to 16f storage
 
 
 def test_a_transition_turns_the_light_and_counts_the_passes_up(tmp_path):

@@ -26,10 +26,31 @@ TRANSITION_S = 0.5
 RELOAD, REBAKE, RESTORE_MAPS = "reload", "rebake", "maps"
 
 
+# What a step's text and figures talk about (how the passes are drawn and stored) is always the
+# step's: when the step does not name one of these, it is what the tour has in force there (the last
+# step before it that named it, else a fresh state's), not what the user picked on the way (dot3 at
+# step 4 must not turn step 5's six blend passes into one DOT3 draw). The exported page applies the
+# steps in turn to a fresh state, so it draws the same.
+IN_FORCE = {"strategy": "strategy", "order": "order", "precision": "precision", "filtering": "filtering",
+            "skip": "skip_passes", "colour_texture": "colour_texture", "ambient_first": "ambient_first"}
+
+
+def in_force(tour: Tour, step: TourStep) -> dict:
+    """The IN_FORCE settings at `step`: its own, else the tour's so far, else a fresh state's."""
+    fresh = ViewerState()
+    values = {name: getattr(fresh, attribute) for name, attribute in IN_FORCE.items()}
+    values["order"] = fresh.order.value
+    for other in tour.steps:
+        values.update({name: other.settings[name] for name in IN_FORCE if name in other.settings})
+        if other is step:
+            return values
+    return {**values, **{name: step.settings[name] for name in IN_FORCE if name in step.settings}}
+
+
 def apply_settings(state: ViewerState, step: TourStep, tour: Tour) -> set[str]:
     """Set what the step states on `state`; returns the effects (RELOAD, REBAKE, RESTORE_MAPS) needed."""
     effects: set[str] = set()
-    settings = step.settings
+    settings = {**in_force(tour, step), **step.settings}
     loaded = (state.model_path, state.scene, state.simplify)
     if "scene" in settings:
         state.scene = None if settings["scene"] == "none" else settings["scene"]
@@ -226,6 +247,11 @@ class TourPlayer:
         if self.transition.done:
             self.transition = None
         return self.transition is not None
+
+    def leave(self) -> set[str]:
+        """The tour ends: the state the user had before it comes back; returns the effects needed."""
+        self.finish_transition()
+        return restore(self.state, self.before_tour)
 
     def finish_transition(self) -> None:
         if self.transition is not None:

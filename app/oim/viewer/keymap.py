@@ -138,8 +138,7 @@ MOUSE_BINDINGS = (
     ("wheel", "zoom"),
     ("right drag, Ctrl + Shift + left drag", "turn the light (virtual trackball)"),
     ("drag the yellow divider", "move the wipe"),
-    ("P, then click a pane", "put the pixel probe there"),
-)
+)  # the probe's click is said once, in P's row: "P, then click a pane" here too read as a second meaning of P
 
 
 def documented_rows() -> list[tuple[str, str]]:

@@ -44,10 +44,11 @@ class ViewerTour:
             self.messages.error = str(error)
 
     def stop(self) -> None:
-        """Leave the tour; what the last step and the user set stays, to carry on from there."""
+        """Leave the tour: the view the user had before it comes back (model, camera, lights, options)."""
         if self.player is not None:
-            self.player.finish_transition()
-        self.player = None
+            effects = self.player.leave()
+            self.player = None
+            self._do_effects(effects)
         self.state.changed()
 
     def next(self) -> None:
