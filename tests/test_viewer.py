@@ -227,6 +227,15 @@ def test_every_key_of_the_key_map_does_what_its_row_says(display, tmp_path):
     assert width < result["window_size"][0] and shot[-20:].std() > 0  # a caption band with text in it
 
 
+def test_a_menu_item_closes_its_menu_and_is_drawn_on_the_click_that_chose_it(display):
+    """No stale menu left open with the old check mark until the mouse moves: the loop stops drawing
+    only once the frame on screen shows the state the click made and no menu."""
+    result = drive(display, "menu_click")
+    assert result["menu_open"]
+    assert result["pane_count"] == 1 and not result["menu_open_after_click"]
+    assert result["lists_on_screen"] == result["lists_drawn_now"]
+
+
 def test_esc_closes_the_open_menu_or_dialog_and_never_quits(display, tmp_path):
     result = drive(display, "escape", tmp_path / "menu.png")
     assert result["menu_open"] and not result["menu_open_after_esc"]

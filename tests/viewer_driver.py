@@ -479,6 +479,37 @@ def main(scenario: str, out: str | None) -> dict:
                     "pane_vs_headless": float(np.abs(pane.astype(float) - headless[: pane.shape[0], : pane.shape[1]]).max()),
                     "probe_kinds": [step.blend for step in probe_frame(viewer.panes.scene, frame, x, y).passes],
                     "oim_error": list(viewer.panes.pane_errors.get("oim", ()))}
+        elif scenario == "menu_click":  # a menu item chosen: the menu closes and the window redraws on that click
+            imgui = viewer.imgui
+            any_popup = imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level
+            settle(viewer)
+            view_x = 18 + imgui.calc_text_size("File")[0] + 2 * imgui.get_style().item_spacing[0]  # "View" in the menu bar
+            viewer.on_mouse_move(view_x, 10, 0, 0)
+            viewer.on_mouse_press(view_x, 10, 1)
+            viewer.step(wait=False)
+            viewer.on_mouse_release(view_x, 10, 1)
+            while viewer.step(wait=False):  # drawn until the loop has nothing left to draw
+                pass
+            result["menu_open"] = imgui.is_popup_open("", any_popup)
+            # The first item, "1 pane", under the bar: pressed and released between two frames, as a quick click is.
+            style = imgui.get_style()
+            item_y = imgui.get_frame_height() + style.window_padding[1] + imgui.get_font_size() / 2
+            viewer.on_mouse_move(view_x + 10, item_y, 0, 0)
+            viewer.step(wait=False)
+            viewer.on_mouse_press(view_x + 10, item_y, 1)
+            viewer.on_mouse_release(view_x + 10, item_y, 1)
+            frames = 0
+            while viewer.step(wait=False) and frames < 50:
+                frames += 1
+            result["frames_after_click"] = frames
+            result["pane_count"] = viewer.state.pane_count
+            result["menu_open_after_click"] = imgui.is_popup_open("", any_popup)
+            # What the last frame drawn put on screen (its draw lists: a menu is a window of its own), against a
+            # frame drawn now: the same when nothing stale was left on screen.
+            result["lists_on_screen"] = len(imgui.get_draw_data().cmd_lists)
+            viewer.request_redraw(1)
+            viewer.step(wait=False)
+            result["lists_drawn_now"] = len(imgui.get_draw_data().cmd_lists)
         elif scenario == "idle":
             import resource
 

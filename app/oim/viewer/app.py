@@ -149,6 +149,9 @@ class Viewer:
         io.display_size = (width, height)
         io.display_framebuffer_scale = (fb_width / max(width, 1), fb_height / max(height, 1))
         io.delta_time = max(elapsed, 1e-4)
+        # The state as this frame draws it: a change the interface makes while it is built (a menu
+        # item chosen) is drawn by the next frame, so the menu closes and its check mark moves at once.
+        version = self.state.version
         self.display.begin_frame((fb_width, fb_height))
         frame = None
         parts = self.panes.parts
@@ -165,8 +168,10 @@ class Viewer:
         if include_ui:
             self.ui_renderer.render(imgui.get_draw_data())
             parts.done("UI drawn", part)
-        self._drawn_version = self.state.version
+        self._drawn_version = version
         self.redraw.frames = max(self.redraw.frames - 1, 0)
+        if io.mouse_released[0] or io.mouse_clicked[0]:  # a click ImGui took this frame: a popup opens or closes next frame
+            self.redraw.request(2)
         self.frame_ms = (time.perf_counter() - start) * 1e3
 
     # --- screenshots -------------------------------------------------------------------------
