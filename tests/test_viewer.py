@@ -156,7 +156,7 @@ def test_the_tour_steps_forward_and_back_and_restores_the_state(display, tmp_pat
     midway = result["midway"]["lights"][0]  # the light was turning, between the two steps' directions
     assert midway not in (first["lights"][0], fifth["lights"][0])
     assert result["panes_right"] <= result["panel_left"]  # the text panel never covers a pane
-    assert result["tour_off"] and result["after_leaving"] == first  # leaving keeps the state
+    assert result["tour_off"] and result["after_leaving"] == result["before_tour"] != first  # leaving gives the user's view back
     assert "bad-tour.toml: step 1" in result["bad_tour_message"] and "set.precision" in result["bad_tour_message"]
     assert result["counter_after_bad_tour"] == f"step 1 of {steps}"  # the viewer kept running, with the tour it had
 
@@ -234,6 +234,16 @@ def test_a_menu_item_closes_its_menu_and_is_drawn_on_the_click_that_chose_it(dis
     assert result["menu_open"]
     assert result["pane_count"] == 1 and not result["menu_open_after_click"]
     assert result["lists_on_screen"] == result["lists_drawn_now"]
+
+
+def test_every_label_value_and_column_fits_at_each_text_size(display, tmp_path):
+    """At 1280x720 and each text size the viewer offers (1 to 2, by Ctrl + =): no glyph of the frame is cut
+    by the rectangle it is drawn in (tables, captions, the menu bar, the panel; a window's own scrolling
+    aside) and no slider's number is under its handle; the screenshots are in tmp_path."""
+    result = drive(display, "fit", tmp_path / "fit", timeout=400)
+    assert result["scales"] == [1.0, 1.25, 1.5, 1.75, 2.0] and result["after_one_more_step"] == 2.0
+    assert {view: misfits for view, misfits in result["misfits"].items() if misfits} == {}
+    assert len(list((tmp_path / "fit").glob("fit-*.png"))) == 2 * len(result["scales"])
 
 
 def test_esc_closes_the_open_menu_or_dialog_and_never_quits(display, tmp_path):

@@ -16,7 +16,6 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from oim.viewer.app import Viewer  # noqa: E402
-from oim.viewer.panes import PANEL_WIDTH  # noqa: E402
 
 
 def settle(viewer: Viewer, frames: int = 4) -> None:
@@ -303,7 +302,8 @@ def main(scenario: str, out: str | None) -> dict:
             keys = viewer.window.keys
             result["counter"] = [viewer.tour.player.counter]
             result["states"] = [tour_state(viewer)]
-            result["panel_left"] = viewer.window.buffer_size[0] - viewer.panes.pixels(PANEL_WIDTH)
+            scale = viewer.window.buffer_size[0] / viewer.window.size[0]
+            result["panel_left"] = viewer.window.buffer_size[0] - round(viewer.panes.panel_width() * scale)
             result["panes_right"] = max(x + w for x, _, w, _ in viewer.pane_rects())
             images = [viewer.screenshot_pixels()]
             for key in (keys.RIGHT, keys.PAGE_DOWN, keys.SPACE):  # steps 2, 3, 4: the clicker's keys too
@@ -337,7 +337,11 @@ def main(scenario: str, out: str | None) -> dict:
             settle(viewer)
             result["bad_tour_message"] = viewer.messages.error
             result["counter_after_bad_tour"] = viewer.tour.player.counter
-            press(viewer, keys.T)  # leave: the state stays
+            before_tour = viewer.tour.player.before_tour  # the user's view when the tour started
+            result["before_tour"] = {"order": before_tour.order.value, "lights": [list(light[0]) for light in before_tour.lights],
+                                     "panes": before_tour.pane_modes[: before_tour.pane_count], "passes_shown": before_tour.passes_shown,
+                                     "precision": before_tour.precision, "probe": before_tour.probe, "yaw": before_tour.camera.yaw_deg}
+            press(viewer, keys.T)  # leave: the user's view comes back
             result["after_leaving"] = tour_state(viewer)
             result["tour_off"] = viewer.tour.player is None
         elif scenario == "probe":
@@ -510,6 +514,40 @@ def main(scenario: str, out: str | None) -> dict:
             viewer.request_redraw(1)
             viewer.step(wait=False)
             result["lists_drawn_now"] = len(imgui.get_draw_data().cmd_lists)
+        elif scenario == "fit":  # every text of the interface against where it is drawn, at each text size offered
+            from oim.compose import save_png
+            from oim.viewer.fit import FitCheck
+            from oim.viewer.parts import largest_text_scale
+
+            folder = Path(out)
+            folder.mkdir(parents=True, exist_ok=True)
+            largest = largest_text_scale(viewer.window.size)
+            scales = [1.0 + 0.25 * k for k in range(int((largest - 1.0) / 0.25) + 1)]
+            result["scales"], result["misfits"] = scales, {}
+            settle(viewer)
+            for scale in scales:
+                for view in ("probe", "tour and help"):
+                    if view == "probe":
+                        viewer.tour.stop()
+                        viewer.ui.show_help = False
+                        viewer.state.probe = (0.45, 0.5)
+                    else:
+                        viewer.tour.start()
+                        viewer.tour.go_to(4)  # "Why the additive passes come first": text, equation, try-it
+                        viewer.tour.player.finish_transition()
+                        viewer.ui.show_help = True
+                    viewer.set_text_scale(scale)
+                    viewer.state.changed()
+                    settle(viewer)
+                    viewer.ui.fit = FitCheck()
+                    pixels = viewer.screenshot_pixels(include_ui=True)
+                    pixels = viewer.screenshot_pixels(include_ui=True)  # the second frame: the sizes of the first settled
+                    save_png(folder / f"fit-{scale:.2f}-{view.split()[0]}.png", pixels)
+                    result["misfits"][f"{scale:g} {view}"] = [str(misfit) for misfit in viewer.ui.fit.misfits]
+                    viewer.ui.fit = None
+            result["largest_text_scale"] = largest
+            press(viewer, viewer.window.keys.EQUAL, ctrl=True)  # Ctrl + = at the largest size stays there
+            result["after_one_more_step"] = viewer.text_scale
         elif scenario == "idle":
             import resource
 

@@ -19,9 +19,9 @@ import numpy as np
 from oim.errors import OimError
 from oim.viewer.file_browser import FileBrowser, native_dialog_available
 from oim.viewer.jobs import ModelJobs
-from oim.viewer.keymap import binding_for
+from oim.viewer.keymap import binding_for, imgui_key_for
 from oim.viewer.panes import PaneRenderer
-from oim.viewer.parts import Messages, Redraw, UiScale
+from oim.viewer.parts import Messages, Redraw, UiScale, largest_text_scale
 from oim.viewer.tour_control import ViewerTour
 
 
@@ -168,6 +168,8 @@ class Viewer:
         if include_ui:
             self.ui_renderer.render(imgui.get_draw_data())
             parts.done("UI drawn", part)
+            if self.ui.fit is not None:  # the check mode: every glyph against its clip rectangle
+                self.ui.fit.scan(imgui.get_draw_data(), self.ui_renderer.own_texture_ids())
         self._drawn_version = version
         self.redraw.frames = max(self.redraw.frames - 1, 0)
         if io.mouse_released[0] or io.mouse_clicked[0]:  # a click ImGui took this frame: a popup opens or closes next frame
@@ -228,7 +230,7 @@ class Viewer:
         window.mouse_release_event_func = self.on_mouse_release
         window.mouse_scroll_event_func = self.on_scroll
         window.unicode_char_entered_func = self.on_char
-        window.resize_func = lambda width, height: (self.state.changed(), self.request_redraw())
+        window.resize_func = lambda width, height: (self.set_text_scale(self.text_scale), self.state.changed(), self.request_redraw())
         self.glfw.set_drop_callback(window._window, lambda _window, paths: self.on_files_dropped(list(paths)))
 
     def _pixel(self, x: float, y: float) -> tuple[float, float]:
@@ -323,7 +325,7 @@ class Viewer:
         imgui, keys = self.imgui, self.window.keys
         io = imgui.get_io()
         pressed = action == keys.ACTION_PRESS
-        imgui_key = _imgui_key(imgui, keys, key)
+        imgui_key = imgui_key_for(imgui, keys, key)
         if imgui_key is not None and action in (keys.ACTION_PRESS, keys.ACTION_RELEASE):
             io.add_key_event(imgui_key, pressed)
         io.add_key_event(imgui.Key.mod_ctrl, modifiers.ctrl)
@@ -366,8 +368,8 @@ class Viewer:
     # --- text size ---------------------------------------------------------------------------
 
     def set_text_scale(self, scale: float) -> None:
-        """Scale the whole interface (text, widgets, panel, strip) for a projector: 1 to 3."""
-        if self.scale.set_text(scale, self.imgui.get_style()):
+        """Scale the whole interface (text, widgets, panel, strip) for a projector: 1 to what the window fits."""
+        if self.scale.set_text(scale, self.imgui.get_style(), largest_text_scale(self.window.size)):
             self.state.changed()
 
     @property
@@ -416,14 +418,6 @@ def _starting_state(state, map_size: int | None, crease_deg: float | None, simpl
     state.simplify = simplify
     return state
 
-
-def _imgui_key(imgui, keys, key):
-    table = {keys.TAB: imgui.Key.tab, keys.LEFT: imgui.Key.left_arrow, keys.RIGHT: imgui.Key.right_arrow,
-             keys.UP: imgui.Key.up_arrow, keys.DOWN: imgui.Key.down_arrow, keys.ENTER: imgui.Key.enter,
-             keys.BACKSPACE: imgui.Key.backspace, keys.DELETE: imgui.Key.delete, keys.ESCAPE: imgui.Key.escape,
-             keys.HOME: imgui.Key.home, keys.END: imgui.Key.end, keys.A: imgui.Key.a, keys.C: imgui.Key.c,
-             keys.V: imgui.Key.v, keys.X: imgui.Key.x, keys.Z: imgui.Key.z}
-    return table.get(key)
 
 def viewer_for_state(saved, size: tuple[int, int] | None = None, **options) -> Viewer:
     """A viewer opened at a saved view (oim.state_file.SavedState): its model, the state's camera,

@@ -45,6 +45,10 @@ class ImguiRenderer:
         self._textures[texture.glo] = texture
         return texture.glo
 
+    def own_texture_ids(self) -> set[int]:
+        """The textures ImGui asked for (its font atlas): what text is drawn from."""
+        return set(self._owned)
+
     def unregister(self, texture: moderngl.Texture) -> None:
         self._textures.pop(texture.glo, None)
 

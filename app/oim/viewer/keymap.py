@@ -152,3 +152,13 @@ def binding_for(keys, key, ctrl: bool) -> KeyBinding | None:
         if ("ctrl" in row.modifiers) == ctrl and any(getattr(keys, name) == key for name in row.keys):
             return row
     return None
+
+
+def imgui_key_for(imgui, keys, key):
+    """The ImGui key of a moderngl-window key code, for the keys ImGui's own widgets use (text fields, tables)."""
+    table = {keys.TAB: imgui.Key.tab, keys.LEFT: imgui.Key.left_arrow, keys.RIGHT: imgui.Key.right_arrow,
+             keys.UP: imgui.Key.up_arrow, keys.DOWN: imgui.Key.down_arrow, keys.ENTER: imgui.Key.enter,
+             keys.BACKSPACE: imgui.Key.backspace, keys.DELETE: imgui.Key.delete, keys.ESCAPE: imgui.Key.escape,
+             keys.HOME: imgui.Key.home, keys.END: imgui.Key.end, keys.A: imgui.Key.a, keys.C: imgui.Key.c,
+             keys.V: imgui.Key.v, keys.X: imgui.Key.x, keys.Z: imgui.Key.z}
+    return table.get(key)

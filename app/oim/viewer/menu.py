@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
+from oim.viewer.parts import largest_text_scale
+
+TEXT_SIZES = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0)  # View > Text size, those the window fits (Ctrl + = steps by 0.25)
+
 
 def draw_menu(viewer) -> None:
     state = viewer.state
@@ -40,7 +44,7 @@ def draw_menu(viewer) -> None:
         if imgui.menu_item("Reset view", "R", False)[0]:
             state.reset_view()
         if imgui.begin_menu("Text size (projector)"):
-            for scale in (1.0, 1.25, 1.5, 2.0, 2.5):
+            for scale in (s for s in TEXT_SIZES if s <= largest_text_scale(viewer.window.size)):
                 if imgui.menu_item(f"{scale * 100:.0f} %", "Ctrl 0" if scale == 1.0 else "", viewer.text_scale == scale)[0]:
                     viewer.set_text_scale(scale)
             imgui.end_menu()
@@ -77,7 +81,22 @@ def draw_menu(viewer) -> None:
     if toggled:
         state.changed()
     if viewer.tour.player is not None:
-        imgui.text_colored((1.0, 0.84, 0.25, 1.0), f"   tour: {viewer.tour.player.counter}")
+        imgui.text_colored((1.0, 0.84, 0.25, 1.0), _fitted(f"   tour: {viewer.tour.player.counter}"))
     if viewer.messages.status:
-        imgui.text_disabled(f"   {viewer.messages.status}")
+        shown = _fitted(f"   {viewer.messages.status}")
+        imgui.text_disabled(shown)
+        if shown != f"   {viewer.messages.status}" and imgui.is_item_hovered():
+            imgui.set_tooltip(viewer.messages.status)
     imgui.end_main_menu_bar()
+
+
+def _fitted(text: str) -> str:
+    """`text` as much of it as the menu bar has room for, words cut off ending in "...", or "" (at a
+    large text size the menus take the bar); the whole text is the item's tooltip."""
+    room = imgui.get_content_region_avail()[0] - imgui.get_style().item_spacing[0]
+    if imgui.calc_text_size(text)[0] <= room:
+        return text
+    words = text.split(" ")
+    while words and imgui.calc_text_size(" ".join(words) + " ...")[0] > room:
+        words.pop()
+    return " ".join(words) + " ..." if any(words) else ""

@@ -15,8 +15,11 @@ from dataclasses import replace
 
 from oim.gl.pane_display import HEATMAP, ONE_IMAGE, WIPE, PaneDisplay, PartTimer
 
-PANEL_WIDTH = 380  # logical pixels, times the UI scale
+PANEL_WIDTH = 380  # logical pixels, times the UI scale...
 STRIP_HEIGHT = 200
+# ...at most these shares of the window: at a projector's text size the panes keep room to be seen
+# (the panel scrolls and its tables wrap; the strip's thumbnails get smaller).
+PANEL_SHARE, STRIP_SHARE = 0.5, 0.38
 MENU_HEIGHT = 22
 THUMBNAIL_SIZE = (112, 112)
 
@@ -90,9 +93,18 @@ class PaneRenderer:
         from oim.session import pane_rects
 
         state = self.state
+        to_pixels = self.window.buffer_size[1] / max(self.window.size[1], 1)
         return pane_rects(self.window.buffer_size, state.pane_count, self.pixels(MENU_HEIGHT),
-                          self.pixels(PANEL_WIDTH) if state.show_panel else 0,
-                          self.pixels(STRIP_HEIGHT) if state.show_pass_strip and self.scene is not None else 0)
+                          int(round(self.panel_width() * to_pixels)) if state.show_panel else 0,
+                          int(round(self.strip_height() * to_pixels)) if state.show_pass_strip and self.scene is not None else 0)
+
+    def panel_width(self) -> float:
+        """The side panel's width in window units."""
+        return min(PANEL_WIDTH * self.scale.ui, PANEL_SHARE * self.window.size[0])
+
+    def strip_height(self) -> float:
+        """The pass strip's height in window units."""
+        return min(STRIP_HEIGHT * self.scale.ui, STRIP_SHARE * self.window.size[1])
 
     def current_frame(self):
         """The Frame every pane draws this time: the camera, the light, the user's pass choices."""

@@ -3,6 +3,7 @@ needs): the messages shown over the panes, when to draw again, and the interface
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -36,6 +37,18 @@ class Redraw:
         return time.perf_counter() - self.last_change < seconds
 
 
+# The largest text size that leaves every label, slider value and table column whole beside panes
+# still worth looking at (the fit check, tests/test_viewer.py, measured 2.0 at 1280 x 720 and cuts
+# above it); a larger window allows more, up to 3.
+FITTING_SCALE_AT_720P, LARGEST_TEXT_SCALE = 2.0, 3.0
+
+
+def largest_text_scale(window_size: tuple[int, int]) -> float:
+    width, height = window_size
+    fitting = FITTING_SCALE_AT_720P * min(width / 1280, height / 720)
+    return max(1.0, min(LARGEST_TEXT_SCALE, math.floor(fitting * 4) / 4))
+
+
 @dataclass
 class UiScale:
     """The interface's scale: the monitor's content scale times the text size a presenter chose (1 to 3)."""
@@ -47,9 +60,9 @@ class UiScale:
     def ui(self) -> float:
         return self.dpi * self.text
 
-    def set_text(self, scale: float, style) -> bool:
-        """Scale the whole interface (text, widgets, panel, strip) for a projector; whether it changed."""
-        scale = min(max(round(scale * 4) / 4, 1.0), 3.0)
+    def set_text(self, scale: float, style, largest: float = LARGEST_TEXT_SCALE) -> bool:
+        """Scale the whole interface (text, widgets, panel, strip) for a projector, 1 to `largest`; whether it changed."""
+        scale = min(max(round(scale * 4) / 4, 1.0), largest)
         if scale == self.text:
             return False
         style.scale_all_sizes(scale / self.text)

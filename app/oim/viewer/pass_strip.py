@@ -6,11 +6,11 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from oim.core.lighting.passes import Blend
-from oim.viewer.panes import PANEL_WIDTH, STRIP_HEIGHT
 
 ADD_COLOUR = (0.35, 0.85, 0.45, 1.0)
 SUBTRACT_COLOUR = (0.95, 0.4, 0.35, 1.0)
 OTHER_COLOUR = (0.6, 0.7, 0.95, 1.0)
+BLEND_SIGNS = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max ", Blend.MODULATE: "x"}
 
 
 def blend_colour(blend: Blend):
@@ -22,21 +22,28 @@ def draw_pass_strip(viewer, frame) -> None:
     targets = viewer.panes.thumb_targets
     if not targets or not viewer.state.show_pass_strip:
         return
-    height = STRIP_HEIGHT * viewer.ui_scale
-    size = (height - 3.2 * imgui.get_text_line_height_with_spacing()) / 2
-    panel = PANEL_WIDTH * viewer.ui_scale if viewer.state.show_panel else 0
+    height = viewer.panes.strip_height()
+    style = imgui.get_style()
+    # Two thumbnails and a label under them, between the title bar and the sideways scroll bar.
+    room = height - imgui.get_frame_height() - 2 * style.window_padding[1] - style.scrollbar_size
+    size = max((room - imgui.get_text_line_height() - 2 * style.item_spacing[1]) / 2, 8.0)
+    panel = viewer.panes.panel_width() if viewer.state.show_panel else 0
     imgui.set_next_window_pos((0, viewer.window.size[1] - height))
     imgui.set_next_window_size((viewer.window.size[0] - panel, height))
     flags = imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse | imgui.WindowFlags_.horizontal_scrollbar
+    width = viewer.window.size[0] - panel
+    if viewer.ui.fit is not None:  # the thumbnails scroll sideways
+        viewer.ui.fit.scrolls((0, viewer.window.size[1] - height, width, viewer.window.size[1]), "x")
     labels = viewer.panes.strip_labels
     if labels is not None:
-        title = (f"{viewer.state.strategy}: each draw alone (green adds, red subtracts) and the target after it; accumulation "
-                 "buffer: orange positive, blue negative")
+        title = _title(width, f"{viewer.state.strategy}: each draw alone (green adds, red subtracts) and the target after it; "
+                       "accumulation buffer: orange positive, blue negative", f"{viewer.state.strategy}: each draw and the target after it")
         imgui.begin(f"{title}###passes", flags=flags)
         _strategy_strip(viewer, labels[: len(targets) // 2], size)
         imgui.end()
         return
-    imgui.begin("Passes: each one's contribution (green adds, red subtracts) and the framebuffer after it###passes", flags=flags)
+    imgui.begin(_title(width, "Passes: each one's contribution (green adds, red subtracts) and the framebuffer after it",
+                       "Passes: each alone and the sum after it") + "###passes", flags=flags)
     for index, step in enumerate(frame.plan):
         if index:
             imgui.same_line()
@@ -50,10 +57,16 @@ def draw_pass_strip(viewer, frame) -> None:
             imgui.get_window_draw_list().add_rect(cursor, (cursor[0] + size, cursor[1] + size), imgui.color_convert_float4_to_u32(border), 0.0, 2.0)
             if not step.drawn:
                 imgui.get_window_draw_list().add_rect_filled(cursor, (cursor[0] + size, cursor[1] + size), imgui.IM_COL32(0, 0, 0, 160))
-        sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max", Blend.MODULATE: "x"}[step.blend]
+        sign = BLEND_SIGNS[step.blend].strip()
         imgui.text(f"{index + 1}: {sign}{step.map_name}" + ("" if step.drawn else " (off)"))
         imgui.end_group()
     imgui.end()
+
+
+def _title(width: float, *titles: str) -> str:
+    """The first of `titles` that fits a title bar `width` wide (at a large text size the shorter one), else the last."""
+    room = width - 2 * imgui.get_style().window_padding[0] - imgui.get_frame_height()
+    return next((title for title in titles if imgui.calc_text_size(title)[0] <= room), titles[-1])
 
 
 def _strategy_strip(viewer, labels, size) -> None:

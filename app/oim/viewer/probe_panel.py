@@ -48,15 +48,16 @@ def draw_probe(viewer) -> None:
     if state.probe is None or probe is None:
         imgui.text_wrapped("Click a pixel of any pane to see how OIM built it.")
         return
-    imgui.text(f"pixel ({probe.x}, {probe.y}) of each pane, {state.precision}, values in LSB (0-255)")
+    imgui.text_wrapped(f"pixel ({probe.x}, {probe.y}) of each pane, {state.precision}, values in LSB (0-255)")
     if not probe.covered:
         imgui.text_disabled("the model does not cover this pixel")
         return
     flags = imgui.TableFlags_.borders | imgui.TableFlags_.row_bg | imgui.TableFlags_.sizing_fixed_fit
     digits = 0 if state.precision == "8bit" else 1  # fixed point holds whole LSB
     if imgui.begin_table("probe", 4, flags):
-        for heading in ("pass", "colour", "texel", "framebuffer before -> after"):
+        for heading in ("pass", "colour", "texel"):
             imgui.table_setup_column(heading)
+        imgui.table_setup_column("before -> after", imgui.TableColumnFlags_.width_stretch)  # the framebuffer's; wraps in the panel
         imgui.table_headers_row()
         for number, step in enumerate(probe.passes, start=1):
             imgui.table_next_row()
@@ -71,20 +72,25 @@ def draw_probe(viewer) -> None:
             imgui.table_next_column()
             change = f"{_triple(step.before, digits)} -> {_triple(step.after, digits)}"
             if step.clamped:
-                imgui.text_colored(CLAMP_COLOUR, f"{change} clamped {step.clamped}")
+                imgui.push_style_color(imgui.Col_.text, CLAMP_COLOUR)
+                imgui.text_wrapped(f"{change} clamped {step.clamped}")
+                imgui.pop_style_color()
             else:
-                imgui.text(change)
+                imgui.text_wrapped(change)
         imgui.end_table()
-    imgui.text(f"OIM        {_triple(probe.oim)}")
+    oim = f"OIM        {_triple(probe.oim)}"
+    imgui.text(oim)
     if viewer.panes.probe_gpu is not None:
         same = max(abs(a - b) for a, b in zip(viewer.panes.probe_gpu, probe.oim)) <= 1.0
-        imgui.same_line()
-        imgui.text_colored((0.55, 0.9, 0.6, 1.0) if same else CLAMP_COLOUR, "= the GPU's pixel" if same else
-                           f"GPU {_triple(viewer.panes.probe_gpu)}")
+        gpu = "= the GPU's pixel" if same else f"GPU {_triple(viewer.panes.probe_gpu)}"
+        room = imgui.get_content_region_avail()[0] - imgui.calc_text_size(oim)[0] - imgui.get_style().item_spacing[0]
+        if imgui.calc_text_size(gpu)[0] <= room:  # beside it when it fits, else under it
+            imgui.same_line()
+        imgui.text_colored((0.55, 0.9, 0.6, 1.0) if same else CLAMP_COLOUR, gpu)
     if probe.vertex is not None:
         imgui.text(f"per-vertex {_triple(probe.vertex)}")
     if probe.reference is not None:
-        imgui.text(f"reference  {_triple(probe.reference)}   OIM error {probe.error_lsb:.2f} LSB")
+        imgui.text_wrapped(f"reference  {_triple(probe.reference)}   OIM error {probe.error_lsb:.2f} LSB")
 
 
 def _triple(values, digits: int = 1) -> str:

@@ -10,17 +10,18 @@ from pyglm import glm
 from oim.core.lighting.passes import PassOrder
 from oim.viewer.keymap import documented_rows
 from oim.viewer.menu import draw_menu
-from oim.viewer.pass_strip import blend_colour, draw_pass_strip
+from oim.viewer.pass_strip import BLEND_SIGNS, blend_colour, draw_pass_strip
 from oim.viewer.captions import pass_count_line, pane_caption
-from oim.viewer.panes import MENU_HEIGHT, PANEL_WIDTH
+from oim.viewer.panes import MENU_HEIGHT
 from oim.viewer.probe_panel import draw_markers, draw_probe
 from oim.session import LIGHT_PRESETS, PANE_LABELS, PANE_MODES
 from oim.viewer.tour_panel import draw_tour
 from oim.viewer.file_browser import draw_file_browser
+from oim.viewer.widgets import value_slider, whole_combo
 
 GIZMO_COLOUR = imgui.IM_COL32(255, 214, 64, 255)
 # The panel's longest widget labels: the widgets leave them this much room (at any font and scale).
-LONGEST_LABELS = ("heatmap white at (LSB)", "azimuth, elevation", "after pass k of n", "material colour")
+LONGEST_LABELS = ("heatmap white at (LSB)", "after pass k of n", "material colour")
 MAP_NAMES = ("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas")
 PRECISION_NAMES = ("8bit", "16f", "32f")
 FILTERING_NAMES = ("nearest", "bilinear", "mipmap")
@@ -35,8 +36,11 @@ class ViewerUI:
         self.close_popups = False  # Esc: close imgui's open menus and popups in the next frame
         self.include_ui_in_screenshots = False
         self.map_window_layout = None  # the layout the map window was last placed for
+        self.fit = None  # a FitCheck (fit.py) in the check mode: where each text went, whether it fits
 
     def draw(self, frame) -> None:
+        if self.fit is not None:
+            self.fit.new_frame()
         draw(self.viewer, frame)
 
 
@@ -73,8 +77,11 @@ def _pane_labels(viewer, frame) -> None:
         right, bottom = _to_window(viewer, x + w, y)
         if state.highlight is not None and state.highlight in modes:  # the tour says: look here
             draw_list.add_rect((left + 2, top + 2), (right - 2, bottom - 2), imgui.IM_COL32(255, 214, 64, 255), 0.0, 3.0 * viewer.ui_scale)
-        draw_list.push_clip_rect((left, top), (right - 4, bottom), True)  # a narrow pane cuts its own label
-        for row, text in enumerate(lines):
+        # Each line broken at spaces to the pane's width: a caption never runs into the next pane; the clip
+        # only keeps a word wider than a narrow pane inside it (the fit check reports that as a cut).
+        rows = [row for line in lines for row in _wrapped(line, right - left - 16).split("\n")]
+        draw_list.push_clip_rect((left, top), (right - 4, bottom), True)
+        for row, text in enumerate(rows):
             draw_list.add_text((left + 8, top + 6 + row * imgui.get_text_line_height_with_spacing()),
                                imgui.IM_COL32(235, 235, 235, 255), text)
         draw_list.pop_clip_rect()
@@ -114,19 +121,21 @@ def _panel(viewer, frame) -> None:
     state = viewer.state
     if not state.show_panel:
         return
-    width, top = PANEL_WIDTH * viewer.ui_scale, MENU_HEIGHT * viewer.ui_scale
+    width, top = viewer.panes.panel_width(), MENU_HEIGHT * viewer.ui_scale
     imgui.set_next_window_pos((viewer.window.size[0] - width, top))
     imgui.set_next_window_size((width, viewer.window.size[1] - top))
     imgui.begin("OIM", flags=imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse)
+    if viewer.ui.fit is not None:  # the panel scrolls up and down
+        viewer.ui.fit.scrolls((viewer.window.size[0] - width, top, viewer.window.size[0], viewer.window.size[1]), "y")
     # Widgets as wide as the panel allows with the longest label beside them, whole.
     imgui.push_item_width(-max(imgui.calc_text_size(label)[0] for label in LONGEST_LABELS) - imgui.get_style().item_inner_spacing[0])
     draw_tour(viewer, frame)
     draw_probe(viewer)
     changed = False
     if imgui.collapsing_header("Panes", imgui.TreeNodeFlags_.default_open):
-        changed |= _panes_section(state)
+        changed |= _panes_section(state, viewer.ui.fit)
     if imgui.collapsing_header("Light", imgui.TreeNodeFlags_.default_open):
-        changed |= _light_section(state)
+        changed |= _light_section(state, viewer.ui.fit)
     if frame is not None and imgui.collapsing_header("OIM passes", imgui.TreeNodeFlags_.default_open):
         changed |= _pass_controls(viewer, frame)
     if imgui.collapsing_header("Maps and precision", imgui.TreeNodeFlags_.default_open):
@@ -139,16 +148,16 @@ def _panel(viewer, frame) -> None:
         state.changed()
 
 
-def _panes_section(state) -> bool:
+def _panes_section(state, fit) -> bool:
     """How many panes, what each shows, the wipe and the heatmap's scale; whether any changed."""
     changed = False
-    value = imgui.slider_int("panes", state.pane_count, 1, 4)
+    value = value_slider("panes", state.pane_count, 1, 4, str(state.pane_count), fit, integer=True)
     if value[0]:
         state.pane_count = value[1]
         changed = True
     for index in range(state.pane_count):
         current = PANE_MODES.index(state.pane_modes[index])
-        picked = imgui.combo(f"pane {index + 1}", current, [PANE_LABELS[m] for m in PANE_MODES])
+        picked = whole_combo(f"pane {index + 1}", current, [PANE_LABELS[m] for m in PANE_MODES], fit)
         if picked[0]:
             state.pane_modes[index] = PANE_MODES[picked[1]]
             changed = True
@@ -158,18 +167,18 @@ def _panes_section(state) -> bool:
     if state.wipe:
         for side in (0, 1):
             modes = ("vertex", "oim", "reference")
-            picked = imgui.combo(("left", "right")[side], modes.index(state.wipe_modes[side]), [PANE_LABELS[m] for m in modes])
+            picked = whole_combo(("left", "right")[side], modes.index(state.wipe_modes[side]), [PANE_LABELS[m] for m in modes], fit)
             if picked[0]:
                 wipe = list(state.wipe_modes)
                 wipe[side] = modes[picked[1]]
                 state.wipe_modes, changed = tuple(wipe), True
-    scale = imgui.slider_float("heatmap white at (LSB)", state.heat_full_scale_lsb, 1.0, 64.0, "%.0f")
+    scale = value_slider("heatmap white at (LSB)", state.heat_full_scale_lsb, 1.0, 64.0, f"{state.heat_full_scale_lsb:.0f}", fit)
     if scale[0]:
         state.heat_full_scale_lsb, changed = scale[1], True
     return changed
 
 
-def _light_section(state) -> bool:
+def _light_section(state, fit) -> bool:
     """The lights: which one, its direction, colour and intensity, the material and ambient, the sweep, the presets."""
     changed = False
     for index in range(len(state.lights)):
@@ -184,16 +193,17 @@ def _light_section(state) -> bool:
     if imgui.small_button("-"):
         state.remove_light()
     azimuth, elevation = state.light_azimuth_elevation()
-    moved = imgui.slider_float2("azimuth, elevation", [azimuth, elevation], -180.0, 180.0, "%.1f")
-    if moved[0]:
-        state.set_light_azimuth_elevation(moved[1][0], max(-90.0, min(90.0, moved[1][1])))
+    turned = value_slider("azimuth", azimuth, -180.0, 180.0, f"{azimuth:.1f} deg", fit)
+    raised = value_slider("elevation", elevation, -90.0, 90.0, f"{elevation:.1f} deg", fit)
+    if turned[0] or raised[0]:
+        state.set_light_azimuth_elevation(turned[1], raised[1])
     typed = imgui.input_float3("x, y, z", list(state.light_world), "%.3f", imgui.InputTextFlags_.enter_returns_true)
     if typed[0] and any(typed[1]):
         state.set_light(typed[1])
     colour = imgui.color_edit3("light colour", list(state.light_colour))
     if colour[0]:
         state.light_colour, changed = tuple(colour[1]), True
-    intensity = imgui.slider_float("intensity", state.intensity, 0.0, 4.0, "%.2f")
+    intensity = value_slider("intensity", state.intensity, 0.0, 4.0, f"{state.intensity:.2f}", fit)
     if intensity[0]:
         state.intensity, changed = intensity[1], True
     material = imgui.color_edit3("material colour", list(state.material_colour))
@@ -217,12 +227,12 @@ def _maps_section(viewer) -> None:
     """Precision, filtering, map size and crease, and the six maps and the atlas as buttons that open them."""
     state = viewer.state
     for label, attribute, names in (("precision", "precision", PRECISION_NAMES), ("filtering", "filtering", FILTERING_NAMES)):
-        picked = imgui.combo(label, names.index(getattr(state, attribute)), list(names))
+        picked = whole_combo(label, names.index(getattr(state, attribute)), list(names), viewer.ui.fit)
         if picked[0]:
             setattr(state, attribute, names[picked[1]])
             viewer.panes.apply_precision_and_filtering()
     sizes = [str(2**k) for k in range(6, 13)]
-    picked = imgui.combo("map size", sizes.index(str(state.map_size)), sizes)
+    picked = whole_combo("map size", sizes.index(str(state.map_size)), sizes, viewer.ui.fit)
     if picked[0]:
         state.pick_map_size(int(sizes[picked[1]]))
         viewer.rebake()
@@ -262,7 +272,7 @@ def _pass_controls(viewer, frame) -> bool:
     full_plan = viewer.panes.full_plan
     drawable = sum(1 for index, step in enumerate(full_plan) if step.drawn and index not in state.passes_off)
     shown = drawable if state.passes_shown is None else min(state.passes_shown, drawable)
-    slider = imgui.slider_int("after pass k of n", shown, 0, drawable, f"%d of {drawable}")
+    slider = value_slider("after pass k of n", shown, 0, drawable, f"{shown} of {drawable}", viewer.ui.fit, integer=True)
     if slider[0]:
         state.passes_shown = None if slider[1] >= drawable else slider[1]
         changed = True
@@ -278,10 +288,14 @@ def _pass_controls(viewer, frame) -> bool:
     first = imgui.checkbox("ambient first, as the original", state.ambient_first)
     if first[0]:
         state.ambient_first, changed = first[1], True
+    # The blend is the map's sign and colour (green adds, red subtracts), as in the strip; "why" takes the
+    # rest of the panel's width and wraps there, so no column runs past the panel.
     flags = imgui.TableFlags_.borders | imgui.TableFlags_.row_bg | imgui.TableFlags_.sizing_fixed_fit
-    if imgui.begin_table("passes", 5, flags):
-        for heading in ("on", "map", "colour", "blend", "why"):
+    if imgui.begin_table("passes", 4, flags):
+        for heading in ("on", "map"):
             imgui.table_setup_column(heading)
+        imgui.table_setup_column("colour", imgui.TableColumnFlags_.width_stretch, 1.0)
+        imgui.table_setup_column("why", imgui.TableColumnFlags_.width_stretch, 2.0)
         imgui.table_headers_row()
         for index, step in enumerate(full_plan):
             imgui.table_next_row()
@@ -292,13 +306,11 @@ def _pass_controls(viewer, frame) -> bool:
                 changed = True
             imgui.table_next_column()
             light = f" (light {step.light + 1})" if len(viewer.state.lights) > 1 and step.light >= 0 else ""
-            imgui.text_colored(blend_colour(step.blend), step.map_name + light)
+            imgui.text_colored(blend_colour(step.blend), BLEND_SIGNS[step.blend] + step.map_name + light)
             imgui.table_next_column()
-            imgui.text(" ".join(f"{c:.3f}" for c in step.colour))
+            imgui.text_wrapped(" ".join(f"{c:.3f}" for c in step.colour))
             imgui.table_next_column()
-            imgui.text(step.blend.value)
-            imgui.table_next_column()
-            imgui.text(f"skipped: {step.skipped}" if step.skipped else step.reason)
+            imgui.text_wrapped(f"skipped: {step.skipped}" if step.skipped else step.reason)
         imgui.end_table()
     return changed
 
@@ -350,15 +362,23 @@ def map_window_place(viewer) -> tuple[float, float, float, float]:
 
 
 def _help(viewer) -> None:
-    imgui.set_next_window_pos((viewer.window.size[0] / 2, viewer.window.size[1] / 2), imgui.Cond_.appearing, (0.5, 0.5))
-    opened, keep = imgui.begin("Keys and mouse###help", True, imgui.WindowFlags_.always_auto_resize)
+    """The keys and the mouse, in a window that fits the viewer's at any text size: the actions wrap, the rows scroll."""
+    width, height = viewer.window.size
+    size = (min(0.9 * width, 52 * imgui.get_font_size()), 0.85 * height)
+    imgui.set_next_window_pos(((width - size[0]) / 2, (height - size[1]) / 2), imgui.Cond_.always)
+    imgui.set_next_window_size(size, imgui.Cond_.always)
+    opened, keep = imgui.begin("Keys and mouse###help", True, imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_move)
+    if viewer.ui.fit is not None:
+        viewer.ui.fit.scrolls(((width - size[0]) / 2, (height - size[1]) / 2, (width + size[0]) / 2, (height + size[1]) / 2), "y")
     if opened and imgui.begin_table("bindings", 2, imgui.TableFlags_.row_bg):
+        imgui.table_setup_column("binding", imgui.TableColumnFlags_.width_fixed)
+        imgui.table_setup_column("action", imgui.TableColumnFlags_.width_stretch)
         for binding, action in documented_rows():
             imgui.table_next_row()
             imgui.table_next_column()
             imgui.text(binding)
             imgui.table_next_column()
-            imgui.text(action)
+            imgui.text_wrapped(action)
         imgui.end_table()
     imgui.end()
     if not keep:
@@ -401,7 +421,7 @@ def _wrapped(line: str, width: float) -> str:
 def _crease_slider(viewer) -> None:
     """Hard edges: computed normals split at this angle; the model reloads when the slider is let go."""
     state = viewer.state
-    _, state.crease_deg = imgui.slider_float("crease angle", state.crease_deg, 0.0, 180.0, "%.0f deg")
+    _, state.crease_deg = value_slider("crease angle", state.crease_deg, 0.0, 180.0, f"{state.crease_deg:.0f} deg", viewer.ui.fit)
     if imgui.is_item_deactivated_after_edit():
         viewer.reload_with_crease()
     if imgui.is_item_hovered():
