@@ -28,7 +28,7 @@ def benchmark(viewer, frames: int) -> dict:
         for _ in range(count + 5):
             start, cpu_start = time.perf_counter(), time.process_time()
             viewer.step(wait=False)
-            viewer.ctx.finish()
+            viewer.display.finish()
             times.append((time.perf_counter() - start) * 1e3)
             cpu_times.append((time.process_time() - cpu_start) * 1e3)
         return times[5:]
@@ -56,7 +56,7 @@ def benchmark(viewer, frames: int) -> dict:
         for _ in range(21):
             start = time.perf_counter()
             draw()
-            viewer.ctx.finish()
+            viewer.display.finish()
             samples.append((time.perf_counter() - start) * 1e3)
         return statistics.median(samples)
 
