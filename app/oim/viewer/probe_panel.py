@@ -16,7 +16,7 @@ def draw_markers(viewer, to_window) -> None:
     state = viewer.state
     if state.probe is None:
         return
-    draw_list = imgui.get_foreground_draw_list()
+    draw_list = imgui.get_background_draw_list()  # over the panes, under every window (the help, a menu)
     scale = viewer.ui_scale
     for rect in viewer.pane_rects():
         x, y, _, h = rect

@@ -49,9 +49,11 @@ def draw(viewer, frame) -> None:
         imgui.internal.close_popup_to_level(0, True)
         viewer.ui.close_popups = False
     draw_menu(viewer)
-    if frame is not None:
-        _pane_labels(viewer, frame)
+    if frame is not None:  # the probe's marks and the light's sun first: the captions go over them
         draw_markers(viewer, _to_window)
+        for rect in viewer.panes.pane_rects():
+            _light_gizmo(viewer, frame, imgui.get_background_draw_list(), rect)
+        _pane_labels(viewer, frame)
     _panel(viewer, frame)
     if frame is not None:
         draw_pass_strip(viewer, frame)
@@ -68,7 +70,7 @@ def _to_window(viewer, x_pixels: float, y_pixels_from_bottom: float) -> tuple[fl
 
 
 def _pane_labels(viewer, frame) -> None:
-    """Each pane: its mode and live error against the reference; the light gizmo in every pane."""
+    """Each pane: its mode and live error against the reference (the light gizmo: _light_gizmo)."""
     draw_list = imgui.get_background_draw_list()
     state = viewer.state
     for index, (x, y, w, h) in enumerate(viewer.pane_rects()):
@@ -82,10 +84,12 @@ def _pane_labels(viewer, frame) -> None:
         rows = [row for line in lines for row in _wrapped(line, right - left - 16).split("\n")]
         draw_list.push_clip_rect((left, top), (right - 4, bottom), True)
         for row, text in enumerate(rows):
-            draw_list.add_text((left + 8, top + 6 + row * imgui.get_text_line_height_with_spacing()),
-                               imgui.IM_COL32(235, 235, 235, 255), text)
+            x, y = left + 8, top + 6 + row * imgui.get_text_line_height_with_spacing()
+            width, height = imgui.calc_text_size(text)
+            # A dark band under the line: readable where it crosses the model (a large text size, a white heatmap).
+            draw_list.add_rect_filled((x - 3, y - 1), (x + width + 3, y + height + 1), imgui.IM_COL32(0, 0, 0, 150))
+            draw_list.add_text((x, y), imgui.IM_COL32(235, 235, 235, 255), text)
         draw_list.pop_clip_rect()
-        _light_gizmo(viewer, frame, draw_list, (x, y, w, h))
 
 
 def _light_gizmo(viewer, frame, draw_list, rect) -> None:
