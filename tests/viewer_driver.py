@@ -531,6 +531,7 @@ def main(scenario: str, out: str | None) -> dict:
                         viewer.tour.stop()
                         viewer.ui.show_help = False
                         viewer.state.probe = (0.45, 0.5)
+                        viewer.state.passes_shown = 3  # "(a partial sum)" in the OIM pane's caption
                     else:
                         viewer.tour.start()
                         viewer.tour.go_to(4)  # "Why the additive passes come first": text, equation, try-it
