@@ -27,6 +27,7 @@ import numpy as np
 from oim.core.lighting.passes import HALF_LSB, MAP_NAMES, MAX_LIGHTS, Blend, apply_user_choices
 from oim.core.lighting.emulate import pass_colour
 from oim.core.lighting.precision import PRECISIONS
+from oim.core.metrics import HEAT_BACKGROUND, HEAT_RAMP
 from oim.files import write_text
 from oim.session import ViewerState
 
@@ -57,6 +58,23 @@ def _number(value: float) -> str:
     return repr(float(value))
 
 
+def page_map_size(state: ViewerState) -> int:
+    """The maps' size on the page: the step's own up to LIVE_MAP_SIZE (step 15's 128² maps are 128²)."""
+    return min(state.map_size, LIVE_MAP_SIZE)
+
+
+# The settings a step's text can talk about, and the words that say it does: those get a control
+# next to the step's sentences on the page (the others wait under "other settings").
+CONTROL_WORDS = {"order": ("order", "naive", "additive first", "subtractive"), "precision": ("precision", "16f", "32f", "float"),
+                 "intensity": ("intensity", "brighter"), "filtering": ("filtering", "bilinear", "mipmap", "nearest"),
+                 "ambient": ("ambient",)}
+
+
+def step_controls(text: str) -> list[str]:
+    lowered = " ".join(text.lower().split())
+    return [name for name, words in CONTROL_WORDS.items() if any(word in lowered for word in words)]
+
+
 def shot_arguments(state: ViewerState) -> tuple[list[str], list[str], list[str]]:
     """The `oim shot` arguments (without --size and --out) that draw this state's OIM picture at the
     page's map size: those before the lights, the lights, those after them (the page swaps the lights)."""
@@ -66,7 +84,7 @@ def shot_arguments(state: ViewerState) -> tuple[list[str], list[str], list[str]]
     lights = ["--light=" + ",".join(map(_number, direction)) + "@" + ",".join(map(_number, colour)) for direction, colour in state.lights]
     rest = ["--intensity", _number(state.intensity), "--material-colour", ",".join(map(_number, state.material_colour)),
             "--ambient", ",".join(map(_number, state.ambient)), "--precision", PAGE_PRECISION[state.precision],
-            "--filtering", state.filtering, "--order", state.order.value, "--map-size", str(LIVE_MAP_SIZE),
+            "--filtering", state.filtering, "--order", state.order.value, "--map-size", str(page_map_size(state)),
             "--yaw", _number(state.camera.yaw_deg), "--pitch", _number(state.camera.pitch_deg), "--crease", _number(state.crease_deg)]
     rest += [flag for flag, on in (("--no-skip", not state.skip_passes), ("--colour-texture", state.colour_texture),
                                    ("--ambient-first", state.ambient_first)) if on]
@@ -126,21 +144,28 @@ class LivePage:
         key = (state.model_path, state.scene, state.simplify, state.crease_deg)
         if key not in self.models:
             prepared = next(prepared for bake_key, (prepared, _) in self.scenes.bakes.items() if bake_key[:4] == key)
-            maps = bake_oim_maps(self.ctx, prepared.model, LIVE_MAP_SIZE, prepared.atlas.gutter_uv, source=prepared.source)
-            self.models[key] = (f"m{len(self.models)}", prepared, maps)
-        model_id, prepared, maps = self.models[key]
-        full = key + (state.precision, state.filtering)
+            self.models[key] = (f"m{len(self.models)}", prepared, {})
+        model_id, prepared, bakes = self.models[key]
+        size = state.map_size
+        if size not in bakes:  # the geometry travels once a model, the maps once a size
+            bakes[size] = bake_oim_maps(self.ctx, prepared.model, size, prepared.atlas.gutter_uv, source=prepared.source)
+        maps = bakes[size]
+        full = key + (size, state.precision, state.filtering)
         if full not in self.renderers:
             self.renderers[full] = SceneRenderer(self.ctx, prepared.model, maps, PRECISIONS[state.precision], state.filtering,
                                                  (self.size, self.size), prepared.model_matrix)
         return self.renderers[full], model_id, maps
 
-    def add_step(self, state: ViewerState, number: int, title: str) -> None:
+    def add_step(self, state: ViewerState, number: int, title: str, text: str = "", equation: str = "",
+                 values: dict[str, str] | None = None) -> None:
+        """One step: `text` its sentences (which controls it talks about), `equation` its template
+        and `values` the numbers of its pictures (the page fills the live ones itself)."""
         page_state = copy.copy(state)
-        page_state.map_size = LIVE_MAP_SIZE
+        page_state.map_size = page_map_size(state)
         page_state.precision = PAGE_PRECISION[state.precision]
         page_state.strategy = "blend"  # the canvas blends the passes: a step of another strategy is drawn as blend, and says so
         scene, model_id, maps = self._renderer(page_state)
+        prepared = self.models[(state.model_path, state.scene, state.simplify, state.crease_deg)][1]
         if page_state.colour_texture:
             self.multiplied.add(model_id)
         frame = scene.frame(page_state.camera, page_state.lighting())
@@ -152,12 +177,17 @@ class LivePage:
         model_args, light_args, rest_args = shot_arguments(page_state)
         self.steps.append({
             "number": number, "title": title, "model": model_id, "size": [width, height],
+            "map_size": maps.size, "step_map_size": state.map_size, "heat_scale": state.heat_full_scale_lsb,
+            "equation": equation, "values": dict(values or {}), "controls": step_controls(text),
+            "panes": list(state.pane_modes[: state.pane_count]), "reference_note": "" if prepared.source is None else
+            f"the step's pictures draw the reference from the full mesh ({len(prepared.source.faces):,} triangles); "
+            f"the page draws it from the one the passes use ({len(prepared.model.faces):,})",
             "model_view_projection": _matrix(frame.model_view_projection), "view": _matrix(camera.view()),
             "world_to_object": _matrix(scene._world_to_object),
             "lights": [[list(direction), list(colour)] for direction, colour in lighting.lights],
             "material": list(lighting.material), "ambient": list(lighting.ambient),
             "order": lighting.order.value, "skip": lighting.skip_passes, "colour_texture": lighting.colour_texture,
-            "ambient_first": lighting.ambient_first, "precision": page_state.precision, "target": state.precision,
+            "ambient_first": lighting.ambient_first, "two_sided": frame.two_sided, "precision": page_state.precision, "target": state.precision,
             "target_clamps": precision.target.clamps, "quantised_colour": precision.quantised_colour,
             "map_max": list(scene.textures.map_max), "filtering": page_state.filtering, "max_mip_level": maps.max_mip_level,
             "plan": plan_as_data(plan, precision), "shown": page_state.passes_shown,
@@ -169,7 +199,7 @@ class LivePage:
             f"this step's pictures use the {state.strategy} strategy; the live canvas draws its terms by blending (the blend strategy)",
         })
 
-    def _model_data(self, model_id: str, prepared, maps) -> dict:
+    def _model_data(self, model_id: str, prepared, bakes: dict) -> dict:
         from oim.gl.scene import procedural_base_colour
 
         model = prepared.model
@@ -178,8 +208,9 @@ class LivePage:
             base = np.full((1, 1, 3), 255, np.uint8)
         data = {"vertices": len(model.positions), "triangles": len(model.faces),
                 "positions": _packed(model.positions.astype("<f4")), "uvs": _packed(model.uvs.astype("<f4")),
-                "indices": _packed(np.asarray(model.faces, "<u4")), "map_size": maps.size,
-                "maps": [_packed(plane) for plane in maps.stored("f1")],  # row 0 at v = 0, as GL uploads them
+                "normals": _packed(model.normals.astype("<f4")), "indices": _packed(np.asarray(model.faces, "<u4")),
+                # row 0 at v = 0, as GL uploads them; one set of six a map size some step uses
+                "maps": {str(size): [_packed(plane) for plane in maps.stored("f1")] for size, maps in bakes.items()},
                 "base_colour": {"width": int(base.shape[1]), "height": int(base.shape[0]), "rgb": _packed(base[::-1])}}
         if model.texture_uvs is not None:
             data["texture_uvs"] = _packed(model.texture_uvs.astype("<f4"))
@@ -192,8 +223,9 @@ class LivePage:
         for name in WEB_FILES:
             write_text(folder / name, resources.files("oim.web").joinpath(name).read_text())
         constants = {"HALF_LSB": HALF_LSB, "MAX_LIGHTS": MAX_LIGHTS, "MAP_NAMES": list(MAP_NAMES), "LIVE_MAP_SIZE": LIVE_MAP_SIZE,
+                     "HEAT_RAMP": HEAT_RAMP.tolist(), "HEAT_BACKGROUND": HEAT_BACKGROUND,
                      "BLENDS": [blend.value for blend in Blend]}
-        programs = {name: glsl_es(f"{name}.glsl") for name in ("oim_pass", "resolve")}
+        programs = {name: glsl_es(f"{name}.glsl") for name in ("oim_pass", "resolve", "vertex_lit", "reference")}
         write_text(folder / "steps.js", "// Written by oim tour: every step's pass plan, camera and light.\n"
                    "var OIM_LIVE = window.OIM_LIVE = window.OIM_LIVE || {models: {}};\n"
                    f"OIM_LIVE.constants = {json.dumps(constants)};\nOIM_LIVE.programs = {json.dumps(programs)};\n"

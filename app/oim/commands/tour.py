@@ -91,10 +91,10 @@ def export_tour(tour: Tour, out_dir: Path, size: int = TILE, progress=lambda num
             progress(number, step.title)
             start = time.perf_counter()
             apply_settings(state, step, tour)
-            picture, equation, probe = _render_step(scenes, state, step, None if keep is None else lambda m, n=number: keep(n, m))
+            picture, equation, probe, values = _render_step(scenes, state, step, None if keep is None else lambda m, n=number: keep(n, m))
             name = f"images/step-{number:02d}.png"
             save_png(out_dir / name, picture)
-            live.add_step(state, number, step.title)
+            live.add_step(state, number, step.title, step.text, step.equation, values)
             rendered.append(RenderedStep(step, name, equation, probe, time.perf_counter() - start))
         scripts = live.write(out_dir)
     finally:
@@ -173,7 +173,7 @@ def _render_step(scenes: _Scenes, state: ViewerState, step: TourStep, keep=None)
               "source": prepared.source, "values": values, "heat_scale": state.heat_full_scale_lsb, "evidence": evidence,
               "lights": [tuple(light[0]) for light in state.lights], "intensity": state.intensity, "precision": state.precision,
               "map_size": state.map_size, "strategy": state.strategy})
-    return _stack(rows), fill_equation(step.equation, values), probe_lines
+    return _stack(rows), fill_equation(step.equation, values), probe_lines, values
 
 
 def _fit(image: np.ndarray, side: int) -> np.ndarray:

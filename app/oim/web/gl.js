@@ -13,11 +13,14 @@
   }
   function modelArrays(id) {
     if (!arrays[id]) {
-      var m = LIVE.models[id];
-      var parts = [m.positions, m.uvs, m.texture_uvs || m.uvs, m.indices, m.base_colour.rgb].concat(m.maps);
+      var m = LIVE.models[id], sizes = Object.keys(m.maps);
+      var parts = [m.positions, m.uvs, m.texture_uvs || m.uvs, m.normals, m.indices, m.base_colour.rgb];
+      sizes.forEach(function (size) { parts = parts.concat(m.maps[size]); });
       arrays[id] = Promise.all(parts.map(inflate)).then(function (b) {
-        return {positions: new Float32Array(b[0]), uvs: new Float32Array(b[1]), textureUvs: new Float32Array(b[2]),
-                indices: new Uint32Array(b[3]), baseColour: new Uint8Array(b[4]), maps: b.slice(5).map(function (x) { return new Uint8Array(x); })};
+        var maps = {};
+        sizes.forEach(function (size, i) { maps[size] = b.slice(6 + 6 * i, 12 + 6 * i).map(function (x) { return new Uint8Array(x); }); });
+        return {positions: new Float32Array(b[0]), uvs: new Float32Array(b[1]), textureUvs: new Float32Array(b[2]), normals: new Float32Array(b[3]),
+                indices: new Uint32Array(b[4]), baseColour: new Uint8Array(b[5]), maps: maps};
       });
     }
     return arrays[id];
@@ -28,13 +31,14 @@
   function triangleCorners(a) {
     var count = a.indices.length, names = ["a", "b", "c"], out = {};
     var add = function (name, size) { out[name] = {size: size, data: new Float32Array(count * size)}; };
-    add("in_position", 3); add("in_uv", 2); add("in_texture_uv", 2);
+    add("in_position", 3); add("in_uv", 2); add("in_texture_uv", 2); add("in_normal", 3);
     names.forEach(function (n) { add("corner_" + n, 3); add("corner_uv_" + n, 2); add("corner_texture_uv_" + n, 2); });
     for (var i = 0; i < count; i++) {
       var first = i - i % 3;
       out.in_position.data.set(a.positions.subarray(3 * a.indices[i], 3 * a.indices[i] + 3), 3 * i);
       out.in_uv.data.set(a.uvs.subarray(2 * a.indices[i], 2 * a.indices[i] + 2), 2 * i);
       out.in_texture_uv.data.set(a.textureUvs.subarray(2 * a.indices[i], 2 * a.indices[i] + 2), 2 * i);
+      out.in_normal.data.set(a.normals.subarray(3 * a.indices[i], 3 * a.indices[i] + 3), 3 * i);
       for (var k = 0; k < 3; k++) {
         var v = a.indices[first + k];
         out["corner_" + names[k]].data.set(a.positions.subarray(3 * v, 3 * v + 3), 3 * i);
@@ -60,7 +64,8 @@
     return program;
   }
 
-  function mapTexture(gl, size, bytes, filtering, maxLevel) {
+  // A map with its mip levels made once; each step sets its own filtering when it binds it (useMap).
+  function mapTexture(gl, size, bytes) {
     // LUMINANCE reads back (L, L, L, 1): the grey swizzle the GL back end gives its R8 maps.
     var texture = gl.createTexture();
     gl.bindTexture(gl.TEXTURE_2D, texture);
@@ -68,16 +73,16 @@
     gl.texImage2D(gl.TEXTURE_2D, 0, gl.LUMINANCE, size, size, 0, gl.LUMINANCE, gl.UNSIGNED_BYTE, bytes);
     gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
     gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
-    var filter = filtering === "nearest" ? gl.NEAREST : gl.LINEAR;
-    var minify = filter;
-    if (filtering === "mipmap") {
-      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAX_LEVEL, maxLevel);
-      gl.generateMipmap(gl.TEXTURE_2D);
-      minify = gl.LINEAR_MIPMAP_LINEAR;
-    }
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, minify);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, filter);
+    gl.generateMipmap(gl.TEXTURE_2D);
     return texture;
+  }
+
+  function useMap(gl, texture, filtering, maxLevel) {
+    gl.bindTexture(gl.TEXTURE_2D, texture);
+    var filter = filtering === "nearest" ? gl.NEAREST : gl.LINEAR;
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAX_LEVEL, filtering === "mipmap" ? maxLevel : 0);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, filtering === "mipmap" ? gl.LINEAR_MIPMAP_LINEAR : filter);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, filter);
   }
 
   // A framebuffer of one format with a depth buffer; float formats where the browser allows them.
@@ -109,6 +114,6 @@
     return {format: "8bit", note: "this browser cannot render to a float target (no EXT_color_buffer_float): drawn on RGBA8, which clamps"};
   }
 
-  window.OimGl = {modelArrays: modelArrays, triangleCorners: triangleCorners, compile: compile, mapTexture: mapTexture,
+  window.OimGl = {modelArrays: modelArrays, triangleCorners: triangleCorners, compile: compile, mapTexture: mapTexture, useMap: useMap,
                   renderTarget: renderTarget, targetFormat: targetFormat};
 })();

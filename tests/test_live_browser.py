@@ -1,0 +1,228 @@
+"""The live tour page in a real browser, driven as a lecturer and a student use it.
+
+Playwright for Python drives the system Chromium (executable_path: no browser download) headless,
+with SwiftShader's WebGL2. Checked: a round trip over every step leaves every canvas showing its
+picture (the page keeps one WebGL2 context, whatever the number of steps) and survives a lost
+context; the keys, the presenter mode and a touch drag move what they say; without WebGL each step
+shows its picture and one line, no dead controls; and the per-vertex and reference canvases and the
+page's error figures are `oim shot --mode all`'s, for a moved light and for a state cut after pass k.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+PAGE_SIZE = 360
+SWIFTSHADER = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+
+playwright_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install playwright)")
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium): the page needs a browser")]
+
+
+@pytest.fixture(scope="module")
+def page_dir(tmp_path_factory, gl_ctx):
+    out = tmp_path_factory.mktemp("live-browser")
+    run = subprocess.run([sys.executable, "-m", "oim", "tour", "--out-dir", str(out), "--size", str(PAGE_SIZE)], capture_output=True,
+                         text=True, cwd=ROOT, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    return out
+
+
+@pytest.fixture(scope="module")
+def driver():
+    with playwright_api.sync_playwright() as p:
+        yield p
+
+
+@pytest.fixture(scope="module")
+def browser(driver):
+    launched = driver.chromium.launch(executable_path=CHROMIUM, headless=True, args=SWIFTSHADER)
+    yield launched
+    launched.close()
+
+
+def _open(browser, page_dir: Path, query: str = "", **context):
+    tab = browser.new_context(**context).new_page()
+    errors = []
+    tab.on("pageerror", lambda error: errors.append(str(error)))
+    tab.goto((page_dir / "index.html").as_uri() + query)
+    tab.errors = errors
+    return tab
+
+
+# Each step's live canvas, drawn or not: the share of its pixels that are not black.
+LIT_SHARES = """() => OIM_LIVE.steps.map((step) => {
+  const canvas = document.querySelector('#live-' + step.number + ' .live-stage canvas');
+  const data = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+  let lit = 0;
+  for (let i = 0; i < data.length; i += 4) if (data[i] + data[i + 1] + data[i + 2] > 30) lit++;
+  return lit / (canvas.width * canvas.height);
+})"""
+
+
+def _wait_drawn(tab, number: int, timeout: float = 60000) -> None:
+    tab.wait_for_function(f"() => OIM_LIVE.views[{number - 1}].errors !== undefined", timeout=timeout)
+
+
+def test_a_round_trip_over_every_step_leaves_every_canvas_showing_its_picture(browser, page_dir):
+    tab = _open(browser, page_dir, viewport={"width": 1280, "height": 900})
+    count = tab.evaluate("OIM_LIVE.steps.length")
+    assert count >= 23
+    order = list(range(1, count + 1)) + list(range(count, 0, -1)) + [12, 3, 20, 7, 1]  # 1 -> 23 -> 1, then jumps
+    for number in order:
+        tab.evaluate(f"document.getElementById('live-{number}').scrollIntoView()")
+        _wait_drawn(tab, number)
+    shares = tab.evaluate(LIT_SHARES)
+    assert all(share > 0.05 for share in shares), [(n, round(s, 3)) for n, s in enumerate(shares, start=1) if s <= 0.05]
+    # one context for the page: what a browser's limit of about 16 cannot break
+    assert tab.evaluate("document.querySelectorAll('canvas').length") >= 4 * count
+    assert tab.evaluate("OIM_LIVE.renderer.gl.isContextLost()") is False
+    # A lost context is waited out: the pictures stay (2D canvases), and the steps draw again once it is back.
+    tab.evaluate("OIM_LIVE.loser = OIM_LIVE.renderer.gl.getExtension('WEBGL_lose_context'); OIM_LIVE.loser.loseContext()")
+    tab.wait_for_function("OIM_LIVE.renderer.gl.isContextLost() && !OIM_LIVE.renderer.ready")
+    assert all(share > 0.05 for share in tab.evaluate(LIT_SHARES))
+    tab.evaluate("OIM_LIVE.views[0].errors = undefined; OIM_LIVE.loser.restoreContext()")
+    _wait_drawn(tab, 1)
+    assert tab.evaluate("OIM_LIVE.renderer.ready && !OIM_LIVE.renderer.gl.isContextLost()")
+    assert all(share > 0.05 for share in tab.evaluate(LIT_SHARES))
+    assert not tab.errors, tab.errors
+
+
+def test_keys_move_the_light_step_the_passes_and_the_tour_and_present_one_step(browser, page_dir):
+    tab = _open(browser, page_dir, "?step=4", viewport={"width": 1280, "height": 900})
+    _wait_drawn(tab, 4)
+    before = tab.evaluate("OIM_LIVE.views[3].state()")
+    tab.focus("#live-4 .live-overlay")
+    tab.keyboard.press("ArrowLeft")
+    tab.keyboard.press("ArrowUp")
+    tab.wait_for_function("OIM_LIVE.views[3].state().error.oim.rmse_lsb !== %r" % before["error"]["oim"]["rmse_lsb"])
+    moved = tab.evaluate("OIM_LIVE.views[3].state()")
+    assert moved["light_world"] != before["light_world"] and moved["error"]["oim"]["rmse_lsb"] != before["error"]["oim"]["rmse_lsb"]
+    assert np.linalg.norm(moved["light_world"]) == pytest.approx(np.linalg.norm(before["light_world"]), rel=1e-6)  # turned, not scaled
+    tab.keyboard.press("[")
+    tab.keyboard.press("[")
+    cut = tab.evaluate("OIM_LIVE.views[3].state()")
+    assert cut["drawn"] == cut["passes"] - 2 and "--stop-after-pass" in cut["shot_args"]
+    tab.keyboard.press("]")
+    assert tab.evaluate("OIM_LIVE.views[3].state().drawn") == cut["passes"] - 1
+    # the tour's keys, from the page (not a canvas): the counter follows
+    tab.evaluate("document.activeElement.blur()")
+    tab.keyboard.press("n")
+    tab.wait_for_function("document.getElementById('oim-step-counter').textContent.startsWith('step 5 ')")
+    tab.keyboard.press("p")
+    tab.keyboard.press("p")
+    tab.wait_for_function("document.getElementById('oim-step-counter').textContent.startsWith('step 3 ')")
+    # presenter mode: one step on screen, next and previous as reveal.js steps its slides
+    tab.keyboard.press("f")
+    visible = tab.evaluate("[...document.querySelectorAll('section')].filter((s) => s.offsetParent !== null).map((s) => s.id)")
+    assert visible == ["step-3"]
+    tab.keyboard.press("ArrowRight")
+    tab.keyboard.press("PageDown")
+    visible = tab.evaluate("[...document.querySelectorAll('section')].filter((s) => s.offsetParent !== null).map((s) => s.id)")
+    assert visible == ["step-5"]
+    _wait_drawn(tab, 5)
+    tab.keyboard.press("Escape")
+    shown = tab.evaluate("[...document.querySelectorAll('section')].filter((s) => s.offsetParent !== null).length")
+    assert shown == tab.evaluate("OIM_LIVE.steps.length")
+    # every control of a step is reachable with Tab, and every canvas is labelled
+    names = tab.evaluate("""() => { const box = document.getElementById('live-4');
+      return [...box.querySelectorAll('input, select, button, .live-overlay')].map((e) => e.tabIndex); }""")
+    assert names and all(index >= 0 for index in names)
+    assert tab.evaluate("[...document.querySelectorAll('.live canvas:not(.live-overlay)')].every((c) => c.getAttribute('aria-label'))")
+    assert not tab.errors, tab.errors
+
+
+def test_a_touch_drag_moves_the_light_and_the_dump_follows_every_redraw(browser, page_dir):
+    tab = _open(browser, page_dir, "?step=4&dump=1", viewport={"width": 900, "height": 900}, has_touch=True)
+    tab.wait_for_selector("#oim-canvas-reference", state="attached", timeout=60000)
+    first = json.loads(tab.text_content("#oim-state"))
+    dumps = int(tab.get_attribute("body", "data-oim-dumps"))
+    tab.locator("#live-4 .live-overlay").scroll_into_view_if_needed()
+    box = tab.locator("#live-4 .live-overlay").bounding_box()
+    session = tab.context.new_cdp_session(tab)
+    x0, y0 = box["x"] + box["width"] * 0.5, box["y"] + box["height"] * 0.5
+    points = [(x0 + dx, y0 - dx * 0.5) for dx in range(0, 120, 12)]
+
+    def touch(kind, point):
+        session.send("Input.dispatchTouchEvent", {"type": kind, "touchPoints": [] if kind == "touchEnd" else [{"x": point[0], "y": point[1]}]})
+
+    touch("touchStart", points[0])
+    for point in points[1:]:
+        touch("touchMove", point)
+        tab.wait_for_timeout(50)
+    touch("touchEnd", points[-1])
+    tab.wait_for_function(f"document.body.getAttribute('data-oim-dumps') > {dumps}")
+    tab.wait_for_timeout(500)
+    state = json.loads(tab.text_content("#oim-state"))
+    assert state["light_world"] != first["light_world"]
+    assert tab.evaluate("OIM_LIVE.views[3].lastPointer") == "touch"
+    # the dump is the state now: the canvas in it is the one on the page
+    assert tab.text_content("#oim-canvas") == tab.evaluate("document.querySelector('#live-4 .live-stage canvas').toDataURL('image/png')")
+    # a slider moved by hand redraws and dumps too
+    dumps = int(tab.get_attribute("body", "data-oim-dumps"))
+    tab.evaluate("const s = document.querySelector('#live-4 .live-controls input[type=range]'); s.value = 2; s.dispatchEvent(new Event('input'))")
+    assert int(tab.get_attribute("body", "data-oim-dumps")) > dumps
+    assert json.loads(tab.text_content("#oim-state"))["drawn"] == 2
+    assert not tab.errors, tab.errors
+
+
+def test_without_webgl_each_step_shows_its_picture_and_one_line(driver, page_dir):
+    browser = driver.chromium.launch(executable_path=CHROMIUM, headless=True, args=["--disable-3d-apis"])
+    tab = browser.new_page()
+    tab.goto((page_dir / "index.html").as_uri())
+    tab.wait_for_selector("body.oim-no-webgl")
+    boxes = tab.evaluate("""[...document.querySelectorAll('.live')].map((box) => ({
+      hidden: box.hidden, text: box.textContent, controls: box.querySelectorAll('canvas, input, select, button').length,
+      lines: box.querySelectorAll('p').length, picture: box.parentNode.querySelector('img').naturalWidth}))""")
+    browser.close()
+    assert len(boxes) >= 23
+    for box in boxes:
+        assert not box["hidden"] and box["controls"] == 0 and box["lines"] == 1 and box["picture"] > 0, box
+        assert "WebGL2" in box["text"] and "the picture above" in box["text"]
+
+
+def _decode(url: str) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB")).astype(np.int16)
+
+
+@pytest.mark.parametrize("query", ["?step=4&dump=1&light=-0.6,0.45,0.66", "?step=5&dump=1&light=0.3,0.7,0.65&passes=3"])
+def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_dir, tmp_path, query):
+    from PIL import Image
+
+    tab = _open(browser, page_dir, query)
+    tab.wait_for_selector("#oim-canvas-reference", state="attached", timeout=60000)
+    state = json.loads(tab.text_content("#oim-state"))
+    canvases = {name: _decode(tab.text_content(f"#oim-canvas{suffix}"))
+                for name, suffix in (("oim", ""), ("vertex", "-vertex"), ("reference", "-reference"))}
+    assert state["shot_reproduces"] and all(image.shape[:2] == tuple(state["size"][::-1]) for image in canvases.values())
+    if "passes=" in query:
+        assert state["drawn"] == 3 < state["passes"] and state["shot_args"][-2:] == ["--stop-after-pass", "3"]
+    run = subprocess.run([sys.executable, "-m", "oim", "shot", *state["shot_args"], "--mode", "all", "--size", "x".join(map(str, state["size"])),
+                          "--out-dir", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    covered = np.asarray(Image.open(tmp_path / "mask.png").convert("L")) > 127
+    assert covered.sum() > 0.15 * covered.size and abs(int(covered.sum()) - state["covered"]) <= 0.002 * covered.sum()
+    for name, image in canvases.items():
+        shot = np.asarray(Image.open(tmp_path / f"{name}.png").convert("RGB")).astype(np.int16)
+        within = float((np.abs(image - shot).max(axis=-1)[covered] <= 1).mean())
+        assert within >= 0.99, f"{name}: {within:.4f} of covered pixels within 1 LSB of oim shot's"
+    for mode in ("oim", "vertex"):
+        ours, theirs = state["error"][mode], metrics["modes"][mode]
+        assert abs(ours["rmse_lsb"] - theirs["rmse_lsb"]) <= 0.15, (mode, ours, theirs)
+        assert ours["max_lsb"] > 0 and ours["p99_lsb"] <= ours["max_lsb"]
+    assert not tab.errors, tab.errors
