@@ -199,7 +199,8 @@ def _decode(url: str) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB")).astype(np.int16)
 
 
-@pytest.mark.parametrize("query", ["?step=4&dump=1&light=-0.6,0.45,0.66", "?step=5&dump=1&light=0.3,0.7,0.65&passes=3"])
+@pytest.mark.parametrize("query", ["?step=4&dump=1&light=-0.6,0.45,0.66", "?step=5&dump=1&light=0.3,0.7,0.65&passes=3",
+                                   "?step=23&dump=1"])  # a moved light; a state cut after pass 3; the zoomed step
 def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_dir, tmp_path, query):
     from PIL import Image
 
@@ -209,6 +210,12 @@ def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_di
     canvases = {name: _decode(tab.text_content(f"#oim-canvas{suffix}"))
                 for name, suffix in (("oim", ""), ("vertex", "-vertex"), ("reference", "-reference"))}
     assert state["shot_reproduces"] and all(image.shape[:2] == tuple(state["size"][::-1]) for image in canvases.values())
+    # The zoomed step is the high-to-low one: shot lights its reference on the full mesh, the page on
+    # the simplified one it draws (and says so), so there only the OIM canvas is shot's.
+    high_to_low = "step=23" in query
+    if high_to_low:
+        assert "--zoom" in state["shot_args"] and "--simplify" in state["shot_args"]
+        assert "full mesh" in tab.text_content("#live-23 .live-readout")
     if "passes=" in query:
         assert state["drawn"] == 3 < state["passes"] and state["shot_args"][-2:] == ["--stop-after-pass", "3"]
     run = subprocess.run([sys.executable, "-m", "oim", "shot", *state["shot_args"], "--mode", "all", "--size", "x".join(map(str, state["size"])),
@@ -216,12 +223,15 @@ def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_di
     assert run.returncode == 0, run.stderr[-2000:]
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     covered = np.asarray(Image.open(tmp_path / "mask.png").convert("L")) > 127
-    assert covered.sum() > 0.15 * covered.size and abs(int(covered.sum()) - state["covered"]) <= 0.002 * covered.sum()
+    assert covered.sum() > 0.15 * covered.size
+    assert abs(int(covered.sum()) - state["covered"]) <= (0.03 if high_to_low else 0.002) * covered.sum()
     for name, image in canvases.items():
+        if high_to_low and name != "oim":
+            continue
         shot = np.asarray(Image.open(tmp_path / f"{name}.png").convert("RGB")).astype(np.int16)
         within = float((np.abs(image - shot).max(axis=-1)[covered] <= 1).mean())
         assert within >= 0.99, f"{name}: {within:.4f} of covered pixels within 1 LSB of oim shot's"
-    for mode in ("oim", "vertex"):
+    for mode in () if high_to_low else ("oim", "vertex"):
         ours, theirs = state["error"][mode], metrics["modes"][mode]
         assert abs(ours["rmse_lsb"] - theirs["rmse_lsb"]) <= 0.15, (mode, ours, theirs)
         assert ours["max_lsb"] > 0 and ours["p99_lsb"] <= ours["max_lsb"]

@@ -217,7 +217,8 @@ LIVE_WITHIN_ONE_LSB = 0.99
 def test_the_probe_table_is_oim_shots_probe_and_the_slider_cuts_after_pass_k(page, tmp_path):
     x, y = 180, 200
     state, canvas = _open(page, f"?step=4&dump=1&light=-0.6,0.45,0.66&passes=3&probe={x},{y}")
-    assert state["drawn"] == 3 and state["passes"] == 6 and not state["shot_reproduces"]  # oim shot has no "after pass k"
+    assert state["drawn"] == 3 and state["passes"] == 6 and state["shot_reproduces"]  # shot_args end with --stop-after-pass 3
+    assert state["shot_args"][-2:] == ["--stop-after-pass", "3"]
     ours = state["probe"]["after_each_pass"]
     assert state["probe"]["pixel"] == [x, y] and len(ours) == state["passes"]
     assert canvas[y, x].tolist() == ours[2]  # the canvas after pass 3 is the probe's third row
@@ -225,6 +226,6 @@ def test_the_probe_table_is_oim_shots_probe_and_the_slider_cuts_after_pass_k(pag
                           "--probe", f"{x},{y}", "--out-dir", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     theirs = [step["after"] for step in json.loads((tmp_path / "metrics.json").read_text())["probe"]["passes"]]
-    assert len(theirs) == len(ours)
-    assert np.abs(np.array(ours) - np.array(theirs)).max() <= 1, (ours, theirs)
+    assert len(theirs) == 3  # shot stops after pass 3; the page's probe goes on to every pass
+    assert np.abs(np.array(ours[:3]) - np.array(theirs)).max() <= 1, (ours, theirs)
     assert max(max(row) for row in ours) > 50  # a lit pixel, not a background one

@@ -150,10 +150,10 @@ def _shot_with(args: argparse.Namespace, early) -> int:
                           colour_texture=args.colour_texture, ambient_first=args.ambient_first, two_sided=args.two_sided, strategy=args.strategy),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size or defaults.MAP_SIZE, map_size_by_need=args.map_size is None, precision=args.precision, filtering=args.filtering,
-        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
+        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args), distance_scale=args.zoom), max_faces=args.max_faces,
         unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
         probe=args.probe, sweep=args.sweep, frame_delay_ms=args.frame_delay, crease_deg=args.crease,
-        timing_frames=args.timing_frames, wireframe=args.wireframe, verify=args.verify,
+        timing_frames=args.timing_frames, wireframe=args.wireframe, verify=args.verify, stop_after_pass=args.stop_after_pass,
         limits=_load_limits(args),
     )
     if len(models) > 1:

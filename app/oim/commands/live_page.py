@@ -86,6 +86,8 @@ def shot_arguments(state: ViewerState) -> tuple[list[str], list[str], list[str]]
             "--ambient", ",".join(map(_number, state.ambient)), "--precision", PAGE_PRECISION[state.precision],
             "--filtering", state.filtering, "--order", state.order.value, "--map-size", str(page_map_size(state)),
             "--yaw", _number(state.camera.yaw_deg), "--pitch", _number(state.camera.pitch_deg), "--crease", _number(state.crease_deg)]
+    if state.camera.distance_scale != 1.0:
+        rest += ["--zoom", _number(state.camera.distance_scale)]
     rest += [flag for flag, on in (("--no-skip", not state.skip_passes), ("--colour-texture", state.colour_texture),
                                    ("--ambient-first", state.ambient_first)) if on]
     return model, lights, rest

@@ -61,6 +61,7 @@ class ShotOptions:
     limits: LoadLimits | None = None  # file and texture size limits (--max-file-mb, --max-texture-size)
     wireframe: bool = False  # the tessellation over the per-vertex and OIM pictures (never in what is measured)
     verify: bool = False  # the strategy's CPU model on the same maps, against the GPU's OIM image (metrics.json "verify")
+    stop_after_pass: int | None = None  # OIM draws only its first K drawn passes (a partial sum, as the page's slider cuts it)
 
     @property
     def gif(self) -> bool:
@@ -181,6 +182,8 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
         reference_scene = scene if prepared.source is None else scene.drawing(prepared.source)
         try:
             frame = scene.frame(options.camera, options.lighting)
+            if options.stop_after_pass is not None:
+                frame = _prefix(frame, options.stop_after_pass)
             if options.gif:
                 _write_animation(options, scene, reference_scene, frame, status)
             if not analysis_wanted(options):

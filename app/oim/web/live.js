@@ -816,7 +816,7 @@
             filter: this.settings.filtering === "bilinear" ? "fixed-point" : "browser", light_world: lights[0][0], light_object: this.objectLights()[0][0],
             target: this.accumulation.format, reference_target: this.referenceTarget.format, settings: this.settings,
             size: step.size, map_size: step.map_size, step_map_size: step.step_map_size, shot_args: this.shotArgs(),
-            shot_reproduces: step.zoom === 1,  // shot's camera has no zoom; --stop-after-pass cuts the passes as the slider does
+            shot_reproduces: true,  // shot_args hold the zoom, and --stop-after-pass cuts the passes as the slider does
             covered: e.oim.covered, error: {oim: metric(e.oim), vertex: metric(e.vertex)}, heatmap: this.heat,
             probe: this.probe ? {pixel: this.probe, after_each_pass: this.probeValues, passes: this.probeRows} : null,
             plan: plan.map(function (s) { return {map: s.map, blend: s.blend, gpu_colour: s.gpu, light: s.light, skipped: s.skipped}; })};
