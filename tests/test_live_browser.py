@@ -200,7 +200,7 @@ def _decode(url: str) -> np.ndarray:
 
 
 @pytest.mark.parametrize("query", ["?step=4&dump=1&light=-0.6,0.45,0.66", "?step=5&dump=1&light=0.3,0.7,0.65&passes=3",
-                                   "?step=23&dump=1"])  # a moved light; a state cut after pass 3; the zoomed step
+                                   "?step=20&dump=1", "?step=23&dump=1"])  # moved; cut after pass 3; accum; zoomed
 def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_dir, tmp_path, query):
     from PIL import Image
 
@@ -216,6 +216,8 @@ def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_di
     if high_to_low:
         assert "--zoom" in state["shot_args"] and "--simplify" in state["shot_args"]
         assert "full mesh" in tab.text_content("#live-23 .live-readout")
+    if "step=20" in query:  # the historical ways' step draws the accumulation buffer, as its pictures do
+        assert state["shot_args"][state["shot_args"].index("--strategy") + 1] == "accum" and state["settings"]["way"] == "accum"
     if "passes=" in query:
         assert state["drawn"] == 3 < state["passes"] and state["shot_args"][-2:] == ["--stop-after-pass", "3"]
     run = subprocess.run([sys.executable, "-m", "oim", "shot", *state["shot_args"], "--mode", "all", "--size", "x".join(map(str, state["size"])),

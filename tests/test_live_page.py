@@ -228,4 +228,16 @@ def test_the_probe_table_is_oim_shots_probe_and_the_slider_cuts_after_pass_k(pag
     theirs = [step["after"] for step in json.loads((tmp_path / "metrics.json").read_text())["probe"]["passes"]]
     assert len(theirs) == 3  # shot stops after pass 3; the page's probe goes on to every pass
     assert np.abs(np.array(ours[:3]) - np.array(theirs)).max() <= 1, (ours, theirs)
+    # Each pass's texel (the filtered map at the pixel) is shot's; fragment, unclamped and clamped follow from it.
+    shot_passes = json.loads((tmp_path / "metrics.json").read_text())["probe"]["passes"]
+    rows = state["probe"]["passes"]
+    for row, shot_pass in zip(rows, shot_passes):
+        assert abs(row["texel"] / 255 - shot_pass["texel"]) <= 1 / 255 + 1e-6, (row, shot_pass)
+    before = np.zeros(3)
+    for row in rows:
+        fragment = np.round(row["texel"] / 255 * np.array(row["colour"]))
+        assert np.abs(np.array(row["fragment"]) - fragment).max() <= 1e-6
+        assert np.array(row["unclamped"]) == pytest.approx(before + (1 if row["blend"] == "add" else -1) * fragment)
+        assert np.abs(np.array(row["after"]) - np.clip(row["unclamped"], 0, 255)).max() <= 1  # the 8-bit target clamps
+        before = np.array(row["after"])
     assert max(max(row) for row in ours) > 50  # a lit pixel, not a background one

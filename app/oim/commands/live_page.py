@@ -26,6 +26,7 @@ import numpy as np
 
 from oim.core.lighting.passes import HALF_LSB, MAP_NAMES, MAX_LIGHTS, Blend, apply_user_choices
 from oim.core.lighting.emulate import pass_colour
+from oim.core.lighting.draw_kinds import ACCUM_ONE
 from oim.core.lighting.precision import PRECISIONS
 from oim.core.metrics import HEAT_BACKGROUND, HEAT_RAMP
 from oim.files import write_text
@@ -106,14 +107,14 @@ def _page_part(name: str, stage: str) -> str:
     return vertex if stage == "VERTEX_SHADER" else fragment.rsplit("#endif", 1)[0]
 
 
-def glsl_es(name: str) -> dict[str, str]:
+def glsl_es(name: str, defines: dict[str, object] | None = None) -> dict[str, str]:
     """A program of shaders/ as WebGL2's GLSL ES 3.00: the same text, defines included, another
     #version. The OIM pass reads its map at exact_uv.glsl's coordinate through fixed_point_filter.glsl
     (llvmpipe's 8-bit filter): what oim shot's renderer reads, whatever the browser's own filtering."""
     from oim.gl.programs import stage_source
 
     header = "#version 300 es\nprecision highp float;\nprecision highp int;\n"
-    stages = {stage: header + stage_source(name, stage).partition("\n")[2] for stage in ("VERTEX_SHADER", "FRAGMENT_SHADER")}
+    stages = {stage: header + stage_source(name, stage, defines).partition("\n")[2] for stage in ("VERTEX_SHADER", "FRAGMENT_SHADER")}
     if name != "oim_pass.glsl":
         return stages
     if PAGE_SAMPLE[0] not in stages["FRAGMENT_SHADER"] or any(stages[stage].count(MAIN) != 2 for stage in stages):
@@ -159,9 +160,9 @@ class LivePage:
         return self.renderers[full], model_id, maps
 
     def add_step(self, state: ViewerState, number: int, title: str, text: str = "", equation: str = "",
-                 values: dict[str, str] | None = None) -> None:
-        """One step: `text` its sentences (which controls it talks about), `equation` its template
-        and `values` the numbers of its pictures (the page fills the live ones itself)."""
+                 values: dict[str, str] | None = None, figures: tuple[str, ...] = ()) -> None:
+        """One step: `text` its sentences (which controls it talks about), `equation` its template,
+        `values` the numbers of its pictures (the page fills the live ones itself), `figures` its extras."""
         page_state = copy.copy(state)
         page_state.map_size = page_map_size(state)
         page_state.precision = PAGE_PRECISION[state.precision]
@@ -189,7 +190,8 @@ class LivePage:
             "lights": [[list(direction), list(colour)] for direction, colour in lighting.lights],
             "material": list(lighting.material), "ambient": list(lighting.ambient),
             "order": lighting.order.value, "skip": lighting.skip_passes, "colour_texture": lighting.colour_texture,
-            "ambient_first": lighting.ambient_first, "two_sided": frame.two_sided, "precision": page_state.precision, "target": state.precision,
+            "ambient_first": lighting.ambient_first, "two_sided": frame.two_sided,
+            "strategy": state.strategy, "ways": "strategies" in figures, "precision": page_state.precision, "target": state.precision,
             "target_clamps": precision.target.clamps, "quantised_colour": precision.quantised_colour,
             "map_max": list(scene.textures.map_max), "filtering": page_state.filtering, "max_mip_level": maps.max_mip_level,
             "plan": plan_as_data(plan, precision), "shown": page_state.passes_shown,
@@ -228,6 +230,9 @@ class LivePage:
                      "HEAT_RAMP": HEAT_RAMP.tolist(), "HEAT_BACKGROUND": HEAT_BACKGROUND,
                      "BLENDS": [blend.value for blend in Blend]}
         programs = {name: glsl_es(f"{name}.glsl") for name in ("oim_pass", "resolve", "vertex_lit", "reference")}
+        # The accum strategy's glAccum(GL_ACCUM) and glAccum(GL_RETURN), for the steps about the historical ways.
+        programs.update({name: glsl_es("strategy_accum.glsl", {"ACCUM_ONE": float(ACCUM_ONE), "RETURN_STEP": step})
+                         for name, step in (("accumulate", 0), ("accum_return", 1))})
         write_text(folder / "steps.js", "// Written by oim tour: every step's pass plan, camera and light.\n"
                    "var OIM_LIVE = window.OIM_LIVE = window.OIM_LIVE || {models: {}};\n"
                    f"OIM_LIVE.constants = {json.dumps(constants)};\nOIM_LIVE.programs = {json.dumps(programs)};\n"

@@ -94,7 +94,7 @@ def export_tour(tour: Tour, out_dir: Path, size: int = TILE, progress=lambda num
             picture, equation, probe, values = _render_step(scenes, state, step, None if keep is None else lambda m, n=number: keep(n, m))
             name = f"images/step-{number:02d}.png"
             save_png(out_dir / name, picture)
-            live.add_step(state, number, step.title, step.text, step.equation, values)
+            live.add_step(state, number, step.title, step.text, step.equation, values, step.figures())
             rendered.append(RenderedStep(step, name, equation, probe, time.perf_counter() - start))
         scripts = live.write(out_dir)
     finally:

@@ -59,6 +59,7 @@
     this.targets = {};  // format and size: a framebuffer
     this.white = G.mapTexture(gl, 1, new Uint8Array([255]));
     this.floats = !!gl.getExtension("EXT_color_buffer_float");
+    this.floatBlend = !!gl.getExtension("EXT_float_blend");  // the accumulation buffer adds into RGBA32F
     this.ready = true;
   };
 
@@ -114,7 +115,8 @@
     this.step = step;
     this.section = section;
     this.renderer = renderer;
-    this.settings = {order: step.order, precision: step.target, intensity: this.stepIntensity(), filtering: step.filtering, ambient: step.ambient.slice()};
+    this.settings = {order: step.order, precision: step.target, intensity: this.stepIntensity(), filtering: step.filtering, ambient: step.ambient.slice(),
+                     way: this.stepWay()};
     this.lights = step.lights.map(function (l) { return [l[0].slice(), l[1].slice()]; });  // world space, times the intensity
     this.moved = false;  // the light or a setting changed: plan.js plans it
     this.shown = step.shown;
@@ -122,6 +124,11 @@
     this.heat = step.panes.indexOf("heatmap-vertex") >= 0 ? "vertex" : step.panes.indexOf("heatmap") >= 0 ? "oim" : "oim";
     this.build();
   }
+
+  // The way the step's pictures reach the framebuffer, where the page draws it: blend or accum.
+  StepView.prototype.stepWay = function () {
+    return this.step.strategy === "accum" ? "accum" : "blend";
+  };
 
   // The step's intensity: its light's colour over the colour the light was given.
   StepView.prototype.stepIntensity = function () {
@@ -229,9 +236,14 @@
     label("filtering", filtering, place("filtering"));
     var ambient = this.inputs.ambient = range(0, 0.5, 0.01, Math.max.apply(null, this.settings.ambient));
     label("ambient (grey)", ambient, place("ambient"));
+    if (step.ways) {  // the historical ways, as the page draws them: blending and the accumulation buffer
+      var way = this.inputs.way = select([["blend", "blending (OIM as published)"], ["accum", "accumulation buffer (glAccum)"]], this.settings.way);
+      label("way", way, settings);
+      settings.appendChild(element("span", "live-aside", "multitexture and DOT3 are not drawn live: they are in the picture above"));
+    }
     var changed = function () {
       self.settings = {order: order.value, precision: precision.value, intensity: Number(intensity.value), filtering: filtering.value,
-                       ambient: [0, 1, 2].map(function () { return Number(ambient.value); })};
+                       ambient: [0, 1, 2].map(function () { return Number(ambient.value); }), way: self.inputs.way ? self.inputs.way.value : self.stepWay()};
       self.lights.forEach(function (l, i) { l[1] = self.step.light_colours[i].map(function (c) { return c * self.settings.intensity; }); });
       self.moved = true;
       self.draw();
@@ -257,7 +269,9 @@
   StepView.prototype.resetToStep = function () {
     var step = this.step;
     this.lights = step.lights.map(function (l) { return [l[0].slice(), l[1].slice()]; });
-    this.settings = {order: step.order, precision: step.target, intensity: this.stepIntensity(), filtering: step.filtering, ambient: step.ambient.slice()};
+    this.settings = {order: step.order, precision: step.target, intensity: this.stepIntensity(), filtering: step.filtering, ambient: step.ambient.slice(),
+                     way: this.stepWay()};
+    if (this.inputs.way) this.inputs.way.value = this.settings.way;
     this.inputs.order.value = step.order; this.inputs.precision.value = step.target; this.inputs.intensity.value = this.settings.intensity;
     this.inputs.filtering.value = step.filtering; this.inputs.ambient.value = Math.max.apply(null, step.ambient);
     this.moved = false;
@@ -331,6 +345,7 @@
   // added clamped at 0, then the ambient; a float target resolved (clamped) into the canvas.
   StepView.prototype.render = function (plan) {
     var parts = P.lightGroups(plan);
+    if (this.settings.way === "accum" && parts.groups.length <= 1 && !parts.tail.length) return this.renderAccum(plan);
     if (parts.groups.length <= 1) {
       this.drawPasses(plan.filter(function (s) { return !s.skipped; }), this.accumulation, true);
     } else {
@@ -343,6 +358,44 @@
       if (parts.tail.length) this.drawPasses(parts.tail, this.accumulation, false);
     }
     this.resolve(this.accumulation, null, 1.0, false);
+  };
+
+  // The accum strategy (strategies.accumulated, strategy_draws._draw_accumulate): each term drawn into
+  // the cleared colour buffer at colour / w (w its largest channel), glAccum(GL_ACCUM, +-w) adding it in
+  // whole steps of 1 / ACCUM_ONE to a float target that holds them exactly, the scale-ups GL_RETURN's
+  // gain; GL_RETURN clamps once, so the order of the terms does not matter.
+  StepView.prototype.renderAccum = function (plan) {
+    var gl = this.gl, R = this.renderer, w = this.step.size[0], h = this.step.size[1], quantised = this.precisionNow().quantised;
+    var accumulation = R.target("accumulation buffer", "32f", w, h), buffer = this.accumulation, gain = 1;
+    this.clear(accumulation);
+    var self = this;
+    plan.filter(function (s) { return !s.skipped; }).forEach(function (s) {
+      if (s.blend === P.SCALE_UP) { gain *= 1 + s.colour[0]; return; }
+      var weight = Math.max.apply(null, s.colour), colour = s.colour.map(function (c) { return weight > 0 ? c / weight : 0; });
+      self.drawPasses([Object.assign({}, s, {blend: P.ADD, colourOverride: quantised ? colour.map(P.colour8bit) : colour})], buffer, true);
+      self.fullScreen("accumulate", buffer, accumulation, true, function (program) {
+        gl.uniform1f(gl.getUniformLocation(program, "accumulate_value"), (s.blend === P.SUB ? -1 : 1) * weight);
+      });
+    });
+    this.fullScreen("accum_return", accumulation, null, false, function (program) {
+      gl.uniform1f(gl.getUniformLocation(program, "return_gain"), gain);
+      gl.uniform1f(gl.getUniformLocation(program, "ceiling"), 1.0);
+    });
+  };
+
+  // A full-screen program reading `source` at its pixel, into `into` (null: the canvas), added or replacing.
+  StepView.prototype.fullScreen = function (name, source, into, add, uniforms) {
+    var gl = this.gl, program = this.renderer.programs[name];
+    gl.bindFramebuffer(gl.FRAMEBUFFER, into ? into.framebuffer : null);
+    gl.viewport(0, 0, this.step.size[0], this.step.size[1]);
+    gl.disable(gl.DEPTH_TEST);
+    if (add) { gl.enable(gl.BLEND); gl.blendFunc(gl.ONE, gl.ONE); gl.blendEquation(gl.FUNC_ADD); } else gl.disable(gl.BLEND);
+    gl.useProgram(program);
+    gl.activeTexture(gl.TEXTURE0);
+    gl.bindTexture(gl.TEXTURE_2D, source.texture);
+    gl.uniform1i(gl.getUniformLocation(program, "source"), 0);
+    uniforms(program);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
   };
 
   StepView.prototype.clear = function (target) {
@@ -596,7 +649,7 @@
   StepView.prototype.fillEquation = function (plan) {
     var template = this.step.equation;
     if (!template) { this.equation.hidden = true; return; }
-    var values = Object.assign({}, this.step.values), lo = this.objectLights()[0][0], e = this.errors;
+    var values = {}, lo = this.objectLights()[0][0], e = this.errors;
     var triple = function (v) { return "(" + v.map(function (c) { return Number(c).toFixed(2); }).join(", ") + ")"; };
     var signed = function (x) { return (x >= 0 ? "+" : "") + x.toFixed(3); };
     var drawn = plan.filter(function (s) { return !s.skipped; });
@@ -611,18 +664,37 @@
     values.sum = shown.filter(function (s) { return s.map !== null && s.light === 0; }).map(function (s) {
       return (s.blend === P.SUB ? "- " : "+ ") + Math.abs(lo[s.map >> 1]).toFixed(3) + " " + names[s.map];
     }).join(" ") || "0";
+    values.pass_k = drawn.length ? passSentence(drawn.length, drawn[drawn.length - 1]) : "no pass yet: the framebuffer is cleared to 0";
+    values.strategy = this.settings.way;
     ["oim", "vertex"].forEach(function (mode) {
       values[mode + "_max"] = e[mode].max_lsb.toFixed(2); values[mode + "_rmse"] = e[mode].rmse_lsb.toFixed(2); values[mode + "_p99"] = e[mode].p99_lsb.toFixed(2);
     });
     values.covered = e.oim.covered.toLocaleString("en");
-    this.equation.textContent = "live: " + template.replace(/\{(\w+)\}/g, function (all, name) { return name in values ? values[name] : "..."; });
+    var pictures = this.step.values, fromPictures = false;
+    this.equation.textContent = "live: " + template.replace(/\{(\w+)\}/g, function (all, name) {
+      if (name in values) return values[name];
+      fromPictures = true;
+      return name in pictures ? pictures[name] + "*" : "...";
+    }) + (fromPictures ? "\n* not measured live: the figure of the step's pictures" : "");
   };
+
+  // oim.tour.steps._pass_sentence: "pass k: framebuffer + colour x map".
+  function passSentence(number, s) {
+    var verb = {}, names = LIVE.constants.MAP_NAMES;
+    verb[P.ADD] = "+"; verb[P.SUB] = "-"; verb[P.SCALE_UP] = "x (1 +"; verb[P.CLAMP] = "max(0,"; verb[P.MODULATE] = "x";
+    var grey = s.colour[0] === s.colour[1] && s.colour[1] === s.colour[2];
+    var colour = grey ? s.colour[0].toFixed(3) : "(" + s.colour.map(function (c) { return c.toFixed(2); }).join(", ") + ")";
+    var operand = s.map !== null ? names[s.map] : s.blend === P.MODULATE ? "texel" : "1";
+    var closing = s.blend === P.SCALE_UP || s.blend === P.CLAMP ? ")" : "";
+    return "pass " + number + ": framebuffer " + verb[s.blend] + " " + colour + " x " + operand + closing;
+  }
 
   StepView.prototype.describe = function (plan) {
     var names = LIVE.constants.MAP_NAMES, box = this.readout, objectLight = this.objectLights()[0][0];
     var fmt = function (v) { return "(" + v.map(function (c) { return c.toFixed(2); }).join(", ") + ")"; };
     box.innerHTML = "";
-    var notes = [this.formatNote, this.referenceNote, this.step.strategy_note, this.step.reference_note].filter(Boolean);
+    var strategyNote = this.step.strategy === this.settings.way ? "" : this.step.strategy_note;
+    var notes = [this.formatNote, this.referenceNote, strategyNote, this.step.reference_note].filter(Boolean);
     box.appendChild(element("p", "", "L = " + fmt(this.lights[0][0]) + " in world space, " + fmt(objectLight) + " in object space; " +
       plan.filter(function (s) { return !s.skipped; }).length + " passes drawn." + notes.map(function (n) { return " Note: " + n + "."; }).join("")));
     var list = element("ol", "live-plan");
@@ -800,6 +872,7 @@
       set("--intensity", String(settings.intensity));
       set("--ambient", settings.ambient.map(String).join(","));
     }
+    if (this.settings.way === "accum") rest.push("--strategy", "accum");
     var drawn = this.current.filter(function (s) { return !s.skipped; }).length;
     if (drawn < this.drawnTotal) rest.push("--stop-after-pass", String(drawn));
     var lightArgs = this.lights.map(function (l, i) {
@@ -955,10 +1028,11 @@
       fromUrl(target);
       tour.current = views.indexOf(target);
       target.inSight = true;
-      started(target).then(function () { if (!dump) target.section.scrollIntoView(); });
+      if (params.get("present") === "1" && !dump) tour.present(true);  // before it starts: presenting, it is not scrolled to
+      started(target).then(function () { if (!dump && !tour.presenting) target.section.scrollIntoView(); });
       if (dump) return;  // headless checks want the one canvas, soon
     }
-    if (params.get("present") === "1") tour.present(true);
+    if (!target && params.get("present") === "1") tour.present(true);
     // The others start when first scrolled into sight: drawing 23 steps at once would hold up the page.
     var observer = new IntersectionObserver(function (entries) {
       entries.forEach(function (entry) {
