@@ -34,7 +34,7 @@ from oim.session import ViewerState
 
 # Maps on the page: 6 x 256 x 256 bytes a model before compression (1024 would be 16 times that).
 LIVE_MAP_SIZE = 256
-WEB_FILES = ("live.js", "gl.js", "plan.js", "live.css")  # oim.web, copied beside index.html
+WEB_FILES = ("live.js", "gl.js", "plan.js", "live.css", "course.js", "course.css")  # oim.web, copied beside index.html
 # The page's float steps: 8-bit maps (as 16f), so a 32f step is drawn on an RGBA32F target from
 # the 8-bit maps, the plan of 16f; float maps would quadruple the page's largest part.
 PAGE_PRECISION = {"8bit": "8bit", "16f": "16f", "32f": "16f"}
@@ -190,7 +190,7 @@ class LivePage:
             "lights": [[list(direction), list(colour)] for direction, colour in lighting.lights],
             "material": list(lighting.material), "ambient": list(lighting.ambient),
             "order": lighting.order.value, "skip": lighting.skip_passes, "colour_texture": lighting.colour_texture,
-            "ambient_first": lighting.ambient_first, "two_sided": frame.two_sided,
+            "ambient_first": lighting.ambient_first, "two_sided": frame.two_sided, "intensity": page_state.intensity,
             "strategy": state.strategy, "ways": "strategies" in figures, "precision": page_state.precision, "target": state.precision,
             "target_clamps": precision.target.clamps, "quantised_colour": precision.quantised_colour,
             "map_max": list(scene.textures.map_max), "filtering": page_state.filtering, "max_mip_level": maps.max_mip_level,
@@ -242,7 +242,7 @@ class LivePage:
             write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: model {model_id}, arrays zlib-compressed, base64.\n"
                        f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._model_data(model_id, prepared, maps))};\n")
             scripts.append(f"live/model-{model_id}.js")
-        return scripts + ["live/plan.js", "live/gl.js", "live/live.js"]
+        return scripts + ["live/course.js", "live/plan.js", "live/gl.js", "live/live.js"]
 
     def release(self) -> None:
         for renderer in self.renderers.values():

@@ -115,6 +115,8 @@
     this.step = step;
     this.section = section;
     this.renderer = renderer;
+    // step.order and step.ambient_first are live: course.js's controls (beside the sentences) change them too.
+    this.original = {order: step.order, ambientFirst: step.ambient_first};
     this.settings = {order: step.order, precision: step.target, intensity: this.stepIntensity(), filtering: step.filtering, ambient: step.ambient.slice(),
                      way: this.stepWay()};
     this.lights = step.lights.map(function (l) { return [l[0].slice(), l[1].slice()]; });  // world space, times the intensity
@@ -130,10 +132,11 @@
     return this.step.strategy === "accum" ? "accum" : "blend";
   };
 
-  // The step's intensity: its light's colour over the colour the light was given.
-  StepView.prototype.stepIntensity = function () {
-    var given = this.step.light_colours[0], lit = this.step.lights[0][1];
-    return given[0] ? lit[0] / given[0] : 1;
+  // The intensity: the first light's colour over the colour it was given (the step's, or now).
+  StepView.prototype.stepIntensity = function (lights) {
+    var given = this.step.light_colours[0], lit = (lights || this.step.lights)[0][1];
+    var channel = given[0] ? 0 : given[1] ? 1 : 2;
+    return given[channel] ? lit[channel] / given[channel] : 1;
   };
 
   StepView.prototype.build = function () {
@@ -224,7 +227,9 @@
     var settings = element("div", "live-settings");
     var others = element("details", "live-other");
     others.appendChild(element("summary", "", "other settings"));
-    var place = function (name) { return step.controls.indexOf(name) >= 0 ? settings : others; };
+    // A control course.js shows beside the sentences (controls-N) waits under "other settings" here.
+    var course = document.getElementById("controls-" + step.number), courseNames = course ? (course.dataset.controls || "").split(" ") : [];
+    var place = function (name) { return step.controls.indexOf(name) >= 0 && courseNames.indexOf(name) < 0 ? settings : others; };
     this.inputs = {};
     var order = this.inputs.order = select([["additive-first", "additive first"], ["subtractive-first", "naive (subtractive first)"]], this.settings.order);
     label("order", order, place("order"));
@@ -244,7 +249,10 @@
     var changed = function () {
       self.settings = {order: order.value, precision: precision.value, intensity: Number(intensity.value), filtering: filtering.value,
                        ambient: [0, 1, 2].map(function () { return Number(ambient.value); }), way: self.inputs.way ? self.inputs.way.value : self.stepWay()};
-      self.lights.forEach(function (l, i) { l[1] = self.step.light_colours[i].map(function (c) { return c * self.settings.intensity; }); });
+      self.step.order = order.value;
+      if (Number(intensity.value) !== self.stepIntensity(self.lights)) {
+        self.lights.forEach(function (l, i) { l[1] = self.step.light_colours[i].map(function (c) { return c * self.settings.intensity; }); });
+      }
       self.moved = true;
       self.draw();
     };
@@ -269,6 +277,8 @@
   StepView.prototype.resetToStep = function () {
     var step = this.step;
     this.lights = step.lights.map(function (l) { return [l[0].slice(), l[1].slice()]; });
+    step.order = this.original.order;
+    step.ambient_first = this.original.ambientFirst;
     this.settings = {order: step.order, precision: step.target, intensity: this.stepIntensity(), filtering: step.filtering, ambient: step.ambient.slice(),
                      way: this.stepWay()};
     if (this.inputs.way) this.inputs.way.value = this.settings.way;
@@ -312,7 +322,7 @@
       });
     }
     var lights = this.objectLights(), precision = this.precisionNow(), settings = this.settings;
-    var plan = P.planLights(lights, step.material, {order: settings.order, mapMax: step.skip ? step.map_max : null, ambient: settings.ambient,
+    var plan = P.planLights(lights, step.material, {order: step.order, mapMax: step.skip ? step.map_max : null, ambient: settings.ambient,
                                                     targetClamps: precision.clamps, quantisedColour: precision.quantised,
                                                     colourTexture: step.colour_texture, ambientFirst: step.ambient_first});
     return plan.map(function (s) { s.gpu = P.gpuColour(s, precision.quantised); return s; });
@@ -599,6 +609,10 @@
   StepView.prototype.draw = function () {
     if (!this.arrays || !this.renderer.ready) return;
     var gl = this.renderer.gl, step = this.step, w = step.size[0], h = step.size[1];
+    this.settings.order = step.order;  // course.js may have changed these
+    this.settings.intensity = this.stepIntensity(this.lights);
+    this.inputs.order.value = step.order;
+    this.inputs.intensity.value = this.settings.intensity;
     this.bind();
     var plan = this.fullPlan();
     this.drawnTotal = plan.filter(function (s) { return !s.skipped; }).length;
@@ -871,6 +885,9 @@
       set("--filtering", settings.filtering);
       set("--intensity", String(settings.intensity));
       set("--ambient", settings.ambient.map(String).join(","));
+      var first = rest.indexOf("--ambient-first");
+      if (step.ambient_first && first < 0) rest.push("--ambient-first");
+      if (!step.ambient_first && first >= 0) rest.splice(first, 1);
     }
     if (this.settings.way === "accum") rest.push("--strategy", "accum");
     var drawn = this.current.filter(function (s) { return !s.skipped; }).length;
