@@ -13,7 +13,6 @@ from __future__ import annotations
 import base64
 import io
 import json
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -21,14 +20,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from required import unavailable
+
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 PAGE_SIZE = 360
 SWIFTSHADER = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
-
-playwright_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install playwright)")
-pytestmark = [pytest.mark.slow,
-              pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium): the page needs a browser")]
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
@@ -41,14 +38,18 @@ def page_dir(tmp_path_factory, gl_ctx):
 
 
 @pytest.fixture(scope="module")
-def driver():
-    with playwright_api.sync_playwright() as p:
+def driver(chromium):
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        unavailable("playwright is not installed (pip install playwright): the live page is driven in Chromium with it")
+    with sync_playwright() as p:
         yield p
 
 
 @pytest.fixture(scope="module")
-def browser(driver):
-    launched = driver.chromium.launch(executable_path=CHROMIUM, headless=True, args=SWIFTSHADER)
+def browser(driver, chromium):
+    launched = driver.chromium.launch(executable_path=chromium, headless=True, args=SWIFTSHADER)
     yield launched
     launched.close()
 
@@ -178,8 +179,8 @@ def test_a_touch_drag_moves_the_light_and_the_dump_follows_every_redraw(browser,
     assert not tab.errors, tab.errors
 
 
-def test_without_webgl_each_step_shows_its_picture_and_one_line(driver, page_dir):
-    browser = driver.chromium.launch(executable_path=CHROMIUM, headless=True, args=["--disable-3d-apis"])
+def test_without_webgl_each_step_shows_its_picture_and_one_line(driver, chromium, page_dir):
+    browser = driver.chromium.launch(executable_path=chromium, headless=True, args=["--disable-3d-apis"])
     tab = browser.new_page()
     tab.goto((page_dir / "index.html").as_uri())
     tab.wait_for_selector("body.oim-no-webgl")
