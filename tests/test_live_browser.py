@@ -13,6 +13,7 @@ from __future__ import annotations
 import base64
 import io
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -200,11 +201,23 @@ def _decode(url: str) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB")).astype(np.int16)
 
 
-@pytest.mark.parametrize("query", ["?step=4&dump=1&light=-0.6,0.45,0.66", "?step=5&dump=1&light=0.3,0.7,0.65&passes=3",
-                                   "?step=20&dump=1", "?step=23&dump=1"])  # moved; cut after pass 3; accum; zoomed
-def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_dir, tmp_path, query):
+def _step_where(page_dir: Path, test) -> int:
+    """The number of the first step whose page data passes `test` (the tour's numbering moves as steps are added)."""
+    steps = json.loads(re.search(r"OIM_LIVE\.steps = (.*);\n", (page_dir / "live" / "steps.js").read_text()).group(1))
+    return next(step["number"] for step in steps if test(step))
+
+
+CASES = {"moved": lambda page_dir: "?step=4&dump=1&light=-0.6,0.45,0.66",
+         "cut": lambda page_dir: "?step=5&dump=1&light=0.3,0.7,0.65&passes=3",
+         "accum": lambda page_dir: f"?step={_step_where(page_dir, lambda s: s['strategy'] == 'accum' and s['ways'])}&dump=1",
+         "zoomed": lambda page_dir: f"?step={_step_where(page_dir, lambda s: s['zoom'] != 1)}&dump=1"}
+
+
+@pytest.mark.parametrize("case", CASES)  # a moved light; a state cut after pass 3; the accumulation buffer; the zoomed step
+def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_dir, tmp_path, case):
     from PIL import Image
 
+    query = CASES[case](page_dir)
     tab = _open(browser, page_dir, query)
     tab.wait_for_selector("#oim-canvas-reference", state="attached", timeout=60000)
     state = json.loads(tab.text_content("#oim-state"))
@@ -213,13 +226,14 @@ def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_di
     assert state["shot_reproduces"] and all(image.shape[:2] == tuple(state["size"][::-1]) for image in canvases.values())
     # The zoomed step is the high-to-low one: shot lights its reference on the full mesh, the page on
     # the simplified one it draws (and says so), so there only the OIM canvas is shot's.
-    high_to_low = "step=23" in query
+    high_to_low = case == "zoomed" and "--simplify" in state["shot_args"]
+    if case == "zoomed":
+        assert "--zoom" in state["shot_args"]
     if high_to_low:
-        assert "--zoom" in state["shot_args"] and "--simplify" in state["shot_args"]
-        assert "full mesh" in tab.text_content("#live-23 .live-readout")
-    if "step=20" in query:  # the historical ways' step draws the accumulation buffer, as its pictures do
+        assert "full mesh" in tab.text_content(f"#live-{state['step']} .live-readout")
+    if case == "accum":  # the historical ways' step draws the accumulation buffer, as its pictures do
         assert state["shot_args"][state["shot_args"].index("--strategy") + 1] == "accum" and state["settings"]["way"] == "accum"
-    if "passes=" in query:
+    if case == "cut":
         assert state["drawn"] == 3 < state["passes"] and state["shot_args"][-2:] == ["--stop-after-pass", "3"]
     run = subprocess.run([sys.executable, "-m", "oim", "shot", *state["shot_args"], "--mode", "all", "--size", "x".join(map(str, state["size"])),
                           "--out-dir", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=300)
