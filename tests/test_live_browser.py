@@ -138,10 +138,16 @@ def test_keys_move_the_light_step_the_passes_and_the_tour_and_present_one_step(b
     tab.keyboard.press("Escape")
     shown = tab.evaluate("[...document.querySelectorAll('section')].filter((s) => s.offsetParent !== null).length")
     assert shown == tab.evaluate("OIM_LIVE.steps.length")
-    # every control of a step is reachable with Tab, and every canvas is labelled
-    names = tab.evaluate("""() => { const box = document.getElementById('live-4');
-      return [...box.querySelectorAll('input, select, button, .live-overlay')].map((e) => e.tabIndex); }""")
-    assert names and all(index >= 0 for index in names)
+    # every control of a step is reached with Tab, in order, down to the canvas; every canvas is labelled
+    tab.focus("#live-4 .live-controls input[type=range]")
+    reached = []
+    for _ in range(12):
+        reached.append(tab.evaluate("""() => { const e = document.activeElement;
+          return e.closest('#live-4') ? (e.className || e.tagName.toLowerCase()) : 'outside'; }"""))
+        if reached[-1] == "live-overlay":
+            break
+        tab.keyboard.press("Tab")
+    assert reached[-1] == "live-overlay" and "outside" not in reached and {"select", "button", "summary"} <= set(reached), reached
     assert tab.evaluate("[...document.querySelectorAll('.live canvas:not(.live-overlay)')].every((c) => c.getAttribute('aria-label'))")
     assert not tab.errors, tab.errors
 
