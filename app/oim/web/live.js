@@ -621,12 +621,13 @@
     this.render(cut);
     this.current = cut;
     var oim = this.readPixels(false);
-    paint(this.canvas, oim, w, h);
     this.drawLit("vertex_lit", null);
     var vertex = this.readPixels(false);
-    paint(this.vertexCanvas, vertex, w, h);
     this.drawLit("reference", this.referenceTarget);
     var float = this.referenceTarget.format !== "8bit", reference = this.readPixels(float);
+    if (gl.isContextLost()) return;  // lost while drawing: what was read is zeros; the canvases keep their pictures
+    paint(this.canvas, oim, w, h);
+    paint(this.vertexCanvas, vertex, w, h);
     if (!float) reference = Float32Array.from(reference, function (v) { return v / 255; });
     var covered = new Uint8Array(w * h);
     for (var p = 0; p < w * h; p++) covered[p] = reference[4 * p + 3] > 0 ? 1 : 0;
