@@ -259,3 +259,20 @@ def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_di
         assert abs(ours["rmse_lsb"] - theirs["rmse_lsb"]) <= 0.15, (mode, ours, theirs)
         assert ours["max_lsb"] > 0 and ours["p99_lsb"] <= ours["max_lsb"]
     assert not tab.errors, tab.errors
+
+
+def test_the_equation_is_filled_with_the_live_numbers_as_the_light_moves(browser, page_dir):
+    number = _step_where(page_dir, lambda s: "{oim_p99}" in s["equation"] and "{vertex_rmse}" in s["equation"])
+    tab = _open(browser, page_dir, f"?step={number}&dump=1")
+    tab.wait_for_selector("#oim-canvas-reference", state="attached", timeout=60000)
+    for light in (None, (0.2, -0.5, 0.8)):
+        if light:
+            tab.evaluate(f"const v = OIM_LIVE.views[{number - 1}]; v.lights[0][0] = {list(light)}; v.moved = true; v.draw()")
+        state = json.loads(tab.text_content("#oim-state"))
+        equation = tab.text_content(f"#live-{number} .live-equation")
+        for mode in ("oim", "vertex"):
+            error = state["error"][mode]
+            for key in ("max_lsb", "rmse_lsb", "p99_lsb"):
+                assert f"{error[key]:.2f}" in equation, (mode, key, error, equation)
+        assert f"{state['covered']:,}" in equation
+    assert state["light_world"] == [0.2, -0.5, 0.8]

@@ -159,6 +159,15 @@ def test_the_page_travels_as_one_folder_and_shows_its_pictures_without_scripts(p
         if step["precision"] == "8bit":
             assert all(round(c * 255) == pytest.approx(c * 255, abs=1e-9) for s in step["plan"] for c in s["gpu_colour"])
     assert sum(path.stat().st_size for path in (page / "live").iterdir()) < 3_000_000
+    # Each step draws with its own map size up to LIVE_MAP_SIZE (the filtering step's 128² maps are 128²), and says so otherwise.
+    from oim.commands.live_page import LIVE_MAP_SIZE
+
+    for data in steps:
+        assert data["map_size"] == min(data["step_map_size"], LIVE_MAP_SIZE)
+        assert data["shot_args"][data["shot_args"].index("--map-size") + 1] == str(data["map_size"])
+        model = (page / "live" / f"model-{data['model']}.js").read_text()
+        assert f'"{data["map_size"]}": [' in model  # the model's maps at that size travel with it
+    assert any(data["map_size"] == 128 for data in steps) and any(data["map_size"] == LIVE_MAP_SIZE for data in steps)
     # A step whose pictures use another strategy is drawn on the canvas as blend, and says so.
     tour = load_tour()
     for step, data in zip(tour.steps, steps):
