@@ -152,7 +152,7 @@ def test_keys_move_the_light_step_the_passes_and_the_tour_and_present_one_step(b
     assert not tab.errors, tab.errors
 
 
-def test_a_touch_drag_moves_the_light_and_the_dump_follows_every_redraw(browser, page_dir):
+def test_a_touch_and_a_pen_drag_move_the_light_and_the_dump_follows_every_redraw(browser, page_dir):
     tab = _open(browser, page_dir, "?step=4&dump=1", viewport={"width": 900, "height": 900}, has_touch=True)
     tab.wait_for_selector("#oim-canvas-reference", state="attached", timeout=60000)
     first = json.loads(tab.text_content("#oim-state"))
@@ -176,6 +176,19 @@ def test_a_touch_drag_moves_the_light_and_the_dump_follows_every_redraw(browser,
     state = json.loads(tab.text_content("#oim-state"))
     assert state["light_world"] != first["light_world"]
     assert tab.evaluate("OIM_LIVE.views[3].lastPointer") == "touch"
+    # a pen drags it too (a pen's pointer events)
+    before_pen = state["light_world"]
+    session.send("Input.dispatchMouseEvent", {"type": "mousePressed", "x": x0, "y": y0, "button": "left", "clickCount": 1, "pointerType": "pen"})
+    for dx in range(0, 100, 10):
+        session.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": x0 - dx, "y": y0 + dx * 0.3, "button": "left", "buttons": 1,
+                                                  "pointerType": "pen"})
+        tab.wait_for_timeout(50)
+    session.send("Input.dispatchMouseEvent", {"type": "mouseReleased", "x": x0 - 90, "y": y0 + 27, "button": "left", "clickCount": 1,
+                                              "pointerType": "pen"})
+    tab.wait_for_function("OIM_LIVE.views[3].lastPointer === 'pen'")
+    tab.wait_for_timeout(500)
+    state = json.loads(tab.text_content("#oim-state"))
+    assert state["light_world"] != before_pen
     # the dump is the state now: the canvas in it is the one on the page
     assert tab.text_content("#oim-canvas") == tab.evaluate("document.querySelector('#live-4 .live-stage canvas').toDataURL('image/png')")
     # a slider moved by hand redraws and dumps too
