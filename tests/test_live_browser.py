@@ -243,13 +243,8 @@ def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_di
     canvases = {name: _decode(tab.text_content(f"#oim-canvas{suffix}"))
                 for name, suffix in (("oim", ""), ("vertex", "-vertex"), ("reference", "-reference"))}
     assert state["shot_reproduces"] and all(image.shape[:2] == tuple(state["size"][::-1]) for image in canvases.values())
-    # The zoomed step is the high-to-low one: shot lights its reference on the full mesh, the page on
-    # the simplified one it draws (and says so), so there only the OIM canvas is shot's.
-    high_to_low = case == "zoomed" and "--simplify" in state["shot_args"]
-    if case == "zoomed":
-        assert "--zoom" in state["shot_args"]
-    if high_to_low:
-        assert "full mesh" in tab.text_content(f"#live-{state['step']} .live-readout")
+    if case == "zoomed":  # the zoomed step is the high-to-low one: the reference lit on the full mesh, as shot lights it
+        assert "--zoom" in state["shot_args"] and "--simplify" in state["shot_args"]
     if case == "accum":  # the historical ways' step draws the accumulation buffer, as its pictures do
         assert state["shot_args"][state["shot_args"].index("--strategy") + 1] == "accum" and state["settings"]["way"] == "accum"
     if case == "cut":
@@ -260,14 +255,12 @@ def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_di
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     covered = np.asarray(Image.open(tmp_path / "mask.png").convert("L")) > 127
     assert covered.sum() > 0.15 * covered.size
-    assert abs(int(covered.sum()) - state["covered"]) <= (0.03 if high_to_low else 0.002) * covered.sum()
+    assert abs(int(covered.sum()) - state["covered"]) <= 0.002 * covered.sum()
     for name, image in canvases.items():
-        if high_to_low and name != "oim":
-            continue
         shot = np.asarray(Image.open(tmp_path / f"{name}.png").convert("RGB")).astype(np.int16)
         within = float((np.abs(image - shot).max(axis=-1)[covered] <= 1).mean())
         assert within >= 0.99, f"{name}: {within:.4f} of covered pixels within 1 LSB of oim shot's"
-    for mode in () if high_to_low else ("oim", "vertex"):
+    for mode in ("oim", "vertex"):
         ours, theirs = state["error"][mode], metrics["modes"][mode]
         assert abs(ours["rmse_lsb"] - theirs["rmse_lsb"]) <= 0.15, (mode, ours, theirs)
         assert ours["max_lsb"] > 0 and ours["p99_lsb"] <= ours["max_lsb"]

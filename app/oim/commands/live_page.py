@@ -16,6 +16,7 @@ maps at LIVE_MAP_SIZE, the base colour), the binary arrays zlib-compressed and b
 from __future__ import annotations
 
 import base64
+import hashlib
 import copy
 import json
 import zlib
@@ -34,6 +35,8 @@ from oim.session import ViewerState
 
 # Maps on the page: 6 x 256 x 256 bytes a model before compression (1024 would be 16 times that).
 LIVE_MAP_SIZE = 256
+# High-to-low: the full mesh travels for the reference up to this size (the bunny's 3,674 triangles: 80 kB).
+MAX_SOURCE_TRIANGLES = 20_000
 WEB_FILES = ("live.js", "gl.js", "plan.js", "live.css", "course.js", "course.css")  # oim.web, copied beside index.html
 # The page's float steps: 8-bit maps (as 16f), so a 32f step is drawn on an RGBA32F target from
 # the 8-bit maps, the plan of 16f; float maps would quadruple the page's largest part.
@@ -139,6 +142,7 @@ class LivePage:
         self.scenes, self.ctx, self.size = scenes, ctx, size
         self.steps, self.models, self.renderers = [], {}, {}
         self.multiplied = set()  # the models some step multiplies by their base colour: only theirs travel
+        self.sources = {}  # high-to-low: the full mesh the reference is lit on, by model key
 
     def _renderer(self, state: ViewerState):
         from oim.gl.bake import bake_oim_maps
@@ -182,9 +186,10 @@ class LivePage:
             "number": number, "title": title, "model": model_id, "size": [width, height],
             "map_size": maps.size, "step_map_size": state.map_size, "heat_scale": state.heat_full_scale_lsb,
             "equation": equation, "values": dict(values or {}), "controls": step_controls(text),
-            "panes": list(state.pane_modes[: state.pane_count]), "reference_note": "" if prepared.source is None else
-            f"the step's pictures draw the reference from the full mesh ({len(prepared.source.faces):,} triangles); "
-            f"the page draws it from the one the passes use ({len(prepared.model.faces):,})",
+            "panes": list(state.pane_modes[: state.pane_count]), "reference_model": self._source(prepared, page_state),
+            "reference_note": "" if prepared.source is None or len(prepared.source.faces) <= MAX_SOURCE_TRIANGLES else
+            f"the step's pictures light the reference on the full surface ({len(prepared.source.faces):,} triangles, too large "
+            f"for the page); the page lights it on the mesh the passes draw ({len(prepared.model.faces):,})",
             "model_view_projection": _matrix(frame.model_view_projection), "view": _matrix(camera.view()),
             "world_to_object": _matrix(scene._world_to_object),
             "lights": [[list(direction), list(colour)] for direction, colour in lighting.lights],
@@ -202,6 +207,25 @@ class LivePage:
             "strategy_note": "" if state.strategy == "blend" else
             f"this step's pictures use the {state.strategy} strategy; the live canvas draws its terms by blending (the blend strategy)",
         })
+
+    def _source(self, prepared, state: ViewerState) -> str | None:
+        """High-to-low: the id of the full mesh the reference is lit on (as oim shot lights it), or None
+        where there is none, or where it is too large to travel (the terrain's 524,288 triangles: 9 MB)."""
+        source = prepared.source
+        if source is None or len(source.faces) > MAX_SOURCE_TRIANGLES:
+            return None
+        key = hashlib.sha1(source.positions.tobytes() + np.asarray(source.faces).tobytes()).hexdigest()  # one file a mesh
+        if key not in self.sources:
+            self.sources[key] = (f"s{len(self.sources)}", source)
+        return self.sources[key][0]
+
+    @staticmethod
+    def _source_data(source) -> dict:
+        """The full mesh: positions, normals, triangles (no maps: only the reference draws it)."""
+        return {"vertices": len(source.positions), "triangles": len(source.faces), "positions": _packed(source.positions.astype("<f4")),
+                "uvs": _packed(np.zeros((len(source.positions), 2), "<f4")), "normals": _packed(source.normals.astype("<f4")),
+                "indices": _packed(np.asarray(source.faces, "<u4")), "maps": {},
+                "base_colour": {"width": 1, "height": 1, "rgb": _packed(np.full((1, 1, 3), 255, np.uint8))}}
 
     def _model_data(self, model_id: str, prepared, bakes: dict) -> dict:
         from oim.gl.scene import procedural_base_colour
@@ -241,6 +265,10 @@ class LivePage:
         for model_id, prepared, maps in self.models.values():
             write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: model {model_id}, arrays zlib-compressed, base64.\n"
                        f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._model_data(model_id, prepared, maps))};\n")
+            scripts.append(f"live/model-{model_id}.js")
+        for model_id, source in self.sources.values():
+            write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: the full mesh {model_id} the reference is lit on, zlib, base64.\n"
+                       f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._source_data(source))};\n")
             scripts.append(f"live/model-{model_id}.js")
         return scripts + ["live/course.js", "live/plan.js", "live/gl.js", "live/live.js"]
 

@@ -298,8 +298,10 @@
 
   StepView.prototype.start = function () {
     var self = this;
-    return G.modelArrays(this.step.model).then(function (arrays) {
-      self.arrays = arrays;
+    var reference = this.step.reference_model;  // high-to-low: the full mesh the reference is lit on
+    return Promise.all([G.modelArrays(this.step.model), reference ? G.modelArrays(reference) : null]).then(function (all) {
+      self.referenceArrays = all[1];
+      self.arrays = all[0];
       self.draw();
       return true;
     }).catch(function (error) {
@@ -340,6 +342,7 @@
     R.resize(w, h);
     this.gl = R.gl;
     this.mesh = R.model(step.model, this.arrays);
+    this.referenceMesh = step.reference_model ? R.model(step.reference_model, this.referenceArrays) : this.mesh;
     this.maps = R.maps(step.model, step.map_size, this.arrays);
     var chosen = G.targetFormat(R.gl, this.settings.precision);
     this.formatNote = chosen.note;
@@ -528,14 +531,15 @@
   };
 
   // _LitMode.draw: one pass of vertex_lit.glsl or reference.glsl, depth LESS, nothing blended.
-  StepView.prototype.drawLit = function (name, target) {
+  StepView.prototype.drawLit = function (name, target, mesh) {
     var gl = this.gl, program = this.renderer.programs[name], step = this.step;
+    mesh = mesh || this.mesh;
     this.clear(target);
     gl.enable(gl.DEPTH_TEST);
     gl.disable(gl.BLEND);
     gl.depthFunc(gl.LESS);
     gl.useProgram(program);
-    gl.bindVertexArray(this.mesh.arrays[name]);
+    gl.bindVertexArray(mesh.arrays[name]);
     var lights = this.objectLights(), max = LIVE.constants.MAX_LIGHTS, directions = new Float32Array(3 * max), colours = new Float32Array(3 * max);
     lights.forEach(function (l, i) { directions.set(l[0], 3 * i); colours.set(l[1], 3 * i); });
     var u = function (n) { return gl.getUniformLocation(program, n); };
@@ -552,7 +556,7 @@
     gl.activeTexture(gl.TEXTURE7);
     gl.bindTexture(gl.TEXTURE_2D, this.mesh.baseColour);
     gl.activeTexture(gl.TEXTURE0);
-    gl.drawArrays(gl.TRIANGLES, 0, this.mesh.vertexCount);
+    gl.drawArrays(gl.TRIANGLES, 0, mesh.vertexCount);
   };
 
   // The bound framebuffer's pixels, bottom row first, as 8-bit or float.
@@ -623,14 +627,19 @@
     var oim = this.readPixels(false);
     this.drawLit("vertex_lit", null);
     var vertex = this.readPixels(false);
-    this.drawLit("reference", this.referenceTarget);
-    var float = this.referenceTarget.format !== "8bit", reference = this.readPixels(float);
+    var float = this.referenceTarget.format !== "8bit", drawn = null;
+    if (this.referenceMesh !== this.mesh) {  // high-to-low (reference_and_mask): measured where both surfaces cover the pixel
+      this.drawLit("reference", this.referenceTarget);
+      drawn = this.readPixels(float);
+    }
+    this.drawLit("reference", this.referenceTarget, this.referenceMesh);
+    var reference = this.readPixels(float);
     if (gl.isContextLost()) return;  // lost while drawing: what was read is zeros; the canvases keep their pictures
     paint(this.canvas, oim, w, h);
     paint(this.vertexCanvas, vertex, w, h);
     if (!float) reference = Float32Array.from(reference, function (v) { return v / 255; });
     var covered = new Uint8Array(w * h);
-    for (var p = 0; p < w * h; p++) covered[p] = reference[4 * p + 3] > 0 ? 1 : 0;
+    for (var p = 0; p < w * h; p++) covered[p] = reference[4 * p + 3] > 0 && (!drawn || drawn[4 * p + 3] > 0) ? 1 : 0;
     var reference8 = new Uint8Array(4 * w * h);
     for (var i = 0; i < reference8.length; i++) reference8[i] = Math.round(Math.min(Math.max(reference[i], 0), 1) * 255);  // to_uint8
     paint(this.referenceCanvas, reference8, w, h);
