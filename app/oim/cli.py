@@ -194,10 +194,10 @@ def _shot_with(args: argparse.Namespace, early) -> int:
                           colour_texture=args.colour_texture, ambient_first=args.ambient_first, two_sided=args.two_sided, strategy=args.strategy),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size or defaults.MAP_SIZE, map_size_by_need=args.map_size is None, precision=args.precision, filtering=args.filtering,
-        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), model_options=model_options(args),
+        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args), distance_scale=args.zoom), model_options=model_options(args),
         scene=args.scene, supersample=args.supersample, probe=args.probe, sweep=args.sweep, turntable=args.turntable, fps=args.fps,
         frame_delay_ms=args.frame_delay,
-        timing_frames=args.timing_frames, wireframe=args.wireframe, verify=args.verify,
+        timing_frames=args.timing_frames, wireframe=args.wireframe, verify=args.verify, stop_after_pass=args.stop_after_pass,
     )
     if args.state is not None:
         from oim.state_file import shot_options_for

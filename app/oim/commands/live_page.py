@@ -16,6 +16,7 @@ maps at LIVE_MAP_SIZE, the base colour), the binary arrays zlib-compressed and b
 from __future__ import annotations
 
 import base64
+import hashlib
 import copy
 import json
 import zlib
@@ -27,12 +28,16 @@ import numpy as np
 
 from oim.core.lighting.passes import HALF_LSB, MAP_NAMES, MAX_LIGHTS, Blend, apply_user_choices
 from oim.core.lighting.emulate import pass_colour
+from oim.core.lighting.draw_kinds import ACCUM_ONE
 from oim.core.lighting.precision import PRECISIONS
+from oim.core.metrics import HEAT_BACKGROUND, HEAT_RAMP
 from oim.files import write_text
 from oim.session import ViewerState
 
 # Maps on the page: 6 x 256 x 256 bytes a model before compression (1024 would be 16 times that).
 LIVE_MAP_SIZE = 256
+# High-to-low: the full mesh travels for the reference up to this size (the bunny's 3,674 triangles: 80 kB).
+MAX_SOURCE_TRIANGLES = 20_000
 WEB_FILES = ("live.js", "gl.js", "plan.js", "live.css", "course.js", "course.css")  # oim.web, copied beside index.html
 # The page's float steps: 8-bit maps (as 16f), so a 32f step is drawn on an RGBA32F target from
 # the 8-bit maps, the plan of 16f; float maps would quadruple the page's largest part.
@@ -58,6 +63,23 @@ def _number(value: float) -> str:
     return repr(float(value))
 
 
+def page_map_size(state: ViewerState) -> int:
+    """The maps' size on the page: the step's own up to LIVE_MAP_SIZE (step 15's 128² maps are 128²)."""
+    return min(state.map_size, LIVE_MAP_SIZE)
+
+
+# The settings a step's text can talk about, and the words that say it does: those get a control
+# next to the step's sentences on the page (the others wait under "other settings").
+CONTROL_WORDS = {"order": ("order", "naive", "additive first", "subtractive"), "precision": ("precision", "16f", "32f", "float"),
+                 "intensity": ("intensity", "brighter"), "filtering": ("filtering", "bilinear", "mipmap", "nearest"),
+                 "ambient": ("ambient",)}
+
+
+def step_controls(text: str) -> list[str]:
+    lowered = " ".join(text.lower().split())
+    return [name for name, words in CONTROL_WORDS.items() if any(word in lowered for word in words)]
+
+
 def shot_arguments(state: ViewerState) -> tuple[list[str], list[str], list[str]]:
     """The `oim shot` arguments (without --size and --out) that draw this state's OIM picture at the
     page's map size: those before the lights, the lights, those after them (the page swaps the lights)."""
@@ -67,8 +89,10 @@ def shot_arguments(state: ViewerState) -> tuple[list[str], list[str], list[str]]
     lights = ["--light=" + ",".join(map(_number, direction)) + "@" + ",".join(map(_number, colour)) for direction, colour in state.lights]
     rest = ["--intensity", _number(state.intensity), "--material-colour", ",".join(map(_number, state.material_colour)),
             "--ambient", ",".join(map(_number, state.ambient)), "--precision", PAGE_PRECISION[state.precision],
-            "--filtering", state.filtering, "--order", state.order.value, "--map-size", str(LIVE_MAP_SIZE),
+            "--filtering", state.filtering, "--order", state.order.value, "--map-size", str(page_map_size(state)),
             "--yaw", _number(state.camera.yaw_deg), "--pitch", _number(state.camera.pitch_deg), "--crease", _number(state.crease_deg)]
+    if state.camera.distance_scale != 1.0:
+        rest += ["--zoom", _number(state.camera.distance_scale)]
     rest += [flag for flag, on in (("--no-skip", not state.skip_passes), ("--colour-texture", state.colour_texture),
                                    ("--ambient-first", state.ambient_first)) if on]
     return model, lights, rest
@@ -87,14 +111,14 @@ def _page_part(name: str, stage: str) -> str:
     return vertex if stage == "VERTEX_SHADER" else fragment.rsplit("#endif", 1)[0]
 
 
-def glsl_es(name: str) -> dict[str, str]:
+def glsl_es(name: str, defines: dict[str, object] | None = None) -> dict[str, str]:
     """A program of shaders/ as WebGL2's GLSL ES 3.00: the same text, defines included, another
     #version. The OIM pass reads its map at exact_uv.glsl's coordinate through fixed_point_filter.glsl
     (llvmpipe's 8-bit filter): what oim shot's renderer reads, whatever the browser's own filtering."""
     from oim.gl.programs import stage_source
 
     header = "#version 300 es\nprecision highp float;\nprecision highp int;\n"
-    stages = {stage: header + stage_source(name, stage).partition("\n")[2] for stage in ("VERTEX_SHADER", "FRAGMENT_SHADER")}
+    stages = {stage: header + stage_source(name, stage, defines).partition("\n")[2] for stage in ("VERTEX_SHADER", "FRAGMENT_SHADER")}
     if name != "oim_pass.glsl":
         return stages
     if PAGE_SAMPLE[0] not in stages["FRAGMENT_SHADER"] or any(stages[stage].count(MAIN) != 2 for stage in stages):
@@ -121,6 +145,7 @@ class LivePage:
         self.models: dict[Any, Any] = {}
         self.renderers: dict[Any, Any] = {}
         self.multiplied: set[Any] = set()  # the models some step multiplies by their base colour: only theirs travel
+        self.sources: dict[Any, Any] = {}  # high-to-low: the full mesh the reference is lit on, by model key
 
     def _renderer(self, state: ViewerState):
         from oim.gl.bake import bake_oim_maps
@@ -129,24 +154,28 @@ class LivePage:
         key = (state.model_path, state.scene, state.simplify, state.crease_deg)
         if key not in self.models:
             prepared = next(prepared for bake_key, (prepared, _) in self.scenes.bakes.items() if bake_key[:4] == key)
-            maps = bake_oim_maps(self.ctx, prepared.model, LIVE_MAP_SIZE, prepared.atlas.gutter_uv, source=prepared.source)
-            self.models[key] = (f"m{len(self.models)}", prepared, maps)
-        model_id, prepared, maps = self.models[key]
-        full = key + (state.precision, state.filtering)
+            self.models[key] = (f"m{len(self.models)}", prepared, {})
+        model_id, prepared, bakes = self.models[key]
+        size = state.map_size
+        if size not in bakes:  # the geometry travels once a model, the maps once a size
+            bakes[size] = bake_oim_maps(self.ctx, prepared.model, size, prepared.atlas.gutter_uv, source=prepared.source)
+        maps = bakes[size]
+        full = key + (size, state.precision, state.filtering)
         if full not in self.renderers:
             self.renderers[full] = SceneRenderer(self.ctx, prepared.model, maps, PRECISIONS[state.precision], state.filtering,
                                                  (self.size, self.size), prepared.model_matrix)
         return self.renderers[full], model_id, maps
 
-    def add_step(self, state: ViewerState, number: int, title: str) -> None:
+    def add_step(self, state: ViewerState, number: int, title: str, text: str = "", equation: str = "",
+                 values: dict[str, str] | None = None, figures: tuple[str, ...] = ()) -> None:
+        """One step: `text` its sentences (which controls it talks about), `equation` its template,
+        `values` the numbers of its pictures (the page fills the live ones itself), `figures` its extras."""
         page_state = copy.copy(state)
-        page_state.map_size = LIVE_MAP_SIZE
+        page_state.map_size = page_map_size(state)
         page_state.precision = PAGE_PRECISION[state.precision]
         page_state.strategy = "blend"  # the canvas blends the passes: a step of another strategy is drawn as blend, and says so
-        target = state.precision
-        if state.strategy == "accum":  # the accumulation buffer is signed: the canvas sums into a float target, as it would
-            page_state.precision = target = "16f"
         scene, model_id, maps = self._renderer(page_state)
+        prepared = self.models[(state.model_path, state.scene, state.simplify, state.crease_deg)][1]
         if page_state.colour_texture:
             self.multiplied.add(model_id)
         frame = scene.frame(page_state.camera, page_state.lighting())
@@ -158,13 +187,19 @@ class LivePage:
         model_args, light_args, rest_args = shot_arguments(page_state)
         self.steps.append({
             "number": number, "title": title, "model": model_id, "size": [width, height],
+            "map_size": maps.size, "step_map_size": state.map_size, "heat_scale": state.heat_full_scale_lsb,
+            "equation": equation, "values": dict(values or {}), "controls": step_controls(text),
+            "panes": list(state.pane_modes[: state.pane_count]), "reference_model": self._source(prepared, page_state),
+            "reference_note": "" if prepared.source is None or len(prepared.source.faces) <= MAX_SOURCE_TRIANGLES else
+            f"the step's pictures light the reference on the full surface ({len(prepared.source.faces):,} triangles, too large "
+            f"for the page); the page lights it on the mesh the passes draw ({len(prepared.model.faces):,})",
             "model_view_projection": _matrix(frame.model_view_projection), "view": _matrix(camera.view()),
             "world_to_object": _matrix(scene._world_to_object),
             "lights": [[list(direction), list(colour)] for direction, colour in lighting.lights],
             "material": list(lighting.material), "ambient": list(lighting.ambient),
             "order": lighting.order.value, "skip": lighting.skip_passes, "colour_texture": lighting.colour_texture,
-            "ambient_first": lighting.ambient_first, "precision": page_state.precision, "target": target,
-            "intensity": page_state.intensity,
+            "ambient_first": lighting.ambient_first, "two_sided": frame.two_sided, "intensity": page_state.intensity,
+            "strategy": state.strategy, "ways": "strategies" in figures, "precision": page_state.precision, "target": state.precision,
             "target_clamps": precision.target.clamps, "quantised_colour": precision.quantised_colour,
             "map_max": list(scene.textures.map_max), "filtering": page_state.filtering, "max_mip_level": maps.max_mip_level,
             "plan": plan_as_data(plan, precision), "shown": page_state.passes_shown,
@@ -173,12 +208,29 @@ class LivePage:
             "shot_model_args": model_args, "shot_args": model_args + light_args + rest_args, "shot_rest_args": rest_args,
             "zoom": camera.distance_scale,
             "strategy_note": "" if state.strategy == "blend" else
-            f"this step's pictures use the {state.strategy} strategy; the live canvas draws its terms into a signed half-float "
-            f"target, as the accumulation buffer holds them, clamped once at the end" if state.strategy == "accum" else
             f"this step's pictures use the {state.strategy} strategy; the live canvas draws its terms by blending (the blend strategy)",
         })
 
-    def _model_data(self, model_id: str, prepared, maps) -> dict:
+    def _source(self, prepared, state: ViewerState) -> str | None:
+        """High-to-low: the id of the full mesh the reference is lit on (as oim shot lights it), or None
+        where there is none, or where it is too large to travel (the terrain's 524,288 triangles: 9 MB)."""
+        source = prepared.source
+        if source is None or len(source.faces) > MAX_SOURCE_TRIANGLES:
+            return None
+        key = hashlib.sha1(source.positions.tobytes() + np.asarray(source.faces).tobytes()).hexdigest()  # one file a mesh
+        if key not in self.sources:
+            self.sources[key] = (f"s{len(self.sources)}", source)
+        return self.sources[key][0]
+
+    @staticmethod
+    def _source_data(source) -> dict:
+        """The full mesh: positions, normals, triangles (no maps: only the reference draws it)."""
+        return {"vertices": len(source.positions), "triangles": len(source.faces), "positions": _packed(source.positions.astype("<f4")),
+                "uvs": _packed(np.zeros((len(source.positions), 2), "<f4")), "normals": _packed(source.normals.astype("<f4")),
+                "indices": _packed(np.asarray(source.faces, "<u4")), "maps": {},
+                "base_colour": {"width": 1, "height": 1, "rgb": _packed(np.full((1, 1, 3), 255, np.uint8))}}
+
+    def _model_data(self, model_id: str, prepared, bakes: dict) -> dict:
         from oim.gl.scene import procedural_base_colour
 
         model = prepared.model
@@ -187,8 +239,9 @@ class LivePage:
             base = np.full((1, 1, 3), 255, np.uint8)
         data = {"vertices": len(model.positions), "triangles": len(model.faces),
                 "positions": _packed(model.positions.astype("<f4")), "uvs": _packed(model.uvs.astype("<f4")),
-                "indices": _packed(np.asarray(model.faces, "<u4")), "map_size": maps.size,
-                "maps": [_packed(plane) for plane in maps.stored("f1")],  # row 0 at v = 0, as GL uploads them
+                "normals": _packed(model.normals.astype("<f4")), "indices": _packed(np.asarray(model.faces, "<u4")),
+                # row 0 at v = 0, as GL uploads them; one set of six a map size some step uses
+                "maps": {str(size): [_packed(plane) for plane in maps.stored("f1")] for size, maps in bakes.items()},
                 "base_colour": {"width": int(base.shape[1]), "height": int(base.shape[0]), "rgb": _packed(base[::-1])}}
         if model.texture_uvs is not None:
             data["texture_uvs"] = _packed(model.texture_uvs.astype("<f4"))
@@ -201,8 +254,12 @@ class LivePage:
         for name in WEB_FILES:
             write_text(folder / name, resources.files("oim.web").joinpath(name).read_text())
         constants = {"HALF_LSB": HALF_LSB, "MAX_LIGHTS": MAX_LIGHTS, "MAP_NAMES": list(MAP_NAMES), "LIVE_MAP_SIZE": LIVE_MAP_SIZE,
+                     "HEAT_RAMP": HEAT_RAMP.tolist(), "HEAT_BACKGROUND": HEAT_BACKGROUND,
                      "BLENDS": [blend.value for blend in Blend]}
-        programs = {name: glsl_es(f"{name}.glsl") for name in ("oim_pass", "resolve")}
+        programs = {name: glsl_es(f"{name}.glsl") for name in ("oim_pass", "resolve", "vertex_lit", "reference")}
+        # The accum strategy's glAccum(GL_ACCUM) and glAccum(GL_RETURN), for the steps about the historical ways.
+        programs.update({name: glsl_es("strategy_accum.glsl", {"ACCUM_ONE": float(ACCUM_ONE), "RETURN_STEP": step})
+                         for name, step in (("accumulate", 0), ("accum_return", 1))})
         write_text(folder / "steps.js", "// Written by oim tour: every step's pass plan, camera and light.\n"
                    "var OIM_LIVE = window.OIM_LIVE = window.OIM_LIVE || {models: {}};\n"
                    f"OIM_LIVE.constants = {json.dumps(constants)};\nOIM_LIVE.programs = {json.dumps(programs)};\n"
@@ -211,6 +268,10 @@ class LivePage:
         for model_id, prepared, maps in self.models.values():
             write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: model {model_id}, arrays zlib-compressed, base64.\n"
                        f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._model_data(model_id, prepared, maps))};\n")
+            scripts.append(f"live/model-{model_id}.js")
+        for model_id, source in self.sources.values():
+            write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: the full mesh {model_id} the reference is lit on, zlib, base64.\n"
+                       f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._source_data(source))};\n")
             scripts.append(f"live/model-{model_id}.js")
         return scripts + ["live/course.js", "live/plan.js", "live/gl.js", "live/live.js"]
 

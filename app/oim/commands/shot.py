@@ -62,6 +62,7 @@ class ShotOptions:
     timing_frames: int = defaults.TIMING_FRAMES  # frames timed per mode (median); 0: no timing runs
     wireframe: bool = False  # the tessellation over the per-vertex and OIM pictures (never in what is measured)
     verify: bool = False  # the strategy's CPU model on the same maps, against the GPU's OIM image (metrics.json "verify")
+    stop_after_pass: int | None = None  # OIM draws only its first K drawn passes (a partial sum, as the page's slider cuts it)
 
     @property
     def gif(self) -> bool:
@@ -191,6 +192,8 @@ def draw_shot(options: ShotOptions, status=lambda message: None, ctx=None) -> Dr
             frame = scene.frame(options.camera, options.lighting)
             if options.passes_off or options.passes_shown is not None:  # a viewer state's pass choices (--state)
                 frame = replace(frame, plan=tuple(apply_user_choices(frame.plan, options.passes_off, options.passes_shown)))
+            if options.stop_after_pass is not None:
+                frame = _prefix(frame, options.stop_after_pass)
             if options.animated:
                 from oim.animation import write_animation  # Pillow and the captions: not a screenshot's
 
