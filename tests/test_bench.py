@@ -90,7 +90,6 @@ def _overlapping(boxes) -> list:
 
 
 def test_pareto_tick_labels_and_point_labels_do_not_overlap():
-    pytest.importorskip("matplotlib")
     import numpy as np
     from matplotlib import pyplot
 

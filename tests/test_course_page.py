@@ -21,12 +21,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from playwright import sync_api as playwright_api  # a test dependency (pyproject.toml): missing, the run fails, never skips
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-pytestmark = [pytest.mark.slow,
-              pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium): the page needs a browser")]
-playwright_api = pytest.importorskip("playwright.sync_api", reason="playwright (pip) drives the browser")
+pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("chromium")]  # conftest's: skipped without it, a failure in CI
 SWIFTSHADER = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 MAPS = ("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-")
 

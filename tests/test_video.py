@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import av  # a dependency (pyproject.toml): missing, the run fails, never skips
 import numpy as np
 import pytest
 from PIL import Image
@@ -15,7 +16,6 @@ from oim.core.camera import OrbitCamera
 from oim.core.lighting.light import Lighting
 from oim.video import read_mp4, write_mp4
 
-av = pytest.importorskip("av")
 
 SIDE = 128
 GAP = caption_layout([(np.zeros((SIDE, SIDE, 3)), [""])], 1).gap  # between the tiles of a frame
