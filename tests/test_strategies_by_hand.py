@@ -226,6 +226,26 @@ def test_dot3_is_four_times_the_biased_products_clamped_and_stored_in_8_bits():
         emulate_strategy(STRATEGIES["dot3"], plan, texels(), EIGHT)
 
 
+def test_dot3_lights_a_back_face_by_the_light_negated():
+    """Two-sided: (-N).L = N.(-L). L = (0, 0, 1) negated as a colour: (127.5 -> 128, 128, 0). For
+    N = (0.6, 0, 0.8) (map 204, 128, 230): (153 x 1 + 1 x 1 + 205 x -255) / 255 < 0, clamped to 0;
+    for N = (0.6, 0, -0.8) (map 204, 128, 25): (153 + 1 + -205 x -255) / 255 = 205.60 -> 206, what
+    the front face of the first normal gets. A front face keeps the light as it is."""
+    from oim.core.lighting.draw_kinds import dot3_back_light_colour, dot3_light_colour
+
+    plan = plan_passes((0.0, 0.0, 1.0))
+    (draws,), _ = STRATEGIES["dot3"].light_draws(plan)
+    assert lsb(dot3_light_colour(draws[0], EIGHT)) == [128, 128, 255] and lsb(dot3_back_light_colour(draws[0], EIGHT)) == [128, 128, 0]
+    normal = rgb_normal_map(np.array([[0.6, 0.0, 0.8], [0.6, 0.0, -0.8]]))
+    back = emulate_strategy(STRATEGIES["dot3"], plan, texels(pixels=2), EIGHT, normal_texels=normal, back_faces=np.array([True, True]))
+    assert lsb(back) == [[0] * 3, [206] * 3]
+    mixed = emulate_strategy(STRATEGIES["dot3"], plan, texels(pixels=2), EIGHT, normal_texels=normal, back_faces=np.array([False, True]))
+    assert lsb(mixed) == [[206] * 3, [206] * 3]
+    # at 32f the float map and light: N.(-L) = 0.8 for the second normal, 204
+    exact = rgb_normal_map(np.array([[0.6, 0.0, -0.8]]), "f4")
+    assert lsb(emulate_strategy(STRATEGIES["dot3"], plan, texels(), SINGLE, normal_texels=exact, back_faces=np.array([True]))) == [[204] * 3]
+
+
 # --- one float pass -------------------------------------------------------------------------------
 
 def test_shader_sums_the_six_products_in_float_and_rounds_once():
