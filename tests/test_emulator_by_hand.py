@@ -247,3 +247,19 @@ def test_the_lights_are_summed_at_the_targets_precision_and_the_ambient_rounded_
     dark = [step(Blend.ADD, 1, light=0), step(Blend.ADD, 1, light=1), step(Blend.ADD, None, (0.7,) * 3, GLOBAL)]
     assert (np.round(emulate_oim(dark, maps, HALF) * 255) == 178).all()
     assert (np.round(emulate_oim(dark, maps, HALF, half_rounding="nearest") * 255) == 179).all()
+
+
+def test_16f_blends_in_float32_from_the_unrounded_fragment_and_rounds_once_as_it_stores():
+    """As llvmpipe blends into RGBA16F. 0.5 in the target, then a fragment of 0.5 - 2^-25 (a float32,
+    below half float's step): 1 - 2^-25 is a float32 tie, to even 1.0, stored 1.0. Summed exactly it
+    would be stored 1 - 2^-11 (toward zero); with the fragment first rounded to half (0.49975586)
+    0.99975586, stored 1 - 2^-11 too. A subtraction the same way: 1.0 - (0.5 - 2^-25) = 0.5 + 2^-25 is
+    a float32, stored 0.5."""
+    below_half = 0.5 - 2.0 ** -25
+    assert np.float32(below_half) == below_half and np.float32(0.5) + np.float32(below_half) == 1.0
+    maps = texels((0, [1.0]))
+    plan = [step(Blend.ADD, None, (0.5,) * 3), step(Blend.ADD, 0, (below_half,) * 3), step(Blend.REVERSE_SUBTRACT, 0, (below_half,) * 3)]
+    states = [state[0].tolist() for state in accumulate_passes(plan, maps, HALF)]
+    assert states == [[0.5] * 3, [1.0] * 3, [0.5] * 3]
+    nearest = [state[0].tolist() for state in accumulate_passes(plan, maps, HALF, half_rounding="nearest")]
+    assert nearest == [[0.5] * 3, [1.0] * 3, [0.5] * 3]
