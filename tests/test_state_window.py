@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 from PIL import Image
 
-import test_viewer
 from test_viewer import ROOT, drive
 
 DRIVER = Path(__file__).with_name("state_driver.py")
@@ -26,9 +25,6 @@ def tiles(png: Path, modes: list[str], size: tuple[int, int]) -> dict[str, np.nd
     sheet = np.asarray(Image.open(png).convert("RGB")).astype(np.int16)
     width, height = size
     return {mode: sheet[:height, index * (width + GAP): index * (width + GAP) + width] for index, mode in enumerate(modes)}
-
-
-display = test_viewer.display  # the module's own X server (a fixture of module scope)
 
 
 @pytest.fixture(scope="module")
