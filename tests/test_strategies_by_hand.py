@@ -226,6 +226,21 @@ def test_dot3_is_four_times_the_biased_products_clamped_and_stored_in_8_bits():
         emulate_strategy(STRATEGIES["dot3"], plan, texels(), EIGHT)
 
 
+def test_dot3_of_a_dark_light_a_light_of_one_term_and_a_full_dot():
+    """A light of colour 0: one DOT3 draw of colour 0 (and its terms). A light on z whose Nz- is
+    empty draws one term: its colour is that term's Cl Cd. N = L = (0, 0, 1): the dot is 1 (255,
+    128 x 128 twice adds 4 x (0.5/255)^2, nothing at 8 bits), times glColor 230 (0.9): 230."""
+    (dark,), _ = STRATEGIES["dot3"].light_draws(plan_passes((0.0, 0.0, 1.0), (0.0, 0.0, 0.0)))
+    assert dark[0].kind.value == "dot3" and dark[0].colour == (0.0, 0.0, 0.0) and len(dark[0].steps) == 2
+    lone = [s for s in plan_passes((0.0, 0.0, 1.0), (1.0, 1.0, 1.0), (0.9, 0.7, 0.5), map_max=[1, 1, 1, 1, 1, 0]) if s.drawn]
+    (draws,), _ = STRATEGIES["dot3"].light_draws(lone)
+    assert len(draws[0].steps) == 1 and draws[0].colour == (0.9, 0.7, 0.5) and draws[0].light == pytest.approx((0.0, 0.0, 1.0))
+    up = rgb_normal_map(np.array([[0.0, 0.0, 1.0]]))
+    full = emulate_strategy(STRATEGIES["dot3"], plan_passes((0.0, 0.0, 1.0), (1.0, 1.0, 1.0), (0.9, 0.9, 0.9)), texels(), EIGHT,
+                            normal_texels=up)
+    assert lsb(full) == [[230] * 3]
+
+
 def test_dot3_lights_a_back_face_by_the_light_negated():
     """Two-sided: (-N).L = N.(-L). L = (0, 0, 1) negated as a colour: (127.5 -> 128, 128, 0). For
     N = (0.6, 0, 0.8) (map 204, 128, 230): (153 x 1 + 1 x 1 + 205 x -255) / 255 < 0, clamped to 0;
