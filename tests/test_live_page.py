@@ -145,6 +145,7 @@ def page(tmp_path_factory, gl_ctx):
     return out
 
 
+@pytest.mark.slow  # its fixture exports the whole tour (`oim tour`): 103 s of the quick lane's 15 min at load 20
 def test_the_page_travels_as_one_folder_and_shows_its_pictures_without_scripts(page):
     index = (page / "index.html").read_text()
     scripts = re.findall(r'<script src="([^"]+)"></script>', index)

@@ -186,6 +186,7 @@ def test_the_map_doubles_only_for_bends_beyond_half_a_radian_a_texel(bend, expec
                                              "0.5 rad per texel at 64 (detail finer than its texels), 0.0% at 128"), note
 
 
+@pytest.mark.slow  # a dense scan unwrapped and baked at 4096: 72 s of the quick lane at load 20
 def test_a_scan_whose_faces_are_finer_than_the_texels_gets_the_map_its_normals_need(tmp_path, monkeypatch, gl_ctx):
     """The UV-sphere scan at 1024: its polar caps' faces, a texel or two wide and sliver-thin round
     the ring, carry the scan noise, and where the silhouette crosses them single pixels were 26 LSB
