@@ -21,6 +21,7 @@ import argparse
 import importlib.util
 import json
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -31,17 +32,23 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 BUNNY = ROOT / "assets" / "bunny.ply"
+CPU_SECONDS: list[float] = []  # run_oim's, one a process
 
 
 def load() -> str:
     return ", ".join(f"{value:.1f}" for value in os.getloadavg())
 
 
-def run_oim(app: Path, *args, env=None, capture=False) -> tuple[float, str]:
+def run_oim(app: Path, *args, env=None) -> tuple[float, str]:
+    """Wall seconds of a whole `python -m oim` process, and its stdout; its CPU seconds (the process
+    and its children: xatlas's, llvmpipe's threads) go into CPU_SECONDS, steadier on a shared machine."""
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     done = subprocess.run([sys.executable, "-m", "oim", *map(str, args)], cwd=ROOT, capture_output=True, text=True,
                           env={**os.environ, "PYTHONPATH": str(app), **(env or {})})
     seconds = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    CPU_SECONDS.append(after.ru_utime + after.ru_stime - used.ru_utime - used.ru_stime)
     if done.returncode != 0:
         raise SystemExit(f"{app}: oim {' '.join(map(str, args))} failed: {done.stderr[-800:]}")
     return seconds, done.stdout
@@ -70,13 +77,16 @@ def warm(trees: dict[str, Path], runs: int, scratch: Path) -> None:
     if have_f3d:
         f3d_seconds(scratch / "f.png")
     samples: dict[str, list[float]] = {tree: [] for tree in trees} | ({"f3d": []} if have_f3d else {})
+    cpu: dict[str, list[float]] = {tree: [] for tree in trees}
     for _ in range(runs):
         for tree, app in trees.items():
             samples[tree].append(run_oim(app, "shot", "--mode", "oim", "--size", "1024x1024", "--out", scratch / "w.png",
                                          env={"OIM_CACHE_DIR": str(caches[tree])})[0])
+            cpu[tree].append(CPU_SECONDS[-1])
         if have_f3d:
             samples["f3d"].append(f3d_seconds(scratch / "f.png"))
     medians = summary("warm `oim shot --mode oim --size 1024x1024`", samples)
+    summary("  its CPU time", cpu)
     if have_f3d:
         print("  of F3D's time: " + ", ".join(f"{tree} {medians[tree] / medians['f3d']:.2f}" for tree in trees))
     print(f"  (load {load()})")
@@ -85,12 +95,15 @@ def warm(trees: dict[str, Path], runs: int, scratch: Path) -> None:
 def cold(trees: dict[str, Path], runs: int, scratch: Path) -> None:
     print(f"## cold shot, empty cache (load {load()})")
     samples: dict[str, list[float]] = {tree: [] for tree in trees}
+    cpu: dict[str, list[float]] = {tree: [] for tree in trees}
     for _ in range(runs):
         for tree, app in trees.items():
             cache = tempfile.mkdtemp(prefix="oim-cold-", dir=scratch)
             samples[tree].append(run_oim(app, "shot", "--mode", "oim", "--size", "1024x1024", "--out", scratch / "c.png",
                                          env={"OIM_CACHE_DIR": cache})[0])
+            cpu[tree].append(CPU_SECONDS[-1])
     summary("cold `oim shot --mode oim --size 1024x1024`, empty cache", samples)
+    summary("  its CPU time", cpu)
     print(f"  (load {load()})")
 
 
