@@ -31,6 +31,15 @@ def with_view_command(argv: list[str]) -> list[str]:
     return [*argv[:first], "view", *argv[first:]]
 
 
+def _mistyped_command(argv: list[str]) -> str | None:
+    """`oim shto model.glb`: a first word that is no file and is close to a command's name is that command mistyped."""
+    import difflib
+
+    word = next((arg for arg in argv if not arg.startswith("-")), None)
+    close = difflib.get_close_matches(word, COMMANDS, n=1, cutoff=0.6) if word and not Path(word).exists() else []
+    return f"{word}: not a command (did you mean `oim {close[0]}`?)" if close else None
+
+
 def run() -> None:
     """The `oim` command (and `python -m app`): main, then out.
 
@@ -61,6 +70,8 @@ def _main(argv: list[str] | None) -> tuple[int, str]:
     parser = build_parser()
     given = list(sys.argv[1:] if argv is None else argv)
     argv = with_view_command(given)
+    if argv != given and (meant := _mistyped_command(argv[argv.index("view") + 1:])):
+        parser.error(meant)
     args = parser.parse_args(argv)
     if args.command is None:  # plain `oim` (with global options only) opens the viewer
         args = parser.parse_args([*argv, "view"])

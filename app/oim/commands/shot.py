@@ -49,7 +49,7 @@ class ShotOptions:
     filtering: str = "bilinear"
     camera: OrbitCamera = OrbitCamera()
     max_faces: int = defaults.MAX_FACES
-    unwrap_timeout_s: float = defaults.UNWRAP_TIMEOUT_S
+    unwrap_timeout_s: float | None = None  # no limit: the same picture however busy the machine (defaults.py)
     simplify: int | None = None  # decimate to about this many faces; bake the maps from the original
     scene: str | None = None  # a built-in scene instead of a model file ("terrain")
     supersample: bool = False
@@ -256,6 +256,8 @@ def _prepare(options: ShotOptions, status):
     by_need = prepared.model if options.map_size_by_need and prepared.source is None else None  # high-to-low: the maps hold the original
     map_size, size_note = map_size_for_atlas(prepared.atlas, options.map_size, prepared.model.path, by_need)
     notes = [*model_notes(prepared), *(note for note in (fallback_notice(prepared.atlas), size_note) if note)]
+    if options.lighting.colour_texture is None:  # not asked either way: the model's own colours, when it has them
+        options = replace(options, lighting=replace(options.lighting, colour_texture=prepared.model.base_colour is not None))
     return prepared, replace(options, map_size=map_size), notes
 
 
