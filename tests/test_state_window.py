@@ -4,6 +4,7 @@ within 1 LSB, `oim view --state` opens there; the live page's dump loads the sam
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -12,7 +13,6 @@ import numpy as np
 import pytest
 from PIL import Image
 
-import test_viewer
 from test_viewer import ROOT, drive
 
 DRIVER = Path(__file__).with_name("state_driver.py")
@@ -28,50 +28,36 @@ def tiles(png: Path, modes: list[str], size: tuple[int, int]) -> dict[str, np.nd
     return {mode: sheet[:height, index * (width + GAP): index * (width + GAP) + width] for index, mode in enumerate(modes)}
 
 
-display = test_viewer.display  # the module's own X server (a fixture of module scope)
-
-
-@pytest.fixture(scope="module")
-def saved(display, tmp_path_factory):
-    folder = tmp_path_factory.mktemp("f12")
+def test_f12s_state_is_drawn_again_by_shot_state_within_one_lsb_and_opened_by_view_state(display, tmp_path):
+    """One window session (the display is this test's own): F12 in a moved view, then `oim shot
+    --state` pane by pane against the screenshot, then `oim view --state` opened at it."""
+    folder = tmp_path / "f12"
+    folder.mkdir()
     result = drive(display, "save", folder, driver=DRIVER)
-    return result, folder
-
-
-def test_f12_writes_the_state_beside_the_screenshot(saved):
-    result, _ = saved
     state = json.loads(Path(result["json"]).read_text())
     assert state["format"] == "oim-state" and state["screenshot"] == Path(result["png"]).name
     assert state["panes"]["modes"] == result["modes"] == ["vertex", "oim", "reference", "heatmap"]
     assert state["panes"]["size"] == list(result["pane_rects"][0][2:]) and state["panes"]["passes_shown"] == 5
     assert state["lights"][0]["direction"] == pytest.approx(result["light"]) and state["camera"]["yaw_deg"] == result["yaw"]
     assert state["camera"]["distance_scale"] < 1.0  # the zoom is kept
-
-
-def test_shot_state_draws_every_pane_of_the_screenshot_within_one_lsb(saved, tmp_path):
-    result, _ = saved
-    state = json.loads(Path(result["json"]).read_text())
-    run = subprocess.run([sys.executable, "-m", "oim", "shot", "--state", result["json"], "--out-dir", str(tmp_path)],
-                         capture_output=True, text=True, cwd=ROOT, timeout=300, env={**__import__("os").environ, "PYTHONPATH": str(ROOT / "app")})
-    assert run.returncode == 0, run.stderr[-2000:]
     shown = tiles(Path(result["png"]), result["modes"], tuple(state["panes"]["size"]))
+
+    out = tmp_path / "shot"
+    run = subprocess.run([sys.executable, "-m", "oim", "shot", "--state", result["json"], "--out-dir", str(out)],
+                         capture_output=True, text=True, cwd=ROOT, timeout=300, env={**os.environ, "PYTHONPATH": str(ROOT / "app")})
+    assert run.returncode == 0, run.stderr[-2000:]
     worst = {}
     for mode, pane in shown.items():
-        drawn = np.asarray(Image.open(tmp_path / PANE_FILES[mode]).convert("RGB")).astype(np.int16)
+        drawn = np.asarray(Image.open(out / PANE_FILES[mode]).convert("RGB")).astype(np.int16)
         assert drawn.shape == pane.shape, mode
         worst[mode] = int(np.abs(drawn - pane).max())
     assert all(value <= 1 for value in worst.values()), worst
     assert np.abs(shown["oim"] - shown["vertex"]).max() > 8  # the panes differ: not one picture four times
-    metrics = json.loads((tmp_path / "metrics.json").read_text())
-    assert len([p for p in metrics["oim"]["passes"]]) >= 5  # the plan; "after pass 5" drew five of them
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert len(metrics["oim"]["passes"]) == 5  # "after pass 5 of 6": five drawn
 
-
-def test_view_state_opens_at_the_saved_view(saved, display):
-    result, _ = saved
-    state = json.loads(Path(result["json"]).read_text())
     opened = drive(display, "open", result["json"], driver=DRIVER)
     assert opened["modes"] == result["modes"] and opened["yaw"] == pytest.approx(result["yaw"])
-    shown = tiles(Path(result["png"]), result["modes"], tuple(state["panes"]["size"]))
     for index, mode in enumerate(result["modes"]):
         pane = np.load(Path(opened["folder"]) / f"pane{index}.npy").astype(np.int16)
         assert pane.shape == shown[mode].shape and np.abs(pane - shown[mode]).max() <= 1, mode
@@ -81,7 +67,7 @@ def test_shot_state_reads_the_live_pages_dump_as_its_shot_args(tmp_path):
     """The dump's shot_args and size through --state give what `oim shot SHOT_ARGS --size WxH` gives."""
     args = ["--light=-0.45,0.6,0.66@1,0.95,0.9", "--intensity", "1", "--map-size", "256", "--yaw", "-25", "--pitch", "20"]
     (tmp_path / "dump.json").write_text(json.dumps({"step": 3, "size": [96, 80], "shot_args": args}))
-    env = {**__import__("os").environ, "PYTHONPATH": str(ROOT / "app")}
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "app")}
     for name, extra in (("state", ["--state", str(tmp_path / "dump.json")]), ("args", [*args, "--size", "96x80"])):
         run = subprocess.run([sys.executable, "-m", "oim", "shot", *extra, "--mode", "oim", "--out", str(tmp_path / f"{name}.png")],
                              capture_output=True, text=True, cwd=ROOT, timeout=300, env=env)
