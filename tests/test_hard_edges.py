@@ -184,7 +184,7 @@ def test_no_face_of_the_creased_bunny_shares_texels_across_a_hard_edge(tmp_path,
     assert faces_sharing_texels_across_hard_edges(plain).sum() > 50
     cut, info = prepare_atlas(bunny, cache_dir=tmp_path)
     assert not faces_sharing_texels_across_hard_edges(cut).any() and hard_edges_spanned(cut)[1] == 0
-    assert "charts of their own" in info.note
+    assert "unwrapped apart" in info.note
 
 
 def test_the_shot_says_in_one_line_why_the_models_uvs_were_not_used(gl_ctx, tmp_path, capsys):

@@ -22,7 +22,7 @@ from oim.core.unwrap.texel_need import map_size_by_texel_need
 from oim.core.unwrap.checks import faces_sharing_texels_across_hard_edges, hard_edge_uv_problem, uv_atlas_problem
 from oim.errors import OimError
 
-ATLAS_FORMAT = 5  # bump when the cached arrays or their meaning change
+ATLAS_FORMAT = 6  # bump when the cached arrays or their meaning change (6: hard-edge faces unwrapped apart in groups)
 XATLAS_RESOLUTION = 1024  # xatlas packs charts for this many texels...
 XATLAS_PADDING = 8  # ...with this many texels between charts (mip level 2 stays inside its chart)
 # xatlas grows each chart face by face and re-checks the whole chart's parametrization as it grows,
@@ -50,7 +50,7 @@ XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT = 4.0  # xatlas's own default: charts grow acr
 # Texel density follows need (scale_patches_by_need): a smooth patch's length scale in the unwrap
 # relative to the model's typical curvature, clamped, so flat parts give texels to curved ones.
 PATCH_SCALE_MIN, PATCH_SCALE_MAX = 0.25, 4.0
-ISOLATION_ROUNDS = 6  # unwraps after the first that make charts of the faces xatlas still joined across a hard edge
+ISOLATION_ROUNDS = 6  # unwraps after the first that take apart the faces xatlas still joined across a hard edge
 
 
 @dataclass(frozen=True)
@@ -103,8 +103,8 @@ def prepare_atlas(
     try:
         if cut_hard_edges:
             vertex_map, faces, uvs, gutter, charts, isolated = _unwrap_cut_at_hard_edges(model, timeout_s, worker)
-            cut = ", charts cut at hard edges" + (f" ({isolated:,} faces that xatlas still joined across one made charts "
-                                                   "of their own)" if isolated else "")
+            cut = ", charts cut at hard edges" + (f" ({isolated:,} faces that xatlas still joined across one unwrapped "
+                                                   "apart)" if isolated else "")
         else:
             vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(model, timeout_s, XATLAS_DEFAULT_NORMAL_SEAM_WEIGHT, worker)
             cut = ""
@@ -348,54 +348,79 @@ def _unwrap_cut_at_hard_edges(model: Model, timeout_s: float | None, worker=None
     xatlas mostly cuts charts along hard edges, but not always: a crease that ends inside a smooth
     region is a slit (the chart goes round its tip and the two sides stay side by side in UV), two
     fans of one vertex may touch only at that vertex, and on the bunny xatlas joined a few faces
-    across a hard edge outright. Such faces are unwrapped again as charts of their own (each moved
-    apart in 3D, so xatlas cannot weld them to anything), for a few rounds, since each unwrap
-    charts the rest anew; vertex_map leads back to the model's vertices. Returns the atlas (as
-    unwrap_with_xatlas does) and how many faces were made charts of their own.
+    across a hard edge outright. Such faces are unwrapped again apart from the rest (moved apart in
+    3D, so xatlas cannot weld them to anything), for a few rounds, since each unwrap charts the rest
+    anew: the first time a face is found, with the faces found with it that it shares vertices
+    with (the same side of the hard edge: one chart's worth, not thousands of one-face charts to
+    chart and pack); found again, alone. vertex_map leads back to the model's vertices. Returns the
+    atlas (as unwrap_with_xatlas does) and how many faces were unwrapped apart.
     """
     scaled = replace(model, positions=scale_patches_by_need(model))  # xatlas sees the scaled copy; vertex_map leads back
     vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(scaled, timeout_s, worker=worker)
-    isolated = np.zeros(len(model.faces), bool)
+    apart = np.zeros(len(model.faces), np.int8)  # APART_NOT, APART_GROUPED or APART_ALONE
     for _ in range(ISOLATION_ROUNDS):  # each new unwrap charts the rest anew, and may join other faces across a slit
         sharing = faces_sharing_texels_across_hard_edges(model.with_vertices(vertex_map, faces, uvs))
         if not sharing.any():
             break
-        chosen = isolated | sharing
+        chosen = apart.copy()
+        chosen[sharing & (apart != APART_NOT)] = APART_ALONE  # grouped before and still joined: alone now
+        chosen[sharing & (apart == APART_NOT)] = APART_GROUPED
+        moved, origin = _with_faces_apart(scaled, chosen)
         try:
-            vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(_with_faces_apart(scaled, chosen), timeout_s)
+            vertex_map, faces, uvs, gutter, charts = unwrap_with_xatlas(moved, timeout_s)
         except UnwrapFailed:  # keep the last atlas: a few shared texels beat the grid
             break
-        isolated = chosen
-        vertex_map = _apart_origin(model, isolated)[vertex_map]
-    return vertex_map, faces, uvs, gutter, charts, int(isolated.sum())
+        apart = chosen
+        vertex_map = origin[vertex_map]
+    return vertex_map, faces, uvs, gutter, charts, int((apart != APART_NOT).sum())
 
 
-def _with_faces_apart(model: Model, chosen: np.ndarray) -> Model:
-    """The model with each chosen face's corners made vertices of their own, carrying its face normal."""
-    corners = model.faces[chosen].reshape(-1)
-    origin = _apart_origin(model, chosen)
-    triangle = model.positions[model.faces[chosen]].astype(np.float64)
+APART_NOT, APART_GROUPED, APART_ALONE = 0, 1, 2  # how _unwrap_cut_at_hard_edges unwraps a face
+
+
+def _with_faces_apart(model: Model, apart: np.ndarray) -> tuple[Model, np.ndarray]:
+    """The model with the faces marked in `apart` given vertices of their own and moved apart, and
+    `origin`: vertex i of it is vertex origin[i] of the model.
+
+    APART_GROUPED faces go in groups, the faces of a group sharing model vertices (so no hard edge
+    inside one: a crease splits the vertices), each group with its own copies of its vertices and
+    their normals; an APART_ALONE face gets three vertices of its own carrying its face normal.
+    """
+    from oim.core.mesh.graph import connected_components
+
+    grouped, alone = np.flatnonzero(apart == APART_GROUPED), np.flatnonzero(apart == APART_ALONE)
+    vertex_count = len(model.positions)
+    # Groups: the components of the grouped faces joined through their shared vertices.
+    corners = model.faces[grouped].astype(np.int64)
+    _, labels = connected_components(len(grouped) + vertex_count, np.repeat(np.arange(len(grouped)), 3), len(grouped) + corners.reshape(-1))
+    group_of_face = np.unique(labels[: len(grouped)], return_inverse=True)[1].reshape(-1) if len(grouped) else np.zeros(0, np.int64)
+    groups = int(group_of_face.max()) + 1 if len(grouped) else 0
+    # One copy of each (group, vertex) pair.
+    pair = group_of_face[:, None] * vertex_count + corners
+    pairs, copy_index = np.unique(pair.reshape(-1), return_inverse=True)
+    group_vertices = pairs % vertex_count
+    group_cell = pairs // vertex_count
+    faces = model.faces.astype(np.int64)
+    faces[grouped] = vertex_count + copy_index.reshape(-1, 3)
+    first_alone = vertex_count + len(pairs)
+    faces[alone] = first_alone + np.arange(3 * len(alone)).reshape(-1, 3)
+    origin = np.concatenate([np.arange(vertex_count), group_vertices, model.faces[alone].reshape(-1)]).astype(np.uint32)
+    triangle = model.positions[model.faces[alone]].astype(np.float64)
     face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
     face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
-    faces = model.faces.copy()
-    faces[chosen] = len(model.positions) + np.arange(len(corners)).reshape(-1, 3)
-    normals = np.concatenate([model.normals, np.repeat(face_normal, 3, axis=0)]).astype(np.float32)
+    normals = np.concatenate([model.normals, model.normals[group_vertices], np.repeat(face_normal, 3, axis=0)]).astype(np.float32)
     # xatlas welds vertices at one position and may still join their faces into a chart, whatever
-    # their normals: so each chosen face is also moved away, to a cell of its own on a 3D grid
-    # (a translation: its chart keeps its shape and size). The grid stays small, so float32 keeps
-    # the faces' shape to about 1e-6 of the model's size.
+    # their normals: so each group and each lone face is also moved away, to a cell of its own on
+    # a 3D grid (a translation: its chart keeps its shape and size). The grid stays small, so
+    # float32 keeps the faces' shape to about 1e-6 of the model's size.
     positions = model.positions[origin].astype(np.float64)
     extent = float(np.ptp(model.positions, axis=0).max()) * 2 + 1e-6
-    index = np.arange(int(chosen.sum()))
-    side = int(np.ceil(np.cbrt(len(index) + 1)))
+    cells = groups + len(alone)
+    side = int(np.ceil(np.cbrt(cells + 1)))
+    index = np.concatenate([group_cell, groups + np.repeat(np.arange(len(alone)), 3)])
     cell = np.stack([index % side, (index // side) % side, index // (side * side)], axis=1) + 1
-    positions[len(model.positions):] += np.repeat(cell * extent, 3, axis=0)
-    return Model(model.path, positions.astype(np.float32), normals, faces, None, model.normals_source)
-
-
-def _apart_origin(model: Model, chosen: np.ndarray) -> np.ndarray:
-    """Vertex i of `_with_faces_apart(model, chosen)` is vertex origin[i] of the model."""
-    return np.concatenate([np.arange(len(model.positions)), model.faces[chosen].reshape(-1)]).astype(np.uint32)
+    positions[vertex_count:] += cell * extent
+    return Model(model.path, positions.astype(np.float32), normals, faces.astype(model.faces.dtype), None, model.normals_source), origin
 
 
 def _cache_path(model: Model, cache_dir: Path | None, normal_seam_weight: float = XATLAS_NORMAL_SEAM_WEIGHT) -> Path:
