@@ -103,3 +103,15 @@ def test_a_missing_or_binary_state_file_is_one_line(tmp_path):
     (tmp_path / "picture.json").write_bytes(b"\x89PNG\r\n\x1a\n\xff\xfe")
     with pytest.raises(OimError, match="not a state file"):
         load_state(tmp_path / "picture.json")
+
+
+def test_view_and_shot_refuse_a_bad_state_file_in_one_line_before_any_window(tmp_path, capsys):
+    from oim.cli import main
+
+    (tmp_path / "bad.json").write_text('{"format": "oim-state", "version": 1, "lights": "sideways"}')
+    for command in ("view", "shot"):
+        assert main([command, "--state", str(tmp_path / "bad.json")]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith(f"oim: error: {tmp_path / 'bad.json'}: lights must be"), err
+    assert main(["shot", str(tmp_path / "model.obj"), "--state", str(tmp_path / "bad.json")]) == 2
+    assert "names the model: give no MODEL with it" in capsys.readouterr().err
