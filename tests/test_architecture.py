@@ -102,13 +102,12 @@ def test_the_cycle_finder_finds_a_cycle(monkeypatch):
         test_no_import_cycle_between_modules()
 
 
-MAX_FILE_LINES = 450
-MAX_SCRIPT_LINES = 500  # the live page's scripts (web/*.js)
+MAX_FILE_LINES = 450  # Python and the live page's scripts (web/*.js) alike
 MAX_FUNCTION_LINES = 80
 
 
 def test_no_source_file_is_too_long():
-    limits = {".py": MAX_FILE_LINES, ".js": MAX_SCRIPT_LINES}
+    limits = {".py": MAX_FILE_LINES, ".js": MAX_FILE_LINES}
     long = {str(path.relative_to(APP)): lines for path in APP.rglob("*") if path.suffix in limits
             and (lines := len(path.read_text().splitlines())) > limits[path.suffix]}
     assert long == {}

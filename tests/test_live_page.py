@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oim.commands.live_page import LIVE_SCRIPTS
 from oim.tour.steps import load_tour
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -149,7 +150,7 @@ def page(tmp_path_factory, gl_ctx):
 def test_the_page_travels_as_one_folder_and_shows_its_pictures_without_scripts(page):
     index = (page / "index.html").read_text()
     scripts = re.findall(r'<script src="([^"]+)"></script>', index)
-    assert scripts[0] == "live/steps.js" and scripts[-3:] == ["live/plan.js", "live/gl.js", "live/live.js"]
+    assert scripts[0] == "live/steps.js" and scripts[-9:] == ["live/plan.js", "live/gl.js", *(f"live/{name}" for name in LIVE_SCRIPTS)]
     assert all((page / script).is_file() for script in scripts) and "http" not in index.split('<aside id="sources">')[0]
     assert index.count('class="live"') == index.count("<section") == index.count("<img")  # a canvas beside every picture
     assert index.count(" hidden></div>") == index.count('class="live"')  # shown by the script only

@@ -1,6 +1,6 @@
 """The live part of the `oim tour` page: each step's pass plan, camera and model as data for WebGL2.
 
-The page (oim.web: live.js, gl.js, plan.js, live.css) draws every step's passes in the browser with the
+The page (oim.web: live.js and its live_*.js parts, gl.js, plan.js, live.css) draws every step's passes in the browser with the
 same blending as the GL back end. What it draws comes from here, computed by the same code that
 `oim shot` runs: the pass plan (plan_lights, through SceneRenderer.frame), the model-view-projection
 matrix, the light's world-to-object transform, the 8-bit pass colours, the shaders' own text. The
@@ -38,7 +38,9 @@ from oim.session import ViewerState
 LIVE_MAP_SIZE = 256
 # High-to-low: the full mesh travels for the reference up to this size (the bunny's 3,674 triangles: 80 kB).
 MAX_SOURCE_TRIANGLES = 20_000
-WEB_FILES = ("live.js", "gl.js", "plan.js", "live.css", "course.js", "course.css")  # oim.web, copied beside index.html
+# live.js's parts, classic scripts in load order (one namespace, so the page works from file://): live_context.js says which is which.
+LIVE_SCRIPTS = ("live_context.js", "live_step.js", "live_error.js", "live_draw.js", "live_controls.js", "live_dump.js", "live.js")
+WEB_FILES = LIVE_SCRIPTS + ("gl.js", "plan.js", "live.css", "course.js", "course.css")  # oim.web, copied beside index.html
 # The page's float steps: 8-bit maps (as 16f), so a 32f step is drawn on an RGBA32F target from
 # the 8-bit maps, the plan of 16f; float maps would quadruple the page's largest part.
 PAGE_PRECISION = {"8bit": "8bit", "16f": "16f", "32f": "16f"}
@@ -273,7 +275,7 @@ class LivePage:
             write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: the full mesh {model_id} the reference is lit on, zlib, base64.\n"
                        f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._source_data(source))};\n")
             scripts.append(f"live/model-{model_id}.js")
-        return scripts + ["live/course.js", "live/plan.js", "live/gl.js", "live/live.js"]
+        return scripts + ["live/course.js", "live/plan.js", "live/gl.js"] + [f"live/{name}" for name in LIVE_SCRIPTS]
 
     def release(self) -> None:
         for renderer in self.renderers.values():

@@ -1,1 +1,1 @@
-"""The live tour page's script and style (plan.js, live.js, live.css), copied beside index.html by `oim tour`."""
+"""The live tour page's script and style (plan.js, gl.js, live.js and its live_*.js parts, live.css), copied beside index.html by `oim tour`."""
