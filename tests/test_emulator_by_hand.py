@@ -263,3 +263,9 @@ def test_16f_blends_in_float32_from_the_unrounded_fragment_and_rounds_once_as_it
     assert states == [[0.5] * 3, [1.0] * 3, [0.5] * 3]
     nearest = [state[0].tolist() for state in accumulate_passes(plan, maps, HALF, half_rounding="nearest")]
     assert nearest == [[0.5] * 3, [1.0] * 3, [0.5] * 3]
+    # Rounding to nearest half: 1 + (2^-11 + 2^-30) is 1 + 2^-11 in float32, half float's tie between
+    # 1 and 1 + 2^-10, to even: 1.0; summed in float64 it would round up to 1 + 2^-10.
+    above_tie = 2.0 ** -11 + 2.0 ** -30
+    assert np.float32(above_tie) == above_tie and np.float32(1.0) + np.float32(above_tie) == 1.0 + 2.0 ** -11
+    tie = [step(Blend.ADD, None, (1.0,) * 3), step(Blend.ADD, 0, (above_tie,) * 3)]
+    assert [state[0].tolist() for state in accumulate_passes(tie, maps, HALF, half_rounding="nearest")] == [[1.0] * 3, [1.0] * 3]

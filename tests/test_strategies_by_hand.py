@@ -235,6 +235,9 @@ def test_dot3_of_a_dark_light_a_light_of_one_term_and_a_full_dot():
     lone = [s for s in plan_passes((0.0, 0.0, 1.0), (1.0, 1.0, 1.0), (0.9, 0.7, 0.5), map_max=[1, 1, 1, 1, 1, 0]) if s.drawn]
     (draws,), _ = STRATEGIES["dot3"].light_draws(lone)
     assert len(draws[0].steps) == 1 and draws[0].colour == (0.9, 0.7, 0.5) and draws[0].light == pytest.approx((0.0, 0.0, 1.0))
+    # a material with no blue: the light is recovered from its brightest channel, not from blue's zero weights
+    (no_blue,), _ = STRATEGIES["dot3"].light_draws(plan_passes((0.6, 0.0, -0.8), (1.0, 1.0, 1.0), (0.9, 0.7, 0.0)))
+    assert no_blue[0].light == pytest.approx((0.6, 0.0, -0.8)) and no_blue[0].colour == (0.9, 0.7, 0.0)
     up = rgb_normal_map(np.array([[0.0, 0.0, 1.0]]))
     full = emulate_strategy(STRATEGIES["dot3"], plan_passes((0.0, 0.0, 1.0), (1.0, 1.0, 1.0), (0.9, 0.9, 0.9)), texels(), EIGHT,
                             normal_texels=up)
