@@ -160,6 +160,15 @@ def test_the_page_travels_as_one_folder_and_shows_its_pictures_without_scripts(p
         if step["precision"] == "8bit":
             assert all(round(c * 255) == pytest.approx(c * 255, abs=1e-9) for s in step["plan"] for c in s["gpu_colour"])
     assert sum(path.stat().st_size for path in (page / "live").iterdir()) < 3_000_000
+    # Each step draws with its own map size up to LIVE_MAP_SIZE (the filtering step's 128² maps are 128²), and says so otherwise.
+    from oim.commands.live_page import LIVE_MAP_SIZE
+
+    for data in steps:
+        assert data["map_size"] == min(data["step_map_size"], LIVE_MAP_SIZE)
+        assert data["shot_args"][data["shot_args"].index("--map-size") + 1] == str(data["map_size"])
+        model = (page / "live" / f"model-{data['model']}.js").read_text()
+        assert f'"{data["map_size"]}": [' in model  # the model's maps at that size travel with it
+    assert any(data["map_size"] == 128 for data in steps) and any(data["map_size"] == LIVE_MAP_SIZE for data in steps)
     # A step whose pictures use another strategy is drawn on the canvas as blend, and says so.
     tour = load_tour()
     for step, data in zip(tour.steps, steps):
@@ -212,7 +221,8 @@ LIVE_WITHIN_ONE_LSB = 0.99
 def test_the_probe_table_is_oim_shots_probe_and_the_slider_cuts_after_pass_k(chromium, page, tmp_path):
     x, y = 180, 200
     state, canvas = _open(chromium, page, f"?step=4&dump=1&light=-0.6,0.45,0.66&passes=3&probe={x},{y}")
-    assert state["drawn"] == 3 and state["passes"] == 6 and not state["shot_reproduces"]  # oim shot has no "after pass k"
+    assert state["drawn"] == 3 and state["passes"] == 6 and state["shot_reproduces"]  # shot_args end with --stop-after-pass 3
+    assert state["shot_args"][-2:] == ["--stop-after-pass", "3"]
     ours = state["probe"]["after_each_pass"]
     assert state["probe"]["pixel"] == [x, y] and len(ours) == state["passes"]
     assert canvas[y, x].tolist() == ours[2]  # the canvas after pass 3 is the probe's third row
@@ -220,6 +230,18 @@ def test_the_probe_table_is_oim_shots_probe_and_the_slider_cuts_after_pass_k(chr
                           "--probe", f"{x},{y}", "--out-dir", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     theirs = [step["after"] for step in json.loads((tmp_path / "metrics.json").read_text())["probe"]["passes"]]
-    assert len(theirs) == len(ours)
-    assert np.abs(np.array(ours) - np.array(theirs)).max() <= 1, (ours, theirs)
+    assert len(theirs) == 3  # shot stops after pass 3; the page's probe goes on to every pass
+    assert np.abs(np.array(ours[:3]) - np.array(theirs)).max() <= 1, (ours, theirs)
+    # Each pass's texel (the filtered map at the pixel) is shot's; fragment, unclamped and clamped follow from it.
+    shot_passes = json.loads((tmp_path / "metrics.json").read_text())["probe"]["passes"]
+    rows = state["probe"]["passes"]
+    for row, shot_pass in zip(rows, shot_passes):
+        assert abs(row["texel"] / 255 - shot_pass["texel"]) <= 1 / 255 + 1e-6, (row, shot_pass)
+    before = np.zeros(3)
+    for row in rows:
+        fragment = np.round(row["texel"] / 255 * np.array(row["colour"]))
+        assert np.abs(np.array(row["fragment"]) - fragment).max() <= 1e-6
+        assert np.array(row["unclamped"]) == pytest.approx(before + (1 if row["blend"] == "add" else -1) * fragment)
+        assert np.abs(np.array(row["after"]) - np.clip(row["unclamped"], 0, 255)).max() <= 1  # the 8-bit target clamps
+        before = np.array(row["after"])
     assert max(max(row) for row in ours) > 50  # a lit pixel, not a background one

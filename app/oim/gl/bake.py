@@ -20,16 +20,16 @@ from oim.core.lighting.precision import TargetFormat
 from oim.gl.programs import load_program
 from oim.gl.resources import RenderTarget
 
-MAP_SIZES = tuple(2**k for k in range(6, 13))  # 64 ... 4096
+MAP_SIZES = defaults.MAP_SIZES  # 64 ... 4096
 DEFAULT_MAP_SIZE = defaults.MAP_SIZE
 MAP_FORMATS = {"8bit": "f1", "16f": "f2", "32f": "f4"}  # name on the command line (as --precision) -> moderngl dtype
 
 
 class Filtering:
-    NEAREST = "nearest"
-    BILINEAR = "bilinear"
-    MIPMAP = "mipmap"  # trilinear; filtered normals are shorter than 1, so OIM computes L.avg(N)
-    ALL = (NEAREST, BILINEAR, MIPMAP)
+    """defaults.FILTERINGS by name. MIPMAP is trilinear; filtered normals are shorter than 1, so OIM computes L.avg(N)."""
+
+    NEAREST, BILINEAR, MIPMAP = defaults.FILTERINGS
+    ALL = defaults.FILTERINGS
 
 
 @dataclass(frozen=True)
@@ -150,6 +150,7 @@ def average_2x2(texels: np.ndarray) -> np.ndarray:
 def transfer_texels(ctx: moderngl.Context, model: Model, size: int, source: Model, max_distance: float) -> tuple[np.ndarray, int]:
     """Rasterise the low-poly `model`, then replace each covered texel's normal by the source's."""
     texels, positions = rasterise_surface(ctx, model, size)
+    assert positions is not None  # rasterised with positions=True
     return transfer_rasterised(texels, positions, model, source, max_distance)
 
 
@@ -212,7 +213,7 @@ def rasterise_surface(ctx: moderngl.Context, model: Model, size: int, positions:
     triangle = model.positions[model.faces].astype(np.float64)
     face_normal = np.cross(triangle[:, 1] - triangle[:, 0], triangle[:, 2] - triangle[:, 0])
     face_normal /= np.maximum(np.linalg.norm(face_normal, axis=1, keepdims=True), 1e-300)
-    uv = model.uvs[model.faces].astype(np.float64)
+    uv = np.asarray(model.uvs)[model.faces].astype(np.float64)
     barycentric = np.broadcast_to(np.eye(3), (len(model.faces), 3, 3))
     attributes = np.concatenate([model.normals[model.faces], model.positions[model.faces], barycentric], axis=2).astype(np.float64)
     margin = 1.5 / size
