@@ -186,6 +186,7 @@ def test_the_map_doubles_only_for_bends_beyond_half_a_radian_a_texel(bend, expec
                                              "0.5 rad per texel at 64 (detail finer than its texels), 0.0% at 128"), note
 
 
+@pytest.mark.slow  # a dense scan unwrapped and baked at 4096: 72 s of the quick lane at load 20
 def test_a_scan_whose_faces_are_finer_than_the_texels_gets_the_map_its_normals_need(tmp_path, monkeypatch, gl_ctx):
     """The UV-sphere scan at 1024: its polar caps' faces, a texel or two wide and sliver-thin round
     the ring, carry the scan noise, and where the silhouette crosses them single pixels were 26 LSB
@@ -225,8 +226,8 @@ def test_shot_gives_xatlas_no_time_limit_and_the_viewer_one(monkeypatch):
 
     for command in (["shot"], ["bake", "--out-dir", "x"], ["view"]):
         assert build_parser().parse_args(command).unwrap_timeout is None
-    assert ShotOptions.__dataclass_fields__["unwrap_timeout_s"].default is None
-    assert inspect.signature(prepare_model).parameters["unwrap_timeout_s"].default == defaults.UNWRAP_TIMEOUT_S
+    assert ShotOptions.__dataclass_fields__["model_options"].default.unwrap_timeout_s is None
+    assert inspect.signature(prepare_model).parameters["options"].default.unwrap_timeout_s == defaults.UNWRAP_TIMEOUT_S
     seen = []
 
     def fake_run(command, capture_output, timeout, cwd):

@@ -14,7 +14,8 @@ import numpy as np
 from oim import defaults
 from oim.core.camera import OrbitCamera
 from oim.core.lighting.light import unit_light_direction
-from oim.core.lighting.passes import PassOrder
+from oim.core.lighting.passes import PassOrder, rgb
+from oim.core.mesh.options import ModelOptions
 
 PANE_MODES = ("vertex", "oim", "reference", "heatmap", "heatmap-vertex")
 PANE_LABELS = {"vertex": "per-vertex", "oim": "OIM multipass", "reference": "per-pixel reference", "heatmap": "error of OIM (heatmap)",
@@ -79,6 +80,11 @@ class ViewerState:
         """A map size the user (or a tour step) chose: kept as it is, never grown by texel need."""
         self.map_size, self.map_size_by_need = size, False
 
+    def model_options(self, **fields) -> ModelOptions:
+        """What a (re)load prepares the model with: this state's simplify and crease, and `fields`
+        (max_faces, unwrap_timeout_s: the command line's)."""
+        return ModelOptions(simplify=self.simplify, crease_deg=self.crease_deg, **fields)
+
     def start_as(self, lights, intensity, ambient, yaw_deg, pitch_deg, precision, filtering, wireframe, two_sided=False, strategy="blend") -> None:
         """`oim view`'s light, camera and rendering options (shot's, checked by the same parser)."""
         self.lights = [[tuple(direction), tuple(colour)] for direction, colour in lights]
@@ -103,7 +109,7 @@ class ViewerState:
         right, up = view[:3, 0], view[:3, 1]
         world_per_pixel = 2 * camera.distance * math.tan(math.radians(camera.fov_deg) / 2) / max(pane_height, 1)
         target = np.asarray(camera.target) - (dx_pixels * right - dy_pixels * up) * world_per_pixel
-        self.camera = replace(camera, target=tuple(float(t) for t in target))
+        self.camera = replace(camera, target=rgb(target))
         self.changed()
 
     def zoom(self, wheel_steps: float) -> None:

@@ -9,7 +9,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from oim.commands.shot import ShotOptions, draw_shot, finish_shot
+from oim.commands.shot import DrawnShot, ShotOptions, draw_shot, finish_shot
 from oim.errors import OimError
 from oim.gl.context import create_headless_context
 
@@ -33,6 +33,7 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
     ISA-L let go of the GIL; moderngl does not, but glFinish is waited for without it). A model
     that fails gets its error in the summary and the others still run. `ctx`: as for run_shot."""
     entries: list[BatchEntry] = []
+    assert options.out_dir is not None  # a batch is written into a folder (the CLI requires --out-dir)
     own_context = ctx is None
     ctx = create_headless_context() if own_context else ctx
     unwritten: list[tuple[int, list]] = []  # (entry index, PNG futures), oldest first
@@ -75,6 +76,7 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
                 shown = f"model {number} of {len(models)}, {name}"
                 start = time.perf_counter()
                 shot = replace(options, model=model, out=None, out_dir=options.out_dir / folder)
+                drawn: DrawnShot | dict | Exception
                 try:
                     drawn = draw_shot(shot, lambda message: status(f"{shown}: {message}"), ctx)
                 except Exception as error:
@@ -85,9 +87,10 @@ def run_batch(models: list[str | None], options: ShotOptions, status=lambda mess
                     pending = None
                     written(keep=1)
                 if isinstance(drawn, Exception):
-                    entries.append(BatchEntry(name, shot.out_dir, failed_after, error=failure(name, drawn)))
+                    entries.append(BatchEntry(name, options.out_dir / folder, failed_after, error=failure(name, drawn)))
                 else:
-                    pending = (name, shot.out_dir, start, measuring.submit(finish_shot, drawn, png))
+                    assert isinstance(drawn, DrawnShot)  # a shot with out_dir is measured, not only a picture
+                    pending = (name, options.out_dir / folder, start, measuring.submit(finish_shot, drawn, png))
             if pending is not None:
                 settle(pending)
             written(keep=0)

@@ -19,7 +19,7 @@ import numpy as np
 from oim.compose import labelled_row, save_png, to_uint8
 from oim.files import write_text
 from oim.core.metrics import error_heatmap, error_metrics
-from oim.core.lighting.passes import apply_user_choices
+from oim.core.lighting.passes import MAP_NAMES, apply_user_choices
 from oim.commands.live_page import LivePage
 from oim.core.lighting.precision import PRECISIONS
 from oim.tour.steps import Tour, TourStep, equation_values, fill_equation
@@ -52,8 +52,7 @@ class _Scenes:
 
         key = (state.model_path, state.scene, state.simplify, state.crease_deg, state.map_size)
         if key not in self.bakes:
-            prepared = prepare_scene(state.scene) if state.scene else prepare_model(state.model_path, simplify=state.simplify,
-                                                                                    crease_deg=state.crease_deg, unwrap_timeout_s=None)
+            prepared = prepare_scene(state.scene) if state.scene else prepare_model(state.model_path, state.model_options(unwrap_timeout_s=None))
             maps = bake_oim_maps(self.ctx, prepared.model, state.map_size, prepared.atlas.gutter_uv, source=prepared.source)
             self.bakes[key] = prepared, maps
         prepared, maps = self.bakes[key]
@@ -91,10 +90,10 @@ def export_tour(tour: Tour, out_dir: Path, size: int = TILE, progress=lambda num
             progress(number, step.title)
             start = time.perf_counter()
             apply_settings(state, step, tour)
-            picture, equation, probe = _render_step(scenes, state, step, None if keep is None else lambda m, n=number: keep(n, m))
+            picture, equation, probe, values = _render_step(scenes, state, step, None if keep is None else lambda m, n=number: keep(n, m))
             name = f"images/step-{number:02d}.png"
             save_png(out_dir / name, picture)
-            live.add_step(state, number, step.title)
+            live.add_step(state, number, step.title, step.text, step.equation, values, step.figures())
             rendered.append(RenderedStep(step, name, equation, probe, time.perf_counter() - start))
         scripts = live.write(out_dir)
     finally:
@@ -140,7 +139,8 @@ def _render_step(scenes: _Scenes, state: ViewerState, step: TourStep, keep=None)
 
         from oim.core.lighting.probe import probe_pixel_in
 
-        x, y = probe_xy = probe_pixel_in((0, 0, *scene.size), state.probe)
+        width, height = scene.size
+        x, y = probe_xy = probe_pixel_in((0, 0, width, height), state.probe)
         probe = probe_frame(scene, frame, x, y, vertex=images[ModeName.VERTEX][y, x] * 255, reference=reference[y, x] * 255)
         probe_lines = describe(probe.as_json(), state.precision)
         for pixels, _ in tiles:
@@ -164,16 +164,16 @@ def _render_step(scenes: _Scenes, state: ViewerState, step: TourStep, keep=None)
         preview = atlas_preview(maps)
         side = rows[0].shape[1] // 7 - 4
         map_tiles = [(_fit(preview, side), ["atlas (normals)"])]
-        for index, name in enumerate(("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-")):
+        for index, map_name in enumerate(MAP_NAMES):
             stored = maps.stored("f1")[index][::-1]  # top row at v = 1, as the atlas preview
-            map_tiles.append((_fit(np.repeat(stored[..., None], 3, axis=-1), side), [name]))
+            map_tiles.append((_fit(np.repeat(stored[..., None], 3, axis=-1), side), [map_name]))
         rows.append(labelled_row(map_tiles, columns=7))
     if keep is not None:
         keep({"images": images, "reference": reference, "mask": mask, "frame": frame, "model": prepared.model,
               "source": prepared.source, "values": values, "heat_scale": state.heat_full_scale_lsb, "evidence": evidence,
               "lights": [tuple(light[0]) for light in state.lights], "intensity": state.intensity, "precision": state.precision,
               "map_size": state.map_size, "strategy": state.strategy})
-    return _stack(rows), fill_equation(step.equation, values), probe_lines
+    return _stack(rows), fill_equation(step.equation, values), probe_lines, values
 
 
 def _fit(image: np.ndarray, side: int) -> np.ndarray:

@@ -12,6 +12,7 @@ import moderngl
 import numpy as np
 
 from oim.core.lighting.maps import partner_map_index
+from oim.core.lighting.passes import rgb
 from oim.core.lighting.precision import TargetFormat
 from oim.core.lighting.strategies import STRATEGIES
 from oim.gl.modes import Frame
@@ -57,7 +58,7 @@ class TexelProbe:
         self.program["base_colour"].value = 6
         self.program["two_sided"].value = frame.two_sided
         self.vao.render(moderngl.TRIANGLES)
-        target.framebuffer.scissor = None
+        target.framebuffer.scissor = None  # type: ignore[assignment]  # moderngl's stubs
         viewport = (x, gl_y, 1, 1)
         base_colour = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4, attachment=2, dtype="f4"), np.float32)
         depth = np.frombuffer(target.framebuffer.read(viewport=viewport, components=1, attachment=-1, dtype="f4"), np.float32)
@@ -92,7 +93,7 @@ class TexelProbe:
         scene.textures.textures[0].use(0)
         program["illumination_map"].value = 0
         self.uv_vao.render(moderngl.TRIANGLES)
-        target.framebuffer.scissor = None
+        target.framebuffer.scissor = None  # type: ignore[assignment]  # moderngl's stubs
         return np.frombuffer(target.framebuffer.read(viewport=viewport, components=4, dtype="f4"), np.float32).reshape(1, 4)
 
     def release(self) -> None:
@@ -106,10 +107,10 @@ def read_pixel(target: RenderTarget, x: int, y: int) -> tuple[float, float, floa
     """One pixel (x from the left, y from the top) of a target, in 0-255 units (float targets unclamped)."""
     viewport = (x, target.size[1] - 1 - y, 1, 1)
     if target.format is TargetFormat.RGBA8:
-        raw = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4), np.uint8).astype(np.float64)
+        raw: np.ndarray = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4), np.uint8).astype(np.float64)
     else:
         raw = np.frombuffer(target.framebuffer.read(viewport=viewport, components=4, dtype="f4"), np.float32) * 255.0
-    return tuple(float(v) for v in raw[:3])
+    return rgb(raw[:3])
 
 
 def probe_frame(scene, frame: Frame, x: int, y: int, vertex=None, reference=None):
@@ -139,7 +140,7 @@ class LiveProbe:
         vertex = read_pixel(rendered["vertex"], x, y) if "vertex" in rendered else None
         reference = None
         if reference_float is not None:
-            reference = tuple(min(max(v, 0.0), 255.0) for v in read_pixel(reference_float, x, y))
+            reference = rgb(min(max(v, 0.0), 255.0) for v in read_pixel(reference_float, x, y))
         gpu = read_pixel(rendered["oim"], x, y) if "oim" in rendered else None
         return probe_pixel(frame.plan, texels, frame.precision, x, y, covered, vertex, reference, strategy=frame.strategy,
                            normal_texels=self.sampler.normal_texels, back_face=self.sampler.back_face), gpu

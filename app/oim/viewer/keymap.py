@@ -37,14 +37,14 @@ def close_what_is_open(viewer) -> None:
 
     state = viewer.state
     if imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id | imgui.PopupFlags_.any_popup_level):
-        viewer.close_popups = True  # done inside the next frame, where imgui allows it
+        viewer.ui.close_popups = True  # done inside the next frame, where imgui allows it
     elif viewer.file_browser.is_open:
         viewer.file_browser.is_open = False
     elif state.map_view is not None:
         state.map_view = None
         state.changed()
-    elif viewer.show_help:
-        viewer.show_help = False
+    elif viewer.ui.show_help:
+        viewer.ui.show_help = False
 
 
 def _toggle(attribute: str):
@@ -61,9 +61,9 @@ def _preset(name: str):
 def _step_pass(delta: int):
     def step(viewer) -> None:
         state = viewer.state
-        if viewer.scene is None:
+        if viewer.panes.scene is None:
             return
-        total = len([s for s in viewer.current_frame()[1] if s.drawn])
+        total = len([s for s in viewer.panes.current_frame()[1] if s.drawn])
         shown = total if state.passes_shown is None else state.passes_shown
         shown = max(0, min(total, shown + delta))
         state.passes_shown = None if shown == total else shown
@@ -88,7 +88,7 @@ def _toggle_tour(viewer) -> None:
 
 
 def _toggle_help(viewer) -> None:
-    viewer.show_help = not viewer.show_help
+    viewer.ui.show_help = not viewer.ui.show_help
 
 
 def _toggle_fullscreen(viewer) -> None:
@@ -138,8 +138,7 @@ MOUSE_BINDINGS = (
     ("wheel", "zoom"),
     ("right drag, Ctrl + Shift + left drag", "turn the light (virtual trackball)"),
     ("drag the yellow divider", "move the wipe"),
-    ("P, then click a pane", "put the pixel probe there"),
-)
+)  # the probe's click is said once, in P's row: "P, then click a pane" here too read as a second meaning of P
 
 
 def documented_rows() -> list[tuple[str, str]]:
@@ -153,3 +152,13 @@ def binding_for(keys, key, ctrl: bool) -> KeyBinding | None:
         if ("ctrl" in row.modifiers) == ctrl and any(getattr(keys, name) == key for name in row.keys):
             return row
     return None
+
+
+def imgui_key_for(imgui, keys, key):
+    """The ImGui key of a moderngl-window key code, for the keys ImGui's own widgets use (text fields, tables)."""
+    table = {keys.TAB: imgui.Key.tab, keys.LEFT: imgui.Key.left_arrow, keys.RIGHT: imgui.Key.right_arrow,
+             keys.UP: imgui.Key.up_arrow, keys.DOWN: imgui.Key.down_arrow, keys.ENTER: imgui.Key.enter,
+             keys.BACKSPACE: imgui.Key.backspace, keys.DELETE: imgui.Key.delete, keys.ESCAPE: imgui.Key.escape,
+             keys.HOME: imgui.Key.home, keys.END: imgui.Key.end, keys.A: imgui.Key.a, keys.C: imgui.Key.c,
+             keys.V: imgui.Key.v, keys.X: imgui.Key.x, keys.Z: imgui.Key.z}
+    return table.get(key)
