@@ -80,11 +80,23 @@ class CpuBackend:
             return np.moveaxis(self.texels[6:9], 0, -1) if len(self.texels) >= 9 else 1.0
         return 1.0 if step.map_index is None else self.texels[step.map_index][..., None]
 
+    def _square(self, target: CpuTarget) -> None:
+        """SQUARE: the target copied to a texture (exactly: same format) and multiplied into itself,
+        DST_COLOR, ZERO: round(d d / 255) in LSB at 8 bits, the product stored at float."""
+        with np.errstate(under="ignore"):
+            if self.fixed_point:
+                squared = np.round(target.values * target.values / 255.0).astype(np.int64)
+            else:
+                squared = self.store(target.values.astype(np.float64) * target.values.astype(np.float64))
+        target.values, target.clamped = squared.astype(self.storage), ""
+
     def draw(self, steps: Sequence[PassStep], target: CpuTarget) -> None:
         for step in steps:
             self._blend(step, target)
 
     def _blend(self, step: PassStep, target: CpuTarget) -> None:
+        if step.blend is Blend.SQUARE:
+            return self._square(target)
         fragment = self.texel(step) * np.asarray(pass_colour(step, self.precision), dtype=np.float32)  # a float uniform
         framebuffer, target.clamped = target.values, ""
         with np.errstate(under="ignore"):  # tiny values become half-float subnormals, on the GPU too
@@ -92,7 +104,7 @@ class CpuBackend:
                 fragment = np.round(fragment * 255.0).astype(np.int64)
                 if step.blend is Blend.SCALE_UP:  # DST_COLOR, ONE: d + round(s d)
                     fragment = np.round(fragment * framebuffer / 255.0).astype(np.int64)
-                if step.blend is Blend.MODULATE:  # DST_COLOR, ZERO: round(s d)
+                if step.blend in (Blend.MODULATE, Blend.TINT):  # DST_COLOR, ZERO: round(s d)
                     framebuffer = np.round(fragment * framebuffer / 255.0).astype(np.int64)
                 elif step.blend is Blend.CLAMP:
                     framebuffer = np.maximum(framebuffer, fragment)
@@ -102,7 +114,7 @@ class CpuBackend:
                 fragment = self.store(fragment)
                 if step.blend is Blend.SCALE_UP:
                     fragment = self.store(fragment.astype(np.float64) * framebuffer)
-                if step.blend is Blend.MODULATE:
+                if step.blend in (Blend.MODULATE, Blend.TINT):
                     framebuffer = self.store(fragment.astype(np.float64) * framebuffer)
                 elif step.blend is Blend.CLAMP:
                     framebuffer = np.maximum(framebuffer, fragment)

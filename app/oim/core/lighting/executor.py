@@ -27,7 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
-from oim.core.lighting.passes import PassStep, drawn_passes, light_groups
+from oim.core.lighting.passes import PassStep, drawn_passes, group_name, light_groups
 from oim.core.lighting.precision import TargetFormat
 
 Draws = Callable[[Sequence[PassStep]], list]  # tuples of PassSteps, or strategies' Draws (with .steps)
@@ -71,6 +71,7 @@ def execute(plan: Sequence[PassStep], backend, fmt: TargetFormat, recorder: Reco
     One light: every pass, in the order of the plan, into one framebuffer. Several lights: each
     light's passes into a light target of its own, which is added clamped at 0 into the image
     target (max(0, L1.N) + max(0, L2.N) is not max(0, L1.N + L2.N)); then the global passes.
+    A light's specular highlight is a group of its own the same way ("specular 1", after the lights).
     """
     recorder = recorder or Recorder()
     image = backend.target(fmt, "image")
@@ -80,7 +81,7 @@ def execute(plan: Sequence[PassStep], backend, fmt: TargetFormat, recorder: Reco
         return backend.resolve(image)
     light = backend.target(fmt, "light")
     for group in groups:
-        name = f"light {group[0].light + 1}"
+        name = group_name(group[0].light)
         backend.clear(light)
         _draw_all(group, light, name, backend, recorder, draws)
         added = Operation("add", tuple(group), image, SUM_OF_THE_LIGHTS, light, name)

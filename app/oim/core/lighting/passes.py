@@ -29,6 +29,8 @@ class Blend(enum.Enum):
     SCALE_UP = "scale-up"  # DST_COLOR, ONE, FUNC_ADD: framebuffer * (1 + fragment)
     CLAMP = "clamp-at-zero"  # FUNC_MAX with a black fragment: max(0, framebuffer)
     MODULATE = "multiply"  # DST_COLOR, ZERO: framebuffer * fragment (the base-colour texture)
+    SQUARE = "square"  # DST_COLOR, ZERO, the fragment a copy of the target: framebuffer * framebuffer (specular.py)
+    TINT = "tint"  # DST_COLOR, ZERO with a constant colour: framebuffer * colour (the highlight times Cl Cs)
 
     @property
     def sign(self) -> int:
@@ -43,6 +45,13 @@ class PassOrder(enum.Enum):
 HALF_LSB = 0.5 / 255  # a pass that cannot add this much to any pixel changes no 8-bit pixel
 MAX_LIGHTS = 4  # shaders get it as a define
 GLOBAL = -1  # PassStep.light of a pass that belongs to no one light (the ambient)
+# PassStep.light of light i's specular group: SPECULAR + i, a target of its own after every diffuse one.
+SPECULAR = MAX_LIGHTS
+
+
+def group_name(light: int) -> str:
+    """'light 1' for light 0's diffuse group, 'specular 1' for its highlight."""
+    return f"specular {light - SPECULAR + 1}" if light >= SPECULAR else f"light {light + 1}"
 
 
 @dataclass(frozen=True)
@@ -64,7 +73,8 @@ class PassStep:
     def map_name(self) -> str:
         if self.map_index is not None:
             return MAP_NAMES[self.map_index]
-        return {Blend.SCALE_UP: "scale", Blend.CLAMP: "clamp", Blend.MODULATE: "base colour"}.get(self.blend, "ambient")
+        return {Blend.SCALE_UP: "scale", Blend.CLAMP: "clamp", Blend.MODULATE: "base colour", Blend.SQUARE: "square",
+                Blend.TINT: "Cl Cs"}.get(self.blend, "ambient")
 
     @property
     def drawn(self) -> bool:
@@ -160,8 +170,13 @@ def plan_lights(
     colour_texture: bool = False,
     ambient_first: bool = False,
     quantised_colour: bool | None = None,
+    specular=None,
+    half_vectors: Sequence[Sequence[float]] = (),
 ) -> list[PassStep]:
     """The passes of several lights, (direction in object space, colour) each, then the ambient.
+
+    specular: a specular.Specular; when on, each light's highlight group (plan_specular, on
+    `half_vectors[i]`, object space) follows every light's diffuse passes, in a target of its own.
 
     colour_texture: end with the original's eighth pass, the framebuffer times the base-colour
     texture (DST_COLOR, ZERO). ambient_first: the original's order, ambient before the diffuse passes
@@ -178,6 +193,10 @@ def plan_lights(
     for index, (direction, colour) in enumerate(lights):
         steps += plan_passes(direction, colour, material_colour, order, map_max=map_max, target_clamps=target_clamps,
                              quantised_colour=quantised_colour, light_index=index)
+    if specular is not None and specular.on:
+        for index, ((_, colour), half) in enumerate(zip(lights, half_vectors, strict=True)):
+            steps += plan_specular(half, colour, specular.colour, specular.shininess, map_max=map_max,
+                                   target_clamps=target_clamps, quantised_colour=quantised_colour, light_index=index)
     ambient_steps = ambient_passes(ambient, material_colour, target_clamps)
     if ambient_first:
         gain = math.prod(1.0 + step.colour[0] for step in steps if step.blend is Blend.SCALE_UP and step.light == 0)
@@ -190,6 +209,50 @@ def plan_lights(
     if colour_texture:
         steps.append(PassStep(None, (1.0, 1.0, 1.0), Blend.MODULATE, "times the base-colour texture (the original's eighth pass)",
                               light=GLOBAL))
+    return steps
+
+
+def plan_specular(
+    half_vector_object: Sequence[float],
+    light_colour: Sequence[float],
+    specular_colour: Sequence[float],
+    shininess: int,
+    *,
+    map_max: Sequence[float] | None = None,
+    target_clamps: bool = True,
+    quantised_colour: bool | None = None,
+    light_index: int = 0,
+) -> list[PassStep]:
+    """One light's highlight, max(0, N.H)^n Cl Cs, as passes into a target of its own (specular.py).
+
+    N.H: plan_passes of H with a white light and material, additive first (at 8 bits the clamp
+    gives max(0, N.H); a float target gets an explicit CLAMP, for a negative N.H squared would
+    light the back); then log2(n) SQUARE passes; then TINT by Cl Cs, scaled down to 1 with
+    SCALE_UP passes after it where Cl Cs is brighter than a fixed-point colour holds.
+    """
+    from oim.core.lighting.specular import squarings  # here: specular.py imports numpy, and `oim --help` reads this module
+
+    group = SPECULAR + light_index
+    steps = [replace(step, reason="N.H: " + step.reason.replace("L", "H", 1))
+             for step in plan_passes(half_vector_object, order=PassOrder.ADDITIVE_FIRST, map_max=map_max,
+                                     target_clamps=target_clamps, quantised_colour=quantised_colour, light_index=group)]
+    if not target_clamps:
+        steps.append(PassStep(None, (0.0, 0.0, 0.0), Blend.CLAMP, "max(0, N.H): a float target does not clamp, and a "
+                              "negative N.H squared would light the surface facing away", light=group))
+    power = 1
+    for _ in range(squarings(shininess)):
+        power *= 2
+        steps.append(PassStep(None, (1.0, 1.0, 1.0), Blend.SQUARE,
+                              f"square: (N.H)^{power // 2} x (N.H)^{power // 2} = (N.H)^{power} (the target copied to a "
+                              "texture, drawn with DST_COLOR, ZERO)", light=group))
+    tint = tuple(float(cl) * float(cs) for cl, cs in zip(light_colour, specular_colour))
+    peak = max(tint)
+    scale = 1.0 / peak if target_clamps and peak > 1.0 else 1.0
+    steps.append(PassStep(None, tuple(c * scale for c in tint), Blend.TINT,
+                          f"times Cl Cs = ({', '.join(f'{c:.3f}' for c in tint)})" + (f", scaled by {scale:.3f}" if scale != 1.0 else ""),
+                          light=group))
+    if scale != 1.0:
+        steps += _scale_up_passes(peak, group)
     return steps
 
 

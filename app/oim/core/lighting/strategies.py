@@ -101,6 +101,8 @@ def accumulated(steps: Sequence[PassStep]) -> list[Draw]:
     """
     draws: list[Draw] = []
     gain, scale_steps = 1.0, []
+    after = _after_the_sum(steps)
+    steps = steps[:len(steps) - len(after)]
     for step in steps:
         if step.blend in (Blend.ADD, Blend.REVERSE_SUBTRACT):
             weight = max(step.colour)
@@ -111,7 +113,16 @@ def accumulated(steps: Sequence[PassStep]) -> list[Draw]:
             scale_steps.append(step)
         else:
             raise ValueError(f"a {step.blend.value} step cannot be part of one light's accumulation")
-    return draws + [Draw(DrawKind.RETURN, tuple(scale_steps), value=gain)]
+    return draws + [Draw(DrawKind.RETURN, tuple(scale_steps), value=gain)] + one_step_a_draw(after)
+
+
+def _after_the_sum(steps: Sequence[PassStep]) -> list[PassStep]:
+    """A highlight's steps from its first SQUARE or TINT on: they act on the clamped sum N.H, so
+    they are drawn on the target after the sum is made (blend draws), whatever the strategy."""
+    for index, step in enumerate(steps):
+        if step.blend in (Blend.SQUARE, Blend.TINT):
+            return list(steps[index:])
+    return []
 
 
 def one_draw_a_light(kind: DrawKind) -> Callable[[Sequence[PassStep]], list[Draw]]:
@@ -123,15 +134,28 @@ def one_draw_a_light(kind: DrawKind) -> Callable[[Sequence[PassStep]], list[Draw
 
     def group(steps: Sequence[PassStep]) -> list[Draw]:
         terms = tuple(step for step in steps if is_term(step))
+        powers = _after_the_sum(steps) if kind is DrawKind.SHADER else []
         draws: list[Draw] = []
         for step in steps:
+            if powers and (step.blend is Blend.CLAMP or any(step is power for power in powers)):
+                continue  # the shader's highlight clamps N.H at 0, squares and tints in its one pass
             if not is_term(step):
                 draws.append(Draw(DrawKind.BLEND, (step,)))
             elif step is terms[0]:
-                draws.append(_dot3_draw(terms) if kind is DrawKind.DOT3 else Draw(kind, terms))
+                draws.append(_dot3_draw(terms) if kind is DrawKind.DOT3 else _shader_draw(terms, powers))
         return draws
 
     return group
+
+
+def _shader_draw(terms: tuple[PassStep, ...], powers: Sequence[PassStep]) -> Draw:
+    """The SHADER draw; for a highlight its squarings and its Cl Cs too: max(0, N.H)^n Cl Cs in float,
+    in the one pass (value: n, colour: Cl Cs as the TINT step has it); the scale-ups stay blends."""
+    squares = [step for step in powers if step.blend is Blend.SQUARE]
+    tints = [step for step in powers if step.blend is Blend.TINT]
+    if not tints:
+        return Draw(DrawKind.SHADER, terms)
+    return Draw(DrawKind.SHADER, terms + tuple(squares) + tuple(tints), value=2.0 ** len(squares), colour=tints[0].colour)
 
 
 def signed_weights(terms: Sequence[PassStep]) -> list[list[float]]:
@@ -243,9 +267,14 @@ def accumulate_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, flo
 def shader_map_colours(draw: Draw, precision: PrecisionModel) -> list[tuple[float, float, float]]:
     """The signed colour of each of the six maps in a SHADER draw: +colour added, -colour subtracted, 0 absent."""
     colours = [(0.0, 0.0, 0.0)] * 6
-    for step in draw.steps:
+    for step in filter(is_term, draw.steps):  # a highlight's squarings and tint are not maps
         colours[step.map_index] = tuple(step.blend.sign * c for c in _as_given(step.colour, precision))
     return colours
+
+
+def shader_tint(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
+    """Cl Cs of a SHADER highlight draw, as the GPU gets it."""
+    return _as_given(draw.colour, precision)
 
 
 def dot3_light_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
