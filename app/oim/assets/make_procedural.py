@@ -6,6 +6,8 @@ them is where the lighting is evaluated, which is what OIM is about.
 - noisy_sphere.ply: icosphere (1,280 triangles) displaced by a sum of sinusoids; analytic normals.
 - ridged_torus.obj: 72 x 24 torus whose tube radius carries 30 ridges around the ring, about
   2.4 segments per ridge, so Gouraud shading aliases badly; analytic normals and its own (u, v).
+- coarse_sphere.obj: icosphere of one subdivision (42 vertices, 80 triangles), exact normals: a
+  specular highlight there falls between vertices (per-vertex lighting smears and loses it).
 
 Usage:  python assets/make_procedural.py
 """
@@ -66,6 +68,17 @@ def ridged_torus(
     return surface(u, v), normals, uvs, faces
 
 
+def write_coarse_sphere(path: Path) -> None:
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    unit = np.asarray(sphere.vertices, dtype=np.float64)
+    unit /= np.linalg.norm(unit, axis=1, keepdims=True)
+    lines = [f"# {path.name}: made by assets/make_procedural.py (icosphere, one subdivision, exact normals)"]
+    lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in unit]
+    lines += [f"vn {x:.6f} {y:.6f} {z:.6f}" for x, y, z in unit]
+    lines += ["f " + " ".join(f"{i + 1}//{i + 1}" for i in face) for face in sphere.faces]
+    path.write_text("\n".join(lines) + "\n")
+
+
 def write_obj(path: Path, positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> None:
     lines = [f"# {path.name}: made by assets/make_procedural.py"]
     lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in positions]
@@ -81,7 +94,8 @@ def main() -> None:
     ply = trimesh.exchange.ply.export_ply(sphere, encoding="binary", vertex_normal=True, include_attributes=False)
     (HERE / "noisy_sphere.ply").write_bytes(ply)
     write_obj(HERE / "ridged_torus.obj", *ridged_torus())
-    print("wrote noisy_sphere.ply and ridged_torus.obj")
+    write_coarse_sphere(HERE / "coarse_sphere.obj")
+    print("wrote noisy_sphere.ply, ridged_torus.obj and coarse_sphere.obj")
 
 
 if __name__ == "__main__":

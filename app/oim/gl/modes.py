@@ -18,6 +18,7 @@ import moderngl
 from oim.core.lighting.executor import Operation, Recorder, execute, one_pass_per_draw
 from oim.core.lighting.passes import MAX_LIGHTS, PassStep, light_groups
 from oim.core.lighting.precision import PRECISIONS, PrecisionModel, TargetFormat
+from oim.core.lighting.specular import OFF, Specular
 from oim.core.lighting.strategies import DEFAULT_STRATEGY, STRATEGIES
 from oim.gl.bake import IlluminationTextures
 from oim.gl.programs import load_program
@@ -57,6 +58,8 @@ class Frame:
     clamp_before_base_colour: bool = False
     two_sided: bool = False  # back faces lit with the opposite normal (open surfaces seen from behind)
     strategy: str = "blend"  # how the plan's terms reach the framebuffer (core/lighting/strategies.py)
+    specular: Specular = OFF  # Cs and n (core/lighting/specular.py)
+    half_vectors: tuple = ()  # each light's H, object space (an infinite viewer)
 
     @property
     def all_lights(self) -> tuple:
@@ -118,6 +121,11 @@ def set_light_uniforms(program: moderngl.Program, frame: Frame) -> None:
         program["clamp_before_base_colour"].value = frame.clamp_before_base_colour
     if "two_sided" in program:
         program["two_sided"].value = frame.two_sided
+    if "specular_colour" in program:
+        program["specular_colour"].value = tuple(frame.specular.colour) if frame.specular.on else (0.0, 0.0, 0.0)
+        program["shininess"].value = float(frame.specular.shininess)
+        halves = [tuple(h) for h in frame.half_vectors] if frame.specular.on else []
+        program["half_vectors"].value = halves + [(0.0, 0.0, 0.0)] * (MAX_LIGHTS - len(halves))
 
 
 BASE_COLOUR_UNIT = 7  # the texture unit of the base colour in the lit programs

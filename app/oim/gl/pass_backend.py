@@ -26,6 +26,8 @@ BLEND_FUNCTIONS = {
     Blend.SCALE_UP: (moderngl.DST_COLOR, moderngl.ONE),  # framebuffer * fragment + framebuffer
     Blend.CLAMP: (moderngl.ONE, moderngl.ONE),  # FUNC_MAX ignores the factors
     Blend.MODULATE: (moderngl.DST_COLOR, moderngl.ZERO),  # framebuffer * fragment
+    Blend.SQUARE: (moderngl.DST_COLOR, moderngl.ZERO),  # framebuffer * (its copy at the same pixel)
+    Blend.TINT: (moderngl.DST_COLOR, moderngl.ZERO),  # framebuffer * Cl Cs
 }
 BLEND_EQUATIONS = {Blend.REVERSE_SUBTRACT: moderngl.FUNC_REVERSE_SUBTRACT, Blend.CLAMP: moderngl.MAX}
 
@@ -91,6 +93,10 @@ class GlBackend:
         target.fresh, target.depth_laid = False, True
 
     def _draw_pass(self, step: PassStep, target: GlTarget) -> None:
+        if step.blend is Blend.SQUARE:  # 1999: glCopyTexSubImage2D of the target, then the mesh with it
+            copy = self.targets["square"] = matching_target(self.ctx, self.targets.get("square"), target.render_target.format, self.size)
+            self.ctx.copy_framebuffer(copy.framebuffer, target.render_target.framebuffer)
+
         def set_blend() -> None:
             self.ctx.blend_func = BLEND_FUNCTIONS[step.blend]
             self.ctx.blend_equation = BLEND_EQUATIONS.get(step.blend, moderngl.FUNC_ADD)
@@ -109,6 +115,8 @@ class GlBackend:
         if step.blend is Blend.MODULATE:
             texture = self.mode.base_colour() if self.mode.base_colour is not None else maps.white
             partner = texture
+        elif step.blend is Blend.SQUARE:
+            texture = partner = self.targets["square"].colour[0]
         else:
             texture = maps.white if step.map_index is None else maps.textures[step.map_index]
             partner = texture if step.map_index is None else maps.textures[partner_map_index(step.map_index)]
@@ -116,6 +124,7 @@ class GlBackend:
         partner.use(PARTNER_MAP_UNIT)
         program["two_sided"].value = self.frame.two_sided
         program["use_texture_uv"].value = step.blend is Blend.MODULATE
+        program["read_target_copy"].value = step.blend is Blend.SQUARE
         self.mode.vao.render(moderngl.TRIANGLES)
 
     def _lay_depth(self, target: GlTarget) -> None:
@@ -129,6 +138,7 @@ class GlBackend:
         program["model_view_projection"].write(self.frame.model_view_projection.to_bytes())
         program["pass_colour"].value = (0.0, 0.0, 0.0)
         program["use_texture_uv"].value = False
+        program["read_target_copy"].value = False
         program["two_sided"].value = False
         self.mode.maps.white.use(0)
         self.mode.vao.render(moderngl.TRIANGLES)

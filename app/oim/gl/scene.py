@@ -14,6 +14,7 @@ from oim.core.camera import OrbitCamera
 from oim.core.lighting.light import Lighting, light_to_object
 from oim.core.mesh.model import Model
 from oim.core.lighting.passes import MAX_LIGHTS, plan_lights
+from oim.core.lighting.specular import half_vector, viewer_direction
 from oim.core.lighting.precision import PrecisionModel, TargetFormat
 from oim.core.lighting.strategies import STRATEGIES
 from oim.gl.bake import Filtering, IlluminationTextures, OimMaps
@@ -151,14 +152,24 @@ class SceneRenderer:
         map_max = self.textures.map_max
         if lighting.two_sided:  # a back face reads the partner map: a pass is needed if either map can add
             map_max = tuple(max(map_max[index], map_max[partner_map_index(index)]) for index in range(len(map_max)))
+        halves = self.half_vectors(camera, lighting) if lighting.specular.on else ()
         plan = plan_lights(lights, lighting.material, lighting.order, map_max=map_max if lighting.skip_passes else None,
                            ambient=lighting.ambient, target_clamps=STRATEGIES[lighting.strategy].plan_scaled(self.precision),
                            quantised_colour=self.precision.quantised_colour,
-                           colour_texture=lighting.colour_texture, ambient_first=lighting.ambient_first)
+                           colour_texture=lighting.colour_texture, ambient_first=lighting.ambient_first,
+                           specular=lighting.specular, half_vectors=halves)
         width, height = self.size
         return Frame(camera.model_view_projection(width / height) * self.model_matrix, lights[0][0], lights[0][1],
                      lighting.material, tuple(plan), self.precision, lighting.ambient, lights, lighting.colour_texture,
-                     two_sided=lighting.two_sided, strategy=lighting.strategy)
+                     two_sided=lighting.two_sided, strategy=lighting.strategy, specular=lighting.specular, half_vectors=halves)
+
+    def half_vectors(self, camera: OrbitCamera, lighting: Lighting) -> tuple:
+        """Each light's H = normalize(L + V) in world space, V the infinite viewer's direction (towards
+        the eye), brought into object space as the light is (and renormalised)."""
+        viewer = viewer_direction(camera.eye(), camera.target)
+        halves = [glm.vec3(half_vector(light_to_object(direction), viewer)) for direction, _ in lighting.lights]
+        # a light straight behind the viewer's back has no half vector (0): it lights no highlight
+        return tuple(tuple(glm.normalize(self._world_to_object * h)) if glm.length(h) > 0 else (0.0, 0.0, 0.0) for h in halves)
 
     def render(self, name: ModeName, frame: Frame) -> RenderTarget:
         target = self.targets[name]

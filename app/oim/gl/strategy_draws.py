@@ -16,7 +16,8 @@ import numpy as np
 from oim.core.lighting.precision import PrecisionModel, TargetFormat
 from oim.core.lighting.sampling import WEIGHT_BITS
 from oim.core.lighting.strategies import (
-    ACCUM_ONE, MAX_TEXTURE_UNITS, Draw, DrawKind, combine_colours, dot3_colour, dot3_light_colour, shader_map_colours,
+    ACCUM_ONE, MAX_TEXTURE_UNITS, Draw, DrawKind, combine_colours, dot3_colour, dot3_light_colour, is_highlight, shader_map_colours,
+    shader_tint,
 )
 from oim.gl.programs import load_program
 
@@ -67,6 +68,9 @@ def set_draw_uniforms(program: moderngl.Program, draw: Draw, precision: Precisio
             texture.use(unit)
             program[name].value = unit
         program["map_colours"].write(np.asarray(shader_map_colours(draw, precision), dtype="f4").tobytes())
+        program["highlight"].value = is_highlight(draw)
+        program["squarings"].value = int(draw.value).bit_length() - 1 if is_highlight(draw) else 0
+        program["tint"].value = shader_tint(draw, precision)
     elif draw.kind is DrawKind.DOT3:
         normal_map.use(0)
         program["normal_map"].value = 0

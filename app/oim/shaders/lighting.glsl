@@ -6,6 +6,11 @@
 uniform vec3 light_directions[MAX_LIGHTS];  // unit, in object space
 uniform vec3 light_colours[MAX_LIGHTS];
 uniform int light_count;
+// Blinn-Phong's highlight, max(0, N.H)^n Cl Cs, H = normalize(L + V) per light (an infinite viewer:
+// one vector a frame, object space). Cs all zero (a uniform left unset) adds exactly nothing.
+uniform vec3 half_vectors[MAX_LIGHTS];
+uniform vec3 specular_colour;
+uniform float shininess;
 
 vec3 diffuse_directional(vec3 normal, vec3 light_direction, vec3 light_colour, vec3 material_colour) {
     return max(dot(normal, light_direction), 0.0) * light_colour * material_colour;
@@ -15,6 +20,12 @@ vec3 lit_colour(vec3 normal, vec3 material_colour, vec3 ambient_colour) {
     vec3 colour = ambient_colour * material_colour;
     for (int i = 0; i < light_count; ++i) {
         colour += diffuse_directional(normal, light_directions[i], light_colours[i], material_colour);
+    }
+    // A loop of its own, after the diffuse one, so the diffuse code compiles as it did without it.
+    if (any(greaterThan(specular_colour, vec3(0.0)))) {
+        for (int i = 0; i < light_count; ++i) {
+            colour += pow(max(dot(normal, half_vectors[i]), 0.0), shininess) * light_colours[i] * specular_colour;
+        }
     }
     return colour;
 }

@@ -20,12 +20,15 @@ uniform sampler2D illumination_map;  // one of Nx+ ... Nz- (grey: swizzled RRR1)
 // and sign s is the map of axis i and sign -s (Nx- where the pass reads Nx+): its partner.
 uniform sampler2D partner_map;
 uniform bool two_sided;
+// A squaring pass (specular) reads a copy of the target at the fragment's own pixel, not a map.
+uniform bool read_target_copy;
 uniform vec3 pass_colour;
 in vec2 map_uv;
 out vec4 frag_colour;
 void main() {
     // Alpha 0: blending leaves the target's alpha alone; coverage is read from depth instead.
     vec3 map_value = two_sided && !gl_FrontFacing ? texture(partner_map, map_uv).rgb : texture(illumination_map, map_uv).rgb;
+    if (read_target_copy) map_value = texelFetch(illumination_map, ivec2(gl_FragCoord.xy), 0).rgb;
     frag_colour = vec4(map_value * pass_colour, 0.0);
 }
 #endif

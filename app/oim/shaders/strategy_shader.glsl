@@ -23,6 +23,10 @@
 
 #elif defined FRAGMENT_SHADER
 uniform vec3 map_colours[6];      // of Nx+, Nx-, Ny+, Ny-, Nz+, Nz-
+// A highlight (specular): the sum is N.H, raised to 2^squarings by squaring in float, times Cl Cs.
+uniform bool highlight;
+uniform int squarings;
+uniform vec3 tint;
 in vec2 map_uv;
 out vec4 frag_colour;
 
@@ -71,6 +75,11 @@ void main() {
     sum += negative.g * map_colours[3];
     sum += positive.b * map_colours[4];
     sum += negative.b * map_colours[5];
+    if (highlight) {
+        float power = max(sum.r, 0.0);
+        for (int i = 0; i < squarings; ++i) power *= power;  // as the CPU model squares, in float32
+        sum = power * tint;
+    }
     frag_colour = vec4(max(sum, 0.0), 0.0);
 }
 #endif

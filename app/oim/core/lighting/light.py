@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from oim.core.lighting.passes import PassOrder
+from oim.core.lighting.specular import OFF, Specular
 from oim.errors import OimError
 
 
@@ -52,6 +53,7 @@ class Lighting:
     ambient_first: bool = False  # the original's order (the subtractive passes then eat into the ambient)
     two_sided: bool = False  # back faces lit with the opposite normal: for open surfaces seen from behind
     strategy: str = "blend"  # how the terms reach the framebuffer: a name of core/lighting/strategies.STRATEGIES
+    specular: Specular = OFF  # Blinn-Phong's highlight, max(0, N.H)^n Cl Cs (core/lighting/specular.py); off by default
 
     def __post_init__(self) -> None:
         if self.two_sided and self.strategy != "blend":  # only the blending pass reads the partner maps

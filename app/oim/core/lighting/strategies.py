@@ -272,6 +272,11 @@ def shader_map_colours(draw: Draw, precision: PrecisionModel) -> list[tuple[floa
     return colours
 
 
+def is_highlight(draw: Draw) -> bool:
+    """A SHADER draw of a highlight: N.H's terms, its squarings and Cl Cs (not a light's L.N)."""
+    return draw.kind is DrawKind.SHADER and draw.steps[-1].blend is Blend.TINT
+
+
 def shader_tint(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
     """Cl Cs of a SHADER highlight draw, as the GPU gets it."""
     return _as_given(draw.colour, precision)

@@ -18,11 +18,11 @@ import numpy as np
 
 from oim.core.lighting.emulate import CpuBackend, CpuTarget
 from oim.core.lighting.executor import Recorder, execute
-from oim.core.lighting.passes import Blend, PassStep
+from oim.core.lighting.passes import PassStep
 from oim.core.lighting.precision import PrecisionModel, TargetFormat, quantise_unorm8
 from oim.core.lighting.strategies import (
     ACCUM_ONE, Draw, DrawKind, Strategy, accumulate_colour, combine_colours, dot3_colour, dot3_light_colour,
-    shader_map_colours, shader_tint,
+    is_highlight, shader_map_colours, shader_tint,
 )
 
 
@@ -103,10 +103,12 @@ def _fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_
         colours = shader_map_colours(draw, precision)
         total = sum(texels[index][..., None] * np.asarray(colours[index], dtype=np.float32) for index in range(6))
         total = np.maximum(total, 0.0)  # the light's clamp at 0, once
-        if draw.steps[-1].blend is Blend.TINT:  # a highlight: max(0, N.H)^n Cl Cs, all in float
-            tint = np.asarray(shader_tint(draw, precision), dtype=np.float32)
+        if is_highlight(draw):  # max(0, N.H)^n Cl Cs, squared in float32 as the shader squares
+            power = total[..., :1].astype(np.float32)
             with np.errstate(under="ignore"):  # as the GPU flushes it: 0
-                total = total[..., :1] ** draw.value * tint
+                for _ in range(int(draw.value).bit_length() - 1):
+                    power = power * power
+                total = power * np.asarray(shader_tint(draw, precision), dtype=np.float32)
         return np.round(total * 255.0) if fixed else total
     if draw.kind is DrawKind.DOT3:
         if normal_texels is None:
