@@ -18,6 +18,18 @@ def test_a_wrong_pass_order_fails_the_stress_test(monkeypatch):
     assert any(not r.passed for r in results)
 
 
+def test_specular_cases_pass_up_to_n_128_and_one_squaring_too_few_fails(monkeypatch):
+    results = stress.run_specular_cases(quick=True)
+    names = {r.name for r in results}
+    assert {"half vector random, n = 128", "grazing light, n = 128", "half vector on an axis, n = 128"} <= names
+    assert all(r.passed for r in results), [f for r in results for f in r.failures]
+    from oim.core.lighting import specular
+
+    real = specular.squarings
+    monkeypatch.setattr(specular, "squarings", lambda n: max(real(n) - 1, 0))  # n / 2: the highlight too wide
+    assert any(not r.passed for r in stress.run_specular_cases(quick=True))
+
+
 def test_geometry_cases_all_pass(gl_ctx):
     results = stress.run_geometry_cases(quick=True)
     names = {r.name for r in results}

@@ -123,7 +123,8 @@ def contact_sheet(plan: tuple, pass_images: list) -> np.ndarray:
     tiles = []
     drawn = drawn_passes(plan)
     for index, (step, image) in enumerate(zip(drawn, pass_images), start=1):
-        sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max 0,", Blend.MODULATE: "x"}[step.blend]
+        sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max 0,", Blend.MODULATE: "x",
+                Blend.SQUARE: "squared:", Blend.TINT: "x"}[step.blend]
         colour = ", ".join(f"{c:.3f}" for c in step.colour)
         tiles.append((image, [f"after pass {index} of {len(drawn)}: {sign} {step.map_name}",
                                         f"colour ({colour})", f"blend {step.blend.value}"]))

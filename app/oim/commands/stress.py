@@ -90,6 +90,8 @@ def run_light_cases(quick: bool) -> list[CaseResult]:
     result.note += f" (8bit against the exact product: up to {cost:.1f} LSB)"
     results.append(result)
 
+    results += run_specular_cases(quick)
+
     result = CaseResult("light", "zero length, NaN, infinity", note="must be refused with a clear error")
     for bad in ((0, 0, 0), (math.nan, 0, 1), (0, math.inf, 0)):
         try:
@@ -119,6 +121,62 @@ def _check_light(result: CaseResult, light, normals, light_colour, material, amb
         result.bound_lsb[name] = max(result.bound_lsb.get(name, 0.0), bound)
         if error > bound:
             result.failures.append(f"{name}: {error:.2f} LSB > bound {bound:.2f} for L={np.round(light, 4).tolist()}")
+
+
+def specular_cases(quick: bool) -> list[tuple[str, str, list[tuple[np.ndarray, np.ndarray]]]]:
+    """(name, note, [(light, viewer)]): the half vector random, grazing, and next to an axis."""
+    rng = np.random.default_rng(9)
+    count = 20 if quick else 120
+    random = [(unit_light_direction(rng.normal(size=3)), unit_light_direction(rng.normal(size=3))) for _ in range(count)]
+    grazing = []  # the light 88-89.9 degrees from the viewer's direction: H 44-45 degrees from both
+    for angle in np.linspace(88.0, 89.9, max(4, count // 5)):
+        viewer = unit_light_direction(rng.normal(size=3))
+        side = unit_light_direction(np.cross(viewer, rng.normal(size=3)))
+        grazing.append((unit_light_direction(math.cos(math.radians(angle)) * viewer + math.sin(math.radians(angle)) * side), viewer))
+    axes = []  # L = V = an axis with 1e-8 beside it: H on the axis, the other two components 1e-8
+    for axis in np.concatenate([np.eye(3), -np.eye(3)]):
+        nudged = unit_light_direction(axis + 1e-8 * np.roll(axis, 1))
+        axes.append((nudged, nudged))
+    return [("half vector random", f"{count} random lights and viewers", random),
+            ("grazing light", "the light 88-89.9 degrees from the viewer", grazing),
+            ("half vector on an axis", "L = V = an axis, 1e-8 beside it", axes)]
+
+
+def run_specular_cases(quick: bool) -> list[CaseResult]:
+    """Blinn-Phong's highlight from the six maps (n = 1 ... 128) against the exact float one, within
+    the precision bound of each n: each squaring doubles N.H's error (docs/precision.md)."""
+    from oim.core.lighting.passes import plan_lights
+    from oim.core.lighting.specular import SHININESS_VALUES, Specular, blinn_phong, half_vector, precision_bound_lsb
+
+    normals = unit_normals(200 if quick else 1500)
+    white, material, cs = (1.0, 1.0, 1.0), np.array([0.5, 0.5, 0.5]), (0.5, 0.5, 0.5)
+    results = []
+    for name, note, pairs in specular_cases(quick):
+        for shininess in (SHININESS_VALUES[::2] + (128,) if quick else SHININESS_VALUES):
+            specular = Specular(cs, shininess)
+            result = CaseResult("specular", f"{name}, n = {shininess}", note=note)
+            for light, viewer in pairs:
+                exact = np.clip(blinn_phong(normals, [(light, white)], material, viewer, specular), 0.0, 1.0)
+                for precision_name in PRECISION_NAMES:
+                    precision = PRECISIONS[precision_name]
+                    plan = plan_lights([(tuple(light), white)], tuple(material), target_clamps=precision.target.clamps,
+                                       quantised_colour=precision.quantised_colour, specular=specular,
+                                       half_vectors=[half_vector(light, viewer)])
+                    with np.errstate(all="ignore"):
+                        image = emulate_oim(plan, texels_from_normals(normals, precision.map_dtype).reshape(6, -1), precision)
+                    if not np.isfinite(image).all():
+                        result.failures.append(f"{precision_name}: NaN or infinity for L={light}, V={viewer}")
+                        continue
+                    error = float(np.abs(image - exact).max() * 255)
+                    diffuse = [step for step in plan if step.light == 0]
+                    bound = arithmetic_bound_lsb(precision_name, diffuse) + precision_bound_lsb(precision_name, shininess, max(cs))
+                    result.worst_lsb[precision_name] = max(result.worst_lsb.get(precision_name, 0.0), error)
+                    result.bound_lsb[precision_name] = max(result.bound_lsb.get(precision_name, 0.0), bound)
+                    if error > bound:
+                        result.failures.append(f"{precision_name}: {error:.2f} LSB > bound {bound:.2f} for n={shininess}, "
+                                               f"L={np.round(light, 4).tolist()}, V={np.round(viewer, 4).tolist()}")
+            results.append(result)
+    return results
 
 
 def _check_texture_and_ambient(result: CaseResult, light, normals, ambient: float) -> float:

@@ -285,9 +285,10 @@ def _pass_sentence(number: int, step) -> str:
     from oim.core.lighting.passes import Blend
 
     verb = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x (1 +", Blend.CLAMP: "max(0,",
-            Blend.MODULATE: "x"}[step.blend]
+            Blend.MODULATE: "x", Blend.SQUARE: "x", Blend.TINT: "x"}[step.blend]
     colour = _triple(step.colour) if len(set(step.colour)) > 1 else f"{step.colour[0]:.3f}"
-    operand = step.map_name if step.map_index is not None else "texel" if step.blend is Blend.MODULATE else "1"
+    operand = step.map_name if step.map_index is not None else "texel" if step.blend is Blend.MODULATE else \
+        "framebuffer" if step.blend is Blend.SQUARE else "1"
     closing = ")" if step.blend in (Blend.SCALE_UP, Blend.CLAMP) else ""
     return f"pass {number}: framebuffer {verb} {colour} x {operand}{closing}"
 

@@ -49,7 +49,8 @@ def draw_pass_strip(viewer, frame) -> None:
             imgui.get_window_draw_list().add_rect(cursor, (cursor[0] + size, cursor[1] + size), imgui.color_convert_float4_to_u32(border), 0.0, 2.0)
             if not step.drawn:
                 imgui.get_window_draw_list().add_rect_filled(cursor, (cursor[0] + size, cursor[1] + size), imgui.IM_COL32(0, 0, 0, 160))
-        sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max", Blend.MODULATE: "x"}[step.blend]
+        sign = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max", Blend.MODULATE: "x",
+                Blend.SQUARE: "^2 ", Blend.TINT: "x"}[step.blend]
         imgui.text(f"{index + 1}: {sign}{step.map_name}" + ("" if step.drawn else " (off)"))
         imgui.end_group()
     imgui.end()

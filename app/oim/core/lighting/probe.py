@@ -112,6 +112,8 @@ class PassRecorder(Recorder):
         (step,) = operation.steps  # the CPU back end draws one pass a draw
         texel = backend.texel(step)
         texel = float(texel) if np.ndim(texel) == 0 else _rgb(texel[0]) if np.shape(texel)[-1] == 3 else float(texel[0, 0])
+        if step.blend.value == "square":  # it reads its own target's copy: the value before it
+            texel = float(self._before[0].max())
         self.records.append(ProbedPass(step.map_name, step.blend.value, pass_colour(step, backend.precision), texel,
                                        _rgb(self._before[0] * 255), _rgb(after[0] * 255), operation.target_name, target.clamped))
 
