@@ -42,6 +42,11 @@ CASES = {
     "noisy-sphere": ["assets/noisy_sphere.ply"],
     "ridged-torus": ["assets/ridged_torus.obj"],
     "terrain": ["--scene", "terrain", "--passes"],
+    # Specular (issue 25): the N.H passes, the squarings and the tint, added to the diffuse sum; and
+    # the shader strategy's one-pass highlight at 32f with two lights.
+    "coarse-sphere-specular": ["assets/coarse_sphere.obj", "--specular-colour", "0.5,0.5,0.5", "--shininess", "32", "--passes"],
+    "bunny-specular-shader-32f": ["--specular-colour", "0.6,0.5,0.4", "--shininess", "8", "--strategy", "shader", "--precision", "32f",
+                                  "--light", "0.3,0.5,0.8", "--light=-0.6,0.2,0.4@0.8,0.6,0.4"],
 }
 METRIC_FIELDS = ("max_lsb", "rmse_lsb", "p99_lsb", "pixels")
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from oim import defaults
 from oim.cli_options import (MAP_SIZES, MIN_SIMPLIFIED_FACES, OimParser, Version, _crease, _floats, _image_size, _int_range, _light,  # noqa: F401
-                             _map_size, _number, _pixel, _precision, _simplify_faces, _square_size, _triple, add_renamed, require)
+                             _map_size, _number, _pixel, _precision, _shininess, _simplify_faces, _square_size, _triple, add_renamed, require)
 from oim.cli_output import _progress_bar, _spinner, check_output_file, output_folder, print_shot_results  # noqa: F401
 from oim.errors import OimError
 
@@ -75,6 +75,11 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
                           "(never in the measured renders; W in the viewer)")
     parser.add_argument("--two-sided", action="store_true", help="light back faces with the opposite normal, as OpenGL's two-sided "
                         "lighting: for open surfaces seen from behind (B in the viewer)")
+    parser.add_argument("--specular-colour", type=_floats(3, "--specular-colour", 0.0, 1.0), default=(0.0, 0.0, 0.0), metavar="R,G,B",
+                        help="specular colour Cs of Blinn-Phong's highlight max(0, N.H)^n Cl Cs, drawn from the same six maps "
+                             "(default 0,0,0: off)")
+    parser.add_argument("--shininess", type=_shininess, default=32, metavar="N",
+                        help="the highlight's exponent n: a power of two from 1 to 128, one squaring pass per doubling (default %(default)s)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -267,7 +272,7 @@ def _view(args: argparse.Namespace) -> int:
     look = {"lights": look_lights(argparse.Namespace(**{**vars(args), "intensity": 1.0})), "intensity": args.intensity,
             "ambient": args.ambient, "yaw_deg": args.yaw, "pitch_deg": _pitch(args),
             "precision": args.precision, "filtering": args.filtering, "wireframe": args.wireframe,
-            "two_sided": args.two_sided, "strategy": args.strategy}
+            "two_sided": args.two_sided, "strategy": args.strategy, "specular": look_specular(args)}
     result = run_viewer(args.model, map_size=args.map_size, benchmark_frames=args.benchmark, size=args.window_size,
                         simplify=args.simplify, scene=args.scene, tour=tour, crease_deg=args.crease, max_faces=args.max_faces,
                         unwrap_timeout_s=args.unwrap_timeout, supersample=args.supersample, look=look)
@@ -308,7 +313,8 @@ def _shot_with(args: argparse.Namespace, early) -> int:
         model=models[0],
         lighting=Lighting(lights[0][0], lights[0][1], args.material_colour, PassOrder(args.order),
                           ambient=args.ambient, skip_passes=not args.no_skip, extra_lights=tuple(lights[1:]),
-                          colour_texture=args.colour_texture, ambient_first=args.ambient_first, two_sided=args.two_sided, strategy=args.strategy),
+                          colour_texture=args.colour_texture, ambient_first=args.ambient_first, two_sided=args.two_sided, strategy=args.strategy,
+                          specular=look_specular(args)),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size or defaults.MAP_SIZE, map_size_by_need=args.map_size is None, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
@@ -347,6 +353,13 @@ def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, ...], tuple
             print(f"note: light direction {direction} normalised (its length was {length:.6g})", file=sys.stderr)
         lights.append((unit, tuple(c * args.intensity for c in (colour or args.light_colour))))
     return lights
+
+
+def look_specular(args: argparse.Namespace):
+    """--specular-colour and --shininess as the Specular of `shot` and `view` (off while Cs is 0)."""
+    from oim.core.lighting.specular import Specular
+
+    return Specular(tuple(args.specular_colour), args.shininess)
 
 
 def _check_animation_and_probe(args: argparse.Namespace) -> None:

@@ -54,6 +54,20 @@ def _number(low: float, high: float = math.inf, integer: bool = False, above: bo
     return parse
 
 
+def _shininess(text: str) -> int:
+    """A Blinn-Phong exponent OIM can draw: 2^k, one squaring pass per doubling."""
+    from oim.core.lighting.specular import shininess_error
+
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or shininess_error(value):
+        raise argparse.ArgumentTypeError(f"must be a power of two from 1 to 128 (OIM raises N.H to it by squaring passes, "
+                                         f"one per doubling), got '{text}'")
+    return value
+
+
 def _light(text: str) -> tuple[tuple[float, ...], tuple[float, ...] | None]:
     direction, _, colour = text.partition("@")
     colour_of = _floats(3, "the light colour after @", 0.0, defaults.MAX_LIGHT_INTENSITY)

@@ -44,6 +44,8 @@ class ViewerState:
     ambient_first: bool = False  # the original's order
     two_sided: bool = False  # back faces lit with the opposite normal (open surfaces seen from behind)
     material_colour: tuple[float, float, float] = defaults.MATERIAL_COLOUR
+    specular_colour: tuple[float, float, float] = (0.0, 0.0, 0.0)  # Cs of the highlight; 0: off
+    shininess: int = 32  # the highlight's exponent, a power of two (one squaring pass per doubling)
     ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
     pane_count: int = 3
     pane_modes: list[str] = field(default_factory=lambda: list(DEFAULT_PANES))
@@ -79,12 +81,15 @@ class ViewerState:
         """A map size the user (or a tour step) chose: kept as it is, never grown by texel need."""
         self.map_size, self.map_size_by_need = size, False
 
-    def start_as(self, lights, intensity, ambient, yaw_deg, pitch_deg, precision, filtering, wireframe, two_sided=False, strategy="blend") -> None:
+    def start_as(self, lights, intensity, ambient, yaw_deg, pitch_deg, precision, filtering, wireframe, two_sided=False, strategy="blend",
+                 specular=None) -> None:
         """`oim view`'s light, camera and rendering options (shot's, checked by the same parser)."""
         self.lights = [[tuple(direction), tuple(colour)] for direction, colour in lights]
         self.intensity, self.ambient, self.wireframe, self.two_sided = intensity, tuple(ambient), wireframe, two_sided
         self.camera = replace(self.camera, yaw_deg=yaw_deg, pitch_deg=pitch_deg)
         self.precision, self.filtering, self.strategy = precision, filtering, strategy
+        if specular is not None:
+            self.specular_colour, self.shininess = tuple(specular.colour), specular.shininess
         self.changed()
 
     def changed(self) -> None:
@@ -180,13 +185,14 @@ class ViewerState:
     def lighting(self):
         """The Lighting every pane draws with: every light (times the intensity), the material, the passes."""
         from oim.core.lighting.light import Lighting
+        from oim.core.lighting.specular import Specular
 
         lights = [(tuple(direction), tuple(c * self.intensity for c in colour)) for direction, colour in self.lights]
         return Lighting(lights[0][0], lights[0][1], self.material_colour, self.order, ambient=self.ambient,
                         skip_passes=self.skip_passes, extra_lights=tuple(lights[1:]),
                         colour_texture=self.colour_texture, ambient_first=self.ambient_first,
                         two_sided=self.two_sided and self.strategy == "blend",  # the menu says two-sided is blend's
-                        strategy=self.strategy)
+                        strategy=self.strategy, specular=Specular(self.specular_colour, self.shininess))
 
     # --- panes -------------------------------------------------------------------------------
 

@@ -418,7 +418,9 @@ def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_ren
                   "colour": list(options.lighting.colour), "material": list(options.lighting.material),
                   "ambient": list(options.lighting.ambient),
                   "all": [{"world": list(d), "object": list(o), "colour": list(c)}
-                          for (d, c), (o, _) in zip(options.lighting.lights, frame.all_lights)]},
+                          for (d, c), (o, _) in zip(options.lighting.lights, frame.all_lights)],
+                  **({"specular": {"colour": list(frame.specular.colour), "shininess": frame.specular.shininess,
+                                   "half_vectors_object": [list(h) for h in frame.half_vectors]}} if frame.specular.on else {})},
         "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},
         "model": {"path": model.path, "faces": int(len(model.faces)), "vertices": int(len(model.positions)),
                   "uv_source": atlas.source, "uv_note": atlas.note, "uv_cached": atlas.cached, "normals": model.normals_source,

@@ -233,9 +233,14 @@ def plan_specular(
     from oim.core.lighting.specular import squarings  # here: specular.py imports numpy, and `oim --help` reads this module
 
     group = SPECULAR + light_index
+    # H is a unit vector and the colour white: its additive passes sum to at most |H| = 1 (Cauchy-
+    # Schwarz), so there is nothing to scale (a rounding of |H| to 1 + 1e-16 must not add a pass).
+    quantised = target_clamps if quantised_colour is None else quantised_colour
     steps = [replace(step, reason="N.H: " + step.reason.replace("L", "H", 1))
              for step in plan_passes(half_vector_object, order=PassOrder.ADDITIVE_FIRST, map_max=map_max,
-                                     target_clamps=target_clamps, quantised_colour=quantised_colour, light_index=group)]
+                                     target_clamps=False, quantised_colour=quantised, light_index=group)]
+    if target_clamps and map_max is not None:
+        steps = [_skipped_below_half_lsb(step, map_max, quantised) for step in steps]
     if not target_clamps:
         steps.append(PassStep(None, (0.0, 0.0, 0.0), Blend.CLAMP, "max(0, N.H): a float target does not clamp, and a "
                               "negative N.H squared would light the surface facing away", light=group))
