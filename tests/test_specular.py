@@ -12,7 +12,8 @@ from oim.core.lighting.precision import PRECISIONS
 from oim.core.lighting.specular import (
     Specular, blinn_phong, half_vector, precision_bound_lsb, self_shadow_bound, shininess_error, squarings,
 )
-from oim.core.lighting.strategies import STRATEGIES, DrawKind
+from oim.core.lighting.draw_kinds import DrawKind
+from oim.core.lighting.strategies import STRATEGIES
 from oim.core.lighting.strategy_models import emulate_strategy, rgb_normal_map
 from oim.errors import OimError
 
@@ -118,7 +119,7 @@ def test_the_shader_draws_a_highlight_in_one_pass_in_float():
     plan = plan_lights([(LIGHT, (1.0, 1.0, 1.0))], MATERIAL, target_clamps=False, quantised_colour=True,
                        specular=Specular((0.5,) * 3, 32), half_vectors=[half_vector(LIGHT, VIEWER)])
     lights, _ = STRATEGIES["shader"].light_draws(plan)
-    assert [[d.kind for d in draws] for draws in lights] == [[DrawKind.SHADER], [DrawKind.SHADER]]
+    assert [[d.kind for d in draws] for draws in lights] == [[DrawKind.SHADER], [DrawKind.HIGHLIGHT]]
     assert lights[1][0].value == 32.0 and lights[1][0].colour == (0.5, 0.5, 0.5)
 
 
