@@ -239,6 +239,7 @@ def _panel(viewer, frame) -> None:
         ambient = imgui.color_edit3("ambient", list(state.ambient))
         if ambient[0]:
             state.ambient, changed = tuple(ambient[1]), True
+        changed |= _specular_controls(state)
         sweep = imgui.checkbox("sweep around the model (L)", state.sweep)
         if sweep[0]:
             state.sweep, changed = sweep[1], True
@@ -298,6 +299,23 @@ def _panel(viewer, frame) -> None:
     imgui.end()
     if changed:
         state.changed()
+
+
+def _specular_controls(state) -> bool:
+    """Cs and n of the highlight (--specular-colour, --shininess): Cs black turns it off."""
+    from oim.core.lighting.specular import SHININESS_VALUES
+
+    changed = False
+    specular = imgui.color_edit3("specular colour", list(state.specular_colour))
+    if specular[0]:
+        state.specular_colour, changed = tuple(specular[1]), True
+    names = [str(n) for n in SHININESS_VALUES]
+    picked = imgui.combo("shininess", SHININESS_VALUES.index(state.shininess), names)
+    if picked[0]:
+        state.shininess, changed = SHININESS_VALUES[picked[1]], True
+    if any(c > 0 for c in state.specular_colour):
+        imgui.text_disabled(f"highlight: N.H passes, {state.shininess.bit_length() - 1} squarings, x Cl Cs")
+    return changed
 
 
 def _pass_controls(viewer, frame) -> bool:
