@@ -65,7 +65,8 @@ def apply_settings(state: ViewerState, step: TourStep, tour: Tour) -> set[str]:
         state.wipe = False
     simple = {"intensity": "intensity", "ambient": "ambient", "material": "material_colour", "passes": "passes_shown",
               "skip": "skip_passes", "colour_texture": "colour_texture", "ambient_first": "ambient_first",
-              "pass_strip": "show_pass_strip", "probe": "probe", "heat_scale": "heat_full_scale_lsb", "strategy": "strategy"}
+              "pass_strip": "show_pass_strip", "probe": "probe", "heat_scale": "heat_full_scale_lsb", "strategy": "strategy",
+              "specular": "specular_colour", "shininess": "shininess"}
     for name, attribute in simple.items():
         if name in settings:
             setattr(state, attribute, settings[name])

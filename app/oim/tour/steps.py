@@ -66,7 +66,8 @@ class Tour:
         """A step's model: a bundled model by name ("bunny"), or a path relative to the tour file."""
         from oim.resources import bundled_model
 
-        bundled = {"bunny": "bunny.ply", "noisy_sphere": "noisy_sphere.ply", "ridged_torus": "ridged_torus.obj"}
+        bundled = {"bunny": "bunny.ply", "noisy_sphere": "noisy_sphere.ply", "ridged_torus": "ridged_torus.obj",
+                   "coarse_sphere": "coarse_sphere.obj"}
         if name in bundled:
             return None if name == "bunny" else str(bundled_model(bundled[name]))
         path = Path(name)
@@ -161,6 +162,16 @@ def _probe(value):
     return tuple(float(_number(0.0, 1.0)(c)) for c in value)
 
 
+def _shininess(value):
+    from oim.core.lighting.specular import shininess_error
+
+    value = _number(1, 128, integer=True)(value)
+    error = shininess_error(value)
+    if error:
+        raise ValueError(error.replace("shininess must be", "must be"))
+    return value
+
+
 def _simplify(value):
     if value is False:
         return None
@@ -188,6 +199,8 @@ SETTINGS: dict[str, Callable[[Any], Any]] = {
     "skip": _flag,
     "colour_texture": _flag,
     "ambient_first": _flag,
+    "specular": _vector(0.0, 1.0),  # Cs: the highlight's colour; 0, 0, 0 turns it off
+    "shininess": _shininess,
     "pass_strip": _flag,
     "heat_scale": _number(1.0, 64.0),
     "map_view": _choice(MAP_VIEWS),
@@ -226,6 +239,9 @@ EQUATION_VALUES = {
     "worked_result": "figure 'worked-pixel': the probed pixel's red channel, additive first (0-255)",
     "naive_result": "the same pixel in the naive order", "worked_reference": "the reference's red channel there",
     "strategy": "the strategy the OIM pane draws with",
+    "half": "light 1's half vector H = normalize(L + V) in object space, from its N.H passes (specular on)",
+    "nh_sum": "light 1's N.H as the signed sum of abs(Hi) times a map", "shininess": "the highlight's exponent n",
+    "squarings": "the squaring passes drawn (n = 2^k)", "band": "the depth of the first 8-bit band at the highlight's centre, LSB",
     **{f"{name}_{key}": meaning.format(name) for name in HISTORICAL_STRATEGIES for key, meaning in (
         ("draws", "figure 'strategies': the draws of {}, additive first"), ("max", "its max error, LSB"), ("rmse", "its RMSE, LSB"),
         ("naive_rmse", "its RMSE with the passes in the naive order (subtractive first), LSB"))},
@@ -265,10 +281,32 @@ def equation_values(*, light_world, light_object, plan, errors: dict[str, tuple[
         "sum": " ".join(_term(step, light_object) for step in shown if step.map_index is not None and step.light == 0) or "0",
         "pass_k": "no pass yet: the framebuffer is cleared to 0" if not drawn else _pass_sentence(len(drawn), drawn[-1]),
     }
+    values.update(_highlight_values(plan, shown))
     for mode in ("vertex", "oim"):
         if mode in errors:
             values[f"{mode}_max"], values[f"{mode}_rmse"] = (f"{value:.2f}" for value in errors[mode])
     return values
+
+
+def _highlight_values(plan, shown) -> dict[str, str]:
+    """Light 1's highlight, read from the plan: H from its N.H passes (|Hi| on the map of Hi's sign),
+    n from its squarings, Cs from its tint; empty when specular is off."""
+    from oim.core.lighting.passes import SPECULAR, Blend
+
+    group = [step for step in plan if step.light == SPECULAR]
+    if not group:
+        return {}
+    half = [0.0, 0.0, 0.0]
+    for step in group:
+        if step.map_index is not None and step.blend is Blend.ADD:
+            axis, side = divmod(step.map_index, 2)
+            half[axis] = step.colour[0] * (1 if side == 0 else -1)
+    shininess = 2 ** sum(1 for step in group if step.blend is Blend.SQUARE)
+    tint = max((max(step.colour) for step in group if step.blend is Blend.TINT), default=0.0)
+    return {"half": _triple(half), "shininess": str(shininess),
+            "squarings": str(sum(1 for step in shown if step.light == SPECULAR and step.blend is Blend.SQUARE)),
+            "band": f"{255 * tint * (1 - (254 / 255) ** shininess):.1f}",
+            "nh_sum": " ".join(_term(step, half) for step in shown if step.light == SPECULAR and step.map_index is not None) or "0"}
 
 
 def _triple(values) -> str:
