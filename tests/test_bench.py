@@ -76,3 +76,28 @@ def test_hard_edge_series_shows_cut_charts_cost_texels_and_remove_error(gl_ctx, 
         span, cut = hard[(model, "OIM, charts span hard edges")], hard[(model, "OIM, charts cut at hard edges")]
         assert float(cut["max_lsb"]) < float(span["max_lsb"]) / 4, model
     assert "Hard edges" in (tmp_path / "summary.md").read_text()
+
+
+@pytest.mark.slow  # a whole (tiny) sweep
+def test_specular_series_every_strategy_and_per_vertex_against_the_highlights_reference(gl_ctx, tmp_path):
+    from oim.resources import bundled_model
+
+    plan = BenchPlan((0,), (256,), ("8bit", "32f"), ("bilinear",), (160, 160), 2, (), (256,), shininess=(32,))
+    run_bench([str(bundled_model("coarse_sphere.obj"))], tmp_path, plan)
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert len(rows) == plan.count(1) - 1
+    vertex = [r for r in rows if r["method"] == "specular per-vertex"]
+    oim = {(r["strategy"], r["precision"]): r for r in rows if r["method"] == "specular OIM"}
+    assert len(vertex) == 1 and set(oim) == {(name, precision) for name in STRATEGY_NAMES for precision in plan.precisions}
+    assert all(r["shininess"] == "32" for r in vertex + list(oim.values()))
+    for key, row in oim.items():  # each strategy's highlight beats per-vertex's on 80 faces
+        assert float(row["rmse_lsb"]) < 0.5 * float(vertex[0]["rmse_lsb"]), key
+    assert int(oim["blend", "8bit"]["passes_drawn"]) > int(oim["shader", "8bit"]["passes_drawn"]) == 2
+    # the diffuse Pareto front leaves out the points of another picture
+    from oim.commands.bench import BenchPoint, pareto_front
+
+    points = [BenchPoint(**{k: (None if v == "" else v) for k, v in r.items()}) for r in rows]
+    for point in points:
+        point.__dict__.update(frame_ms=float(point.frame_ms), rmse_lsb=float(point.rmse_lsb),
+                              shininess=None if point.shininess is None else int(point.shininess))
+    assert all(p.shininess is None for p in pareto_front(points))

@@ -5,8 +5,10 @@ Series (one point each):
 - OIM over map size x precision x filtering;
 - maps-dot: one float pass reading the same maps (separates map error from blending error);
 - the per-pixel reference itself;
-- the six strategies (blend, accum, multitex2, multitex4, dot3, shader) on one map size, each precision.
-Every error is against the reference of the unsubdivided model, over covered pixels.
+- the six strategies (blend, accum, multitex2, multitex4, dot3, shader) on one map size, each precision;
+- specular (bench_specular.py): per-vertex and every strategy x precision at each shininess, Cs 0.5.
+Every error is against the reference of the unsubdivided model, over covered pixels (the specular
+points against the reference with their highlight).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from oim.commands.bench_specular import SPECULAR_OIM, SPECULAR_VERTEX, specular_count, specular_series
 from oim.commands.bench_strategies import STRATEGY_METHOD, strategy_count, strategy_series
 from oim.core.camera import OrbitCamera
 from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
@@ -62,6 +65,7 @@ class BenchPoint:
     smallest_chart_texels: float | None = None
     unwrap_s: float | None = None
     strategy: str | None = None  # how the OIM terms reached the framebuffer (blend for every OIM point but the strategy series')
+    shininess: int | None = None  # the specular series' n (its highlight's exponent); None: diffuse only
 
 
 @dataclass(frozen=True)
@@ -75,19 +79,21 @@ class BenchPlan:
     simplified: tuple[float, ...] = ()  # "OIM on simplified meshes": fractions of the model's faces to keep
     simplified_map_sizes: tuple[int, ...] = (1024,)
     hard_edge_map_sizes: tuple[int, ...] = ()  # the hard-edge series at these map sizes (none: no series)
+    shininess: tuple[int, ...] = ()  # the specular series at these exponents (none: no series)
 
     @staticmethod
     def full() -> BenchPlan:
         return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), ("8bit", "16f", "32f"), Filtering.ALL, (800, 800), 31,
-                         (1 / 32, 1 / 8, 1 / 2), (256, 1024), (256, 1024))
+                         (1 / 32, 1 / 8, 1 / 2), (256, 1024), (256, 1024), (1, 8, 32, 128))
 
     @staticmethod
     def quick() -> BenchPlan:
-        return BenchPlan((0, 1, 2), (256, 1024), ("8bit", "32f"), (Filtering.BILINEAR,), (400, 400), 5, (1 / 8,), (1024,))
+        return BenchPlan((0, 1, 2), (256, 1024), ("8bit", "32f"), (Filtering.BILINEAR,), (400, 400), 5, (1 / 8,), (1024,),
+                         shininess=(32,))
 
     def count(self, models: int) -> int:
         per_model = len(self.subdivisions) + len(self.map_sizes) * (len(self.precisions) * len(self.filterings) + 1) + 2
-        per_model += len(self.simplified) * (len(self.simplified_map_sizes) + 1) + 2 + strategy_count(self)
+        per_model += len(self.simplified) * (len(self.simplified_map_sizes) + 1) + 2 + strategy_count(self) + specular_count(self)
         hard_edges = len(HARD_EDGED_MODELS) * (2 * len(self.hard_edge_map_sizes) + 1) if self.hard_edge_map_sizes else 0
         return models * per_model + hard_edges
 
@@ -127,7 +133,8 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
                                        gl_timer_ms=timing.gl_timer_ms,
                                        max_lsb=error.max_lsb, rmse_lsb=error.rmse_lsb, p99_lsb=error.p99_lsb,
                                        psnr_db=error.as_json()["psnr_db"], **{key: extra.get(key) for key in (
-                                           "map_size", "precision", "filtering", "bake_s", "passes_drawn", "passes_skipped")})
+                                           "map_size", "precision", "filtering", "bake_s", "passes_drawn", "passes_skipped",
+                                           "shininess")})
                     points.append(point)
                     progress(f"{name}: {method} {setting}")
                     return point
@@ -138,6 +145,7 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
                 main_maps = baked[1024 if 1024 in baked else plan.map_sizes[-1]]
                 _eight_pass_series(scene, reference_scene, main_maps, mask, camera, lighting, measure, len(model.faces))
                 strategy_series(scene, main_maps, camera, lighting, plan, measure)
+                specular_series(scene, reference_scene, main_maps, mask, camera, lighting, plan, measure)
                 ratios.append(_oim_pass_ratio(scene, main_maps, camera, lighting, plan, name))
                 progress(f"{name}: OIM frame against one textured pass")
             finally:
@@ -265,9 +273,10 @@ def _simplified_series(ctx, model, name, plan, camera, lighting, reference, mask
 
 
 def pareto_front(points: list[BenchPoint]) -> list[BenchPoint]:
-    """The points no other point beats on both frame time and RMSE, fastest first."""
+    """The points no other point beats on both frame time and RMSE, fastest first; the specular
+    points (another picture, another reference) are a front of their own (specular_front)."""
     front, best = [], float("inf")
-    for point in sorted(points, key=lambda p: (p.frame_ms, p.rmse_lsb)):
+    for point in sorted((p for p in points if p.shininess is None), key=lambda p: (p.frame_ms, p.rmse_lsb)):
         if point.rmse_lsb < best:
             front.append(point)
             best = point.rmse_lsb
@@ -321,7 +330,7 @@ def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
     markers = {"per-vertex": "o", "OIM 8bit": "s", "OIM 16f": "D", "OIM 32f": "^", "maps-dot": "v", "reference": "*",
                "per-vertex simplified": "x", "OIM simplified": "P", "OIM 8 passes": "h",
                "OIM, charts span hard edges": "X", "OIM, charts cut at hard edges": "p", "per-vertex (hard edges)": "o",
-               STRATEGY_METHOD: "d"}
+               STRATEGY_METHOD: "d", SPECULAR_VERTEX: "8", SPECULAR_OIM: "1"}
     for axis, model in zip(axes[0], models):
         mine = [p for p in points if p.model == model]
         for method, marker in markers.items():
@@ -332,6 +341,9 @@ def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
         for point in (p for p in mine if p.method == STRATEGY_METHOD):
             axis.annotate(f"{point.strategy} {point.precision}", (point.frame_ms, point.rmse_lsb), fontsize=6,
                           xytext=(3, 3), textcoords="offset points")
+        for point in (p for p in mine if p.method == SPECULAR_OIM and p.strategy in ("blend", "shader")):
+            axis.annotate(f"n{point.shininess} {point.strategy} {point.precision}", (point.frame_ms, point.rmse_lsb), fontsize=6,
+                          xytext=(3, -8), textcoords="offset points", color="tab:purple")
         axis.step([p.frame_ms for p in front], [p.rmse_lsb for p in front], where="post", color="black", linewidth=1, label="Pareto front")
         axis.scatter([p.frame_ms for p in front], [p.rmse_lsb for p in front], facecolors="none", edgecolors="black", s=110)
         axis.set_xscale("log")

@@ -1,0 +1,41 @@
+"""`oim bench`'s specular series: Blinn-Phong's highlight (core/lighting/specular.py) at each
+shininess x precision x strategy, and per-vertex with the same highlight, against the per-pixel
+reference of that highlight (not the diffuse one: these points have their own picture, so the
+Pareto front of the diffuse points leaves them out)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from oim import defaults
+from oim.core.lighting.precision import PRECISIONS
+from oim.core.lighting.specular import Specular
+from oim.core.lighting.strategies import STRATEGIES
+from oim.gl.bake import Filtering
+from oim.gl.modes import ModeName
+
+SPECULAR_OIM, SPECULAR_VERTEX = "specular OIM", "specular per-vertex"  # BenchPoint.method of the series
+SPECULAR_COLOUR = (0.5, 0.5, 0.5)
+
+
+def specular_count(plan) -> int:
+    return len(plan.shininess) * (1 + len(plan.precisions) * len(defaults.STRATEGY_NAMES))
+
+
+def specular_series(scene, reference_scene, maps, mask, camera, lighting, plan, measure) -> None:
+    """Per shininess: per-vertex, then OIM with every strategy at every precision, bilinear, these maps."""
+    for shininess in plan.shininess:
+        lit = replace(lighting, specular=Specular(SPECULAR_COLOUR, shininess))
+        scene.set_maps(maps, PRECISIONS["8bit"], Filtering.BILINEAR)
+        frame = scene.frame(camera, lit)
+        truth, covered = reference_scene.reference_float(frame)
+        truth = (truth, covered & mask)
+        measure(ModeName.VERTEX, frame, SPECULAR_VERTEX, f"n = {shininess}, Cs 0.5", against=truth, shininess=shininess)
+        for precision in plan.precisions:
+            scene.set_maps(maps, PRECISIONS[precision], Filtering.BILINEAR)
+            for name in defaults.STRATEGY_NAMES:
+                frame = scene.frame(camera, replace(lit, strategy=name))
+                measure(ModeName.OIM, frame, SPECULAR_OIM, f"{name}, {precision}, n = {shininess}, Cs 0.5", against=truth,
+                        map_size=maps.size, precision=precision, filtering=Filtering.BILINEAR,
+                        passes_drawn=STRATEGIES[name].draw_count(frame.plan), passes_skipped=sum(not s.drawn for s in frame.plan),
+                        strategy=name, shininess=shininess)
