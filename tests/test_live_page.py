@@ -122,6 +122,60 @@ def test_plan_js_gives_the_python_plan_for_many_lights():
     assert compared > 2000 and scaled > 20 and skipped > 50  # the rules that bite were reached
 
 
+SPECULAR_HARNESS = """
+globalThis.OIM_LIVE = {constants: JSON.parse(process.argv[3])};
+const P = require(process.argv[1]);
+require(process.argv[2]);
+let input = "";
+process.stdin.on("data", (d) => input += d);
+process.stdin.on("end", () => {
+  const out = JSON.parse(input).map((c) => P.planLights(c.lights, c.material, {order: "additive-first", mapMax: c.map_max,
+      targetClamps: c.target_clamps, quantisedColour: c.target_clamps, ambient: c.ambient, specular: c.specular}).map((s) => (
+      {map: s.map, colour: s.colour, blend: s.blend, light: s.light, skipped: s.skipped})));
+  process.stdout.write(JSON.stringify(out));
+});
+"""
+
+
+@pytest.mark.skipif(NODE is None, reason="node is not installed: specular.js is checked in node")
+def test_specular_js_gives_the_python_highlight_plan():
+    """specular.js plans each light's highlight again when the student moves the light: the same
+    steps as plan_lights with specular, H brought into object space as SceneRenderer does it."""
+    from pyglm import glm
+
+    from oim.core.lighting.light import light_to_object
+    from oim.core.lighting.passes import HALF_LSB, MAP_NAMES, MAX_LIGHTS, plan_lights
+    from oim.core.lighting.specular import Specular, half_vector
+
+    rng = random.Random(25)
+    cases = []
+    for _ in range(60):
+        clamps = rng.random() < 0.6
+        lights = [[_random_direction(rng), [rng.choice((1.0, rng.uniform(0, 1), 2.5)) for _ in range(3)]] for _ in range(rng.choice((1, 2)))]
+        viewer = _random_direction(rng)
+        specular = {"colour": [rng.uniform(0.1, 1.0) for _ in range(3)], "shininess": rng.choice((1, 2, 8, 32, 128)),
+                    "viewer_world": viewer, "lights_world": [light[0] for light in lights], "world_to_object": [1, 0, 0, 0, 1, 0, 0, 0, 1]}
+        cases.append({"lights": lights, "material": [0.8, 0.7, 0.6], "map_max": rng.choice((None, [1.0, 1.0, 0.002, 1.0, 1.0, 0.0])),
+                      "target_clamps": clamps, "ambient": rng.choice(([0.0] * 3, [0.1] * 3)), "specular": specular})
+    constants = json.dumps({"HALF_LSB": HALF_LSB, "MAX_LIGHTS": MAX_LIGHTS, "MAP_NAMES": list(MAP_NAMES)})
+    run = subprocess.run([NODE, "-e", SPECULAR_HARNESS, str(PLAN_JS), str(PLAN_JS.parent / "specular.js"), constants],
+                         input=json.dumps(cases), capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr[-2000:]
+    squares = 0
+    for case, js in zip(cases, json.loads(run.stdout)):
+        viewer = case["specular"]["viewer_world"]
+        halves = [tuple(glm.normalize(glm.vec3(half_vector(light_to_object(light[0]), viewer)))) for light in case["lights"]]
+        python = plan_lights([tuple(map(tuple, light)) for light in case["lights"]], case["material"], map_max=case["map_max"],
+                             ambient=case["ambient"], target_clamps=case["target_clamps"], quantised_colour=case["target_clamps"],
+                             specular=Specular(tuple(case["specular"]["colour"]), case["specular"]["shininess"]), half_vectors=halves)
+        assert [(s["map"], s["blend"], s["light"], bool(s["skipped"])) for s in js] == \
+            [(s.map_index, s.blend.value, s.light, bool(s.skipped)) for s in python]
+        for ours, theirs in zip(js, python):
+            assert ours["colour"] == pytest.approx(list(theirs.colour), rel=1e-6, abs=1e-7)
+        squares += sum(s.blend.value == "square" for s in python)
+    assert squares > 100
+
+
 @pytest.mark.skipif(NODE is None, reason="node is not installed: plan.js is checked in node")
 def test_plan_js_brings_the_light_into_object_space_as_the_renderer_does():
     from pyglm import glm
@@ -152,14 +206,15 @@ def page(tmp_path_factory, gl_ctx):
 def test_the_page_travels_as_one_folder_and_shows_its_pictures_without_scripts(page):
     index = (page / "index.html").read_text()
     scripts = re.findall(r'<script src="([^"]+)"></script>', index)
-    assert scripts[0] == "live/steps.js" and scripts[-3:] == ["live/plan.js", "live/gl.js", "live/live.js"]
+    assert scripts[0] == "live/steps.js" and scripts[-4:] == ["live/plan.js", "live/specular.js", "live/gl.js", "live/live.js"]
     assert all((page / script).is_file() for script in scripts) and "http" not in index
     assert index.count('class="live"') == index.count("<section") == index.count("<img")  # a canvas beside every picture
     assert index.count(" hidden></div>") == index.count('class="live"')  # shown by the script only
     steps = json.loads(re.search(r"OIM_LIVE\.steps = (.*);\n", (page / "live" / "steps.js").read_text()).group(1))
     assert [step["number"] for step in steps] == list(range(1, len(steps) + 1))
     for step in steps:  # the plan as Python made it: sign, map and 8-bit colour per pass
-        assert step["plan"] and all(s["blend"] in ("add", "reverse-subtract", "scale-up", "clamp-at-zero", "multiply") for s in step["plan"])
+        assert step["plan"] and all(s["blend"] in ("add", "reverse-subtract", "scale-up", "clamp-at-zero", "multiply", "square", "tint")
+                                    for s in step["plan"])
         if step["precision"] == "8bit":
             assert all(round(c * 255) == pytest.approx(c * 255, abs=1e-9) for s in step["plan"] for c in s["gpu_colour"])
     assert sum(path.stat().st_size for path in (page / "live").iterdir()) < 3_000_000
@@ -187,7 +242,8 @@ def _open(page: Path, query: str) -> tuple[dict, np.ndarray]:
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium): the canvas check needs a browser")
-@pytest.mark.parametrize("step, light", [(1, "-0.45,0.6,0.66"), (9, None), (11, "0.5,0.35,-0.6"), (12, None)])
+@pytest.mark.parametrize("step, light", [(1, "-0.45,0.6,0.66"), (9, None), (11, "0.5,0.35,-0.6"), (12, None),
+                                         (22, "-0.2,0.6,0.77"), (23, None)])  # 22, 23: the highlight, its squarings
 def test_the_live_canvas_is_oim_shot_within_one_lsb(page, tmp_path, step, light):
     from PIL import Image
 

@@ -32,7 +32,7 @@ from oim.session import ViewerState
 
 # Maps on the page: 6 x 256 x 256 bytes a model before compression (1024 would be 16 times that).
 LIVE_MAP_SIZE = 256
-WEB_FILES = ("live.js", "gl.js", "plan.js", "live.css")  # oim.web, copied beside index.html
+WEB_FILES = ("live.js", "gl.js", "plan.js", "specular.js", "live.css")  # oim.web, copied beside index.html
 # The page's float steps: 8-bit maps (as 16f), so a 32f step is drawn on an RGBA32F target from
 # the 8-bit maps, the plan of 16f; float maps would quadruple the page's largest part.
 PAGE_PRECISION = {"8bit": "8bit", "16f": "16f", "32f": "16f"}
@@ -53,6 +53,17 @@ def plan_as_data(plan, precision) -> list[dict]:
              "light": step.light, "skipped": step.skipped, "reason": step.reason} for step in plan]
 
 
+def _specular_data(lighting, camera) -> dict | None:
+    """What specular.js needs to plan the highlight again when the light moves: Cs, n and the
+    infinite viewer's direction in world space (None with specular off)."""
+    from oim.core.lighting.specular import viewer_direction
+
+    if not lighting.specular.on:
+        return None
+    return {"colour": list(lighting.specular.colour), "shininess": lighting.specular.shininess,
+            "viewer_world": list(viewer_direction(camera.eye(), camera.target))}
+
+
 def _number(value: float) -> str:
     return repr(float(value))
 
@@ -70,6 +81,8 @@ def shot_arguments(state: ViewerState) -> tuple[list[str], list[str], list[str]]
             "--yaw", _number(state.camera.yaw_deg), "--pitch", _number(state.camera.pitch_deg), "--crease", _number(state.crease_deg)]
     rest += [flag for flag, on in (("--no-skip", not state.skip_passes), ("--colour-texture", state.colour_texture),
                                    ("--ambient-first", state.ambient_first)) if on]
+    if any(c > 0 for c in state.specular_colour):
+        rest += ["--specular-colour", ",".join(map(_number, state.specular_colour)), "--shininess", str(state.shininess)]
     return model, lights, rest
 
 
@@ -165,6 +178,7 @@ class LivePage:
             "light_colours": [list(colour) for _, colour in page_state.lights],
             "shot_model_args": model_args, "shot_args": model_args + light_args + rest_args, "shot_rest_args": rest_args,
             "zoom": camera.distance_scale,
+            "specular": _specular_data(lighting, camera),
             "strategy_note": "" if state.strategy == "blend" else
             f"this step's pictures use the {state.strategy} strategy; the live canvas draws its terms by blending (the blend strategy)",
         })
@@ -203,7 +217,7 @@ class LivePage:
             write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: model {model_id}, arrays zlib-compressed, base64.\n"
                        f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._model_data(model_id, prepared, maps))};\n")
             scripts.append(f"live/model-{model_id}.js")
-        return scripts + ["live/plan.js", "live/gl.js", "live/live.js"]
+        return scripts + ["live/plan.js", "live/specular.js", "live/gl.js", "live/live.js"]
 
     def release(self) -> None:
         for renderer in self.renderers.values():

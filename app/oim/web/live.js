@@ -9,7 +9,7 @@
 // URL: ?step=N&light=X,Y,Z&passes=K&probe=X,Y (&dump=1 writes <pre id="oim-state"> and <pre id="oim-canvas">).
 (function () {
   "use strict";
-  var LIVE = window.OIM_LIVE, P = window.OimPlan;  // steps.js and model-K.js; plan.js
+  var LIVE = window.OIM_LIVE, P = window.OimPlan, S = window.OimSpecular;  // steps.js and model-K.js; plan.js; specular.js
   var params = new URLSearchParams(window.location.search);
   var PROBE_CROSS = "#ffd640";
 
@@ -109,6 +109,7 @@
       self.formatNote = chosen.note;
       self.accumulation = renderTarget(gl, chosen.format, step.size[0], step.size[1]);
       self.lightTarget = renderTarget(gl, chosen.format, step.size[0], step.size[1]);
+      self.squareCopy = step.specular ? renderTarget(gl, chosen.format, step.size[0], step.size[1]) : null;  // specular.js
       if (!self.accumulation) throw new Error("no " + chosen.format + " framebuffer");
       self.draw();
       return true;
@@ -129,7 +130,9 @@
     var lights = this.objectLights();
     var plan = P.planLights(lights, step.material, {order: step.order, mapMax: step.skip ? step.map_max : null, ambient: step.ambient,
                                                     targetClamps: step.target_clamps, quantisedColour: step.quantised_colour,
-                                                    colourTexture: step.colour_texture, ambientFirst: step.ambient_first});
+                                                    colourTexture: step.colour_texture, ambientFirst: step.ambient_first,
+                                                    specular: step.specular && Object.assign({lights_world: this.lights.map(function (l) { return l[0]; }),
+                                                                                              world_to_object: step.world_to_object}, step.specular)});
     return plan.map(function (s) { s.gpu = P.gpuColour(s, step.quantised_colour); return s; });
   };
 
@@ -209,6 +212,7 @@
     var factors = {};
     factors[P.SCALE_UP] = [gl.DST_COLOR, gl.ONE];  // framebuffer * fragment + framebuffer
     factors[P.MODULATE] = [gl.DST_COLOR, gl.ZERO];  // framebuffer * fragment
+    factors[S.SQUARE] = factors[S.TINT] = [gl.DST_COLOR, gl.ZERO];  // framebuffer * its copy, framebuffer * Cl Cs
     var equations = {};
     equations[P.SUB] = gl.FUNC_REVERSE_SUBTRACT;
     equations[P.CLAMP] = gl.MAX;
@@ -227,11 +231,14 @@
       }
       gl.uniform3fv(gl.getUniformLocation(program, "pass_colour"), s.gpu);
       var texture = s.blend === P.MODULATE ? this.baseColour : s.map === null ? this.white : this.maps[s.map];
+      if (s.blend === S.SQUARE) texture = S.copyForSquare(gl, target, this.squareCopy, this.step.size[0], this.step.size[1]);
+      gl.uniform1i(gl.getUniformLocation(program, "read_target_copy"), s.blend === S.SQUARE ? 1 : 0);
       gl.bindTexture(gl.TEXTURE_2D, texture);
       gl.uniform1i(gl.getUniformLocation(program, "use_texture_uv"), s.blend === P.MODULATE ? 1 : 0);
       gl.uniform1i(gl.getUniformLocation(program, "fixed_point_filter"), this.fixedPointFilter && s.map !== null ? 1 : 0);
       gl.drawArrays(gl.TRIANGLES, 0, this.vertexCount);
     }
+    gl.uniform1i(gl.getUniformLocation(program, "read_target_copy"), 0);
     gl.depthMask(true);
     gl.blendFunc(gl.ONE, gl.ONE);
     gl.blendEquation(gl.FUNC_ADD);
