@@ -93,3 +93,37 @@ def test_a_specular_colour_of_zero_changes_no_pixel(gl_ctx, coarse_sphere):
     for image in images[1:]:
         for mine, theirs in zip(image, images[0]):
             assert np.array_equal(mine, theirs)
+
+
+@pytest.mark.parametrize("precision", ["8bit", "32f"])
+def test_a_point_light_as_vertex_colours_equals_its_cpu_model_and_beats_per_vertex(gl_ctx, coarse_sphere, precision):
+    """A point light 1.4 radii from the centre, L per vertex as signed vertex colours (local_lights.py):
+    the GPU equals the CPU model on the read-back interpolated weights (measured: 1 LSB at 0.001 %),
+    and OIM's RMSE is at most half per-vertex's (measured 7.5 against 23.6 at 800 x 800)."""
+    from oim.core.lighting.emulate import emulate_oim
+
+    position = tuple(np.array([0.4, 0.6, 1.2]))
+    lighting = Lighting((0.3, 0.5, 0.8), (0.0, 0.0, 0.0), MATERIAL, point_lights=((position, (1.0, 1.0, 1.0)),))
+    scene = SceneRenderer(gl_ctx, *coarse_sphere, PRECISIONS[precision], "bilinear", (192, 192))
+    try:
+        frame = scene.frame(OrbitCamera(), lighting)
+        reference, mask = scene.reference_float(frame)
+        gpu, vertex = scene.image(ModeName.OIM, frame), scene.image(ModeName.VERTEX, frame)
+        texels, weights = scene.cpu_sampled_texels(frame), scene.sample_vertex_weights(frame)
+    finally:
+        scene.release()
+    assert 6 <= sum(step.vertex_weight is not None for step in frame.plan if step.drawn) <= 12
+    cpu = emulate_oim(frame.plan, texels, PRECISIONS[precision], vertex_weights=weights)
+    difference = np.abs(gpu - cpu)[mask] * 255
+    assert difference.max() <= 1.0 + 1e-3 and (difference < 0.5).all(axis=-1).mean() >= 0.999
+    oim, gouraud = error_metrics(gpu, reference, mask), error_metrics(vertex, reference, mask)
+    assert oim.rmse_lsb <= 0.5 * gouraud.rmse_lsb, (oim, gouraud)
+
+
+def test_point_lights_refuse_what_they_cannot_draw():
+    from oim.errors import OimError
+
+    for extra, why in (({"strategy": "shader"}, "shader strategy"), ({"specular": HIGHLIGHT}, "H per vertex"),
+                       ({"attenuation": (0.5, 0.0, 0.0)}, "C >= 1")):
+        with pytest.raises(OimError, match=why):
+            Lighting((0.3, 0.5, 0.8), point_lights=(((0.0, 0.0, 2.0), (1.0, 1.0, 1.0)),), **extra)

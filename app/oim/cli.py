@@ -148,7 +148,7 @@ def _shot_with(args: argparse.Namespace, early) -> int:
         lighting=Lighting(lights[0][0], lights[0][1], args.material_colour, PassOrder(args.order),
                           ambient=args.ambient, skip_passes=not args.no_skip, extra_lights=tuple(lights[1:]),
                           colour_texture=args.colour_texture, ambient_first=args.ambient_first, two_sided=args.two_sided, strategy=args.strategy,
-                          specular=look_specular(args)),
+                          specular=look_specular(args), point_lights=look_point_lights(args), attenuation=tuple(args.attenuation)),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size or defaults.MAP_SIZE, map_size_by_need=args.map_size is None, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
@@ -177,16 +177,25 @@ def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, ...], tuple
     from oim.core.lighting.passes import MAX_LIGHTS
 
     given = args.light or [(defaults.LIGHT_WORLD, None)]
-    if len(given) > MAX_LIGHTS:
-        raise OimError(f"at most {MAX_LIGHTS} lights, got {len(given)} --light options")
+    points = getattr(args, "point_light", None) or []
+    if len(given) + len(points) > MAX_LIGHTS:
+        raise OimError(f"at most {MAX_LIGHTS} lights, got {len(given)} directional (--light or the default) and {len(points)} --point-light")
+    if points and not args.light:  # only the point lights: the default directional light is dark
+        given = [(defaults.LIGHT_WORLD, (0.0, 0.0, 0.0))]
     lights = []
     for direction, colour in given:
         length = sum(c * c for c in direction) ** 0.5
         unit = tuple(unit_light_direction(direction))
         if abs(length - 1.0) > 1e-6 and tuple(direction) != defaults.LIGHT_WORLD:  # the default is documented as normalised
             print(f"note: light direction {direction} normalised (its length was {length:.6g})", file=sys.stderr)
-        lights.append((unit, tuple(c * args.intensity for c in (colour or args.light_colour))))
+        lights.append((unit, tuple(c * args.intensity for c in (colour if colour is not None else args.light_colour))))
     return lights
+
+
+def look_point_lights(args: argparse.Namespace) -> tuple:
+    """--point-light X,Y,Z[@R,G,B] (world space) as (position, colour times --intensity) each."""
+    return tuple((tuple(position), tuple(c * args.intensity for c in (colour if colour is not None else args.light_colour)))
+                 for position, colour in (args.point_light or []))
 
 
 def look_specular(args: argparse.Namespace):

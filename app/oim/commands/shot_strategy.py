@@ -35,7 +35,12 @@ def verify(scene, frame, oim: np.ndarray, mask: np.ndarray) -> dict:
     strategy = STRATEGIES[frame.strategy]
     texels = scene.cpu_sampled_texels(frame)
     normals = scene.cpu_sampled_normal_texels(frame) if strategy.rgb_normal_map else None
-    model = emulate_strategy(strategy, frame.plan, texels, frame.precision, normal_texels=normals)
+    if frame.point_lights:  # blend only (Lighting refuses the others): the passes times the interpolated vertex weights
+        from oim.core.lighting.emulate import emulate_oim
+
+        model = emulate_oim(frame.plan, texels, frame.precision, vertex_weights=scene.sample_vertex_weights(frame))
+    else:
+        model = emulate_strategy(strategy, frame.plan, texels, frame.precision, normal_texels=normals)
     gpu = oim.astype(np.float64) / 255.0 if oim.dtype == np.uint8 else np.asarray(oim, np.float64)
     difference = np.abs(gpu - model)[mask] * 255.0
     if difference.size == 0:

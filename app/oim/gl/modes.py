@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 from pyglm import glm
 import moderngl
+import numpy as np
 
 from oim.core.lighting.executor import Operation, Recorder, execute, one_pass_per_draw
 from oim.core.lighting.passes import MAX_LIGHTS, PassStep, light_groups
@@ -60,6 +61,11 @@ class Frame:
     strategy: str = "blend"  # how the plan's terms reach the framebuffer (core/lighting/strategies.py)
     specular: Specular = OFF  # Cs and n (core/lighting/specular.py)
     half_vectors: tuple = ()  # each light's H, object space (an infinite viewer)
+    # Point lights: (position in object space, colour) each, and the per-vertex weights (V, 6 a light)
+    # their passes multiply by (the signed parts of a(d) L at each vertex, 8-bit where colours are).
+    point_lights: tuple = ()
+    vertex_weights: object = None
+    attenuation: tuple = (1.0, 0.0, 0.0)
 
     @property
     def all_lights(self) -> tuple:
@@ -121,6 +127,13 @@ def set_light_uniforms(program: moderngl.Program, frame: Frame) -> None:
         program["clamp_before_base_colour"].value = frame.clamp_before_base_colour
     if "two_sided" in program:
         program["two_sided"].value = frame.two_sided
+    if "point_count" in program:
+        points = list(frame.point_lights)
+        pad = [(0.0, 0.0, 0.0)] * (MAX_LIGHTS - len(points))
+        program["point_positions"].value = [tuple(p) for p, _ in points] + pad
+        program["point_colours"].value = [tuple(c) for _, c in points] + pad
+        program["point_count"].value = len(points)
+        program["attenuation_terms"].value = tuple(frame.attenuation)
     if "specular_colour" in program:
         program["specular_colour"].value = tuple(frame.specular.colour) if frame.specular.on else (0.0, 0.0, 0.0)
         program["shininess"].value = float(frame.specular.shininess)
@@ -221,6 +234,7 @@ class OimMode(RenderMode):
         self.vao = mesh.vertex_array(self.program)
         self.targets: dict[str, RenderTarget] = {}  # role -> target: the float image, one light, the sweep
         self._strategy_resources = None  # made for the first frame drawn with a strategy other than blend
+        self._weights = None  # point lights: (the frame's weights uploaded, buffer, {plane: vertex array})
 
     @property
     def float_target(self) -> RenderTarget | None:
@@ -238,6 +252,28 @@ class OimMode(RenderMode):
         from oim.gl.strategy_backend import StrategyGlBackend
 
         return StrategyGlBackend(self, frame, display, size, targets, frame.strategy, self.strategy_resources()), STRATEGIES[frame.strategy].draws
+
+    def weighted_vertex_array(self, frame: Frame, plane: int) -> moderngl.VertexArray:
+        """The mesh with in_vertex_weight fed from plane `plane` of the frame's vertex weights (one
+        buffer a frame, its vertex arrays kept while the number of planes stays)."""
+        weights = np.ascontiguousarray(frame.vertex_weights, dtype="f4")
+        if self._weights is None or self._weights[1].size != weights.nbytes:
+            self.release_weights()
+            self._weights = [None, self.ctx.buffer(reserve=weights.nbytes), {}]
+        if self._weights[0] is not frame.vertex_weights:
+            self._weights[1].write(weights.tobytes())
+            self._weights[0] = frame.vertex_weights
+        arrays = self._weights[2]
+        if plane not in arrays:
+            arrays[plane] = self.mesh.vertex_array(self.program, extra=(self._weights[1], plane, weights.shape[1], "in_vertex_weight"))
+        return arrays[plane]
+
+    def release_weights(self) -> None:
+        if self._weights is not None:
+            for vao in self._weights[2].values():
+                vao.release()
+            self._weights[1].release()
+            self._weights = None
 
     def strategy_resources(self):
         """The strategies' vertex arrays and dot3's normal map, made on first use."""
@@ -289,6 +325,7 @@ class OimMode(RenderMode):
                 target.release()
         if self._strategy_resources is not None:
             self._strategy_resources.release()
+        self.release_weights()
 
 
 class _Sweep(Recorder):

@@ -125,7 +125,9 @@ class GlBackend:
         program["two_sided"].value = self.frame.two_sided
         program["use_texture_uv"].value = step.blend is Blend.MODULATE
         program["read_target_copy"].value = step.blend is Blend.SQUARE
-        self.mode.vao.render(moderngl.TRIANGLES)
+        program["use_vertex_weight"].value = step.vertex_weight is not None
+        vao = self.mode.vao if step.vertex_weight is None else self.mode.weighted_vertex_array(self.frame, step.vertex_weight)
+        vao.render(moderngl.TRIANGLES)
 
     def _lay_depth(self, target: GlTarget) -> None:
         """Depth only: the mesh drawn adding black, so no colour mask state is left behind."""
@@ -139,6 +141,7 @@ class GlBackend:
         program["pass_colour"].value = (0.0, 0.0, 0.0)
         program["use_texture_uv"].value = False
         program["read_target_copy"].value = False
+        program["use_vertex_weight"].value = False
         program["two_sided"].value = False
         self.mode.maps.white.use(0)
         self.mode.vao.render(moderngl.TRIANGLES)

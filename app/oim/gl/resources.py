@@ -27,12 +27,20 @@ class GpuMesh:
         self.index_buffer = ctx.buffer(np.ascontiguousarray(model.faces, dtype="u4").tobytes())
         self._vertex_arrays: list[moderngl.VertexArray] = []
 
-    def vertex_array(self, program: moderngl.Program) -> moderngl.VertexArray:
-        """A vertex array feeding the attributes this program declares and skipping the rest."""
+    def vertex_array(self, program: moderngl.Program, extra=None) -> moderngl.VertexArray:
+        """A vertex array feeding the attributes this program declares and skipping the rest.
+        extra: (buffer, column, columns, attribute): one float a vertex from a second buffer of
+        `columns` floats a vertex (a point light's vertex weights); the caller releases that array."""
         layout = " ".join(f"{size}f" if name in program else f"{size}x4" for name, size in VERTEX_LAYOUT)
         names = [name for name, _ in VERTEX_LAYOUT if name in program]
-        vao = self.ctx.vertex_array(program, [(self.vertex_buffer, layout, *names)], self.index_buffer, index_element_size=4)
-        self._vertex_arrays.append(vao)
+        content = [(self.vertex_buffer, layout, *names)]
+        if extra is not None:
+            buffer, column, columns, attribute = extra
+            parts = ([f"{column}x4"] if column else []) + ["1f"] + ([f"{columns - column - 1}x4"] if columns - column - 1 else [])
+            content.append((buffer, " ".join(parts), attribute))
+        vao = self.ctx.vertex_array(program, content, self.index_buffer, index_element_size=4)
+        if extra is None:
+            self._vertex_arrays.append(vao)
         return vao
 
     def release(self) -> None:

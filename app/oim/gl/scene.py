@@ -153,15 +153,34 @@ class SceneRenderer:
         if lighting.two_sided:  # a back face reads the partner map: a pass is needed if either map can add
             map_max = tuple(max(map_max[index], map_max[partner_map_index(index)]) for index in range(len(map_max)))
         halves = self.half_vectors(camera, lighting) if lighting.specular.on else ()
+        points, weights = self.point_light_weights(lighting)
         plan = plan_lights(lights, lighting.material, lighting.order, map_max=map_max if lighting.skip_passes else None,
                            ambient=lighting.ambient, target_clamps=STRATEGIES[lighting.strategy].plan_scaled(self.precision),
                            quantised_colour=self.precision.quantised_colour,
                            colour_texture=lighting.colour_texture, ambient_first=lighting.ambient_first,
-                           specular=lighting.specular, half_vectors=halves)
+                           specular=lighting.specular, half_vectors=halves,
+                           point_lights=[(colour, weights[:, 6 * k:6 * k + 6].max(axis=0)) for k, (_, colour) in enumerate(points)])
         width, height = self.size
         return Frame(camera.model_view_projection(width / height) * self.model_matrix, lights[0][0], lights[0][1],
                      lighting.material, tuple(plan), self.precision, lighting.ambient, lights, lighting.colour_texture,
-                     two_sided=lighting.two_sided, strategy=lighting.strategy, specular=lighting.specular, half_vectors=halves)
+                     two_sided=lighting.two_sided, strategy=lighting.strategy, specular=lighting.specular, half_vectors=halves,
+                     point_lights=points, vertex_weights=weights if points else None, attenuation=tuple(lighting.attenuation))
+
+    def point_light_weights(self, lighting: Lighting) -> tuple[tuple, np.ndarray]:
+        """The point lights in object space, and each one's six vertex-weight planes (V, 6 a light):
+        the signed parts of a(d) normalize(P - p) at each vertex, distances in object space, rounded
+        to 8 bits where the precision rounds colours (glColor4ub)."""
+        from oim.core.lighting.local_lights import point_light_vectors, signed_parts
+        from oim.core.lighting.precision import quantise_unorm8
+
+        to_object = glm.inverse(self.model_matrix)
+        points = tuple((tuple(float(c) for c in glm.vec3(to_object * glm.vec4(*position, 1.0))), tuple(colour))
+                       for position, colour in lighting.point_lights)
+        planes = [signed_parts(point_light_vectors(self.model.positions, position, lighting.attenuation)) for position, _ in points]
+        weights = np.concatenate(planes).T if planes else np.zeros((len(self.model.positions), 0))
+        if self.precision.quantised_colour:
+            weights = quantise_unorm8(weights)
+        return points, np.ascontiguousarray(weights, dtype=np.float32)
 
     def half_vectors(self, camera: OrbitCamera, lighting: Lighting) -> tuple:
         """Each light's H = normalize(L + V) in world space, V the infinite viewer's direction (towards
@@ -243,6 +262,31 @@ class SceneRenderer:
         finally:
             target.release()
         return np.concatenate([first.transpose(2, 0, 1), second.transpose(2, 0, 1)[:2], third.transpose(2, 0, 1)[:3]])
+
+    def sample_vertex_weights(self, frame: Frame) -> np.ndarray | None:
+        """(planes, H, W) float32: each point-light weight plane as the nearest surface interpolates
+        it at each pixel (what the OIM passes multiply by); None without point lights."""
+        if frame.vertex_weights is None:
+            return None
+        program = load_program(self.ctx, "vertex_weight.glsl")
+        weights = np.ascontiguousarray(frame.vertex_weights, dtype="f4")
+        buffer = self.ctx.buffer(weights.tobytes())
+        target = RenderTarget(self.ctx, self.size, TargetFormat.RGBA32F)
+        planes = []
+        try:
+            for plane in range(weights.shape[1]):
+                vao = self.mesh.vertex_array(program, extra=(buffer, plane, weights.shape[1], "in_vertex_weight"))
+                target.use_and_clear()
+                self.ctx.enable_only(moderngl.DEPTH_TEST)
+                self.ctx.depth_func = "<"
+                program["model_view_projection"].write(frame.model_view_projection.to_bytes())
+                vao.render(moderngl.TRIANGLES)
+                planes.append(target.read()[..., 0])
+                vao.release()
+        finally:
+            target.release()
+            buffer.release()
+        return np.stack(planes)
 
     def cpu_sampled_texels(self, frame: Frame) -> np.ndarray:
         """(9, H, W): as sample_map_texels, but the six maps sampled on the CPU from the stored maps

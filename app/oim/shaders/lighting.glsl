@@ -30,6 +30,24 @@ vec3 lit_colour(vec3 normal, vec3 material_colour, vec3 ambient_colour) {
     return colour;
 }
 
+// Point lights (local_lights.py): L = normalize(P - p) and GL's attenuation 1 / (C + L d + Q d^2),
+// wherever this is evaluated (per vertex, or per pixel in the reference), object space.
+uniform vec3 point_positions[MAX_LIGHTS];
+uniform vec3 point_colours[MAX_LIGHTS];
+uniform int point_count;
+uniform vec3 attenuation_terms;
+
+vec3 point_lit(vec3 normal, vec3 position, vec3 material_colour) {
+    vec3 colour = vec3(0.0);
+    for (int i = 0; i < point_count; ++i) {
+        vec3 offset = point_positions[i] - position;
+        float d = length(offset);
+        float a = 1.0 / (attenuation_terms.x + attenuation_terms.y * d + attenuation_terms.z * d * d);
+        colour += max(dot(normal, offset / d), 0.0) * a * point_colours[i] * material_colour;
+    }
+    return colour;
+}
+
 // The material's base-colour texture, multiplied in last (the original's eighth pass), or white.
 uniform sampler2D base_colour;
 uniform bool use_base_colour;

@@ -5,13 +5,18 @@
 #if defined VERTEX_SHADER
 uniform mat4 model_view_projection;
 uniform bool use_texture_uv;  // the colour-texture pass reads the material's UVs, the others the atlas
+// A point light's pass: the colour times a vertex weight (a signed part of a(d) L at the vertex), interpolated.
+uniform bool use_vertex_weight;
 in vec3 in_position;
 in vec2 in_uv;
 in vec2 in_texture_uv;
+in float in_vertex_weight;
 out vec2 map_uv;
+out float vertex_weight;
 void main() {
     gl_Position = model_view_projection * vec4(in_position, 1.0);
     map_uv = use_texture_uv ? in_texture_uv : in_uv;
+    vertex_weight = use_vertex_weight ? in_vertex_weight : 1.0;
 }
 
 #elif defined FRAGMENT_SHADER
@@ -24,11 +29,12 @@ uniform bool two_sided;
 uniform bool read_target_copy;
 uniform vec3 pass_colour;
 in vec2 map_uv;
+in float vertex_weight;
 out vec4 frag_colour;
 void main() {
     // Alpha 0: blending leaves the target's alpha alone; coverage is read from depth instead.
     vec3 map_value = two_sided && !gl_FrontFacing ? texture(partner_map, map_uv).rgb : texture(illumination_map, map_uv).rgb;
     if (read_target_copy) map_value = texelFetch(illumination_map, ivec2(gl_FragCoord.xy), 0).rgb;
-    frag_colour = vec4(map_value * pass_colour, 0.0);
+    frag_colour = vec4(map_value * vertex_weight * pass_colour, 0.0);
 }
 #endif

@@ -8,10 +8,12 @@ in vec3 in_position;
 in vec3 in_normal;
 in vec2 in_texture_uv;
 out vec3 surface_normal;
+out vec3 surface_position;  // object space: where a point light's L is taken
 out vec2 texture_uv;
 void main() {
     gl_Position = model_view_projection * vec4(in_position, 1.0);
     surface_normal = in_normal;
+    surface_position = in_position;
     texture_uv = in_texture_uv;
 }
 
@@ -23,11 +25,13 @@ uniform vec3 ambient_colour;
 uniform bool clamp_before_base_colour;
 uniform bool two_sided;  // a back face is lit with the opposite normal (an open surface seen from behind)
 in vec3 surface_normal;
+in vec3 surface_position;
 in vec2 texture_uv;
 out vec4 frag_colour;
 void main() {
     vec3 normal = two_sided && !gl_FrontFacing ? -normalize(surface_normal) : normalize(surface_normal);
     vec3 lit = lit_colour(normal, material_colour, ambient_colour);
+    if (point_count > 0) lit += point_lit(normal, surface_position, material_colour);
     if (clamp_before_base_colour) lit = min(lit, vec3(1.0));
     frag_colour = vec4(lit * base_colour_at(texture_uv), 1.0);
 }

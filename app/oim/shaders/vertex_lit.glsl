@@ -17,6 +17,7 @@ void main() {
     texture_uv = in_texture_uv;
     // Normalised as GL_NORMALIZE did: a subdivided mesh carries interpolated, shorter normals.
     vertex_colour = lit_colour(normalize(in_normal), material_colour, ambient_colour);
+    if (point_count > 0) vertex_colour += point_lit(normalize(in_normal), in_position, material_colour);
     back_colour = lit_colour(-normalize(in_normal), material_colour, ambient_colour);
 }
 

@@ -48,7 +48,9 @@ class CpuBackend:
     rounded to half float (one of HALF_ROUNDINGS; only RGBA16F rounds to half).
     """
 
-    def __init__(self, texels: np.ndarray, precision: PrecisionModel, half_rounding: str = "toward-zero"):
+    def __init__(self, texels: np.ndarray, precision: PrecisionModel, half_rounding: str = "toward-zero",
+                 vertex_weights: np.ndarray | None = None):
+        self.vertex_weights = None if vertex_weights is None else np.asarray(vertex_weights, dtype=np.float64)
         if half_rounding not in HALF_ROUNDINGS:
             raise ValueError(f"half_rounding must be one of {HALF_ROUNDINGS}, got {half_rounding!r}")
         self.texels = np.asarray(texels, dtype=np.float64)
@@ -78,6 +80,10 @@ class CpuBackend:
         """What each pixel reads for this pass: (..., 1), (..., 3) for the base colour, or 1."""
         if step.blend is Blend.MODULATE:
             return np.moveaxis(self.texels[6:9], 0, -1) if len(self.texels) >= 9 else 1.0
+        if step.vertex_weight is not None:  # a point light's pass: the map times the interpolated vertex weight
+            if self.vertex_weights is None:
+                raise ValueError("a point light's pass needs the interpolated vertex weights (vertex_weights)")
+            return (self.texels[step.map_index] * self.vertex_weights[step.vertex_weight])[..., None]
         return 1.0 if step.map_index is None else self.texels[step.map_index][..., None]
 
     def _square(self, target: CpuTarget) -> None:
@@ -180,10 +186,10 @@ def resolve(framebuffer: np.ndarray) -> np.ndarray:
 
 
 def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel,
-                half_rounding: str = "toward-zero") -> np.ndarray:
-    """The 8-bit OIM image (..., 3), as floats k/255, that the GPU should produce from these texels:
-    the executor run on the CPU back end."""
-    return execute(plan, CpuBackend(texels, precision, half_rounding), precision.target)
+                half_rounding: str = "toward-zero", vertex_weights: np.ndarray | None = None) -> np.ndarray:
+    """The 8-bit OIM image (..., 3), as floats k/255, that the GPU should produce from these texels
+    (and a point light's interpolated vertex weights): the executor run on the CPU back end."""
+    return execute(plan, CpuBackend(texels, precision, half_rounding, vertex_weights), precision.target)
 
 
 def texels_from_normals(normals: np.ndarray, map_dtype: str = "f1") -> np.ndarray:

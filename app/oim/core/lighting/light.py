@@ -54,10 +54,22 @@ class Lighting:
     two_sided: bool = False  # back faces lit with the opposite normal: for open surfaces seen from behind
     strategy: str = "blend"  # how the terms reach the framebuffer: a name of core/lighting/strategies.STRATEGIES
     specular: Specular = OFF  # Blinn-Phong's highlight, max(0, N.H)^n Cl Cs (core/lighting/specular.py); off by default
+    point_lights: tuple = ()  # (position in world space, colour) each: L per vertex as vertex colours (local_lights.py)
+    attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)  # GL's constant, linear, quadratic terms of the point lights
 
     def __post_init__(self) -> None:
         if self.two_sided and self.strategy != "blend":  # only the blending pass reads the partner maps
             raise OimError(f"two-sided lighting is drawn with --strategy blend only, not {self.strategy}")
+        if self.point_lights:
+            why = (f"the {self.strategy} strategy draws a constant colour a term, not a vertex colour" if self.strategy != "blend" else
+                   "a highlight needs H per vertex (--local-viewer), which is not drawn" if self.specular.on else
+                   "two-sided lighting is not drawn for them" if self.two_sided else "")
+            if why:
+                raise OimError(f"point lights are drawn with --strategy blend only, without specular or two-sided lighting: {why}")
+            constant, linear, quadratic = self.attenuation
+            if not (constant >= 1.0 and linear >= 0.0 and quadratic >= 0.0):
+                raise OimError(f"--attenuation C,L,Q needs C >= 1 and L, Q >= 0 (so 1 / (C + L d + Q d^2) is at most 1 and an "
+                               f"8-bit vertex colour holds it), got {self.attenuation}")
 
     @property
     def lights(self) -> tuple:

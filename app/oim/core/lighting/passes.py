@@ -68,6 +68,9 @@ class PassStep:
     reason: str
     skipped: str = ""
     light: int = 0  # which light's passes this belongs to (each light is clamped on its own); GLOBAL for the ambient
+    # A point light's pass (local_lights.py): the colour is also multiplied by this plane of the
+    # frame's per-vertex weights (a signed part of a(d) L per vertex, as a vertex colour), interpolated.
+    vertex_weight: int | None = None
 
     @property
     def map_name(self) -> str:
@@ -172,11 +175,14 @@ def plan_lights(
     quantised_colour: bool | None = None,
     specular=None,
     half_vectors: Sequence[Sequence[float]] = (),
+    point_lights: Sequence[tuple[Sequence[float], Sequence[float]]] = (),
 ) -> list[PassStep]:
     """The passes of several lights, (direction in object space, colour) each, then the ambient.
 
     specular: a specular.Specular; when on, each light's highlight group (plan_specular, on
     `half_vectors[i]`, object space) follows every light's diffuse passes, in a target of its own.
+    point_lights: (colour, the largest value of each of its six vertex-weight planes) each, after the
+    directional lights (light indices go on from them; weights planes 6k ... 6k + 5 for the k-th).
 
     colour_texture: end with the original's eighth pass, the framebuffer times the base-colour
     texture (DST_COLOR, ZERO). ambient_first: the original's order, ambient before the diffuse passes
@@ -187,12 +193,15 @@ def plan_lights(
     max(0, L1.N + L2.N)); a single fixed-point framebuffer cannot clamp between lights, so the
     executors accumulate each light's passes (marked by PassStep.light) apart and add the results.
     """
-    if not 1 <= len(lights) <= MAX_LIGHTS:
-        raise ValueError(f"from 1 to {MAX_LIGHTS} lights, got {len(lights)}")
+    if not 1 <= len(lights) + len(point_lights) <= MAX_LIGHTS or not lights:
+        raise ValueError(f"from 1 to {MAX_LIGHTS} lights, got {len(lights) + len(point_lights)}")
     steps: list[PassStep] = []
     for index, (direction, colour) in enumerate(lights):
         steps += plan_passes(direction, colour, material_colour, order, map_max=map_max, target_clamps=target_clamps,
                              quantised_colour=quantised_colour, light_index=index)
+    for number, (colour, weight_max) in enumerate(point_lights):
+        steps += plan_point_light(colour, material_colour, weight_max, first_weight=6 * number, target_clamps=target_clamps,
+                                  light_index=len(lights) + number)
     if specular is not None and specular.on:
         for index, ((_, colour), half) in enumerate(zip(lights, half_vectors, strict=True)):
             steps += plan_specular(half, colour, specular.colour, specular.shininess, map_max=map_max,
@@ -261,6 +270,30 @@ def plan_specular(
     return steps
 
 
+def plan_point_light(
+    light_colour: Sequence[float],
+    material_colour: Sequence[float],
+    weight_max: Sequence[float],
+    *,
+    first_weight: int,
+    target_clamps: bool = True,
+    light_index: int = 0,
+) -> list[PassStep]:
+    """A point light's passes (local_lights.vertex_light_plan): map x vertex weight x Cl Cd, the six
+    additive ones first; its weights are planes first_weight ... first_weight + 5 of the frame's.
+    The weights are at most 1 (|a L| <= 1, attenuation at most 1), so the additive sum is at most
+    Cl Cd; a brighter Cl Cd is scaled down and the framebuffer back up, as for a directional light."""
+    from oim.core.lighting.local_lights import vertex_light_plan
+
+    base = tuple(float(cl) * float(cd) for cl, cd in zip(light_colour, material_colour))
+    steps = [PassStep(p.map_index, base, Blend.ADD if p.sign > 0 else Blend.REVERSE_SUBTRACT, p.reason, light=light_index,
+                      vertex_weight=first_weight + p.weight_index) for p in vertex_light_plan(weight_max)]
+    peak = max(base)
+    if target_clamps and peak > 1.0:
+        steps = [_scaled(step, 1.0 / peak) for step in steps] + _scale_up_passes(peak, light_index)
+    return steps
+
+
 def ambient_passes(ambient: Sequence[float], material_colour: Sequence[float], target_clamps: bool) -> list[PassStep]:
     """Ca Cd, after every diffuse pass; on a float target behind a clamp of the diffuse sum at 0."""
     ambient_colour = tuple(float(a) * float(cd) for a, cd in zip(ambient, material_colour))
@@ -307,7 +340,7 @@ def _skipped_below_half_lsb(step: PassStep, maxima: Sequence[float], quantised_c
 
 def _scaled(step: PassStep, scale: float) -> PassStep:
     colour: RGB = tuple(c * scale for c in step.colour)  # type: ignore[assignment]
-    return PassStep(step.map_index, colour, step.blend, step.reason + f", scaled by {scale:.3f} against saturation", step.skipped, step.light)
+    return replace(step, colour=colour, reason=step.reason + f", scaled by {scale:.3f} against saturation")
 
 
 def _scale_up_passes(factor: float, light_index: int = 0) -> list[PassStep]:
