@@ -127,3 +127,34 @@ def test_point_lights_refuse_what_they_cannot_draw():
                        ({"attenuation": (0.5, 0.0, 0.0)}, "C >= 1")):
         with pytest.raises(OimError, match=why):
             Lighting((0.3, 0.5, 0.8), point_lights=(((0.0, 0.0, 2.0), (1.0, 1.0, 1.0)),), **extra)
+
+
+@pytest.mark.parametrize("precision", ["8bit", "32f"])
+def test_a_local_viewer_draws_h_per_vertex_and_equals_its_cpu_model(gl_ctx, coarse_sphere, precision):
+    """V toward the eye from each vertex, H = normalize(L + V) per vertex as signed vertex colours:
+    GPU = CPU model (measured 0 LSB at 8bit; 32f 1 LSB at 0.002 %), OIM's RMSE well under half
+    per-vertex's (measured 1.07 against 10.76 at 800 x 800, 8bit), and the highlight moves (a
+    different image from the infinite viewer's)."""
+    from oim.core.lighting.emulate import emulate_oim
+
+    images = {}
+    for local in (True, False):
+        lighting = Lighting((0.3, 0.5, 0.8), material=MATERIAL, specular=HIGHLIGHT, local_viewer=local)
+        scene = SceneRenderer(gl_ctx, *coarse_sphere, PRECISIONS[precision], "bilinear", (192, 192))
+        try:
+            frame = scene.frame(OrbitCamera(), lighting)
+            reference, mask = scene.reference_float(frame)
+            gpu, vertex = scene.image(ModeName.OIM, frame), scene.image(ModeName.VERTEX, frame)
+            texels, weights = scene.cpu_sampled_texels(frame), scene.sample_vertex_weights(frame)
+        finally:
+            scene.release()
+        images[local] = gpu
+        if not local:
+            continue
+        assert sum(step.vertex_weight is not None for step in frame.plan if step.drawn) >= 6
+        cpu = emulate_oim(frame.plan, texels, PRECISIONS[precision], vertex_weights=weights)
+        difference = np.abs(gpu - cpu)[mask] * 255
+        assert difference.max() <= 1.0 + 1e-3 and (difference < 0.5).all(axis=-1).mean() >= 0.999
+        oim, gouraud = error_metrics(gpu, reference, mask), error_metrics(vertex, reference, mask)
+        assert oim.rmse_lsb <= 0.5 * gouraud.rmse_lsb, (oim, gouraud)
+    assert np.abs(images[True] - images[False]).max() * 255 > 10

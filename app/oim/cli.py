@@ -101,6 +101,9 @@ def _view(args: argparse.Namespace) -> int:
         from oim.tour.steps import load_tour
 
         tour = load_tour(args.tour or None)
+    if args.point_light or args.local_viewer:  # its probe and pass strip replay the plan without the vertex weights
+        raise OimError("--point-light and --local-viewer are drawn by oim shot only: the viewer's probe and pass strip do not read "
+                       "vertex colours yet")
     check_display()  # before importing the window stack: say so in one line
     # The state multiplies by the intensity itself (its slider): the lights go in at intensity 1.
     look = {"lights": look_lights(argparse.Namespace(**{**vars(args), "intensity": 1.0})), "intensity": args.intensity,
@@ -143,12 +146,16 @@ def _shot_with(args: argparse.Namespace, early) -> int:
     if len(models) > 1 and (args.out_dir is None or args.out is not None):
         raise OimError(f"{len(models)} models need --out-dir DIR (one sub-folder each) and no --out")
     _check_animation_and_probe(args)
+    if (args.point_light or args.local_viewer) and (args.probe is not None or args.passes or args.sweep):
+        raise OimError("--probe, --passes and --sweep do not draw point lights or a local viewer yet (their vertex colours are "
+                       "read back for --verify only)")
     options = ShotOptions(
         model=models[0],
         lighting=Lighting(lights[0][0], lights[0][1], args.material_colour, PassOrder(args.order),
                           ambient=args.ambient, skip_passes=not args.no_skip, extra_lights=tuple(lights[1:]),
                           colour_texture=args.colour_texture, ambient_first=args.ambient_first, two_sided=args.two_sided, strategy=args.strategy,
-                          specular=look_specular(args), point_lights=look_point_lights(args), attenuation=tuple(args.attenuation)),
+                          specular=look_specular(args), point_lights=look_point_lights(args), attenuation=tuple(args.attenuation),
+                          local_viewer=args.local_viewer),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size or defaults.MAP_SIZE, map_size_by_need=args.map_size is None, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,

@@ -109,6 +109,9 @@ LOOK_OPTIONS = (
     option("--attenuation", type=_floats(3, "--attenuation", 0.0), default=(1.0, 0.0, 0.0), metavar="C,L,Q",
            help="the point lights' attenuation 1 / (C + L d + Q d^2), GL's constant, linear and quadratic terms, per vertex "
                 "(C >= 1; default 1,0,0: none)"),
+    option("--local-viewer", action="store_true",
+           help="the viewer at the eye, not far away (GL_LIGHT_MODEL_LOCAL_VIEWER): V, and so the highlight's H, per vertex as "
+                "signed vertex colours, up to 12 N.H passes; blend only"),
     option("--specular-colour", type=_floats(3, "--specular-colour", 0.0, 1.0), default=(0.0, 0.0, 0.0), metavar="R,G,B",
            help="specular colour Cs of Blinn-Phong's highlight max(0, N.H)^n Cl Cs, drawn from the same six maps (default 0,0,0: off)"),
     option("--shininess", type=_shininess, default=32, metavar="N",

@@ -336,7 +336,8 @@ def _metrics(options: ShotOptions, prepared, frame: Frame, bake_s: float, gl_ren
                                    "half_vectors_object": [list(h) for h in frame.half_vectors]}} if frame.specular.on else {}),
                   **({"point_lights": [{"world": list(w), "object": list(o), "colour": list(c)}
                                        for (w, c), (o, _) in zip(options.lighting.point_lights, frame.point_lights)],
-                      "attenuation": list(frame.attenuation)} if frame.point_lights else {})},
+                      "attenuation": list(frame.attenuation)} if frame.point_lights else {}),
+                  **({"local_viewer": {"eye_object": list(frame.eye_object)}} if frame.eye_object is not None else {})},
         "timings": {"load_s": prepared.load_s, "unwrap_s": prepared.unwrap_s, "bake_s": bake_s},
         "model": {"path": model.path, "faces": int(len(model.faces)), "vertices": int(len(model.positions)),
                   "uv_source": atlas.source, "uv_note": atlas.note, "uv_cached": atlas.cached, "normals": model.normals_source,

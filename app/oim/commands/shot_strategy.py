@@ -35,7 +35,7 @@ def verify(scene, frame, oim: np.ndarray, mask: np.ndarray) -> dict:
     strategy = STRATEGIES[frame.strategy]
     texels = scene.cpu_sampled_texels(frame)
     normals = scene.cpu_sampled_normal_texels(frame) if strategy.rgb_normal_map else None
-    if frame.point_lights:  # blend only (Lighting refuses the others): the passes times the interpolated vertex weights
+    if frame.vertex_weights is not None:  # point lights, a local viewer (blend only): the passes times the interpolated weights
         from oim.core.lighting.emulate import emulate_oim
 
         model = emulate_oim(frame.plan, texels, frame.precision, vertex_weights=scene.sample_vertex_weights(frame))

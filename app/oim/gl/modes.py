@@ -66,6 +66,7 @@ class Frame:
     point_lights: tuple = ()
     vertex_weights: object = None
     attenuation: tuple = (1.0, 0.0, 0.0)
+    eye_object: tuple | None = None  # a local viewer's eye in object space (None: an infinite viewer)
 
     @property
     def all_lights(self) -> tuple:
@@ -134,6 +135,9 @@ def set_light_uniforms(program: moderngl.Program, frame: Frame) -> None:
         program["point_colours"].value = [tuple(c) for _, c in points] + pad
         program["point_count"].value = len(points)
         program["attenuation_terms"].value = tuple(frame.attenuation)
+    if "local_viewer" in program:
+        program["local_viewer"].value = frame.eye_object is not None
+        program["eye_position"].value = tuple(frame.eye_object or (0.0, 0.0, 0.0))
     if "specular_colour" in program:
         program["specular_colour"].value = tuple(frame.specular.colour) if frame.specular.on else (0.0, 0.0, 0.0)
         program["shininess"].value = float(frame.specular.shininess)

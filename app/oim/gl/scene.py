@@ -154,17 +154,46 @@ class SceneRenderer:
             map_max = tuple(max(map_max[index], map_max[partner_map_index(index)]) for index in range(len(map_max)))
         halves = self.half_vectors(camera, lighting) if lighting.specular.on else ()
         points, weights = self.point_light_weights(lighting)
+        local_halves = []
+        if lighting.local_viewer and lighting.specular.on:  # H per vertex, its planes after the point lights'
+            local = self.local_half_weights(camera, lighting)
+            local_halves = [(weights.shape[1] + 6 * i, local[:, 6 * i:6 * i + 6].max(axis=0)) for i in range(len(lighting.lights))]
+            weights = np.ascontiguousarray(np.concatenate([weights, local], axis=1))
         plan = plan_lights(lights, lighting.material, lighting.order, map_max=map_max if lighting.skip_passes else None,
                            ambient=lighting.ambient, target_clamps=STRATEGIES[lighting.strategy].plan_scaled(self.precision),
                            quantised_colour=self.precision.quantised_colour,
                            colour_texture=lighting.colour_texture, ambient_first=lighting.ambient_first,
                            specular=lighting.specular, half_vectors=halves,
-                           point_lights=[(colour, weights[:, 6 * k:6 * k + 6].max(axis=0)) for k, (_, colour) in enumerate(points)])
+                           point_lights=[(colour, weights[:, 6 * k:6 * k + 6].max(axis=0)) for k, (_, colour) in enumerate(points)],
+                           local_halves=local_halves)
         width, height = self.size
         return Frame(camera.model_view_projection(width / height) * self.model_matrix, lights[0][0], lights[0][1],
                      lighting.material, tuple(plan), self.precision, lighting.ambient, lights, lighting.colour_texture,
                      two_sided=lighting.two_sided, strategy=lighting.strategy, specular=lighting.specular, half_vectors=halves,
-                     point_lights=points, vertex_weights=weights if points else None, attenuation=tuple(lighting.attenuation))
+                     point_lights=points, vertex_weights=weights if weights.shape[1] else None, attenuation=tuple(lighting.attenuation),
+                     eye_object=self.eye_object(camera) if lighting.local_viewer else None)
+
+    def eye_object(self, camera: OrbitCamera) -> tuple[float, float, float]:
+        return tuple(float(c) for c in glm.vec3(glm.inverse(self.model_matrix) * glm.vec4(camera.eye(), 1.0)))
+
+    def local_half_weights(self, camera: OrbitCamera, lighting: Lighting) -> np.ndarray:
+        """(V, 6 a directional light): the signed parts of H = normalize(L + V) at each vertex, V
+        toward the eye from the vertex (object space), rounded to 8 bits where colours are."""
+        from oim.core.lighting.local_lights import signed_parts
+        from oim.core.lighting.precision import quantise_unorm8
+
+        toward_eye = np.asarray(self.eye_object(camera)) - self.model.positions
+        toward_eye /= np.linalg.norm(toward_eye, axis=1, keepdims=True)
+        planes = []
+        for direction, _ in lighting.lights:
+            light = np.asarray(glm.normalize(self._world_to_object * glm.vec3(light_to_object(direction))), np.float64)
+            half = light + toward_eye
+            half /= np.maximum(np.linalg.norm(half, axis=1, keepdims=True), 1e-300)
+            planes.append(signed_parts(half))
+        weights = np.concatenate(planes).T
+        if self.precision.quantised_colour:
+            weights = quantise_unorm8(weights)
+        return np.ascontiguousarray(weights, dtype=np.float32)
 
     def point_light_weights(self, lighting: Lighting) -> tuple[tuple, np.ndarray]:
         """The point lights in object space, and each one's six vertex-weight planes (V, 6 a light):

@@ -11,6 +11,19 @@ uniform int light_count;
 uniform vec3 half_vectors[MAX_LIGHTS];
 uniform vec3 specular_colour;
 uniform float shininess;
+// A local viewer (GL_LIGHT_MODEL_LOCAL_VIEWER): V = normalize(eye - p) where this is evaluated.
+uniform bool local_viewer;
+uniform vec3 eye_position;  // object space
+
+vec3 local_specular(vec3 normal, vec3 position) {
+    vec3 colour = vec3(0.0);
+    vec3 toward_eye = normalize(eye_position - position);
+    for (int i = 0; i < light_count; ++i) {
+        vec3 half_vector = normalize(light_directions[i] + toward_eye);
+        colour += pow(max(dot(normal, half_vector), 0.0), shininess) * light_colours[i] * specular_colour;
+    }
+    return colour;
+}
 
 vec3 diffuse_directional(vec3 normal, vec3 light_direction, vec3 light_colour, vec3 material_colour) {
     return max(dot(normal, light_direction), 0.0) * light_colour * material_colour;
@@ -22,7 +35,8 @@ vec3 lit_colour(vec3 normal, vec3 material_colour, vec3 ambient_colour) {
         colour += diffuse_directional(normal, light_directions[i], light_colours[i], material_colour);
     }
     // A loop of its own, after the diffuse one, so the diffuse code compiles as it did without it.
-    if (any(greaterThan(specular_colour, vec3(0.0)))) {
+    // A local viewer's highlight needs the position: local_specular, called by the program.
+    if (!local_viewer && any(greaterThan(specular_colour, vec3(0.0)))) {
         for (int i = 0; i < light_count; ++i) {
             colour += pow(max(dot(normal, half_vectors[i]), 0.0), shininess) * light_colours[i] * specular_colour;
         }

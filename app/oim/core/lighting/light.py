@@ -56,10 +56,14 @@ class Lighting:
     specular: Specular = OFF  # Blinn-Phong's highlight, max(0, N.H)^n Cl Cs (core/lighting/specular.py); off by default
     point_lights: tuple = ()  # (position in world space, colour) each: L per vertex as vertex colours (local_lights.py)
     attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)  # GL's constant, linear, quadratic terms of the point lights
+    local_viewer: bool = False  # V (and so H) per vertex, toward the eye, as signed vertex colours (GL_LIGHT_MODEL_LOCAL_VIEWER)
 
     def __post_init__(self) -> None:
         if self.two_sided and self.strategy != "blend":  # only the blending pass reads the partner maps
             raise OimError(f"two-sided lighting is drawn with --strategy blend only, not {self.strategy}")
+        if self.local_viewer and self.strategy != "blend":
+            raise OimError(f"a local viewer is drawn with --strategy blend only: the {self.strategy} strategy draws a constant "
+                           "colour a term, not a vertex colour")
         if self.point_lights:
             why = (f"the {self.strategy} strategy draws a constant colour a term, not a vertex colour" if self.strategy != "blend" else
                    "a highlight needs H per vertex (--local-viewer), which is not drawn" if self.specular.on else

@@ -176,6 +176,7 @@ def plan_lights(
     specular=None,
     half_vectors: Sequence[Sequence[float]] = (),
     point_lights: Sequence[tuple[Sequence[float], Sequence[float]]] = (),
+    local_halves: Sequence[tuple[int, Sequence[float]]] = (),
 ) -> list[PassStep]:
     """The passes of several lights, (direction in object space, colour) each, then the ambient.
 
@@ -183,6 +184,7 @@ def plan_lights(
     `half_vectors[i]`, object space) follows every light's diffuse passes, in a target of its own.
     point_lights: (colour, the largest value of each of its six vertex-weight planes) each, after the
     directional lights (light indices go on from them; weights planes 6k ... 6k + 5 for the k-th).
+    local_halves: with a local viewer, each directional light's H per vertex (plan_specular's vertex_half).
 
     colour_texture: end with the original's eighth pass, the framebuffer times the base-colour
     texture (DST_COLOR, ZERO). ambient_first: the original's order, ambient before the diffuse passes
@@ -205,7 +207,8 @@ def plan_lights(
     if specular is not None and specular.on:
         for index, ((_, colour), half) in enumerate(zip(lights, half_vectors, strict=True)):
             steps += plan_specular(half, colour, specular.colour, specular.shininess, map_max=map_max,
-                                   target_clamps=target_clamps, quantised_colour=quantised_colour, light_index=index)
+                                   target_clamps=target_clamps, quantised_colour=quantised_colour, light_index=index,
+                                   vertex_half=local_halves[index] if local_halves else None)
     ambient_steps = ambient_passes(ambient, material_colour, target_clamps)
     if ambient_first:
         gain = math.prod(1.0 + step.colour[0] for step in steps if step.blend is Blend.SCALE_UP and step.light == 0)
@@ -231,8 +234,13 @@ def plan_specular(
     target_clamps: bool = True,
     quantised_colour: bool | None = None,
     light_index: int = 0,
+    vertex_half: tuple[int, Sequence[float]] | None = None,
 ) -> list[PassStep]:
     """One light's highlight, max(0, N.H)^n Cl Cs, as passes into a target of its own (specular.py).
+
+    vertex_half: a local viewer's H per vertex, (its first plane among the frame's vertex weights,
+    the largest value of each of its six planes): N.H is then up to 12 passes of white times the
+    interpolated vertex colours (local_lights.vertex_light_plan), as a point light's L.N is.
 
     N.H: plan_passes of H with a white light and material, additive first (at 8 bits the clamp
     gives max(0, N.H); a float target gets an explicit CLAMP, for a negative N.H squared would
@@ -245,10 +253,15 @@ def plan_specular(
     # H is a unit vector and the colour white: its additive passes sum to at most |H| = 1 (Cauchy-
     # Schwarz), so there is nothing to scale (a rounding of |H| to 1 + 1e-16 must not add a pass).
     quantised = target_clamps if quantised_colour is None else quantised_colour
-    steps = [replace(step, reason="N.H: " + step.reason.replace("L", "H", 1))
-             for step in plan_passes(half_vector_object, order=PassOrder.ADDITIVE_FIRST, map_max=map_max,
-                                     target_clamps=False, quantised_colour=quantised, light_index=group)]
-    if target_clamps and map_max is not None:
+    if vertex_half is not None:
+        steps = [replace(step, reason="N.H: " + step.reason.replace("w", "H", 1))
+                 for step in plan_point_light((1.0, 1.0, 1.0), (1.0, 1.0, 1.0), vertex_half[1], first_weight=vertex_half[0],
+                                              target_clamps=False, light_index=group)]
+    else:
+        steps = [replace(step, reason="N.H: " + step.reason.replace("L", "H", 1))
+                 for step in plan_passes(half_vector_object, order=PassOrder.ADDITIVE_FIRST, map_max=map_max,
+                                         target_clamps=False, quantised_colour=quantised, light_index=group)]
+    if target_clamps and map_max is not None and vertex_half is None:
         steps = [_skipped_below_half_lsb(step, map_max, quantised) for step in steps]
     if not target_clamps:
         steps.append(PassStep(None, (0.0, 0.0, 0.0), Blend.CLAMP, "max(0, N.H): a float target does not clamp, and a "
