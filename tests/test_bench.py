@@ -93,6 +93,12 @@ def test_specular_series_every_strategy_and_per_vertex_against_the_highlights_re
     for key, row in oim.items():  # each strategy's highlight beats per-vertex's on 80 faces
         assert float(row["rmse_lsb"]) < 0.5 * float(vertex[0]["rmse_lsb"]), key
     assert int(oim["blend", "8bit"]["passes_drawn"]) > int(oim["shader", "8bit"]["passes_drawn"]) == 2
+    # the point-light series: OIM (L per vertex as vertex colours) beats per-vertex at every distance
+    point_vertex = {r["setting"]: float(r["rmse_lsb"]) for r in rows if r["method"] == "point light per-vertex"}
+    point_oim = [r for r in rows if r["method"] == "point light OIM"]
+    assert len(point_vertex) == 3 and len(point_oim) == 6
+    for row in point_oim:
+        assert float(row["rmse_lsb"]) < 0.5 * point_vertex[row["setting"].split(", ")[-1]], row
     # the diffuse Pareto front leaves out the points of another picture
     from oim.commands.bench import BenchPoint, pareto_front
 
@@ -100,4 +106,4 @@ def test_specular_series_every_strategy_and_per_vertex_against_the_highlights_re
     for point in points:
         point.__dict__.update(frame_ms=float(point.frame_ms), rmse_lsb=float(point.rmse_lsb),
                               shininess=None if point.shininess is None else int(point.shininess))
-    assert all(p.shininess is None for p in pareto_front(points))
+    assert all(p.shininess is None and "point light" not in p.method for p in pareto_front(points))

@@ -21,7 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from oim.commands.bench_specular import SPECULAR_OIM, SPECULAR_VERTEX, specular_count, specular_series
+from oim.commands.bench_specular import (
+    POINT_OIM, POINT_VERTEX, SPECULAR_OIM, SPECULAR_VERTEX, point_light_series, specular_count, specular_series,
+)
 from oim.commands.bench_strategies import STRATEGY_METHOD, strategy_count, strategy_series
 from oim.core.camera import OrbitCamera
 from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
@@ -146,6 +148,8 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
                 _eight_pass_series(scene, reference_scene, main_maps, mask, camera, lighting, measure, len(model.faces))
                 strategy_series(scene, main_maps, camera, lighting, plan, measure)
                 specular_series(scene, reference_scene, main_maps, mask, camera, lighting, plan, measure)
+                if plan.shininess:  # the series of issue 25 go together
+                    point_light_series(scene, reference_scene, main_maps, mask, camera, lighting, plan, measure)
                 ratios.append(_oim_pass_ratio(scene, main_maps, camera, lighting, plan, name))
                 progress(f"{name}: OIM frame against one textured pass")
             finally:
@@ -274,9 +278,10 @@ def _simplified_series(ctx, model, name, plan, camera, lighting, reference, mask
 
 def pareto_front(points: list[BenchPoint]) -> list[BenchPoint]:
     """The points no other point beats on both frame time and RMSE, fastest first; the specular
-    points (another picture, another reference) are a front of their own (specular_front)."""
+    and point-light points (other pictures, other references) are left out."""
     front, best = [], float("inf")
-    for point in sorted((p for p in points if p.shininess is None), key=lambda p: (p.frame_ms, p.rmse_lsb)):
+    others = (SPECULAR_OIM, SPECULAR_VERTEX, POINT_OIM, POINT_VERTEX)
+    for point in sorted((p for p in points if p.method not in others), key=lambda p: (p.frame_ms, p.rmse_lsb)):
         if point.rmse_lsb < best:
             front.append(point)
             best = point.rmse_lsb
@@ -330,7 +335,7 @@ def _plot(path: Path, points: list[BenchPoint], models: list[str]) -> None:
     markers = {"per-vertex": "o", "OIM 8bit": "s", "OIM 16f": "D", "OIM 32f": "^", "maps-dot": "v", "reference": "*",
                "per-vertex simplified": "x", "OIM simplified": "P", "OIM 8 passes": "h",
                "OIM, charts span hard edges": "X", "OIM, charts cut at hard edges": "p", "per-vertex (hard edges)": "o",
-               STRATEGY_METHOD: "d", SPECULAR_VERTEX: "8", SPECULAR_OIM: "1"}
+               STRATEGY_METHOD: "d", SPECULAR_VERTEX: "8", SPECULAR_OIM: "1", POINT_VERTEX: "<", POINT_OIM: ">"}
     for axis, model in zip(axes[0], models):
         mine = [p for p in points if p.model == model]
         for method, marker in markers.items():

@@ -15,11 +15,14 @@ from oim.gl.bake import Filtering
 from oim.gl.modes import ModeName
 
 SPECULAR_OIM, SPECULAR_VERTEX = "specular OIM", "specular per-vertex"  # BenchPoint.method of the series
+POINT_OIM, POINT_VERTEX = "point light OIM", "point light per-vertex"  # and of the point-light series
+POINT_DISTANCES = (1.25, 2.0, 4.0)  # from the model's centre, radii of its bounding sphere, towards the default light
 SPECULAR_COLOUR = (0.5, 0.5, 0.5)
 
 
 def specular_count(plan) -> int:
-    return len(plan.shininess) * (1 + len(plan.precisions) * len(defaults.STRATEGY_NAMES))
+    points = len(POINT_DISTANCES) * (1 + len(plan.precisions)) if plan.shininess else 0
+    return len(plan.shininess) * (1 + len(plan.precisions) * len(defaults.STRATEGY_NAMES)) + points
 
 
 def specular_series(scene, reference_scene, maps, mask, camera, lighting, plan, measure) -> None:
@@ -39,3 +42,25 @@ def specular_series(scene, reference_scene, maps, mask, camera, lighting, plan, 
                         map_size=maps.size, precision=precision, filtering=Filtering.BILINEAR,
                         passes_drawn=STRATEGIES[name].draw_count(frame.plan), passes_skipped=sum(not s.drawn for s in frame.plan),
                         strategy=name, shininess=shininess)
+
+
+def point_light_series(scene, reference_scene, maps, mask, camera, lighting, plan, measure) -> None:
+    """A white point light (and no directional one) at each distance: per-vertex, and OIM (blend: its
+    vertex colours) at each precision, against the reference lit per pixel (same pixels as the rest)."""
+    import numpy as np
+
+    direction = np.asarray(lighting.direction_world, np.float64)
+    for distance in POINT_DISTANCES:
+        position = tuple(float(c) for c in direction / np.linalg.norm(direction) * distance)
+        lit = replace(lighting, colour=(0.0, 0.0, 0.0), point_lights=((position, (1.0, 1.0, 1.0)),), strategy="blend")
+        scene.set_maps(maps, PRECISIONS["8bit"], Filtering.BILINEAR)
+        frame = scene.frame(camera, lit)
+        truth, covered = reference_scene.reference_float(frame)
+        truth = (truth, covered & mask)
+        measure(ModeName.VERTEX, frame, POINT_VERTEX, f"at {distance:g} radii", against=truth)
+        for precision in plan.precisions:
+            scene.set_maps(maps, PRECISIONS[precision], Filtering.BILINEAR)
+            frame = scene.frame(camera, lit)
+            measure(ModeName.OIM, frame, POINT_OIM, f"blend, {precision}, at {distance:g} radii", against=truth,
+                    map_size=maps.size, precision=precision, filtering=Filtering.BILINEAR,
+                    passes_drawn=sum(s.drawn for s in frame.plan), passes_skipped=sum(not s.drawn for s in frame.plan), strategy="blend")

@@ -135,8 +135,9 @@ def set_light_uniforms(program: moderngl.Program, frame: Frame) -> None:
         program["point_colours"].value = [tuple(c) for _, c in points] + pad
         program["point_count"].value = len(points)
         program["attenuation_terms"].value = tuple(frame.attenuation)
-    if "local_viewer" in program:
+    if "local_viewer" in program:  # maps-dot reads the flag only (its lit_colour skips the infinite viewer's highlight)
         program["local_viewer"].value = frame.eye_object is not None
+    if "eye_position" in program:
         program["eye_position"].value = tuple(frame.eye_object or (0.0, 0.0, 0.0))
     if "specular_colour" in program:
         program["specular_colour"].value = tuple(frame.specular.colour) if frame.specular.on else (0.0, 0.0, 0.0)
