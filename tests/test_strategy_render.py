@@ -49,19 +49,52 @@ def test_the_cli_names_the_strategies_the_table_has():
 @pytest.mark.parametrize("name", sorted(STRATEGIES))
 @pytest.mark.parametrize("precision, filtering", [("8bit", "bilinear"), ("8bit", "mipmap"), ("16f", "bilinear"), ("32f", "nearest")])
 def test_each_strategy_on_the_gpu_equals_its_cpu_model(gl_ctx, bunny, name, precision, filtering):
-    """Measured on llvmpipe at 192 x 192: 0 LSB at every covered pixel at 8bit for every strategy;
-    at 16f and 32f within 1 LSB everywhere, exact on >= 92 % (16f blend and multitex, whose
-    half-float sums land on 8-bit rounding boundaries) and >= 99.98 % at 32f."""
+    """Measured on llvmpipe at 192 x 192: 0 LSB at every covered pixel at 8bit and 16f for every
+    strategy (at 16f blend and multitex matched on 96-99 % while the models rounded each fragment to
+    half before the blend); at 32f within 1 LSB everywhere and exact on >= 99.98 %."""
     gpu, cpu, reference, mask = draw_and_model(gl_ctx, *bunny, precision, filtering,
                                                Lighting((0.3, 0.5, 0.8), material=MATERIAL, strategy=name))
     assert mask.mean() > 0.2
     difference = np.abs(gpu - cpu)[mask] * 255
     exact = (difference < 0.5).all(axis=-1).mean()
-    if precision == "8bit":
-        assert difference.max() <= 1e-3, difference.max()
+    if precision in ("8bit", "16f"):
+        assert difference.max() <= 1e-3, (difference.max(), exact)
     else:
-        assert difference.max() <= 1.0 + 1e-3 and exact >= (0.9 if precision == "16f" else 0.999), (difference.max(), exact)
-    assert error_metrics(gpu, reference, mask).rmse_lsb < (1.5 if filtering != "nearest" else 2.0)  # it lights the bunny
+        assert difference.max() <= 1.0 + 1e-3 and exact >= 0.999, (difference.max(), exact)
+    error = error_metrics(gpu, reference, mask)  # against the float reference: it lights the bunny, as well as measured
+    measured_max, measured_rmse = IMAGE_ERROR_LSB[(name, precision, filtering)]
+    assert error.max_lsb <= measured_max + 0.05 and error.rmse_lsb <= measured_rmse + 0.05, (error, measured_max, measured_rmse)
+
+
+# Each strategy's image against the float reference, max / RMSE in LSB, measured on llvmpipe
+# (bunny, 192 x 192, light (0.3, 0.5, 0.8), material (0.9, 0.7, 0.5); 2026-12-22), held to the
+# measured value plus 0.05 LSB. 32f nearest is the maps' resolution alone, the same for all.
+IMAGE_ERROR_LSB = {
+    ("accum", "8bit", "bilinear"): (5.47, 0.537),
+    ("blend", "8bit", "bilinear"): (4.97, 0.667),
+    ("dot3", "8bit", "bilinear"): (5.96, 0.933),
+    ("multitex2", "8bit", "bilinear"): (4.97, 0.667),
+    ("multitex4", "8bit", "bilinear"): (4.97, 0.667),
+    ("shader", "8bit", "bilinear"): (4.97, 0.525),
+    ("accum", "8bit", "mipmap"): (5.47, 0.537),
+    ("blend", "8bit", "mipmap"): (4.97, 0.667),
+    ("dot3", "8bit", "mipmap"): (5.96, 0.933),
+    ("multitex2", "8bit", "mipmap"): (4.97, 0.667),
+    ("multitex4", "8bit", "mipmap"): (4.97, 0.667),
+    ("shader", "8bit", "mipmap"): (4.97, 0.525),
+    ("accum", "16f", "bilinear"): (5.47, 0.464),
+    ("blend", "16f", "bilinear"): (5.47, 0.466),
+    ("dot3", "16f", "bilinear"): (5.47, 0.644),
+    ("multitex2", "16f", "bilinear"): (5.47, 0.464),
+    ("multitex4", "16f", "bilinear"): (5.47, 0.460),
+    ("shader", "16f", "bilinear"): (5.47, 0.453),
+    ("accum", "32f", "nearest"): (22.87, 1.400),
+    ("blend", "32f", "nearest"): (22.87, 1.400),
+    ("dot3", "32f", "nearest"): (22.87, 1.400),
+    ("multitex2", "32f", "nearest"): (22.87, 1.400),
+    ("multitex4", "32f", "nearest"): (22.87, 1.400),
+    ("shader", "32f", "nearest"): (22.87, 1.400),
+}
 
 
 @pytest.mark.parametrize("name", ["accum", "shader", "dot3", "multitex2"])

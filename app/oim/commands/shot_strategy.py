@@ -40,7 +40,8 @@ def verify(scene, frame, oim: np.ndarray, mask: np.ndarray) -> dict:
 
         model = emulate_oim(frame.plan, texels, frame.precision, vertex_weights=scene.sample_vertex_weights(frame))
     else:
-        model = emulate_strategy(strategy, frame.plan, texels, frame.precision, normal_texels=normals)
+        back_faces = scene.back_faces(frame) if frame.two_sided else None
+        model = emulate_strategy(strategy, frame.plan, texels, frame.precision, normal_texels=normals, back_faces=back_faces)
     gpu = oim.astype(np.float64) / 255.0 if oim.dtype == np.uint8 else np.asarray(oim, np.float64)
     difference = np.abs(gpu - model)[mask] * 255.0
     if difference.size == 0:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 
-from pyglm import glm
+from oim.glm import glm
 import moderngl
 import numpy as np
 

@@ -28,6 +28,7 @@ uniform bool two_sided;
 // A squaring pass (specular) reads a copy of the target at the fragment's own pixel, not a map.
 uniform bool read_target_copy;
 uniform vec3 pass_colour;
+uniform bool use_vertex_weight;
 in vec2 map_uv;
 in float vertex_weight;
 out vec4 frag_colour;
@@ -35,6 +36,7 @@ void main() {
     // Alpha 0: blending leaves the target's alpha alone; coverage is read from depth instead.
     vec3 map_value = two_sided && !gl_FrontFacing ? texture(partner_map, map_uv).rgb : texture(illumination_map, map_uv).rgb;
     if (read_target_copy) map_value = texelFetch(illumination_map, ivec2(gl_FragCoord.xy), 0).rgb;
-    frag_colour = vec4(map_value * vertex_weight * pass_colour, 0.0);
+    // Only a point light's pass multiplies by the weight: an interpolated 1.0 is not exactly 1.0.
+    frag_colour = vec4(use_vertex_weight ? map_value * vertex_weight * pass_colour : map_value * pass_colour, 0.0);
 }
 #endif

@@ -23,6 +23,7 @@
 
 #elif defined FRAGMENT_SHADER
 uniform vec3 map_colours[6];      // of Nx+, Nx-, Ny+, Ny-, Nz+, Nz-
+uniform bool two_sided;           // a back face reads each map's partner (Nx- for Nx+): its normal is -N
 #if HIGHLIGHT
 // A highlight (the HIGHLIGHT draw, specular): the sum is N.H, raised to 2^squarings by squaring in
 // float, times Cl Cs: max(0, N.H)^n Cl Cs in one pass.
@@ -70,6 +71,11 @@ void read_maps(out vec3 positive, out vec3 negative) {
 void main() {
     vec3 positive, negative;
     read_maps(positive, negative);
+    if (two_sided && !gl_FrontFacing) {
+        vec3 front_positive = positive;
+        positive = negative;
+        negative = front_positive;
+    }
     vec3 sum = vec3(0.0);  // summed in map order, as the CPU model sums
     sum += positive.r * map_colours[0];
     sum += negative.r * map_colours[1];

@@ -59,8 +59,6 @@ class Lighting:
     local_viewer: bool = False  # V (and so H) per vertex, toward the eye, as signed vertex colours (GL_LIGHT_MODEL_LOCAL_VIEWER)
 
     def __post_init__(self) -> None:
-        if self.two_sided and self.strategy != "blend":  # only the blending pass reads the partner maps
-            raise OimError(f"two-sided lighting is drawn with --strategy blend only, not {self.strategy}")
         if self.local_viewer and self.strategy != "blend":
             raise OimError(f"a local viewer is drawn with --strategy blend only: the {self.strategy} strategy draws a constant "
                            "colour a term, not a vertex colour")

@@ -34,7 +34,8 @@ from typing import Sequence
 import numpy as np
 
 from oim.core.lighting.maps import six_maps
-from oim.core.lighting.passes import AXES, MAP_NAMES
+
+AXES = "xyz"  # passes.py's order and names (Nx+ ... Nz-); not imported: passes.py imports this module
 
 
 def attenuation(distance: np.ndarray, terms: Sequence[float] = (1.0, 0.0, 0.0)) -> np.ndarray:
@@ -70,7 +71,8 @@ class VertexPass:
     def reason(self) -> str:
         axis = AXES[self.map_index // 2]
         weight = f"w{axis}{'+' if self.weight_index % 2 == 0 else '-'}"
-        return f"{'add' if self.sign > 0 else 'subtract'} {MAP_NAMES[self.map_index]} x {weight} (vertex colour)"
+        side = "+-"[self.map_index % 2]
+        return f"{'add' if self.sign > 0 else 'subtract'} N{axis}{side} x {weight} (vertex colour)"
 
 
 def vertex_light_plan(weight_max: Sequence[float] | None = None) -> list[VertexPass]:
