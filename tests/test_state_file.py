@@ -27,6 +27,7 @@ def _changed_state() -> ViewerState:
     state.model_path, state.crease_deg, state.simplify = "/models/part.obj", 45.0, 500
     state.pane_count, state.pane_modes = 2, ["oim", "heatmap", "vertex", "reference", "heatmap-vertex"]
     state.passes_shown, state.passes_off, state.heat_full_scale_lsb = 3, {1, 4}, 16.0
+    state.specular_colour, state.shininess = (0.5, 0.4, 0.3), 64
     return state
 
 
@@ -42,7 +43,7 @@ def test_a_saved_state_reads_back_as_the_same_view(tmp_path):
     assert back.map_size == 2048 and not back.map_size_by_need  # the size baked, kept as it is
     for name in ("intensity", "material_colour", "ambient", "strategy", "precision", "filtering", "order", "colour_texture",
                  "ambient_first", "two_sided", "skip_passes", "wireframe", "model_path", "crease_deg", "simplify", "pane_count",
-                 "passes_shown", "passes_off", "heat_full_scale_lsb"):
+                 "passes_shown", "passes_off", "heat_full_scale_lsb", "specular_colour", "shininess"):
         assert getattr(back, name) == getattr(state, name), name
     assert back.visible_modes() == state.visible_modes() == ["oim", "heatmap"]
     assert state_as_json(back, saved.pane_size, 2048, True, "view.png") == json.loads(path.read_text())
@@ -58,7 +59,8 @@ def test_the_live_pages_dump_reads_as_shots_options(tmp_path):
     dump = {"step": 4, "drawn": 6, "passes": 6, "size": [360, 360],
             "shot_args": ["--light=-0.6,0.45,0.66@1,0.95,0.9", "--intensity", "1.2", "--material-colour", "0.8,0.7,0.6",
                           "--precision", "8bit", "--filtering", "bilinear", "--order", "subtractive-first", "--map-size", "512",
-                          "--yaw", "-20", "--pitch", "15", "--crease", "30", "--colour-texture"]}
+                          "--yaw", "-20", "--pitch", "15", "--crease", "30", "--colour-texture",
+                          "--specular-colour", "0.5,0.5,0.5", "--shininess", "64"]}
     (tmp_path / "dump.json").write_text(json.dumps(dump))
     saved = load_state(tmp_path / "dump.json", build_parser())
     state = saved.state
@@ -69,6 +71,7 @@ def test_the_live_pages_dump_reads_as_shots_options(tmp_path):
     assert state.lighting().colour == pytest.approx((1.2, 1.14, 1.08))
     assert (state.camera.yaw_deg, state.camera.pitch_deg) == (-20.0, 15.0)
     assert state.order is PassOrder.NAIVE and state.colour_texture and state.material_colour == (0.8, 0.7, 0.6)
+    assert state.lighting().specular.colour == (0.5, 0.5, 0.5) and state.lighting().specular.shininess == 64
 
 
 @pytest.mark.parametrize("content, says", [
@@ -85,6 +88,8 @@ def test_the_live_pages_dump_reads_as_shots_options(tmp_path):
      ' "options": {"precision": "12bit"}}', 'options.precision must be one of 8bit, 16f, 32f, got "12bit"'),
     ('{"format": "oim-state", "version": 1, "lights": [{"direction": [0, 0, 1], "colour": [1, 1, 1]}],'
      ' "panes": {"size": [100, 100], "modes": ["oim", "x-ray"]}}', "panes.modes must be a list of 1 to 5 of"),
+    ('{"format": "oim-state", "version": 1, "lights": [{"direction": [0, 0, 1], "colour": [1, 1, 1]}], "panes": {"size": [100, 100]},'
+     ' "shininess": 48}', "shininess must be a power of two from 1 to 128 (one squaring pass per doubling), got 48"),
     ('{"shot_args": ["--ligth=1,0,0"], "size": [100, 100]}', "shot_args: unrecognized argument --ligth=1,0,0 (did you mean --light?)"),
     ('{"shot_args": ["--precision", "12bit"], "size": [100, 100]}', "shot_args: --precision: invalid choice"),
 ])

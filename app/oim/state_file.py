@@ -53,6 +53,7 @@ def state_as_json(state: ViewerState, pane_size: tuple[int, int], map_size: int,
                    "fov_deg": camera.fov_deg, "target": list(camera.target)},
         "lights": [{"direction": list(direction), "colour": list(colour)} for direction, colour in state.lights],
         "intensity": state.intensity, "material_colour": list(state.material_colour), "ambient": list(state.ambient),
+        "specular_colour": list(state.specular_colour), "shininess": state.shininess,
         "strategy": state.strategy, "map_size": map_size,
         "options": {"precision": state.precision, "filtering": state.filtering, "order": state.order.value,
                     "colour_texture": state.colour_texture, "ambient_first": state.ambient_first,
@@ -196,6 +197,10 @@ def _viewer_state(path: Path, fields: _Fields) -> SavedState:
     state.intensity = fields.number("intensity", 1.0, 0.0, defaults.MAX_LIGHT_INTENSITY)
     state.material_colour = fields.vector("material_colour", 3, defaults.MATERIAL_COLOUR, 0.0, 1.0)
     state.ambient = fields.vector("ambient", 3, (0.0, 0.0, 0.0), 0.0, 1.0)
+    state.specular_colour = fields.vector("specular_colour", 3, (0.0, 0.0, 0.0), 0.0, 1.0)
+    state.shininess = fields.integer("shininess", 32, 1, 128)
+    if state.shininess & (state.shininess - 1):
+        fields.fail("shininess", "a power of two from 1 to 128 (one squaring pass per doubling)")
     state.strategy = fields.text("strategy", "blend", defaults.STRATEGY_NAMES)
     state.pick_map_size(fields.integer("map_size", defaults.MAP_SIZE, 16, 8192))
     options = fields.child("options")
@@ -273,8 +278,10 @@ def state_from_shot_args(args) -> ViewerState:
     lights = [(tuple(float(c) for c in unit_light_direction(direction)), tuple(colour or args.light_colour))
               for direction, colour in (args.light or [(defaults.LIGHT_WORLD, None)])]
     pitch = args.pitch if args.pitch is not None else defaults.TERRAIN_PITCH_DEG if args.scene == "terrain" else defaults.CAMERA_PITCH_DEG
+    from oim.core.lighting.specular import Specular
+
     state.start_as(lights, args.intensity, args.ambient, args.yaw, pitch, args.precision, args.filtering, args.wireframe,
-                   args.two_sided, args.strategy)
+                   args.two_sided, args.strategy, Specular(tuple(args.specular_colour), args.shininess))
     state.material_colour, state.order = tuple(args.material_colour), PassOrder(args.order)
     state.colour_texture, state.ambient_first, state.skip_passes = args.colour_texture, args.ambient_first, not args.no_skip
     if args.map_size:
