@@ -31,7 +31,11 @@ def drive(display, scenario, *args, timeout=300):  # noqa: F811
 # --- GL-free: what the panel says ------------------------------------------------------------
 
 def test_the_state_values_are_what_equation_values_gives_and_the_rest_is_measured_or_the_pages():
-    plan = plan_passes((0.3, 0.5, 0.8))
+    from oim.core.lighting.passes import plan_lights
+    from oim.core.lighting.specular import Specular
+
+    # with a highlight, so its values (half, squarings, ...) come from the plan too
+    plan = plan_lights([((0.3, 0.5, 0.8), (1.0, 1.0, 1.0))], specular=Specular((0.5,) * 3, 8), half_vectors=[(0.0, 0.6, 0.8)])
     given = equation_values(light_world=(0.3, 0.5, 0.8), light_object=(0.3, 0.5, 0.8), plan=plan,
                             errors={"vertex": (5.0, 1.0), "oim": (2.0, 0.5)}, precision="8bit", map_size=1024, faces=10,
                             intensity=1.0, ambient=(0, 0, 0), lights=1)

@@ -13,7 +13,8 @@ from oim.tour.steps import EQUATION_VALUES, PAGE_VALUES, equation_fields
 
 # What equation_values gives from the state, the frame's plan and the pane errors.
 STATE_VALUES = ("light", "light_object", "Lx", "Ly", "Lz", "sum", "passes", "skipped", "shown", "pass_k", "vertex_max",
-                "vertex_rmse", "oim_max", "oim_rmse", "precision", "map_size", "faces", "intensity", "ambient", "lights", "strategy")
+                "vertex_rmse", "oim_max", "oim_rmse", "precision", "map_size", "faces", "intensity", "ambient", "lights", "strategy",
+                "light_draws", "half", "nh_sum", "shininess", "squarings", "band")  # the last five: a highlight's, from its plan
 # What frame_values measures: every other placeholder but the page's.
 FRAME_VALUES = frozenset(EQUATION_VALUES) - set(STATE_VALUES) - set(PAGE_VALUES)
 WITHOUT_IMAGES = frozenset({"source_faces", "gutter_share", "heat_scale"})
