@@ -9,12 +9,17 @@ import os
 import sys
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from oim import defaults
 from oim.cli_options import check_animation_and_probe, require
 from oim.cli_output import _progress_bar, _spinner, check_output_file, output_folder, print_shot_results
 from oim.cli_parser import COMMANDS, GLOBAL_FLAGS, build_parser
 from oim.errors import OimError
+
+if TYPE_CHECKING:  # imported where it is built: oim --help and a one-line error stay fast
+    from oim.core.mesh.options import ModelOptions
+
 
 def with_view_command(argv: list[str]) -> list[str]:
     """`oim MODEL [options]` means `oim view MODEL [options]`, as `f3d MODEL` and `meshlab MODEL` do.
@@ -130,9 +135,9 @@ def _view(args: argparse.Namespace) -> int:
             return 0
         from oim.viewer.benchmark import benchmark, benchmark_summary
 
-        result = benchmark(viewer, args.benchmark)
-        print(benchmark_summary(result), file=sys.stderr)
-        print(json.dumps(result))
+        measured = benchmark(viewer, args.benchmark)
+        print(benchmark_summary(measured), file=sys.stderr)
+        print(json.dumps(measured))
         return 0
     check_display()  # before importing the window stack: say so in one line
     # The state multiplies by the intensity itself (its slider): the lights go in at intensity 1.
@@ -164,8 +169,7 @@ def _shot(args: argparse.Namespace) -> int:
         args.model, args.scene, args.simplify, args.crease = [state.model_path], state.scene, state.simplify, state.crease_deg
         args.size = saved.pane_size  # --probe is checked against the pane drawn
     if not args.scene:  # a cold start: xatlas's child loads on the other core while this process imports
-        start_early(model_path((args.model or [None])[0]), max_faces=args.max_faces, simplify=args.simplify,
-                    crease_deg=args.crease)
+        start_early(model_path((args.model or [None])[0]), model_options(args))
     early = EarlyContext()  # EGL starts on another thread while the modules below load
     try:
         return _shot_with(args, early)
@@ -198,17 +202,16 @@ def _shot_with(args: argparse.Namespace, early) -> int:
                           local_viewer=args.local_viewer),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size or defaults.MAP_SIZE, map_size_by_need=args.map_size is None, precision=args.precision, filtering=args.filtering,
-        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args)), max_faces=args.max_faces,
-        unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, scene=args.scene, supersample=args.supersample,
-        probe=args.probe, sweep=args.sweep, turntable=args.turntable, fps=args.fps, frame_delay_ms=args.frame_delay, crease_deg=args.crease,
-        timing_frames=args.timing_frames, wireframe=args.wireframe, verify=args.verify,
-        limits=_load_limits(args),
+        camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args), distance_scale=args.zoom), model_options=model_options(args),
+        scene=args.scene, supersample=args.supersample, probe=args.probe, sweep=args.sweep, turntable=args.turntable, fps=args.fps,
+        frame_delay_ms=args.frame_delay,
+        timing_frames=args.timing_frames, wireframe=args.wireframe, verify=args.verify, stop_after_pass=args.stop_after_pass,
     )
     if args.state is not None:
         from oim.state_file import shot_options_for
 
         options = shot_options_for(args.saved_state, options)
-    if len(models) > 1:
+    if len(models) > 1 and options.out_dir is not None:  # checked above: a batch has --out-dir
         with output_folder(options.out_dir, "--out-dir"):
             return _shot_batch(models, options, early.take())
     if options.out or not options.out_dir:
@@ -222,10 +225,10 @@ def _shot_with(args: argparse.Namespace, early) -> int:
     return 0
 
 
-def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
+def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
     """The --light options (or the default light) as (unit direction, colour times --intensity), for `shot` and `view`."""
     from oim.core.lighting.light import unit_light_direction
-    from oim.core.lighting.passes import MAX_LIGHTS
+    from oim.core.lighting.passes import MAX_LIGHTS, rgb
 
     given = args.light or [(defaults.LIGHT_WORLD, None)]
     points = getattr(args, "point_light", None) or []
@@ -236,10 +239,10 @@ def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, ...], tuple
     lights = []
     for direction, colour in given:
         length = sum(c * c for c in direction) ** 0.5
-        unit = tuple(unit_light_direction(direction))
+        unit = rgb(unit_light_direction(direction))
         if abs(length - 1.0) > 1e-6 and tuple(direction) != defaults.LIGHT_WORLD:  # the default is documented as normalised
             print(f"note: light direction {direction} normalised (its length was {length:.6g})", file=sys.stderr)
-        lights.append((unit, tuple(c * args.intensity for c in (colour if colour is not None else args.light_colour))))
+        lights.append((unit, rgb(c * args.intensity for c in (colour if colour is not None else args.light_colour))))
     return lights
 
 
@@ -256,7 +259,7 @@ def look_specular(args: argparse.Namespace):
     return Specular(tuple(args.specular_colour), args.shininess)
 
 
-def _shot_batch(models: list[str], options, ctx) -> int:
+def _shot_batch(models: list[str | None], options, ctx) -> int:
     """Several models in one process and one GL context; exit 2 when any of them failed."""
     from oim.commands.shot_batch import batch_summary, run_batch
 
@@ -270,10 +273,12 @@ def _shot_batch(models: list[str], options, ctx) -> int:
     return 2 if failed else 0
 
 
-def _load_limits(args: argparse.Namespace):
-    from oim.core.mesh.declared_sizes import LoadLimits
+def model_options(args: argparse.Namespace) -> ModelOptions:
+    """The model options of `view`, `shot` and `bake` (_add_model_options' flags), once."""
+    from oim.core.mesh.options import ModelOptions
 
-    return LoadLimits(args.max_faces, args.max_file_mb, args.max_texture_size)
+    return ModelOptions(max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify, crease_deg=args.crease,
+                        max_file_mb=args.max_file_mb, max_texture_size=args.max_texture_size)
 
 
 def _pitch(args: argparse.Namespace) -> float:
@@ -287,8 +292,7 @@ def _bake(args: argparse.Namespace) -> int:
 
     with output_folder(args.out_dir, "--out-dir"), _spinner("oim bake") as status:
         report = run_bake(args.model, args.out_dir, map_size=args.map_size or defaults.MAP_SIZE, size_by_need=args.map_size is None,
-                          storage=args.precision, max_faces=args.max_faces, unwrap_timeout_s=args.unwrap_timeout, simplify=args.simplify,
-                          supersample=args.supersample, crease_deg=args.crease, limits=_load_limits(args), status=status)
+                          storage=args.precision, model_options=model_options(args), supersample=args.supersample, status=status)
     print(f"wrote {args.out_dir}/ ({len(report['maps'])} maps, atlas.png, maps.json; bake {report['timings']['bake_s']:.3f} s, "
           f"{report['uv_source']} UVs)")
     return 0
@@ -338,6 +342,7 @@ def _bench(args: argparse.Namespace) -> int:
     if find_spec("matplotlib") is None:  # before the sweep, not after it
         raise OimError("oim bench plots pareto.png with matplotlib, not installed: pip install 'oim-viewer[bench]'")
     from oim.commands.bench import BenchPlan, run_bench
+    from oim.core.mesh.options import ModelOptions
 
     from dataclasses import replace
 
@@ -349,7 +354,7 @@ def _bench(args: argparse.Namespace) -> int:
     scenes = tuple(args.scene or ())
     models = args.models or ([] if scenes else [None])
     with output_folder(args.out_dir, "--out-dir"), _progress_bar("oim bench", plan.count(len(models) + len(scenes))) as advance:
-        results = run_bench(models, args.out_dir, plan, advance, scenes, crease_deg=args.crease)
+        results = run_bench(models, args.out_dir, plan, advance, scenes, ModelOptions(crease_deg=args.crease))
     for ratio in results["oim_pass_ratio"]:
         print(f"{ratio['model']}: OIM frame {ratio['oim_frame_ms']:.2f} ms = {ratio['ratio']:.3f} x "
               f"({ratio['passes']} passes x {ratio['one_textured_pass_ms']:.2f} ms)")

@@ -17,15 +17,15 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from oim import defaults
 from oim.core.camera import OrbitCamera
-from oim.core.lighting.passes import PassOrder
+from oim.core.lighting.passes import PASS_ORDERS, PassOrder, rgb
 from oim.errors import OimError
 from oim.session import PANE_MODES, ViewerState
 
 STATE_FORMAT = "oim-state"  # the "format" field of a saved state
 STATE_VERSION = 1
-PRECISIONS = ("8bit", "16f", "32f")
-FILTERINGS = ("nearest", "bilinear", "mipmap")
+PRECISIONS, FILTERINGS = defaults.PRECISION_NAMES, defaults.FILTERINGS
 
 
 @dataclass(frozen=True)
@@ -159,13 +159,13 @@ def load_state(path: Path, parser=None) -> SavedState:
         raise OimError(f"{path}: not a state file (no \"format\": \"{STATE_FORMAT}\"; the viewer's F12 writes one beside its PNG)")
     fields = _Fields(path, data)
     version = fields.integer("version", required=True, low=1)
+    assert version is not None  # required: a missing one has failed
     if version > STATE_VERSION:
         raise OimError(f"{path}: state version {version} is newer than this oim reads ({STATE_VERSION}): update oim")
     return _viewer_state(path, fields)
 
 
 def _viewer_state(path: Path, fields: _Fields) -> SavedState:
-    from oim import defaults
     from oim.core.lighting.light import unit_light_direction
     from oim.core.lighting.passes import MAX_LIGHTS
 
@@ -182,7 +182,7 @@ def _viewer_state(path: Path, fields: _Fields) -> SavedState:
                                pitch_deg=camera.number("pitch_deg", defaults.CAMERA_PITCH_DEG, -89.0, 89.0),
                                distance_scale=camera.number("distance_scale", 1.0, 0.01, 100.0),
                                fov_deg=camera.number("fov_deg", 30.0, 1.0, 170.0),
-                               target=camera.vector("target", 3, (0.0, 0.0, 0.0)))
+                               target=rgb(camera.vector("target", 3, (0.0, 0.0, 0.0))))
     lights = fields.get("lights", required=True)
     if not isinstance(lights, list) or not 1 <= len(lights) <= MAX_LIGHTS or not all(isinstance(light, dict) for light in lights):
         fields.fail("lights", f"a list of 1 to {MAX_LIGHTS} objects with direction and colour")
@@ -195,18 +195,18 @@ def _viewer_state(path: Path, fields: _Fields) -> SavedState:
         colour = light_fields.vector("colour", 3, None, 0.0, defaults.MAX_LIGHT_INTENSITY)
         state.lights.append([tuple(float(c) for c in unit_light_direction(direction)), colour])
     state.intensity = fields.number("intensity", 1.0, 0.0, defaults.MAX_LIGHT_INTENSITY)
-    state.material_colour = fields.vector("material_colour", 3, defaults.MATERIAL_COLOUR, 0.0, 1.0)
-    state.ambient = fields.vector("ambient", 3, (0.0, 0.0, 0.0), 0.0, 1.0)
-    state.specular_colour = fields.vector("specular_colour", 3, (0.0, 0.0, 0.0), 0.0, 1.0)
-    state.shininess = fields.integer("shininess", 32, 1, 128)
+    state.material_colour = rgb(fields.vector("material_colour", 3, defaults.MATERIAL_COLOUR, 0.0, 1.0))
+    state.ambient = rgb(fields.vector("ambient", 3, (0.0, 0.0, 0.0), 0.0, 1.0))
+    state.specular_colour = rgb(fields.vector("specular_colour", 3, (0.0, 0.0, 0.0), 0.0, 1.0))
+    state.shininess = fields.integer("shininess", 32, 1, 128) or 32
     if state.shininess & (state.shininess - 1):
         fields.fail("shininess", "a power of two from 1 to 128 (one squaring pass per doubling)")
-    state.strategy = fields.text("strategy", "blend", defaults.STRATEGY_NAMES)
-    state.pick_map_size(fields.integer("map_size", defaults.MAP_SIZE, 16, 8192))
+    state.strategy = str(fields.text("strategy", "blend", defaults.STRATEGY_NAMES))  # a default: never None
+    state.pick_map_size(fields.integer("map_size", defaults.MAP_SIZE, 16, 8192) or defaults.MAP_SIZE)
     options = fields.child("options")
-    state.precision = options.text("precision", "8bit", PRECISIONS)
-    state.filtering = options.text("filtering", "bilinear", FILTERINGS)
-    state.order = PassOrder(options.text("order", PassOrder.ADDITIVE_FIRST.value, [order.value for order in PassOrder]))
+    state.precision = str(options.text("precision", "8bit", PRECISIONS))
+    state.filtering = str(options.text("filtering", "bilinear", FILTERINGS))
+    state.order = PassOrder(options.text("order", PassOrder.ADDITIVE_FIRST.value, PASS_ORDERS))
     state.colour_texture = options.flag("colour_texture", state.colour_texture)
     state.ambient_first = options.flag("ambient_first", False)
     state.two_sided = options.flag("two_sided", False)
@@ -235,7 +235,7 @@ def _viewer_state(path: Path, fields: _Fields) -> SavedState:
         state.wipe, state.wipe_modes = True, tuple(wipe_modes)
         state.wipe_position = wipe_fields.number("position", 0.5, 0.0, 1.0)
     window = fields.get("window")
-    window_size = None if window is None else tuple(int(side) for side in fields.vector("window", 2, None, 64, 16384))
+    window_size = None if window is None else _int_pair(fields.vector("window", 2, None, 64, 16384))
     return SavedState(path, state, (int(width), int(height)), fields.flag("supersample", False), fields.text("screenshot"), window_size)
 
 
@@ -295,8 +295,14 @@ def shot_options_for(saved: SavedState, options):
     """`oim shot --state`: shot's options (its outputs, its timing) with the saved view put in:
     the model, camera, lights, options, strategy and map size, drawn at the saved pane size."""
     state = saved.state
-    return replace(options, model=state.model_path, scene=state.scene, simplify=state.simplify, crease_deg=state.crease_deg,
+    model_options = replace(options.model_options, simplify=state.simplify, crease_deg=state.crease_deg)
+    return replace(options, model=state.model_path, scene=state.scene, model_options=model_options,
                    supersample=saved.supersample, lighting=state.lighting(), camera=state.camera, size=saved.pane_size,
                    map_size=state.map_size, map_size_by_need=state.map_size_by_need, precision=state.precision,
                    filtering=state.filtering, wireframe=state.wireframe,
                    passes_off=frozenset(state.passes_off), passes_shown=state.passes_shown)
+
+
+def _int_pair(values: tuple[float, ...]) -> tuple[int, int]:
+    width, height = values
+    return int(width), int(height)

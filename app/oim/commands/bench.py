@@ -18,6 +18,7 @@ import json
 import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -27,6 +28,7 @@ from oim.commands.bench_specular import (
 from oim.commands.bench_strategies import STRATEGY_METHOD, strategy_count, strategy_series
 from oim.core.camera import OrbitCamera
 from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
+from oim.core.mesh.options import DEFAULT_MODEL_OPTIONS, ModelOptions
 from oim.files import replacing, write_text
 from oim import defaults
 from oim.core.lighting.light import unit_light_direction
@@ -85,7 +87,7 @@ class BenchPlan:
 
     @staticmethod
     def full() -> BenchPlan:
-        return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), ("8bit", "16f", "32f"), Filtering.ALL, (800, 800), 31,
+        return BenchPlan((0, 1, 2, 3, 4), (64, 128, 256, 512, 1024, 2048), defaults.PRECISION_NAMES, Filtering.ALL, (800, 800), 31,
                          (1 / 32, 1 / 8, 1 / 2), (256, 1024), (256, 1024), (1, 8, 32, 128))
 
     @staticmethod
@@ -101,7 +103,7 @@ class BenchPlan:
 
 
 def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lambda description: None,
-              scenes: tuple[str, ...] = (), crease_deg: float = defaults.CREASE_DEG) -> dict:
+              scenes: tuple[str, ...] = (), model_options: ModelOptions = DEFAULT_MODEL_OPTIONS) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     camera = OrbitCamera()
     lighting = Lighting(tuple(unit_light_direction(defaults.LIGHT_WORLD)), material=defaults.MATERIAL_COLOUR)
@@ -110,7 +112,8 @@ def run_bench(models: list[str | None], out: Path, plan: BenchPlan, progress=lam
     ctx = create_headless_context()
     try:
         gl_renderer = renderer_name(ctx)
-        prepared_models = [prepare_model(path, crease_deg=crease_deg, unwrap_timeout_s=None) for path in models]  # no time limit: no load decides
+        # no time limit: no load decides
+        prepared_models = [prepare_model(path, replace(model_options, unwrap_timeout_s=None)) for path in models]
         for prepared in prepared_models + [prepare_scene(name) for name in scenes]:
             model, name, source, matrix = prepared.model, prepared.model.name, prepared.source, prepared.model_matrix
             bake_times, baked = {}, {}
@@ -348,7 +351,7 @@ def _label_without_overlap(figure, axis, labels: list[tuple[str, float, float]])
     close together stay legible."""
     renderer = figure.canvas.get_renderer()
     frame = axis.get_window_extent(renderer)
-    placed = []
+    placed: list[Any] = []
 
     def overlap(box) -> float:
         return sum(max(0.0, min(box.x1, o.x1) - max(box.x0, o.x0)) * max(0.0, min(box.y1, o.y1) - max(box.y0, o.y0)) for o in placed)

@@ -87,7 +87,8 @@ def draw_file_browser(viewer) -> None:
     scale = viewer.ui_scale
     imgui.set_next_window_size((620 * scale, 460 * scale), imgui.Cond_.first_use_ever)
     title = "Open a tour" if browser.for_tour else WINDOW_TITLE
-    visible, browser.is_open = imgui.begin(f"{title}###file-browser", browser.is_open)
+    visible, is_open = imgui.begin(f"{title}###file-browser", browser.is_open)
+    browser.is_open = bool(is_open)
     chosen = None
     if visible:
         if imgui.button("Up") and browser.folder.parent != browser.folder:
@@ -100,7 +101,7 @@ def draw_file_browser(viewer) -> None:
         folders, files = browser.listing()
         if browser.problem:
             imgui.text_colored((1.0, 0.45, 0.4, 1.0), browser.problem)
-        recent = [] if browser.for_tour else [Path(p) for p in viewer.recent]
+        recent = [] if browser.for_tour else [Path(p) for p in viewer.jobs.recent]
         list_height = imgui.get_content_region_avail()[1] - (imgui.get_frame_height_with_spacing() * (2 + min(len(recent), 5)))
         imgui.begin_child("entries", (0, max(list_height, 80 * scale)), imgui.ChildFlags_.borders)
         for folder in folders:

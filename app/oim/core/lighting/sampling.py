@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from oim.defaults import FILTERINGS
+
 # llvmpipe interpolates 8-bit textures with fixed-point weights of this many bits (the sub-texel
 # position is rounded to 1/256 of a texel): modelled so, the CPU's bilinear texel equals the GPU's.
 WEIGHT_BITS = 8
@@ -83,12 +85,14 @@ def sample_bilinear(stored: np.ndarray, uv: np.ndarray) -> np.ndarray:
     wx, wy = weight[:, 0], weight[:, 1]
     top = planes[:, r0, c0] * (1 - wx) + planes[:, r0, c1] * wx
     bottom = planes[:, r1, c0] * (1 - wx) + planes[:, r1, c1] * wx
-    return top * (1 - wy) + bottom * wy
+    mixed: np.ndarray = top * (1 - wy) + bottom * wy
+    return mixed
 
 
 def _lerp_8bit(low: np.ndarray, high: np.ndarray, weight: np.ndarray) -> np.ndarray:
     """Fixed-point lerp of 8-bit values by a weight in 1/256ths, rounded."""
-    return low + (((high - low) * weight + 2 ** (WEIGHT_BITS - 1)) >> WEIGHT_BITS)
+    lerped: np.ndarray = low + (((high - low) * weight + 2 ** (WEIGHT_BITS - 1)) >> WEIGHT_BITS)
+    return lerped
 
 
 def sample_trilinear(levels: list[np.ndarray], uv: np.ndarray, level: np.ndarray) -> np.ndarray:
@@ -118,7 +122,7 @@ class MapSampler:
     "bilinear" or "mipmap" (LINEAR_MIPMAP_LINEAR over levels 0 ... max_level, built once)."""
 
     def __init__(self, stored: np.ndarray, filtering: str, max_level: int):
-        if filtering not in ("nearest", "bilinear", "mipmap"):
+        if filtering not in FILTERINGS:
             raise ValueError(f"filtering must be nearest, bilinear or mipmap, got {filtering!r}")
         self.stored, self.filtering, self.max_level = stored, filtering, max_level
         self._levels: list[np.ndarray] | None = None

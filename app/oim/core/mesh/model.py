@@ -9,13 +9,14 @@ import logging
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from oim import defaults
-from oim.core.mesh.base_colour import MergedColour, PartColour, merge_base_colours, part_colour
+from oim.core.mesh.base_colour import MergedColour, PartColour, merge_base_colours, part_colour, unwelded
 from oim.core.mesh.declared_sizes import LoadLimits, check_declared_sizes, check_texture_size
-from oim.core.mesh.format_problems import describe_parse_error, no_faces_problem, off_problem
+from oim.core.mesh.format_problems import describe_parse_error, gltf_problem, no_faces_problem, off_problem
 from oim.core.mesh.graph import manifold_edge_pairs
 from oim.errors import OimError
 
@@ -302,24 +303,25 @@ def _load_trimesh_scene(path: Path, file_type: str):
     if file_type not in trimesh.available_formats():
         raise OimError(f"{path}: unknown model format '.{file_type}' (supported: {SUPPORTED_FORMATS}; trimesh also reads "
                        f"{', '.join(sorted(set(trimesh.available_formats()) - set(MODEL_SUFFIXES)))})")
-    source, load_options = path, {}
+    source, load_options = path, dict[str, Any]()
     if file_type in ("glb", "gltf") and _mentions_draco(path):
         from oim.core.mesh.draco import decoder_available, decompress_draco_gltf
 
         if decoder_available():  # without DracoPy, trimesh reads zeros and the error below says why
             import io
 
-            source = io.BytesIO(decompress_draco_gltf(path))
-            load_options = {"file_type": "glb", "resolver": trimesh.resolvers.FilePathResolver(path)}
+            source = io.BytesIO(decompress_draco_gltf(path))  # type: ignore[assignment]  # the file's bytes, decompressed
+            load_options = {"file_type": "glb", "resolver": trimesh.resolvers.FilePathResolver(str(path))}
     try:
-        scene = trimesh.load(source, process=False, force="scene", **load_options)
+        scene: Any = trimesh.load(source, process=False, force="scene", **load_options)  # a trimesh.Scene
     except ModuleNotFoundError as error:
         # trimesh falls back to charset detection for text that is not UTF-8: garbage, not a missing feature.
         if error.name == "charset_normalizer":
             raise OimError(f"{path}: not a valid .{file_type} file (its text is not UTF-8 or ASCII)") from None
         raise OimError(f"{path}: reading .{file_type} needs the Python module '{error.name}'") from None
     except Exception as error:  # trimesh raises anything from ValueError to IndexError on bad bytes
-        problem = off_problem(path) if file_type == "off" else None
+        problem = (off_problem(path) if file_type == "off" else gltf_problem(path, file_type) if file_type in ("glb", "gltf")
+                   and not load_options else None)
         raise OimError(f"{path}: not a valid .{file_type} file ({problem or describe_parse_error(error)})") from None
     return scene
 
@@ -348,10 +350,12 @@ def _flatten_scene(path: Path, scene, limits: LoadLimits):
                 normals = np.asarray(geometry.vertex_normals, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
         uv = getattr(geometry.visual, "uv", None)
         uv = None if uv is None or len(uv) != len(vertices) else np.asarray(uv, dtype=np.float64)
-        parts.append((positions, np.asarray(faces, dtype=np.int64), normals, uv))
-        colours.append(part_colour(str(geometry_name), geometry.visual, len(vertices), uv))
+        colour = part_colour(str(geometry_name), geometry.visual, len(vertices), uv)
+        colour, part = unwelded(colour, (positions, np.asarray(faces, dtype=np.int64), normals, uv))
+        parts.append(part)
+        colours.append(colour)
         if colours[-1].image is not None:
-            check_texture_size(path, *colours[-1].image.size, limits)  # PIL has read only the header so far
+            check_texture_size(path, *colours[-1].image.size, limits)  # type: ignore[attr-defined, call-arg]  # a PIL image, its header read so far
     if not parts:
         if (problem := no_faces_problem(path, path.suffix.lower().lstrip("."))) is not None:
             raise OimError(f"{path}: {problem}")
@@ -368,7 +372,7 @@ def _flatten_scene(path: Path, scene, limits: LoadLimits):
     try:
         merged = merge_base_colours(colours)
     except Exception as error:  # PIL raises OSError, ValueError, SyntaxError ... on bad image bytes
-        raise OimError(f"{path}: its base-colour texture cannot be decoded ({_describe(error)})") from None
+        raise OimError(f"{path}: its base-colour texture cannot be decoded ({describe_parse_error(error)})") from None
     return positions, faces, normals, uvs, merged
 
 
@@ -415,11 +419,6 @@ def _zero_geometry_hint(path: str | Path) -> str:
             "and no Draco decoder is installed (pip install DracoPy); decompress it first (for example `gltf-transform copy` or Blender)"
         )
     return "the geometry decoded as all zeros"
-
-
-def _describe(error: Exception) -> str:
-    text = str(error).strip().splitlines()[0] if str(error).strip() else ""
-    return f"{type(error).__name__}: {text}" if text else type(error).__name__
 
 
 def subdivide_midpoint(model: Model) -> Model:
