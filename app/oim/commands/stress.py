@@ -156,12 +156,12 @@ def run_specular_cases(quick: bool) -> list[CaseResult]:
             specular = Specular(cs, shininess)
             result = CaseResult("specular", f"{name}, n = {shininess}", note=note)
             for light, viewer in pairs:
-                exact = np.clip(blinn_phong(normals, [(light, white)], material, viewer, specular), 0.0, 1.0)
+                exact = np.clip(blinn_phong(normals, [(tuple(light), white)], tuple(material), tuple(viewer), specular), 0.0, 1.0)
                 for precision_name in PRECISION_NAMES:
                     precision = PRECISIONS[precision_name]
                     plan = plan_lights([(tuple(light), white)], tuple(material), target_clamps=precision.target.clamps,
                                        quantised_colour=precision.quantised_colour, specular=specular,
-                                       half_vectors=[half_vector(light, viewer)])
+                                       half_vectors=[half_vector(tuple(light), tuple(viewer))])
                     with np.errstate(all="ignore"):
                         image = emulate_oim(plan, texels_from_normals(normals, precision.map_dtype).reshape(6, -1), precision)
                     if not np.isfinite(image).all():

@@ -240,7 +240,7 @@ class OimMode(RenderMode):
         self.vao = mesh.vertex_array(self.program)
         self.targets: dict[str, Any] = {}  # role -> target: the float image, one light, the sweep
         self._strategy_resources = None  # made for the first frame drawn with a strategy other than blend
-        self._weights = None  # point lights: (the frame's weights uploaded, buffer, {plane: vertex array})
+        self._weights: list[Any] | None = None  # point lights: (the frame's weights uploaded, buffer, {plane: vertex array})
 
     @property
     def float_target(self) -> RenderTarget | None:

@@ -61,6 +61,9 @@ class PassMode(Protocol):
     resolve: Any  # gl/modes.FloatResolve: resolve(source, target) and add_clamped_at_zero(source, target)
     base_colour: Callable[[], moderngl.Texture] | None
 
+    def weighted_vertex_array(self, frame: Any, plane: int) -> moderngl.VertexArray:
+        """The mesh with a point light's (or a local viewer's) vertex weights of `plane` fed in."""
+
 
 class GlTarget:
     """A render target and what has been done to it since it was cleared."""

@@ -175,7 +175,7 @@ class SceneRenderer:
                      eye_object=self.eye_object(camera) if lighting.local_viewer else None)
 
     def eye_object(self, camera: OrbitCamera) -> tuple[float, float, float]:
-        return tuple(float(c) for c in glm.vec3(glm.inverse(self.model_matrix) * glm.vec4(camera.eye(), 1.0)))
+        return rgb(float(c) for c in glm.vec3(glm.inverse(self.model_matrix) * glm.vec4(camera.eye(), 1.0)))
 
     def local_half_weights(self, camera: OrbitCamera, lighting: Lighting) -> np.ndarray:
         """(V, 6 a directional light): the signed parts of H = normalize(L + V) at each vertex, V

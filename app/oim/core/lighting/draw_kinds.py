@@ -189,17 +189,19 @@ def _shader_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, 
     return fragment
 
 
-def _highlight_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels, back_faces) -> np.ndarray:
+def _highlight_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels: np.ndarray | None,
+                        back_faces: np.ndarray | None) -> np.ndarray:
     """max(0, N.H)^n Cl Cs: N.H summed as the shader sums a light, then squared in float32 as the
     shader squares it (k times), times Cl Cs."""
     colours = shader_map_colours(draw, precision)
-    total = sum(texels[index][..., None] * np.asarray(colours[index], dtype=np.float32) for index in range(6))
+    total = np.asarray(sum(texels[index][..., None] * np.asarray(colours[index], dtype=np.float32) for index in range(6)))
     power = np.maximum(total[..., :1], 0.0).astype(np.float32)
     with np.errstate(under="ignore"):  # a small N.H to the 128th flushes to 0, on the GPU too
         for _ in range(highlight_squarings(draw)):
             power = power * power
         product = power * np.asarray(highlight_tint(draw, precision), dtype=np.float32)
-    return np.round(product * 255.0) if precision.target is TargetFormat.RGBA8 else product
+    fragment: np.ndarray = np.round(product * 255.0) if precision.target is TargetFormat.RGBA8 else product
+    return fragment
 
 
 def _dot3_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels: np.ndarray | None,

@@ -87,7 +87,8 @@ class CpuBackend:
         if step.vertex_weight is not None:  # a point light's pass: the map times the interpolated vertex weight
             if self.vertex_weights is None:
                 raise ValueError("a point light's pass needs the interpolated vertex weights (vertex_weights)")
-            return (self.texels[step.map_index] * self.vertex_weights[step.vertex_weight])[..., None]
+            weighted: np.ndarray = (self.texels[step.map_index] * self.vertex_weights[step.vertex_weight])[..., None]
+            return weighted
         return 1.0 if step.map_index is None else self.texels[step.map_index][..., None]
 
     def _square(self, target: CpuTarget) -> None:

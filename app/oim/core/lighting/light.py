@@ -58,7 +58,8 @@ class Lighting:
     two_sided: bool = False  # back faces lit with the opposite normal: for open surfaces seen from behind
     strategy: str = "blend"  # how the terms reach the framebuffer: a name of core/lighting/strategies.STRATEGIES
     specular: Specular = OFF  # Blinn-Phong's highlight, max(0, N.H)^n Cl Cs (core/lighting/specular.py); off by default
-    point_lights: tuple = ()  # (position in world space, colour) each: L per vertex as vertex colours (local_lights.py)
+    # (position in world space, colour) each: L per vertex as vertex colours (local_lights.py)
+    point_lights: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = ()
     attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)  # GL's constant, linear, quadratic terms of the point lights
     local_viewer: bool = False  # V (and so H) per vertex, toward the eye, as signed vertex colours (GL_LIGHT_MODEL_LOCAL_VIEWER)
 

@@ -41,14 +41,16 @@ AXES = "xyz"  # passes.py's order and names (Nx+ ... Nz-); not imported: passes.
 def attenuation(distance: np.ndarray, terms: Sequence[float] = (1.0, 0.0, 0.0)) -> np.ndarray:
     """GL's 1 / (C + L d + Q d^2)."""
     constant, linear, quadratic = (float(t) for t in terms)
-    return 1.0 / (constant + linear * distance + quadratic * distance * distance)
+    value: np.ndarray = 1.0 / (constant + linear * distance + quadratic * distance * distance)
+    return value
 
 
 def point_light_vectors(points: np.ndarray, light_position: Sequence[float], terms: Sequence[float] = (1.0, 0.0, 0.0)) -> np.ndarray:
     """w = a(d) normalize(P - p) at each point (..., 3): what a vertex colour carries."""
     offset = np.asarray(light_position, np.float64) - np.asarray(points, np.float64)
     distance = np.linalg.norm(offset, axis=-1, keepdims=True)
-    return offset / distance * attenuation(distance, terms)
+    vectors: np.ndarray = offset / distance * attenuation(distance, terms)
+    return vectors
 
 
 def signed_parts(vectors: np.ndarray) -> np.ndarray:
@@ -95,8 +97,9 @@ def vertex_light_plan(weight_max: Sequence[float] | None = None) -> list[VertexP
 def vertex_light_sum(plan: Sequence[VertexPass], maps: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """max(0, sum of the passes) in float: maps (6, ...) at the pixels, weights (6, ...) the
     interpolated vertex colours there. Equal to max(0, N . interp(w)) (tests/test_local_lights.py)."""
-    total = sum(step.sign * maps[step.map_index] * weights[step.weight_index] for step in plan)
-    return np.maximum(total, 0.0)
+    total = np.asarray(sum(step.sign * maps[step.map_index] * weights[step.weight_index] for step in plan))
+    clamped: np.ndarray = np.maximum(total, 0.0)
+    return clamped
 
 
 @dataclass(frozen=True)

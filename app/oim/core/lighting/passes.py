@@ -12,7 +12,10 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, replace
-from typing import AbstractSet, Iterable, Sequence
+from typing import TYPE_CHECKING, AbstractSet, Iterable, Sequence
+
+if TYPE_CHECKING:
+    from oim.core.lighting.specular import Specular
 
 AXES = "xyz"
 # Map index 2*axis + side, side 0 for the positive half (Ni+), 1 for the negative half (Ni-).
@@ -193,7 +196,7 @@ def plan_lights(
     colour_texture: bool = False,
     ambient_first: bool = False,
     quantised_colour: bool | None = None,
-    specular=None,
+    specular: Specular | None = None,
     half_vectors: Sequence[Sequence[float]] = (),
     point_lights: Sequence[tuple[Sequence[float], Sequence[float]]] = (),
     local_halves: Sequence[tuple[int, Sequence[float]]] = (),
@@ -295,7 +298,7 @@ def plan_specular(
     tint = tuple(float(cl) * float(cs) for cl, cs in zip(light_colour, specular_colour))
     peak = max(tint)
     scale = 1.0 / peak if target_clamps and peak > 1.0 else 1.0
-    steps.append(PassStep(None, tuple(c * scale for c in tint), Blend.TINT,
+    steps.append(PassStep(None, rgb(c * scale for c in tint), Blend.TINT,
                           f"times Cl Cs = ({', '.join(f'{c:.3f}' for c in tint)})" + (f", scaled by {scale:.3f}" if scale != 1.0 else ""),
                           light=group))
     if scale != 1.0:
@@ -318,7 +321,7 @@ def plan_point_light(
     Cl Cd; a brighter Cl Cd is scaled down and the framebuffer back up, as for a directional light."""
     from oim.core.lighting.local_lights import vertex_light_plan
 
-    base = tuple(float(cl) * float(cd) for cl, cd in zip(light_colour, material_colour))
+    base = rgb(float(cl) * float(cd) for cl, cd in zip(light_colour, material_colour))
     steps = [PassStep(p.map_index, base, Blend.ADD if p.sign > 0 else Blend.REVERSE_SUBTRACT, p.reason, light=light_index,
                       vertex_weight=first_weight + p.weight_index) for p in vertex_light_plan(weight_max)]
     peak = max(base)

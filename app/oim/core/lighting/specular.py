@@ -91,12 +91,12 @@ def blinn_phong(normals: np.ndarray, lights: Sequence[tuple[Sequence[float], Seq
     """The float reference (..., 3): sum over lights of max(0, L.N) Cl Cd + max(0, N.H)^n Cl Cs,
     plus Ca Cd; unit normals (..., 3), directions in the normals' space. No self-shadowing step."""
     normals = np.asarray(normals, dtype=np.float64)
-    material, cs = np.asarray(material, np.float64), np.asarray(specular.colour, np.float64)
-    colour = np.zeros(normals.shape[:-1] + (3,)) + np.asarray(ambient, np.float64) * material
+    cd, cs = np.asarray(material, np.float64), np.asarray(specular.colour, np.float64)
+    colour = np.zeros(normals.shape[:-1] + (3,)) + np.asarray(ambient, np.float64) * cd
     for direction, light_colour in lights:
         cl = np.asarray(light_colour, np.float64)
         h = np.asarray(half_vector(direction, viewer))
-        colour += np.maximum(normals @ np.asarray(direction, np.float64), 0.0)[..., None] * cl * material
+        colour += np.maximum(normals @ np.asarray(direction, np.float64), 0.0)[..., None] * cl * cd
         if specular.on:
             with np.errstate(under="ignore"):  # a small N.H to the 128th is below the smallest double: 0
                 colour += (np.maximum(normals @ h, 0.0) ** specular.shininess)[..., None] * cl * cs
