@@ -102,7 +102,8 @@ def test_a_kind_blended_as_one_fragment_has_a_fragment_model():
     from oim.core.lighting.draw_kinds import _cpu_fragment
 
     assert all(entry.fragment is not None for entry in DRAW_KINDS.values() if entry.cpu_draw is _cpu_fragment)
-    assert {kind for kind, entry in DRAW_KINDS.items() if entry.fragment is not None} == {DrawKind.COMBINE, DrawKind.DOT3, DrawKind.SHADER}
+    assert {kind for kind, entry in DRAW_KINDS.items() if entry.fragment is not None} == {DrawKind.COMBINE, DrawKind.DOT3, DrawKind.SHADER,
+                                                                                         DrawKind.HIGHLIGHT}
 
 
 def test_the_blend_data_says_what_each_kind_does_to_its_target():
@@ -111,7 +112,8 @@ def test_the_blend_data_says_what_each_kind_does_to_its_target():
     step = PassStep(0, (0.5, 0.5, 0.5), Blend.REVERSE_SUBTRACT, "")
     minus = {kind: Draw(kind, (step,), sign=-1) for kind in DrawKind}
     assert {kind: DRAW_KINDS[kind].blend.sign(draw) for kind, draw in minus.items()} == {
-        DrawKind.BLEND: 1, DrawKind.COMBINE: -1, DrawKind.ACCUMULATE: 1, DrawKind.RETURN: 1, DrawKind.DOT3: 1, DrawKind.SHADER: 1}
+        DrawKind.BLEND: 1, DrawKind.COMBINE: -1, DrawKind.ACCUMULATE: 1, DrawKind.RETURN: 1, DrawKind.DOT3: 1, DrawKind.SHADER: 1,
+        DrawKind.HIGHLIGHT: 1}
     assert DRAW_KINDS[DrawKind.RETURN].blend is KindBlend.REPLACE and not KindBlend.REPLACE.adds(minus[DrawKind.RETURN])
     assert [kind for kind, entry in DRAW_KINDS.items() if entry.draws_passes] == [DrawKind.BLEND]
     assert [kind for kind, entry in DRAW_KINDS.items() if entry.leaves_accumulation] == [DrawKind.ACCUMULATE]

@@ -137,6 +137,14 @@ def expected_values(measured: dict) -> dict:
             values |= {f"{name}_{key}": value for key, value in stats(image, truth, covered).items() if key in ("max", "rmse")}
             values[f"{name}_draws"] = draws
     values["strategy"] = measured["strategy"]
+    if frame.specular.on:  # the highlight's numbers from the frame's own H and material, not the plan
+        half = frame.half_vectors[0]
+        n = frame.specular.shininess
+        values |= {"half": tuple(half), "shininess": n, "squarings": sum(1 for s in shown if s.blend.value == "square" and not s.skipped),
+                   "band": 255.0 * max(cs * cl for cs, cl in zip(frame.specular.colour, frame.light_colour)) * (1 - (254 / 255) ** n),
+                   "nh_sum": " ".join(f"{'-' if s.blend.value == 'reverse-subtract' else '+'} {abs(half[s.map_index // 2]):.3f} "
+                                      f"{('Nx+', 'Nx-', 'Ny+', 'Ny-', 'Nz+', 'Nz-')[s.map_index]}"
+                                      for s in shown if s.light == 4 and s.map_index is not None) or "0"}
     if "covered_texels" in evidence:
         values["gutter_share"] = 100.0 * (1.0 - float(np.mean(evidence["covered_texels"])))
     if "worked" in evidence:

@@ -117,6 +117,9 @@ def _view(args: argparse.Namespace) -> int:
         from oim.tour.steps import load_tour
 
         tour = load_tour(args.tour or None)
+    if args.point_light or args.local_viewer:  # its probe and pass strip replay the plan without the vertex weights
+        raise OimError("--point-light and --local-viewer are drawn by oim shot only: the viewer's probe and pass strip do not read "
+                       "vertex colours yet")
     if args.state is not None:  # a saved view: its model, camera, lights and options (checked before a window opens)
         from oim.state_file import load_state
 
@@ -141,7 +144,7 @@ def _view(args: argparse.Namespace) -> int:
     look = {"lights": look_lights(argparse.Namespace(**{**vars(args), "intensity": 1.0})), "intensity": args.intensity,
             "ambient": args.ambient, "yaw_deg": args.yaw, "pitch_deg": _pitch(args),
             "precision": args.precision, "filtering": args.filtering, "wireframe": args.wireframe,
-            "two_sided": args.two_sided, "strategy": args.strategy}
+            "two_sided": args.two_sided, "strategy": args.strategy, "specular": look_specular(args)}
     result = run_viewer(args.model, map_size=args.map_size, benchmark_frames=args.benchmark, size=args.window_size,
                         simplify=args.simplify, scene=args.scene, tour=tour, crease_deg=args.crease, max_faces=args.max_faces,
                         unwrap_timeout_s=args.unwrap_timeout, supersample=args.supersample, look=look)
@@ -187,11 +190,16 @@ def _shot_with(args: argparse.Namespace, early) -> int:
     if len(models) > 1 and (args.out_dir is None or args.out is not None):
         raise OimError(f"{len(models)} models need --out-dir DIR (one sub-folder each) and no --out")
     check_animation_and_probe(args)
+    if (args.point_light or args.local_viewer) and (args.probe is not None or args.passes or args.sweep):
+        raise OimError("--probe, --passes and --sweep do not draw point lights or a local viewer yet (their vertex colours are "
+                       "read back for --verify only)")
     options = ShotOptions(
         model=models[0],
         lighting=Lighting(lights[0][0], lights[0][1], args.material_colour, PassOrder(args.order),
                           ambient=args.ambient, skip_passes=not args.no_skip, extra_lights=tuple(lights[1:]),
-                          colour_texture=args.colour_texture, ambient_first=args.ambient_first, two_sided=args.two_sided, strategy=args.strategy),
+                          colour_texture=args.colour_texture, ambient_first=args.ambient_first, two_sided=args.two_sided, strategy=args.strategy,
+                          specular=look_specular(args), point_lights=look_point_lights(args), attenuation=tuple(args.attenuation),
+                          local_viewer=args.local_viewer),
         mode=args.mode, size=args.size, out=args.out, out_dir=args.out_dir, passes=args.passes,
         map_size=args.map_size or defaults.MAP_SIZE, map_size_by_need=args.map_size is None, precision=args.precision, filtering=args.filtering,
         camera=OrbitCamera(yaw_deg=args.yaw, pitch_deg=_pitch(args), distance_scale=args.zoom), model_options=model_options(args),
@@ -223,16 +231,32 @@ def look_lights(args: argparse.Namespace) -> list[tuple[tuple[float, float, floa
     from oim.core.lighting.passes import MAX_LIGHTS, rgb
 
     given = args.light or [(defaults.LIGHT_WORLD, None)]
-    if len(given) > MAX_LIGHTS:
-        raise OimError(f"at most {MAX_LIGHTS} lights, got {len(given)} --light options")
+    points = getattr(args, "point_light", None) or []
+    if len(given) + len(points) > MAX_LIGHTS:
+        raise OimError(f"at most {MAX_LIGHTS} lights, got {len(given)} directional (--light or the default) and {len(points)} --point-light")
+    if points and not args.light:  # only the point lights: the default directional light is dark
+        given = [(defaults.LIGHT_WORLD, (0.0, 0.0, 0.0))]
     lights = []
     for direction, colour in given:
         length = sum(c * c for c in direction) ** 0.5
         unit = rgb(unit_light_direction(direction))
         if abs(length - 1.0) > 1e-6 and tuple(direction) != defaults.LIGHT_WORLD:  # the default is documented as normalised
             print(f"note: light direction {direction} normalised (its length was {length:.6g})", file=sys.stderr)
-        lights.append((unit, rgb(c * args.intensity for c in (colour or args.light_colour))))
+        lights.append((unit, rgb(c * args.intensity for c in (colour if colour is not None else args.light_colour))))
     return lights
+
+
+def look_point_lights(args: argparse.Namespace) -> tuple:
+    """--point-light X,Y,Z[@R,G,B] (world space) as (position, colour times --intensity) each."""
+    return tuple((tuple(position), tuple(c * args.intensity for c in (colour if colour is not None else args.light_colour)))
+                 for position, colour in (args.point_light or []))
+
+
+def look_specular(args: argparse.Namespace):
+    """--specular-colour and --shininess as the Specular of `shot` and `view` (off while Cs is 0)."""
+    from oim.core.lighting.specular import Specular
+
+    return Specular(tuple(args.specular_colour), args.shininess)
 
 
 def _shot_batch(models: list[str | None], options, ctx) -> int:

@@ -20,7 +20,7 @@ import numpy as np
 
 from oim.core.lighting.draw_kinds import (
     ACCUM_ONE, DRAW_KINDS, MAX_TEXTURE_UNITS, Draw, DrawKind, KindBlend, combine_colours, dot3_back_light_colour, dot3_colour,
-    dot3_light_colour, shader_map_colours,
+    dot3_light_colour, highlight_squarings, highlight_tint, shader_map_colours,
 )
 from oim.core.lighting.maps import partner_map_index
 from oim.core.lighting.passes import Blend, PassStep
@@ -72,6 +72,12 @@ def _shader_uniforms(program, draw: Draw, precision: PrecisionModel, maps, norma
         texture.use(unit)
         program[name].value = unit
     program["map_colours"].write(np.asarray(shader_map_colours(draw, precision), dtype="f4").tobytes())
+
+
+def _highlight_uniforms(program, draw: Draw, precision: PrecisionModel, maps, normal_map, source) -> None:
+    _shader_uniforms(program, draw, precision, maps, normal_map, source)
+    program["squarings"].value = highlight_squarings(draw)
+    program["tint"].value = highlight_tint(draw, precision)
 
 
 def _dot3_uniforms(program, draw: Draw, precision: PrecisionModel, maps, normal_map, source) -> None:
@@ -176,6 +182,12 @@ def _draw_return(backend: StrategyGl, draw: Draw, target: GlTarget) -> None:
     target.fresh = False
 
 
+def _shader_defines(words: bool) -> dict[str, Any]:
+    """The shader program's: how it reads the six maps (one texture of words, or two RGB textures)."""
+    return ({"FIXED_POINT_WORDS": 1, "WEIGHT_BITS": WEIGHT_BITS, "WORD_FIELD_BITS": WORD_FIELD_BITS, "WORD_OFFSET": WORD_OFFSET}
+            if words else {"FIXED_POINT_WORDS": 0})
+
+
 def _eight_bit(precision: PrecisionModel) -> int:
     return int(precision.target is TargetFormat.RGBA8)
 
@@ -217,11 +229,12 @@ GL_DRAW_KINDS: dict[DrawKind, GlDrawKind] = {
     DrawKind.DOT3: GlDrawKind("strategy_dot3.glsl", lambda precision, units, words: {"EIGHT_BIT_STAGES": _eight_bit(precision)},
                               _dot3_uniforms, _draw_mesh, inputs=lambda backend: {"normal_map": backend.resources.normal_map(backend.mode.maps)}),
     DrawKind.SHADER: GlDrawKind("strategy_shader.glsl",
-                                lambda precision, units, words: ({"FIXED_POINT_WORDS": 1, "WEIGHT_BITS": WEIGHT_BITS,
-                                                                  "WORD_FIELD_BITS": WORD_FIELD_BITS, "WORD_OFFSET": WORD_OFFSET}
-                                                                 if words else {"FIXED_POINT_WORDS": 0}),
+                                lambda precision, units, words: {**_shader_defines(words), "HIGHLIGHT": 0},
                                 _shader_uniforms, _draw_mesh, inputs=lambda backend: {"maps": backend.resources.packed_maps(backend.mode.maps)},
                                 map_words=True),
+    DrawKind.HIGHLIGHT: GlDrawKind("strategy_shader.glsl", lambda precision, units, words: {**_shader_defines(words), "HIGHLIGHT": 1},
+                                   _highlight_uniforms, _draw_mesh,
+                                   inputs=lambda backend: {"maps": backend.resources.packed_maps(backend.mode.maps)}, map_words=True),
 }
 
 

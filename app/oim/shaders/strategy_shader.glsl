@@ -24,6 +24,12 @@
 #elif defined FRAGMENT_SHADER
 uniform vec3 map_colours[6];      // of Nx+, Nx-, Ny+, Ny-, Nz+, Nz-
 uniform bool two_sided;           // a back face reads each map's partner (Nx- for Nx+): its normal is -N
+#if HIGHLIGHT
+// A highlight (the HIGHLIGHT draw, specular): the sum is N.H, raised to 2^squarings by squaring in
+// float, times Cl Cs: max(0, N.H)^n Cl Cs in one pass.
+uniform int squarings;
+uniform vec3 tint;
+#endif
 in vec2 map_uv;
 out vec4 frag_colour;
 
@@ -77,6 +83,11 @@ void main() {
     sum += negative.g * map_colours[3];
     sum += positive.b * map_colours[4];
     sum += negative.b * map_colours[5];
+#if HIGHLIGHT
+    float power = max(sum.r, 0.0);
+    for (int i = 0; i < squarings; ++i) power *= power;  // as the CPU model squares, in float32
+    sum = power * tint;
+#endif
     frag_colour = vec4(max(sum, 0.0), 0.0);
 }
 #endif

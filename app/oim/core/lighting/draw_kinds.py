@@ -38,6 +38,7 @@ class DrawKind(enum.Enum):
     RETURN = "return"  # glAccum(GL_RETURN, value): the accumulation, times the gain, clamped, into the target
     DOT3 = "dot3"  # one pass of DOT3_RGB: the RGB normal map dotted with the light, times Cl Cd
     SHADER = "shader"  # one pass: the six maps times their signed colours summed in float, clamped at 0
+    HIGHLIGHT = "highlight"  # one pass: N.H from the six maps in float, clamped at 0, squared to the n, times Cl Cs
 
 
 @dataclass(frozen=True)
@@ -50,6 +51,8 @@ class Draw:
     colour: ACCUMULATE: the colour-buffer draw's colour, the step's colour / w (so its largest
     channel is 1); DOT3: Cl Cd of the light (scaled with the plan), the terms' light_colour.
     light: DOT3: the unit light direction in object space, recovered from the terms.
+    HIGHLIGHT: value n (a power of two), colour Cl Cs (as the plan's TINT step has it); its steps are
+    N.H's terms, then the squarings and the tint it stands for.
     """
 
     kind: DrawKind
@@ -94,8 +97,20 @@ def shader_map_colours(draw: Draw, precision: PrecisionModel) -> list[tuple[floa
     """The signed colour of each of the six maps in a SHADER draw: +colour added, -colour subtracted, 0 absent."""
     colours = [(0.0, 0.0, 0.0)] * 6
     for step in draw.steps:
+        if step.map_index is None:  # a highlight's squarings and tint are not maps
+            continue
         colours[step.map_read] = rgb(step.blend.sign * c for c in _as_given(step.colour, precision))
     return colours
+
+
+def highlight_tint(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
+    """Cl Cs of a HIGHLIGHT draw, as the GPU gets it."""
+    return _as_given(draw.colour, precision)
+
+
+def highlight_squarings(draw: Draw) -> int:
+    """k of n = 2^k: how many times the HIGHLIGHT draw squares N.H."""
+    return int(draw.value).bit_length() - 1
 
 
 def dot3_light_colour(draw: Draw, precision: PrecisionModel) -> tuple[float, float, float]:
@@ -171,6 +186,21 @@ def _shader_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, 
     total = sum(texels[index][..., None] * np.asarray(colours[index], dtype=np.float32) for index in range(6))
     total = np.maximum(total, 0.0)  # the light's clamp at 0, once
     fragment: np.ndarray = np.round(total * 255.0) if precision.target is TargetFormat.RGBA8 else total
+    return fragment
+
+
+def _highlight_fragment(draw: Draw, texels: np.ndarray, precision: PrecisionModel, normal_texels: np.ndarray | None,
+                        back_faces: np.ndarray | None) -> np.ndarray:
+    """max(0, N.H)^n Cl Cs: N.H summed as the shader sums a light, then squared in float32 as the
+    shader squares it (k times), times Cl Cs."""
+    colours = shader_map_colours(draw, precision)
+    total = np.asarray(sum(texels[index][..., None] * np.asarray(colours[index], dtype=np.float32) for index in range(6)))
+    power = np.maximum(total[..., :1], 0.0).astype(np.float32)
+    with np.errstate(under="ignore"):  # a small N.H to the 128th flushes to 0, on the GPU too
+        for _ in range(highlight_squarings(draw)):
+            power = power * power
+        product = power * np.asarray(highlight_tint(draw, precision), dtype=np.float32)
+    fragment: np.ndarray = np.round(product * 255.0) if precision.target is TargetFormat.RGBA8 else product
     return fragment
 
 
@@ -310,4 +340,7 @@ DRAW_KINDS: dict[DrawKind, KindModel] = {
                              fragment=_dot3_fragment, reads_normal_map=True, probe_colour=dot3_colour),
     DrawKind.SHADER: KindModel(KindBlend.ADD, _cpu_fragment, lambda d: ("shader", d.sign), lambda d: f"shader ({_maps(d)})",
                                fragment=_shader_fragment),
+    DrawKind.HIGHLIGHT: KindModel(KindBlend.ADD, _cpu_fragment, lambda d: (f"(N.H)^{int(d.value)} Cl Cs", d.sign),
+                                  lambda d: f"highlight (N.H)^{int(d.value)} Cl Cs", fragment=_highlight_fragment,
+                                  probe_colour=highlight_tint),
 }

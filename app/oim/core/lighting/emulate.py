@@ -51,7 +51,9 @@ class CpuBackend:
     how a value is rounded to half float (one of HALF_ROUNDINGS; only RGBA16F rounds to half).
     """
 
-    def __init__(self, texels: np.ndarray, precision: PrecisionModel, half_rounding: str = "toward-zero"):
+    def __init__(self, texels: np.ndarray, precision: PrecisionModel, half_rounding: str = "toward-zero",
+                 vertex_weights: np.ndarray | None = None):
+        self.vertex_weights = None if vertex_weights is None else np.asarray(vertex_weights, dtype=np.float64)
         if half_rounding not in HALF_ROUNDINGS:
             raise ValueError(f"half_rounding must be one of {HALF_ROUNDINGS}, got {half_rounding!r}")
         self.texels = np.asarray(texels, dtype=np.float64)
@@ -82,7 +84,23 @@ class CpuBackend:
         """What each pixel reads for this pass: (..., 1), (..., 3) for the base colour, or 1."""
         if step.blend is Blend.MODULATE:
             return np.moveaxis(self.texels[6:9], 0, -1) if len(self.texels) >= 9 else 1.0
+        if step.vertex_weight is not None:  # a point light's pass: the map times the interpolated vertex weight
+            if self.vertex_weights is None:
+                raise ValueError("a point light's pass needs the interpolated vertex weights (vertex_weights)")
+            weighted: np.ndarray = (self.texels[step.map_index] * self.vertex_weights[step.vertex_weight])[..., None]
+            return weighted
         return 1.0 if step.map_index is None else self.texels[step.map_index][..., None]
+
+    def _square(self, target: CpuTarget) -> None:
+        """SQUARE: the target copied to a texture (exactly: same format) and multiplied into itself,
+        DST_COLOR, ZERO: round(d d / 255) in LSB at 8 bits, the product stored at float."""
+        with np.errstate(under="ignore"):
+            if self.fixed_point:
+                squared = np.round(target.values * target.values / 255.0).astype(np.int64)
+            else:
+                single = target.values.astype(np.float32)  # the blend in float32, one rounding as it is stored
+                squared = self.store(single * single)
+        target.values, target.clamped = squared.astype(self.storage), ""
 
     def draw(self, steps: Sequence[PassStep], target: CpuTarget) -> None:
         for step in steps:
@@ -91,6 +109,8 @@ class CpuBackend:
     draw_steps = draw  # the passes themselves, whatever a subclass's draw() takes
 
     def _blend(self, step: PassStep, target: CpuTarget) -> None:
+        if step.blend is Blend.SQUARE:
+            return self._square(target)
         fragment = self.texel(step) * np.asarray(pass_colour(step, self.precision), dtype=np.float32)  # a float uniform
         framebuffer, target.clamped = target.values, ""
         with np.errstate(under="ignore"):  # tiny values become half-float subnormals, on the GPU too
@@ -98,7 +118,7 @@ class CpuBackend:
                 fragment = np.round(fragment * 255.0).astype(np.int64)
                 if step.blend is Blend.SCALE_UP:  # DST_COLOR, ONE: d + round(s d)
                     fragment = np.round(fragment * framebuffer / 255.0).astype(np.int64)
-                if step.blend is Blend.MODULATE:  # DST_COLOR, ZERO: round(s d)
+                if step.blend in (Blend.MODULATE, Blend.TINT):  # DST_COLOR, ZERO: round(s d)
                     framebuffer = np.round(fragment * framebuffer / 255.0).astype(np.int64)
                 elif step.blend is Blend.CLAMP:
                     framebuffer = np.maximum(framebuffer, fragment)
@@ -108,7 +128,7 @@ class CpuBackend:
                 fragment, destination = fragment.astype(np.float32), framebuffer.astype(np.float32)
                 if step.blend is Blend.SCALE_UP:  # DST_COLOR, ONE: s d + d
                     framebuffer = self.store(fragment * destination + destination)
-                elif step.blend is Blend.MODULATE:  # DST_COLOR, ZERO: s d
+                elif step.blend in (Blend.MODULATE, Blend.TINT):  # DST_COLOR, ZERO: s d
                     framebuffer = self.store(fragment * destination)
                 elif step.blend is Blend.CLAMP:
                     framebuffer = np.maximum(framebuffer, self.store(fragment))
@@ -180,10 +200,10 @@ def resolve(framebuffer: np.ndarray) -> np.ndarray:
 
 
 def emulate_oim(plan: Sequence[PassStep], texels: np.ndarray, precision: PrecisionModel,
-                half_rounding: str = "toward-zero") -> np.ndarray:
-    """The 8-bit OIM image (..., 3), as floats k/255, that the GPU should produce from these texels:
-    the executor run on the CPU back end."""
-    image: np.ndarray = execute(plan, CpuBackend(texels, precision, half_rounding), precision.target)
+                half_rounding: str = "toward-zero", vertex_weights: np.ndarray | None = None) -> np.ndarray:
+    """The 8-bit OIM image (..., 3), as floats k/255, that the GPU should produce from these texels
+    (and a point light's interpolated vertex weights): the executor run on the CPU back end."""
+    image: np.ndarray = execute(plan, CpuBackend(texels, precision, half_rounding, vertex_weights), precision.target)
     return image
 
 
