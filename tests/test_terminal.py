@@ -53,7 +53,7 @@ def test_the_readme_shot_table_matches_the_help():
         for index, name in enumerate(names):
             documented[name] = defaults[index] if len(defaults) == len(names) else None
     parser = _subcommands()["shot"]
-    actual = {a.option_strings[0]: a for a in _options(parser)}
+    actual = {name: a for a in _options(parser) for name in a.option_strings if name.startswith("--")}  # --x and --no-x both
     assert set(actual) | {"--debug"} == set(documented), "README table and `oim shot --help` list different options"
     for name, action in actual.items():
         if documented[name] is not None and action.default is not None and not isinstance(action.default, bool) \
