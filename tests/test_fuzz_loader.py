@@ -121,4 +121,4 @@ def test_a_damaged_recent_files_list_is_ignored(tmp_path, monkeypatch, content):
     recent.parent.mkdir()
     recent.write_bytes(content)
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path))
-    assert viewer_jobs.BackgroundJobs._read_recent(None) == (["kept.ply"] if b"kept" in content else [])
+    assert viewer_jobs.read_recent() == (["kept.ply"] if b"kept" in content else [])

@@ -41,13 +41,13 @@ def test_the_suite_runs_with_its_own_home_and_no_ambient_display():
 
 def test_the_recent_files_follow_the_environment_of_the_moment(tmp_path, monkeypatch):
     """Looked up when written, not at import (when a test module's import would have fixed the user's path)."""
-    from oim.viewer.jobs import BackgroundJobs
+    from oim.viewer.jobs import ModelJobs
 
     home = _fake_home(tmp_path)
     before = _snapshot(home)
     monkeypatch.setenv("HOME", str(home))
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
-    jobs = BackgroundJobs.__new__(BackgroundJobs)  # only its recent list: no window, no worker
+    jobs = ModelJobs.__new__(ModelJobs)  # only its recent list: no window, no worker
     jobs.recent = []
     jobs._remember(str(tmp_path / "model.ply"))
     assert json.loads((tmp_path / "config" / "oim-viewer" / "recent.json").read_text()) == [str(tmp_path / "model.ply")]
