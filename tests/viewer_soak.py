@@ -138,6 +138,7 @@ def soak(seconds: float, seconds_per_action: float = 0.15, size: tuple[int, int]
                 if viewer.ctx.error != "GL_NO_ERROR":
                     errors.append(f"{viewer.ctx.error} after {action.__qualname__}")
             cycles += 1
+            settle(viewer)  # sampled when the cycle's last load and bake are done: a loaded machine must not leave one in flight
             samples.append({"cycle": cycles, "seconds": round(time.perf_counter() - start, 1), "rss_mb": round(resident_mb(), 1),
                             "gl_objects": live_gl_objects(), "ui_textures": len(viewer.ui_renderer._textures),
                             "model": viewer.panes.prepared.model.name})
