@@ -40,7 +40,7 @@ LIVE_MAP_SIZE = 256
 MAX_SOURCE_TRIANGLES = 20_000
 # live.js's parts, classic scripts in load order (one namespace, so the page works from file://): live_context.js says which is which.
 LIVE_SCRIPTS = ("live_context.js", "live_step.js", "live_error.js", "live_draw.js", "live_controls.js", "live_dump.js", "live.js")
-WEB_FILES = LIVE_SCRIPTS + ("gl.js", "plan.js", "live.css", "course.js", "course.css")  # oim.web, copied beside index.html
+WEB_FILES = LIVE_SCRIPTS + ("gl.js", "plan.js", "specular.js", "live.css", "course.js", "course.css")  # oim.web, copied beside index.html
 # The page's float steps: 8-bit maps (as 16f), so a 32f step is drawn on an RGBA32F target from
 # the 8-bit maps, the plan of 16f; float maps would quadruple the page's largest part.
 PAGE_PRECISION = {"8bit": "8bit", "16f": "16f", "32f": "16f"}
@@ -59,6 +59,17 @@ def plan_as_data(plan, precision) -> list[dict]:
     """The plan as the page reads it: map, blend, colour (as planned) and gpu_colour (as drawn)."""
     return [{"map": step.map_index, "blend": step.blend.value, "colour": list(step.colour), "gpu_colour": list(pass_colour(step, precision)),
              "light": step.light, "skipped": step.skipped, "reason": step.reason} for step in plan]
+
+
+def _specular_data(lighting, camera) -> dict | None:
+    """What specular.js needs to plan the highlight again when the light moves: Cs, n and the
+    infinite viewer's direction in world space (None with specular off)."""
+    from oim.core.lighting.specular import viewer_direction
+
+    if not lighting.specular.on:
+        return None
+    return {"colour": list(lighting.specular.colour), "shininess": lighting.specular.shininess,
+            "viewer_world": list(viewer_direction(camera.eye(), camera.target))}
 
 
 def _number(value: float) -> str:
@@ -97,6 +108,8 @@ def shot_arguments(state: ViewerState) -> tuple[list[str], list[str], list[str]]
         rest += ["--zoom", _number(state.camera.distance_scale)]
     rest += [flag for flag, on in (("--no-skip", not state.skip_passes), ("--colour-texture", state.colour_texture),
                                    ("--ambient-first", state.ambient_first)) if on]
+    if any(c > 0 for c in state.specular_colour):
+        rest += ["--specular-colour", ",".join(map(_number, state.specular_colour)), "--shininess", str(state.shininess)]
     return model, lights, rest
 
 
@@ -209,6 +222,7 @@ class LivePage:
             "light_colours": [list(colour) for _, colour in page_state.lights],
             "shot_model_args": model_args, "shot_args": model_args + light_args + rest_args, "shot_rest_args": rest_args,
             "zoom": camera.distance_scale,
+            "specular": _specular_data(lighting, camera),
             "strategy_note": "" if state.strategy == "blend" else
             f"this step's pictures use the {state.strategy} strategy; the live canvas draws its terms by blending (the blend strategy)",
         })
@@ -275,7 +289,7 @@ class LivePage:
             write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: the full mesh {model_id} the reference is lit on, zlib, base64.\n"
                        f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._source_data(source))};\n")
             scripts.append(f"live/model-{model_id}.js")
-        return scripts + ["live/course.js", "live/plan.js", "live/gl.js"] + [f"live/{name}" for name in LIVE_SCRIPTS]
+        return scripts + ["live/course.js", "live/plan.js", "live/specular.js", "live/gl.js"] + [f"live/{name}" for name in LIVE_SCRIPTS]
 
     def release(self) -> None:
         for renderer in self.renderers.values():

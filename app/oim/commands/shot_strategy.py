@@ -37,8 +37,13 @@ def verify(scene, frame, oim: np.ndarray, mask: np.ndarray) -> dict:
     strategy = STRATEGIES[frame.strategy]
     texels = scene.cpu_sampled_texels(frame)
     normals = scene.cpu_sampled_normal_texels(frame) if strategy.rgb_normal_map else None
-    back_faces = scene.back_faces(frame) if frame.two_sided else None
-    model = emulate_strategy(strategy, frame.plan, texels, frame.precision, normal_texels=normals, back_faces=back_faces)
+    if frame.vertex_weights is not None:  # point lights, a local viewer (blend only): the passes times the interpolated weights
+        from oim.core.lighting.emulate import emulate_oim
+
+        model = emulate_oim(frame.plan, texels, frame.precision, vertex_weights=scene.sample_vertex_weights(frame))
+    else:
+        back_faces = scene.back_faces(frame) if frame.two_sided else None
+        model = emulate_strategy(strategy, frame.plan, texels, frame.precision, normal_texels=normals, back_faces=back_faces)
     gpu = oim.astype(np.float64) / 255.0 if oim.dtype == np.uint8 else np.asarray(oim, np.float64)
     difference = np.abs(gpu - model)[mask] * 255.0
     if difference.size == 0:

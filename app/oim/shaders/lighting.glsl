@@ -6,6 +6,24 @@
 uniform vec3 light_directions[MAX_LIGHTS];  // unit, in object space
 uniform vec3 light_colours[MAX_LIGHTS];
 uniform int light_count;
+// Blinn-Phong's highlight, max(0, N.H)^n Cl Cs, H = normalize(L + V) per light (an infinite viewer:
+// one vector a frame, object space). Cs all zero (a uniform left unset) adds exactly nothing.
+uniform vec3 half_vectors[MAX_LIGHTS];
+uniform vec3 specular_colour;
+uniform float shininess;
+// A local viewer (GL_LIGHT_MODEL_LOCAL_VIEWER): V = normalize(eye - p) where this is evaluated.
+uniform bool local_viewer;
+uniform vec3 eye_position;  // object space
+
+vec3 local_specular(vec3 normal, vec3 position) {
+    vec3 colour = vec3(0.0);
+    vec3 toward_eye = normalize(eye_position - position);
+    for (int i = 0; i < light_count; ++i) {
+        vec3 half_vector = normalize(light_directions[i] + toward_eye);
+        colour += pow(max(dot(normal, half_vector), 0.0), shininess) * light_colours[i] * specular_colour;
+    }
+    return colour;
+}
 
 vec3 diffuse_directional(vec3 normal, vec3 light_direction, vec3 light_colour, vec3 material_colour) {
     return max(dot(normal, light_direction), 0.0) * light_colour * material_colour;
@@ -15,6 +33,31 @@ vec3 lit_colour(vec3 normal, vec3 material_colour, vec3 ambient_colour) {
     vec3 colour = ambient_colour * material_colour;
     for (int i = 0; i < light_count; ++i) {
         colour += diffuse_directional(normal, light_directions[i], light_colours[i], material_colour);
+    }
+    // A loop of its own, after the diffuse one, so the diffuse code compiles as it did without it.
+    // A local viewer's highlight needs the position: local_specular, called by the program.
+    if (!local_viewer && any(greaterThan(specular_colour, vec3(0.0)))) {
+        for (int i = 0; i < light_count; ++i) {
+            colour += pow(max(dot(normal, half_vectors[i]), 0.0), shininess) * light_colours[i] * specular_colour;
+        }
+    }
+    return colour;
+}
+
+// Point lights (local_lights.py): L = normalize(P - p) and GL's attenuation 1 / (C + L d + Q d^2),
+// wherever this is evaluated (per vertex, or per pixel in the reference), object space.
+uniform vec3 point_positions[MAX_LIGHTS];
+uniform vec3 point_colours[MAX_LIGHTS];
+uniform int point_count;
+uniform vec3 attenuation_terms;
+
+vec3 point_lit(vec3 normal, vec3 position, vec3 material_colour) {
+    vec3 colour = vec3(0.0);
+    for (int i = 0; i < point_count; ++i) {
+        vec3 offset = point_positions[i] - position;
+        float d = length(offset);
+        float a = 1.0 / (attenuation_terms.x + attenuation_terms.y * d + attenuation_terms.z * d * d);
+        colour += max(dot(normal, offset / d), 0.0) * a * point_colours[i] * material_colour;
     }
     return colour;
 }

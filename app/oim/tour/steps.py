@@ -19,6 +19,7 @@ from typing import Any, Callable
 from oim.core.lighting.passes import PASS_ORDERS
 from oim.defaults import FILTERINGS, MAP_SIZES, PRECISION_NAMES, STRATEGY_NAMES
 from oim.errors import OimError
+from oim.tour.highlight_values import highlight_values, shininess_setting
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -74,7 +75,8 @@ class Tour:
         """A step's model: a bundled model by name ("bunny"), or a path relative to the tour file."""
         from oim.resources import bundled_model
 
-        bundled = {"bunny": "bunny.ply", "noisy_sphere": "noisy_sphere.ply", "ridged_torus": "ridged_torus.obj"}
+        bundled = {"bunny": "bunny.ply", "noisy_sphere": "noisy_sphere.ply", "ridged_torus": "ridged_torus.obj",
+                   "coarse_sphere": "coarse_sphere.obj"}
         if name in bundled:
             return None if name == "bunny" else str(bundled_model(bundled[name]))
         path = Path(name)
@@ -196,6 +198,8 @@ SETTINGS: dict[str, Callable[[Any], Any]] = {
     "skip": _flag,
     "colour_texture": _flag,
     "ambient_first": _flag,
+    "specular": _vector(0.0, 1.0),  # Cs: the highlight's colour; 0, 0, 0 turns it off
+    "shininess": shininess_setting,
     "pass_strip": _flag,
     "heat_scale": _number(1.0, 64.0),
     "map_view": _choice(MAP_VIEWS),
@@ -234,6 +238,9 @@ EQUATION_VALUES = {
     "worked_result": "figure 'worked-pixel': the probed pixel's red channel, additive first (0-255)",
     "naive_result": "the same pixel in the naive order", "worked_reference": "the reference's red channel there",
     "strategy": "the strategy the OIM pane draws with",
+    "half": "light 1's half vector H = normalize(L + V) in object space, from its N.H passes (specular on)",
+    "nh_sum": "light 1's N.H as the signed sum of abs(Hi) times a map", "shininess": "the highlight's exponent n",
+    "squarings": "the squaring passes drawn (n = 2^k)", "band": "the depth of the first 8-bit band at the highlight's centre, LSB",
     "light_draws": "with several lights, every draw: the passes, one add of each light's result, one copy to the screen",
     "diagonal_colour_rounding": "figure 'lights': how the diagonal light's pass colour rounds at 8 bits, red, green, blue, LSB",
     "diagonal_bias": "figure 'lights': OIM's mean signed error on the diagonal light, red, green, blue, LSB",
@@ -282,6 +289,7 @@ def equation_values(*, light_world, light_object, plan, errors: dict[str, tuple[
         "sum": " ".join(_term(step, light_object) for step in shown if step.map_index is not None and step.light == 0) or "0",
         "pass_k": "no pass yet: the framebuffer is cleared to 0" if not drawn else _pass_sentence(len(drawn), drawn[-1]),
     }
+    values.update(highlight_values(plan, shown, _triple, _term))
     groups = {step.light for step in drawn if step.light >= 0}
     # The executor with several lights: each light's passes into a light target, each result added, the sum resolved.
     values["light_draws"] = str(len(drawn) + (len(groups) + 1 if len(groups) > 1 else 0))
@@ -305,9 +313,10 @@ def _pass_sentence(number: int, step) -> str:
     from oim.core.lighting.passes import Blend
 
     verb = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x (1 +", Blend.CLAMP: "max(0,",
-            Blend.MODULATE: "x"}[step.blend]
+            Blend.MODULATE: "x", Blend.SQUARE: "x", Blend.TINT: "x"}[step.blend]
     colour = _triple(step.colour) if len(set(step.colour)) > 1 else f"{step.colour[0]:.3f}"
-    operand = step.map_name if step.map_index is not None else "texel" if step.blend is Blend.MODULATE else "1"
+    operand = step.map_name if step.map_index is not None else "texel" if step.blend is Blend.MODULATE else \
+        "framebuffer" if step.blend is Blend.SQUARE else "1"
     closing = ")" if step.blend in (Blend.SCALE_UP, Blend.CLAMP) else ""
     return f"pass {number}: framebuffer {verb} {colour} x {operand}{closing}"
 

@@ -151,6 +151,23 @@ def _panel(viewer, frame) -> None:
         state.changed()
 
 
+def _specular_controls(state) -> bool:
+    """Cs and n of the highlight (--specular-colour, --shininess): Cs black turns it off."""
+    from oim.core.lighting.specular import SHININESS_VALUES
+
+    changed = False
+    specular = imgui.color_edit3("specular colour", list(state.specular_colour))
+    if specular[0]:
+        state.specular_colour, changed = tuple(specular[1]), True
+    names = [str(n) for n in SHININESS_VALUES]
+    picked = imgui.combo("shininess", SHININESS_VALUES.index(state.shininess), names)
+    if picked[0]:
+        state.shininess, changed = SHININESS_VALUES[picked[1]], True
+    if any(c > 0 for c in state.specular_colour):
+        imgui.text_disabled(f"highlight: N.H passes, {state.shininess.bit_length() - 1} squarings, x Cl Cs")
+    return changed
+
+
 def _panes_section(state, fit) -> bool:
     """How many panes, what each shows, the wipe and the heatmap's scale; whether any changed."""
     changed = False
@@ -215,6 +232,7 @@ def _light_section(state, fit) -> bool:
     ambient = imgui.color_edit3("ambient", list(state.ambient))
     if ambient[0]:
         state.ambient, changed = tuple(ambient[1]), True
+    changed |= _specular_controls(state)
     sweep = imgui.checkbox("sweep around the model (L)", state.sweep)
     if sweep[0]:
         state.sweep, changed = sweep[1], True

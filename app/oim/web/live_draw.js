@@ -3,6 +3,7 @@
 (function () {
   "use strict";
   var L = window.OimLive, LIVE = window.OIM_LIVE, P = window.OimPlan, G = window.OimGl, StepView = L.StepView;
+  var S = window.OimSpecular;  // S: specular.js
   var measure = L.measure, heatPixels = L.heatPixels;
 
   // Everything one drawing needs from the shared context: the mesh, the maps, the targets.
@@ -17,6 +18,7 @@
     this.formatNote = chosen.note;
     this.accumulation = R.target("sum", chosen.format, w, h);
     this.lightTarget = R.target("light", chosen.format, w, h);
+    this.squareCopy = step.specular ? R.target("square copy", chosen.format, w, h) : null;  // specular.js: a squaring pass reads it
     var referenceFormat = R.floats ? "32f" : "8bit";
     this.referenceNote = R.floats ? "" : "this browser cannot render to a float target: the reference is drawn at 8 bits, its error measured against that";
     this.referenceTarget = R.target("reference", referenceFormat, w, h);
@@ -143,6 +145,7 @@
     var factors = {};
     factors[P.SCALE_UP] = [gl.DST_COLOR, gl.ONE];  // framebuffer * fragment + framebuffer
     factors[P.MODULATE] = [gl.DST_COLOR, gl.ZERO];  // framebuffer * fragment
+    factors[S.SQUARE] = factors[S.TINT] = [gl.DST_COLOR, gl.ZERO];  // framebuffer * its copy, framebuffer * Cl Cs
     var equations = {};
     equations[P.SUB] = gl.FUNC_REVERSE_SUBTRACT;
     equations[P.CLAMP] = gl.MAX;
@@ -164,13 +167,19 @@
       if (s.blend === P.MODULATE) {
         gl.activeTexture(gl.TEXTURE0);
         gl.bindTexture(gl.TEXTURE_2D, this.mesh.baseColour);
+      } else if (s.blend === S.SQUARE) {  // the target's copy, read at the fragment's own pixel
+        var copy = S.copyForSquare(gl, target, this.squareCopy, this.step.size[0], this.step.size[1]);
+        gl.activeTexture(gl.TEXTURE0);
+        gl.bindTexture(gl.TEXTURE_2D, copy);
       } else {
         this.bindMap(s.map);
       }
+      gl.uniform1i(gl.getUniformLocation(program, "read_target_copy"), s.blend === S.SQUARE ? 1 : 0);
       gl.uniform1i(gl.getUniformLocation(program, "use_texture_uv"), s.blend === P.MODULATE ? 1 : 0);
       gl.uniform1i(gl.getUniformLocation(program, "fixed_point_filter"), fixedPoint && s.map !== null ? 1 : 0);
       gl.drawArrays(gl.TRIANGLES, 0, this.mesh.vertexCount);
     }
+    gl.uniform1i(gl.getUniformLocation(program, "read_target_copy"), 0);
     gl.depthMask(true);
     gl.blendFunc(gl.ONE, gl.ONE);
     gl.blendEquation(gl.FUNC_ADD);

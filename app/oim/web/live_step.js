@@ -220,7 +220,9 @@
     var lights = this.objectLights(), precision = this.precisionNow(), settings = this.settings;
     var plan = P.planLights(lights, step.material, {order: step.order, mapMax: step.skip ? step.map_max : null, ambient: settings.ambient,
                                                     targetClamps: precision.clamps, quantisedColour: precision.quantised,
-                                                    colourTexture: step.colour_texture, ambientFirst: step.ambient_first});
+                                                    colourTexture: step.colour_texture, ambientFirst: step.ambient_first,
+                                                    specular: step.specular && Object.assign({lights_world: this.lights.map(function (l) { return l[0]; }),
+                                                                                              world_to_object: step.world_to_object}, step.specular)});
     return plan.map(function (s) { s.gpu = P.gpuColour(s, precision.quantised); return s; });
   };
 

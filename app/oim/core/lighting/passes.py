@@ -12,7 +12,10 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, replace
-from typing import AbstractSet, Iterable, Sequence
+from typing import TYPE_CHECKING, AbstractSet, Iterable, Sequence
+
+if TYPE_CHECKING:
+    from oim.core.lighting.specular import Specular
 
 AXES = "xyz"
 # Map index 2*axis + side, side 0 for the positive half (Ni+), 1 for the negative half (Ni-).
@@ -35,6 +38,8 @@ class Blend(enum.Enum):
     SCALE_UP = "scale-up"  # DST_COLOR, ONE, FUNC_ADD: framebuffer * (1 + fragment)
     CLAMP = "clamp-at-zero"  # FUNC_MAX with a black fragment: max(0, framebuffer)
     MODULATE = "multiply"  # DST_COLOR, ZERO: framebuffer * fragment (the base-colour texture)
+    SQUARE = "square"  # DST_COLOR, ZERO, the fragment a copy of the target: framebuffer * framebuffer (specular.py)
+    TINT = "tint"  # DST_COLOR, ZERO with a constant colour: framebuffer * colour (the highlight times Cl Cs)
 
     @property
     def sign(self) -> int:
@@ -52,6 +57,13 @@ PASS_ORDERS = tuple(order.value for order in PassOrder)  # --order's choices, th
 HALF_LSB = 0.5 / 255  # a pass that cannot add this much to any pixel changes no 8-bit pixel
 MAX_LIGHTS = 4  # shaders get it as a define
 GLOBAL = -1  # PassStep.light of a pass that belongs to no one light (the ambient)
+# PassStep.light of light i's specular group: SPECULAR + i, a target of its own after every diffuse one.
+SPECULAR = MAX_LIGHTS
+
+
+def group_name(light: int) -> str:
+    """'light 1' for light 0's diffuse group, 'specular 1' for its highlight."""
+    return f"specular {light - SPECULAR + 1}" if light >= SPECULAR else f"light {light + 1}"
 
 
 @dataclass(frozen=True)
@@ -72,12 +84,16 @@ class PassStep:
     # colour, taken from here, not recovered from the terms (a float recovery broke the tie 0.9 x 255
     # = 229.5 as 229 for some lights and 230 for others). None for the other steps.
     light_colour: RGB | None = None
+    # A point light's pass (local_lights.py): the colour is also multiplied by this plane of the
+    # frame's per-vertex weights (a signed part of a(d) L per vertex, as a vertex colour), interpolated.
+    vertex_weight: int | None = None
 
     @property
     def map_name(self) -> str:
         if self.map_index is not None:
             return MAP_NAMES[self.map_index]
-        return {Blend.SCALE_UP: "scale", Blend.CLAMP: "clamp", Blend.MODULATE: "base colour"}.get(self.blend, "ambient")
+        return {Blend.SCALE_UP: "scale", Blend.CLAMP: "clamp", Blend.MODULATE: "base colour", Blend.SQUARE: "square",
+                Blend.TINT: "Cl Cs"}.get(self.blend, "ambient")
 
     @property
     def drawn(self) -> bool:
@@ -180,8 +196,18 @@ def plan_lights(
     colour_texture: bool = False,
     ambient_first: bool = False,
     quantised_colour: bool | None = None,
+    specular: Specular | None = None,
+    half_vectors: Sequence[Sequence[float]] = (),
+    point_lights: Sequence[tuple[Sequence[float], Sequence[float]]] = (),
+    local_halves: Sequence[tuple[int, Sequence[float]]] = (),
 ) -> list[PassStep]:
     """The passes of several lights, (direction in object space, colour) each, then the ambient.
+
+    specular: a specular.Specular; when on, each light's highlight group (plan_specular, on
+    `half_vectors[i]`, object space) follows every light's diffuse passes, in a target of its own.
+    point_lights: (colour, the largest value of each of its six vertex-weight planes) each, after the
+    directional lights (light indices go on from them; weights planes 6k ... 6k + 5 for the k-th).
+    local_halves: with a local viewer, each directional light's H per vertex (plan_specular's vertex_half).
 
     colour_texture: end with the original's eighth pass, the framebuffer times the base-colour
     texture (DST_COLOR, ZERO). ambient_first: the original's order, ambient before the diffuse passes
@@ -192,12 +218,20 @@ def plan_lights(
     max(0, L1.N + L2.N)); a single fixed-point framebuffer cannot clamp between lights, so the
     executors accumulate each light's passes (marked by PassStep.light) apart and add the results.
     """
-    if not 1 <= len(lights) <= MAX_LIGHTS:
-        raise ValueError(f"from 1 to {MAX_LIGHTS} lights, got {len(lights)}")
+    if not 1 <= len(lights) + len(point_lights) <= MAX_LIGHTS or not lights:
+        raise ValueError(f"from 1 to {MAX_LIGHTS} lights, got {len(lights) + len(point_lights)}")
     steps: list[PassStep] = []
     for index, (direction, colour) in enumerate(lights):
         steps += plan_passes(direction, colour, material_colour, order, map_max=map_max, target_clamps=target_clamps,
                              quantised_colour=quantised_colour, light_index=index)
+    for number, (colour, weight_max) in enumerate(point_lights):
+        steps += plan_point_light(colour, material_colour, weight_max, first_weight=6 * number, target_clamps=target_clamps,
+                                  light_index=len(lights) + number)
+    if specular is not None and specular.on:
+        for index, ((_, colour), half) in enumerate(zip(lights, half_vectors, strict=True)):
+            steps += plan_specular(half, colour, specular.colour, specular.shininess, map_max=map_max,
+                                   target_clamps=target_clamps, quantised_colour=quantised_colour, light_index=index,
+                                   vertex_half=local_halves[index] if local_halves else None)
     ambient_steps = ambient_passes(ambient, material_colour, target_clamps)
     if ambient_first:
         gain = math.prod(1.0 + step.colour[0] for step in steps if step.blend is Blend.SCALE_UP and step.light == 0)
@@ -210,6 +244,89 @@ def plan_lights(
     if colour_texture:
         steps.append(PassStep(None, (1.0, 1.0, 1.0), Blend.MODULATE, "times the base-colour texture (the original's eighth pass)",
                               light=GLOBAL))
+    return steps
+
+
+def plan_specular(
+    half_vector_object: Sequence[float],
+    light_colour: Sequence[float],
+    specular_colour: Sequence[float],
+    shininess: int,
+    *,
+    map_max: Sequence[float] | None = None,
+    target_clamps: bool = True,
+    quantised_colour: bool | None = None,
+    light_index: int = 0,
+    vertex_half: tuple[int, Sequence[float]] | None = None,
+) -> list[PassStep]:
+    """One light's highlight, max(0, N.H)^n Cl Cs, as passes into a target of its own (specular.py).
+
+    vertex_half: a local viewer's H per vertex, (its first plane among the frame's vertex weights,
+    the largest value of each of its six planes): N.H is then up to 12 passes of white times the
+    interpolated vertex colours (local_lights.vertex_light_plan), as a point light's L.N is.
+
+    N.H: plan_passes of H with a white light and material, additive first (at 8 bits the clamp
+    gives max(0, N.H); a float target gets an explicit CLAMP, for a negative N.H squared would
+    light the back); then log2(n) SQUARE passes; then TINT by Cl Cs, scaled down to 1 with
+    SCALE_UP passes after it where Cl Cs is brighter than a fixed-point colour holds.
+    """
+    from oim.core.lighting.specular import squarings  # here: specular.py imports numpy, and `oim --help` reads this module
+
+    group = SPECULAR + light_index
+    # H is a unit vector and the colour white: its additive passes sum to at most |H| = 1 (Cauchy-
+    # Schwarz), so there is nothing to scale (a rounding of |H| to 1 + 1e-16 must not add a pass).
+    quantised = target_clamps if quantised_colour is None else quantised_colour
+    if vertex_half is not None:
+        steps = [replace(step, reason="N.H: " + step.reason.replace("w", "H", 1))
+                 for step in plan_point_light((1.0, 1.0, 1.0), (1.0, 1.0, 1.0), vertex_half[1], first_weight=vertex_half[0],
+                                              target_clamps=False, light_index=group)]
+    else:
+        steps = [replace(step, reason="N.H: " + step.reason.replace("L", "H", 1))
+                 for step in plan_passes(half_vector_object, order=PassOrder.ADDITIVE_FIRST, map_max=map_max,
+                                         target_clamps=False, quantised_colour=quantised, light_index=group)]
+    if target_clamps and map_max is not None and vertex_half is None:
+        steps = [_skipped_below_half_lsb(step, map_max, quantised) for step in steps]
+    if not target_clamps:
+        steps.append(PassStep(None, (0.0, 0.0, 0.0), Blend.CLAMP, "max(0, N.H): a float target does not clamp, and a "
+                              "negative N.H squared would light the surface facing away", light=group))
+    power = 1
+    for _ in range(squarings(shininess)):
+        power *= 2
+        steps.append(PassStep(None, (1.0, 1.0, 1.0), Blend.SQUARE,
+                              f"square: (N.H)^{power // 2} x (N.H)^{power // 2} = (N.H)^{power} (the target copied to a "
+                              "texture, drawn with DST_COLOR, ZERO)", light=group))
+    tint = tuple(float(cl) * float(cs) for cl, cs in zip(light_colour, specular_colour))
+    peak = max(tint)
+    scale = 1.0 / peak if target_clamps and peak > 1.0 else 1.0
+    steps.append(PassStep(None, rgb(c * scale for c in tint), Blend.TINT,
+                          f"times Cl Cs = ({', '.join(f'{c:.3f}' for c in tint)})" + (f", scaled by {scale:.3f}" if scale != 1.0 else ""),
+                          light=group))
+    if scale != 1.0:
+        steps += _scale_up_passes(peak, group)
+    return steps
+
+
+def plan_point_light(
+    light_colour: Sequence[float],
+    material_colour: Sequence[float],
+    weight_max: Sequence[float],
+    *,
+    first_weight: int,
+    target_clamps: bool = True,
+    light_index: int = 0,
+) -> list[PassStep]:
+    """A point light's passes (local_lights.vertex_light_plan): map x vertex weight x Cl Cd, the six
+    additive ones first; its weights are planes first_weight ... first_weight + 5 of the frame's.
+    The weights are at most 1 (|a L| <= 1, attenuation at most 1), so the additive sum is at most
+    Cl Cd; a brighter Cl Cd is scaled down and the framebuffer back up, as for a directional light."""
+    from oim.core.lighting.local_lights import vertex_light_plan
+
+    base = rgb(float(cl) * float(cd) for cl, cd in zip(light_colour, material_colour))
+    steps = [PassStep(p.map_index, base, Blend.ADD if p.sign > 0 else Blend.REVERSE_SUBTRACT, p.reason, light=light_index,
+                      vertex_weight=first_weight + p.weight_index) for p in vertex_light_plan(weight_max)]
+    peak = max(base)
+    if target_clamps and peak > 1.0:
+        steps = [_scaled(step, 1.0 / peak) for step in steps] + _scale_up_passes(peak, light_index)
     return steps
 
 
@@ -260,8 +377,7 @@ def _skipped_below_half_lsb(step: PassStep, maxima: Sequence[float], quantised_c
 def _scaled(step: PassStep, scale: float) -> PassStep:
     colour = rgb(c * scale for c in step.colour)
     light_colour = None if step.light_colour is None else rgb(c * scale for c in step.light_colour)
-    return PassStep(step.map_index, colour, step.blend, step.reason + f", scaled by {scale:.3f} against saturation", step.skipped, step.light,
-                    light_colour)
+    return replace(step, colour=colour, light_colour=light_colour, reason=step.reason + f", scaled by {scale:.3f} against saturation")
 
 
 def _scale_up_passes(factor: float, light_index: int = 0) -> list[PassStep]:
