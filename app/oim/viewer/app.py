@@ -74,7 +74,7 @@ class Viewer:
         self.ui = ViewerUI(self)
         self.frame_ms = 0.0
         self._seen_version = self._drawn_version = -1
-        self._drag = None  # what the current mouse drag does: "orbit", "pan", "light", "wipe", "probe", "ui"
+        self._drag: str | None = None  # what the current mouse drag does: "orbit", "pan", "light", "wipe", "probe", "ui"
         self._last_time = time.perf_counter()
         self._connect_events()
         if scene:
@@ -230,8 +230,17 @@ class Viewer:
         window.mouse_release_event_func = self.on_mouse_release
         window.mouse_scroll_event_func = self.on_scroll
         window.unicode_char_entered_func = self.on_char
-        window.resize_func = lambda width, height: (self.set_text_scale(self.text_scale), self.state.changed(), self.request_redraw())
-        self.glfw.set_drop_callback(window._window, lambda _window, paths: self.on_files_dropped(list(paths)))
+        window.resize_func = self._on_resize
+        # glfw's stub types the C callback (window, count, paths); its wrapper calls ours with (window, paths).
+        self.glfw.set_drop_callback(window._window, self._on_drop)  # type: ignore[arg-type]
+
+    def _on_resize(self, width: int, height: int) -> None:
+        self.set_text_scale(self.text_scale)  # the largest text size the window fits changed
+        self.state.changed()
+        self.request_redraw()
+
+    def _on_drop(self, _window: object, paths: list[str]) -> None:
+        self.on_files_dropped(list(paths))
 
     def _pixel(self, x: float, y: float) -> tuple[float, float]:
         """Window coordinates (top-left origin) to framebuffer pixels (bottom-left origin, as GL)."""
@@ -290,8 +299,8 @@ class Viewer:
             self.state.pan(dx * scale, dy * scale, pane_size[1])
         elif self._drag == "light":
             self.state.drag_light(dx * scale, dy * scale, pane_size)
-        elif self._drag == "probe" and self.pane_at(x, y) is not None:
-            self._place_probe(x, y, self.pane_at(x, y))
+        elif self._drag == "probe" and (pane := self.pane_at(x, y)) is not None:
+            self._place_probe(x, y, pane)
         elif self._drag == "wipe":
             rx, _, rw, _ = self.panes.pane_rects()[0]
             self.state.wipe_position = min(max((self._pixel(x, y)[0] - rx) / rw, 0.02), 0.98)

@@ -12,11 +12,20 @@ from __future__ import annotations
 import json
 import sys
 from concurrent.futures import Future, ThreadPoolExecutor
+from functools import partial
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 from oim.errors import OimError
 from oim.files import config_path
+from oim.viewer.parts import Messages, Redraw
+
+if TYPE_CHECKING:
+    import moderngl
+
+    from oim.gl.bake import OimMaps
+    from oim.pipeline import PreparedModel
+    from oim.session import ViewerState
 
 RECENT_FILE_NAME = "recent.json"  # File > Open's recent models, in the config folder (oim.files.config_path)
 
@@ -27,18 +36,19 @@ def window_title(model_name: str) -> str:
 
 
 class ModelJobs:
-    def __init__(self, ctx, state, messages, redraw, show: Callable, set_title: Callable[[str], None],
-                 load_options: dict, supersample: bool = False):
+    def __init__(self, ctx: moderngl.Context, state: ViewerState, messages: Messages, redraw: Redraw,
+                 show: Callable[[PreparedModel, OimMaps], None], set_title: Callable[[str], None],
+                 load_options: dict[str, Any], supersample: bool = False):
         self.ctx, self.state, self.messages, self.redraw = ctx, state, messages, redraw
         self.show, self.set_title = show, set_title
         self.load_options = load_options  # the model options of `oim view`, as `oim shot` takes them
         self.supersample = supersample
         self.worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oim-load")
-        self.loading: Future | None = None
+        self.loading: Future[PreparedModel] | None = None
         self.loading_path: str | None = None
-        self.baking: Future | None = None
-        self.baking_model = None  # the prepared model whose maps are being baked
-        self.queued_open = None  # ("model", path) or ("scene", name, keep_pitch), opened when the current load ends
+        self.baking: Future[OimMaps] | None = None
+        self.baking_model: PreparedModel | None = None  # the prepared model whose maps are being baked
+        self.queued_open: Callable[[], None] | None = None  # open_model or open_scene, called when the current load ends
         self.recent = read_recent()
         self.colour_for_model = False  # the last model's own base colours turned the eighth pass on
 
@@ -53,7 +63,7 @@ class ModelJobs:
         from oim.pipeline import prepare_model
 
         if self.loading is not None and not self.loading.done():
-            self.queued_open = ("model", path)  # the newest wish wins; the current load finishes first
+            self.queued_open = partial(self.open_model, path)  # the newest wish wins; the current load finishes first
             self.messages.status = f"{path or 'the bundled bunny'} opens when the current load is done"
             return
         self.state.model_path, self.state.scene = path, None
@@ -71,7 +81,7 @@ class ModelJobs:
         from oim.pipeline import prepare_scene
 
         if self.loading is not None and not self.loading.done():
-            self.queued_open = ("scene", name, keep_pitch)
+            self.queued_open = partial(self.open_scene, name, keep_pitch)
             return
         self.state.scene = name
         self.loading_path = f"the {name} scene"
@@ -104,13 +114,13 @@ class ModelJobs:
                 self.colour_for_model = own
                 self._start_bake(prepared)
             if self.queued_open is not None:
-                (kind, what, *keep_pitch), self.queued_open = self.queued_open, None
-                self.open_scene(what, *keep_pitch) if kind == "scene" else self.open_model(what)
+                queued, self.queued_open = self.queued_open, None
+                queued()
             self.redraw.request()
         if self.baking is not None and self.baking.done():
-            future, self.baking = self.baking, None
+            baked, self.baking = self.baking, None
             try:
-                maps = future.result()
+                maps = baked.result()
             except Exception as error:
                 self.messages.error = f"bake failed: {error}"
             else:

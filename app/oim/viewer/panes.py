@@ -12,8 +12,23 @@ from __future__ import annotations
 
 import time
 from dataclasses import replace
+from typing import TYPE_CHECKING, Any, Protocol
 
 from oim.gl.pane_display import HEATMAP, ONE_IMAGE, WIPE, PaneDisplay, PartTimer
+from oim.viewer.parts import Messages, Redraw, UiScale
+
+if TYPE_CHECKING:
+    import moderngl
+
+    from oim.core.lighting.passes import PassStep
+    from oim.core.lighting.probe import PixelProbe
+    from oim.gl.bake import OimMaps
+    from oim.gl.probe import LiveProbe
+    from oim.gl.resources import RenderTarget
+    from oim.gl.scene import SceneRenderer
+    from oim.gl.wireframe import WireframeOverlay
+    from oim.pipeline import PreparedModel
+    from oim.session import ViewerState
 
 PANEL_WIDTH = 380  # logical pixels, times the UI scale...
 STRIP_HEIGHT = 200
@@ -24,36 +39,55 @@ MENU_HEIGHT = 22
 THUMBNAIL_SIZE = (112, 112)
 
 
+class WindowSizes(Protocol):
+    """What the panes need of the window: its size in window units and in framebuffer pixels."""
+
+    @property
+    def size(self) -> tuple[int, int]: ...
+
+    @property
+    def buffer_size(self) -> tuple[int, int]: ...
+
+
+class TextureRegistry(Protocol):
+    """What the panes need of the UI renderer: the maps as ImGui images (imgui_renderer.py)."""
+
+    def register(self, texture: moderngl.Texture) -> int: ...
+
+    def unregister(self, texture: moderngl.Texture) -> None: ...
+
+
 class PaneRenderer:
-    def __init__(self, state, window, scale, messages, redraw, display: PaneDisplay, ui_renderer):
+    def __init__(self, state: ViewerState, window: WindowSizes, scale: UiScale, messages: Messages, redraw: Redraw,
+                 display: PaneDisplay, ui_renderer: TextureRegistry):
         self.state, self.window, self.scale = state, window, scale
         self.messages, self.redraw = messages, redraw
         self.display, self.ui_renderer = display, ui_renderer
         self.parts = PartTimer(display)  # --benchmark: finish and time each part of a frame
-        self.prepared = None  # the model on screen (PreparedModel) and its maps
-        self.maps = None
-        self.scene = None  # SceneRenderer of the model on screen
-        self.reference_scene = None  # the original surface, when the maps are baked high-to-low
-        self.thumbnails = None  # SceneRenderer at thumbnail size, for the pass strip
-        self.full_plan = ()  # this frame's plan before the user's choices (pass switches, pass k of n)
+        self.prepared: PreparedModel | None = None  # the model on screen and its maps
+        self.maps: OimMaps | None = None
+        self.scene: SceneRenderer | None = None  # the model on screen
+        self.reference_scene: SceneRenderer | None = None  # the original surface, when the maps are baked high-to-low
+        self.thumbnails: SceneRenderer | None = None  # at thumbnail size, for the pass strip
+        self.full_plan: tuple[PassStep, ...] = ()  # this frame's plan before the user's choices (pass switches, pass k of n)
         self.pane_errors: dict[str, tuple[float, float]] = {}
-        self.errors_of = None  # the maps the pane errors were last measured with
+        self.errors_of: OimMaps | None = None  # the maps the pane errors were last measured with
         self.pane_times: dict[str, float] = {}
-        self.probe = None  # the PixelProbe of state.probe, measured with the last frame drawn
-        self.probe_gpu = None  # the OIM pane's own pixel there, to show that the replay matches it
-        self.thumb_targets: list = []  # the pass strip: (a pass alone, the target after it) a pass
-        self.strip_labels = None  # a strategy's pass strip: (label, sign) a draw; None: the plan's passes
+        self.probe: PixelProbe | None = None  # of state.probe, measured with the last frame drawn
+        self.probe_gpu: Any = None  # the OIM pane's own pixel there, to show that the replay matches it
+        self.thumb_targets: list[RenderTarget] = []  # the pass strip: (a pass alone, the target after it) a pass
+        self.strip_labels: list[tuple[str, int]] | None = None  # a strategy's pass strip: (label, sign) a draw; None: the plan's passes
         self.thumbnail_renders = 0  # how often the strip was drawn (the tests count them)
-        self.wireframe_overlay = None  # made when the wireframe is first turned on
-        self._live_probe = None
+        self.wireframe_overlay: WireframeOverlay | None = None  # made when the wireframe is first turned on
+        self._live_probe: LiveProbe | None = None
         self._errors_version = -1
         self._errors_time = 0.0
-        self._facing_looks = None  # the model, camera and lighting the facing-away warning was measured for
-        self._thumb_shows = None  # what the pass strip last drew: re-drawn only when that changes
+        self._facing_looks: tuple[Any, ...] | None = None  # the model, camera and lighting the facing-away warning was measured for
+        self._thumb_shows: tuple[Any, ...] | None = None  # what the pass strip last drew: re-drawn only when that changes
         self._thumb_time = 0.0
-        self._map_images: list = []
-        self._map_textures: list = []
-        self._atlas_texture = None
+        self._map_images: list[int] = []
+        self._map_textures: list[moderngl.Texture] = []
+        self._atlas_texture: moderngl.Texture | None = None
 
     def use_maps(self, prepared, maps) -> None:
         """Put a model with its new maps on screen (the previous one's renderers are released)."""
@@ -71,12 +105,19 @@ class PaneRenderer:
         self._release_map_images()
         self.state.changed()
 
+    def shown(self) -> tuple[SceneRenderer, SceneRenderer, OimMaps]:
+        """The model on screen's scene, its thumbnails and its maps: for the calls made only while
+        one is shown (self.scene is not None), which a frame, the strip and the tour's figures are."""
+        assert self.scene is not None and self.thumbnails is not None and self.maps is not None, "no model on screen"
+        return self.scene, self.thumbnails, self.maps
+
     def apply_precision_and_filtering(self) -> None:
         from oim.core.lighting.precision import PRECISIONS
 
         if self.scene is not None:
-            for scene in (self.scene, self.thumbnails):
-                scene.set_maps(self.maps, PRECISIONS[self.state.precision], self.state.filtering)
+            scene, thumbnails, maps = self.shown()
+            for drawer in (scene, thumbnails):
+                drawer.set_maps(maps, PRECISIONS[self.state.precision], self.state.filtering)
             self._release_map_images()
         self.state.changed()
 
@@ -176,7 +217,7 @@ class PaneRenderer:
             self.redraw.request(1)  # come back once the picture settles: no extra draw per frame of a drag
             return
         self._facing_looks = looks
-        fraction = (self.reference_scene or self.scene).facing_away_fraction(frame)
+        fraction = (self.reference_scene or self.shown()[0]).facing_away_fraction(frame)
         self.display.to_screen()
         note = facing_away_warning(fraction, frame.two_sided, "B (two-sided lighting)") if fraction > FACING_AWAY_WARNING else ""
         lines = [line for line in self.messages.notice.split("\n") if line]
@@ -211,10 +252,11 @@ class PaneRenderer:
         if self.state.probe is None:
             self.probe = self.probe_gpu = None
             return
+        scene = self.shown()[0]
         if self._live_probe is None:
-            self._live_probe = LiveProbe(self.scene)
+            self._live_probe = LiveProbe(scene)
         x, y = probe_pixel_in(self.pane_rects()[0], self.state.probe)
-        x, y = min(x, self.scene.size[0] - 1), min(y, self.scene.size[1] - 1)
+        x, y = min(x, scene.size[0] - 1), min(y, scene.size[1] - 1)
         self.probe, self.probe_gpu = self._live_probe.measure(frame, x, y, rendered, reference_float)
         self.display.to_screen()
 
@@ -244,7 +286,7 @@ class PaneRenderer:
             from oim.gl.scene import reference_and_mask
 
             # High-to-low: the pixels both surfaces cover, as `oim shot` measures them (read back on the CPU).
-            reference, mask = reference_and_mask(self.scene, self.reference_scene, frame, reference_drawn=True)
+            reference, mask = reference_and_mask(self.shown()[0], self.reference_scene, frame, reference_drawn=True)
             if mask.any():
                 self.pane_errors = {}
                 for mode, target in rendered.items():
@@ -258,7 +300,8 @@ class PaneRenderer:
         """The pass strip: each pass's own contribution and the framebuffer after it."""
         # What the thumbnails show: not the panes' layout, the wipe or the heatmap scale, which
         # also bump the state's version.
-        shows = (self.state.camera, self.state.lighting(), frame.plan, self.thumbnails.textures, self.thumbnails.precision)
+        thumbs = self.shown()[1]
+        shows = (self.state.camera, self.state.lighting(), frame.plan, thumbs.textures, thumbs.precision)
         if self._thumb_shows == shows or not self.state.show_pass_strip:
             return
         now = time.perf_counter()
@@ -273,7 +316,7 @@ class PaneRenderer:
         from oim.core.lighting.passes import Blend
         from oim.gl.modes import ModeName
 
-        thumbs = self.thumbnails
+        thumbs = self.shown()[1]
         self.thumbnail_renders += 1
         while len(self.thumb_targets) < 2 * self._strip_length(plan):
             self.thumb_targets.append(self.display.thumbnail_target(thumbs.size))
@@ -309,7 +352,7 @@ class PaneRenderer:
 
             self._map_textures = list(self.scene.textures.textures)  # to unregister: the scene may be gone by then
             ids = [self.ui_renderer.register(texture) for texture in self._map_textures]
-            atlas = self._atlas_texture = self.display.image_texture(atlas_preview(self.maps))
+            atlas = self._atlas_texture = self.display.image_texture(atlas_preview(self.shown()[2]))
             self._map_images = ids + [self.ui_renderer.register(atlas)]
         return self._map_images
 
@@ -330,7 +373,7 @@ class PaneRenderer:
             self.wireframe_overlay.release()
 
     def _release_map_images(self) -> None:
-        if self._map_images:
+        if self._map_images and self._atlas_texture is not None:
             # The maps too: GL names are not always reused, so the renderer's table would keep
             # growing with the wrappers of released textures.
             for texture in self._map_textures:

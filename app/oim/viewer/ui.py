@@ -97,7 +97,7 @@ def _light_gizmo(viewer, frame, draw_list, rect) -> None:
     mvp = frame.model_view_projection
 
     def project(point: glm.vec3):
-        clip = mvp * glm.vec4(point, 1.0)
+        clip = mvp * glm.vec4(point.x, point.y, point.z, 1.0)
         return _to_window(viewer, x + (clip.x / clip.w * 0.5 + 0.5) * w, y + (clip.y / clip.w * 0.5 + 0.5) * h)
 
     centre = glm.vec3(viewer.state.camera.target)
@@ -108,8 +108,8 @@ def _light_gizmo(viewer, frame, draw_list, rect) -> None:
         selected = index == viewer.state.selected
         thickness = (2.5 if selected else 1.5) * viewer.ui_scale
         # The sun takes its light's colour (the first light, white by default, is drawn gold).
-        tint = (1.0, 0.84, 0.25) if index == 0 and min(light_colour) > 0.95 else tuple(light_colour)
-        colour = imgui.color_convert_float4_to_u32((*tint, 1.0 if facing_camera else 0.45))
+        red, green, blue = (1.0, 0.84, 0.25) if index == 0 and min(light_colour) > 0.95 else light_colour
+        colour = imgui.color_convert_float4_to_u32((red, green, blue, 1.0 if facing_camera else 0.45))
         draw_list.add_line(start, tip, colour, thickness)
         radius = (7 if selected else 5) * viewer.ui_scale
         draw_list.add_circle_filled(tip, radius, colour)
