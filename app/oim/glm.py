@@ -27,6 +27,8 @@ def _load():
             if not path.is_file():
                 continue
             spec = importlib.util.spec_from_file_location("pyglm.glm", path)
+            if spec is None or spec.loader is None:  # not for a file that is there; the types say it may be
+                continue
             module = importlib.util.module_from_spec(spec)
             spec.loader.exec_module(module)
             sys.modules["pyglm.glm"] = module

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import functools
+from typing import Callable
+
 import moderngl
 
 from oim.errors import OimError
@@ -101,16 +104,15 @@ def finish_drawing(ctx: moderngl.Context) -> None:
         gl_finish()
 
 
-def _gl_finish():
-    if not hasattr(_gl_finish, "function"):
-        import ctypes
+@functools.cache  # looked up once
+def _gl_finish() -> Callable[[], None] | None:
+    import ctypes
 
-        try:
-            egl = ctypes.CDLL("libEGL.so.1")
-            egl.eglGetProcAddress.restype = ctypes.c_void_p
-            egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
-            address = egl.eglGetProcAddress(b"glFinish")
-        except (OSError, AttributeError):  # no EGL here (macOS, Windows)
-            address = None
-        _gl_finish.function = ctypes.CFUNCTYPE(None)(address) if address else None
-    return _gl_finish.function
+    try:
+        egl = ctypes.CDLL("libEGL.so.1")
+        egl.eglGetProcAddress.restype = ctypes.c_void_p
+        egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
+        address = egl.eglGetProcAddress(b"glFinish")
+    except (OSError, AttributeError):  # no EGL here (macOS, Windows)
+        address = None
+    return ctypes.CFUNCTYPE(None)(address) if address else None

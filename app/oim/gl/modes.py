@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from oim.glm import glm
 import moderngl
@@ -24,6 +24,9 @@ from oim.gl.bake import IlluminationTextures
 from oim.gl.programs import load_program
 from oim.gl.pass_backend import GlBackend
 from oim.gl.resources import GpuMesh, RenderTarget, matching_target
+
+if TYPE_CHECKING:
+    from oim.gl.strategy_backend import StrategyResources
 
 
 class ModeName(enum.Enum):
@@ -213,7 +216,7 @@ class OimMode(RenderMode):
         self.mesh = mesh
         self.vao = mesh.vertex_array(self.program)
         self.targets: dict[str, Any] = {}  # role -> target: the float image, one light, the sweep
-        self._strategy_resources = None  # made for the first frame drawn with a strategy other than blend
+        self._strategy_resources: StrategyResources | None = None  # made for the first frame drawn with a strategy other than blend
 
     @property
     def float_target(self) -> RenderTarget | None:

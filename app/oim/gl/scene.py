@@ -5,7 +5,7 @@ from __future__ import annotations
 import statistics
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import moderngl
 import numpy as np
@@ -22,6 +22,9 @@ from oim.core.lighting.maps import partner_map_index
 from oim.gl.modes import MAPS_DOT, FloatResolve, Frame, MapsDotMode, ModeName, OimMode, PerVertexMode, ReferenceMode
 from oim.gl.programs import load_program
 from oim.gl.resources import GpuMesh, RenderTarget
+
+if TYPE_CHECKING:
+    from oim.core.lighting.sampling import MapSampler
 
 
 @dataclass(frozen=True)
@@ -99,7 +102,7 @@ class SceneRenderer:
         self._base_colour: moderngl.Texture | None = None  # made on first use: its mip-maps cost 60 ms on llvmpipe
         self._facing_vao: moderngl.VertexArray | None = None  # facing_away_fraction's, made on first use
         self.textures = IlluminationTextures(ctx, maps, precision.map_dtype, filtering)
-        self._map_sampler = None  # (the textures it models, the CPU's sampler of them)
+        self._map_sampler: tuple[IlluminationTextures, MapSampler] | None = None  # (the textures it models, the CPU's sampler of them)
         self.resolve = FloatResolve(ctx)
         self.modes = _MadeOnFirstUse({
             ModeName.VERTEX: lambda: PerVertexMode(ctx, self.mesh, self.base_colour),

@@ -9,6 +9,7 @@ captions).
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -140,7 +141,10 @@ def step_extras(scenes, state, step, frame, images, reference, mask, probe_xy):
 
     scene, reference_scene, prepared, _ = scenes.renderers_for(state)
     figures = step.figures()
-    values, rows, lines, evidence = {}, [], [], {}
+    values: dict[str, str] = {}
+    rows: list[np.ndarray] = []
+    lines: list[str] = []
+    evidence: dict[str, Any] = {}  # a figure's name -> the images (or colours) its numbers were measured on
     values["source_faces"] = source_faces(prepared)
     side = scene.size[0]
     if "changed" in figures:

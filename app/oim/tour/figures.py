@@ -124,7 +124,7 @@ def worked_pixel_lines(probe: dict, title: str) -> list[str]:
 # --- object space: N, L and the six components -----------------------------------------------
 
 def vector_diagram(light_world: Sequence[float], light_object: Sequence[float], object_to_world: np.ndarray,
-                   texels: Sequence[float], side: int) -> np.ndarray:
+                   texels: Sequence[float] | np.ndarray, side: int) -> np.ndarray:
     """Three panels: the world axes with L; the model's own axes with L and the probed normal N; and
     the six clamped components of N beside |Li|, with their signed products and the sum L.N.
 

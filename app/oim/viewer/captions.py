@@ -2,11 +2,27 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Protocol
+
 from oim.core.metrics import vertex_below_oim_estimate
 from oim.session import HEATMAP_OF, PANE_LABELS
 
+if TYPE_CHECKING:
+    from oim.core.lighting.passes import PassStep
+    from oim.gl.modes import Frame
+    from oim.session import ViewerState
 
-def pass_count_line(panes, frame) -> str:
+
+class CaptionedPanes(Protocol):
+    """What a caption reads of the panes (panes.py's PaneRenderer): the state, this frame's plan
+    before the user's choices, and the live error figures."""
+
+    state: ViewerState
+    full_plan: tuple[PassStep, ...]
+    pane_errors: dict[str, tuple[float, float]]
+
+
+def pass_count_line(panes: CaptionedPanes, frame: Frame) -> str:
     """"4 of 6 passes shown": stepping ("after pass k of n") or switching passes off hides passes
     that the plan draws; "skipped" is said only of passes the plan itself skips."""
     planned = panes.full_plan or frame.plan
@@ -22,7 +38,7 @@ def pass_count_line(panes, frame) -> str:
     return line
 
 
-def pane_caption(panes, index: int, frame) -> tuple[list[str], list[str]]:
+def pane_caption(panes: CaptionedPanes, index: int, frame: Frame) -> tuple[list[str], list[str]]:
     """(the modes pane `index` shows, its caption lines): the mode, its live error, the heatmap's scale, the passes."""
     state = panes.state
     if index == 0 and state.wipe:

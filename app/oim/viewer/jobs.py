@@ -18,7 +18,6 @@ from typing import TYPE_CHECKING, Any, Callable
 
 from oim.errors import OimError
 from oim.files import config_path
-from oim.viewer.parts import Messages, Redraw
 
 if TYPE_CHECKING:
     import moderngl
@@ -26,6 +25,7 @@ if TYPE_CHECKING:
     from oim.gl.bake import OimMaps
     from oim.pipeline import PreparedModel
     from oim.session import ViewerState
+    from oim.viewer.parts import Messages, Redraw
 
 RECENT_FILE_NAME = "recent.json"  # File > Open's recent models, in the config folder (oim.files.config_path)
 

@@ -15,7 +15,6 @@ from dataclasses import replace
 from typing import TYPE_CHECKING, Any, Protocol
 
 from oim.gl.pane_display import HEATMAP, ONE_IMAGE, WIPE, PaneDisplay, PartTimer
-from oim.viewer.parts import Messages, Redraw, UiScale
 
 if TYPE_CHECKING:
     import moderngl
@@ -23,12 +22,14 @@ if TYPE_CHECKING:
     from oim.core.lighting.passes import PassStep
     from oim.core.lighting.probe import PixelProbe
     from oim.gl.bake import OimMaps
+    from oim.gl.modes import Frame
     from oim.gl.probe import LiveProbe
     from oim.gl.resources import RenderTarget
     from oim.gl.scene import SceneRenderer
     from oim.gl.wireframe import WireframeOverlay
     from oim.pipeline import PreparedModel
     from oim.session import ViewerState
+    from oim.viewer.parts import Messages, Redraw, UiScale
 
 PANEL_WIDTH = 380  # logical pixels, times the UI scale...
 STRIP_HEIGHT = 200
@@ -147,31 +148,32 @@ class PaneRenderer:
         """The pass strip's height in window units."""
         return min(STRIP_HEIGHT * self.scale.ui, STRIP_SHARE * self.window.size[1])
 
-    def current_frame(self):
-        """The Frame every pane draws this time: the camera, the light, the user's pass choices."""
+    def current_frame(self) -> tuple[Frame, tuple[PassStep, ...]]:
+        """The Frame every pane draws this time: the camera, the light, the user's pass choices (and the plan before them)."""
         from oim.core.lighting.passes import apply_user_choices
 
         state = self.state
-        frame = self.scene.frame(state.camera, state.lighting())
+        frame = self.shown()[0].frame(state.camera, state.lighting())
         plan = apply_user_choices(frame.plan, state.passes_off, state.passes_shown)
         return replace(frame, plan=tuple(plan)), frame.plan
 
-    def render(self):
-        """Every shown pane drawn and measured for this frame; returns the Frame they drew."""
+    def render(self) -> tuple[Frame, dict[str, RenderTarget]]:
+        """Every shown pane drawn and measured for this frame; returns the Frame they drew, and each mode's target."""
         from oim.gl.modes import ModeName
 
-        self.scene.resize(self.pane_size())
-        reference_scene = self.reference_scene or self.scene  # high-to-low: the original surface is the reference
+        scene = self.shown()[0]
+        scene.resize(self.pane_size())
+        reference_scene = self.reference_scene or scene  # high-to-low: the original surface is the reference
         reference_scene.resize(self.pane_size())
         frame, self.full_plan = self.current_frame()  # the UI's pass table reads the plan from here
         needed = self.state.rendered_modes()
         if self.state.probe is not None:  # the probe shows every mode's value at its pixel
             needed |= {"vertex", "oim", "reference"}
-        rendered = {}
+        rendered: dict[str, RenderTarget] = {}
         part = time.perf_counter()
         for mode in ("vertex", "oim", "reference"):
             if mode in needed:  # hidden panes are not rendered
-                drawer = reference_scene if mode == "reference" else self.scene
+                drawer = reference_scene if mode == "reference" else scene
                 rendered[mode], self.pane_times[mode] = self.display.timed_ms(lambda: drawer.render(ModeName(mode), frame))
                 part = self.parts.done(f"pane {mode}", part)
         shown = self._with_wireframe(frame, rendered)

@@ -2,26 +2,47 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Protocol
+
 from oim.errors import OimError
+
+if TYPE_CHECKING:
+    from oim.gl.modes import Frame
+    from oim.pipeline import PreparedModel
+    from oim.session import ViewerState
+    from oim.tour.player import TourPlayer
+    from oim.tour.steps import Tour
+    from oim.viewer.panes import PaneRenderer
+    from oim.viewer.parts import Messages, Redraw
+
+
+class TourJobs(Protocol):
+    """What a step that loads or bakes asks of the jobs (jobs.py's ModelJobs)."""
+
+    def open_model(self, path: str | None) -> None: ...
+
+    def open_scene(self, name: str, keep_pitch: bool = False) -> None: ...
+
+    def rebake(self, shown: PreparedModel | None) -> None: ...
 
 
 class ViewerTour:
     """The tour's part of the viewer, given what a step acts on: the state, the messages, the redraw,
     the jobs (a step that loads or bakes) and the panes (what the step measures)."""
 
-    def __init__(self, state, messages, redraw, jobs, panes):
+    def __init__(self, state: ViewerState, messages: Messages, redraw: Redraw, jobs: TourJobs, panes: PaneRenderer):
         self.state, self.messages, self.redraw, self.jobs, self.panes = state, messages, redraw, jobs, panes
-        self.player = None  # a TourPlayer while a tour is on
+        self.player: TourPlayer | None = None  # while a tour is on
         # The step's figures beyond the pane errors, measured on the live frame (tour_values.py),
         # and the maps and state version they were measured with.
         self.measured: dict[str, str] = {}
-        self.measured_for = (None, -1)
+        self.measured_for: tuple[object, int] = (None, -1)
 
     @property
     def moving(self) -> bool:
         return self.player is not None and self.player.transition is not None
 
-    def start(self, tour=None) -> None:
+    def start(self, tour: Tour | None = None) -> None:
         """Start a tour (the bundled one by default) at its first step; a bad file is a message."""
         from oim.tour.steps import load_tour
         from oim.tour.player import TourPlayer
@@ -51,16 +72,21 @@ class ViewerTour:
             self._do_effects(effects)
         self.state.changed()
 
+    def _playing(self) -> TourPlayer:
+        """The player, for the keys and buttons that are offered only while a tour is on."""
+        assert self.player is not None, "no tour is on"
+        return self.player
+
     def next(self) -> None:
-        self.player.next()
+        self._playing().next()
         self.redraw.request()
 
     def back(self) -> None:
-        self.player.back()
+        self._playing().back()
         self.redraw.request()
 
     def go_to(self, index: int) -> None:
-        self.player.go_to(index)
+        self._playing().go_to(index)
         self.redraw.request()
 
     def advance(self, seconds: float) -> None:
@@ -85,7 +111,7 @@ class ViewerTour:
             return 6
         return len([step for step in self.panes.current_frame()[1] if step.drawn])
 
-    def measure(self, frame, rendered: dict) -> None:
+    def measure(self, frame: Frame, rendered: dict) -> None:
         """The figures the step's equation asks for that this frame can give, once the picture settles."""
         from oim.viewer.tour_values import frame_values, needed_values
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 from imgui_bundle import imgui
 from pyglm import glm
@@ -20,6 +21,11 @@ from oim.viewer.tour_panel import draw_tour
 from oim.viewer.file_browser import draw_file_browser
 from oim.viewer.widgets import value_slider, whole_combo
 
+if TYPE_CHECKING:
+    from oim.gl.modes import Frame
+    from oim.session import ViewerState
+    from oim.viewer.fit import FitCheck
+
 GIZMO_COLOUR = imgui.IM_COL32(255, 214, 64, 255)
 # The panel's longest widget labels: the widgets leave them this much room (at any font and scale).
 LONGEST_LABELS = ("heatmap white at (LSB)", "after pass k of n", "material colour")
@@ -30,20 +36,22 @@ class ViewerUI:
     """The interface's own state (what else it shows it reads from the viewer's parts each frame)."""
 
     def __init__(self, viewer):
-        self.viewer = viewer  # the shell: its parts, and the actions the menus share with the keys
+        # The shell, whole: the interface shows every part (the state, the panes, the jobs, the tour,
+        # the messages) and offers the actions the menus share with the keys.
+        self.viewer = viewer
         self.show_help = False
         self.close_popups = False  # Esc: close imgui's open menus and popups in the next frame
         self.include_ui_in_screenshots = False
-        self.map_window_layout = None  # the layout the map window was last placed for
-        self.fit = None  # a FitCheck (fit.py) in the check mode: where each text went, whether it fits
+        self.map_window_layout: tuple[Any, ...] | None = None  # the layout the map window was last placed for
+        self.fit: FitCheck | None = None  # in the check mode (fit.py): where each text went, whether it fits
 
-    def draw(self, frame) -> None:
+    def draw(self, frame: Frame | None) -> None:
         if self.fit is not None:
             self.fit.new_frame()
         draw(self.viewer, frame)
 
 
-def draw(viewer, frame) -> None:
+def draw(viewer, frame: Frame | None) -> None:
     if viewer.ui.close_popups:  # Esc with a menu or a popup open: close it, and only it
         imgui.internal.close_popup_to_level(0, True)
         viewer.ui.close_popups = False
@@ -68,7 +76,7 @@ def _to_window(viewer, x_pixels: float, y_pixels_from_bottom: float) -> tuple[fl
     return x_pixels / scale, (viewer.window.buffer_size[1] - y_pixels_from_bottom) / scale
 
 
-def _pane_labels(viewer, frame) -> None:
+def _pane_labels(viewer, frame: Frame) -> None:
     """Each pane: its mode and live error against the reference (the light gizmo: _light_gizmo)."""
     draw_list = imgui.get_background_draw_list()
     state = viewer.state
@@ -91,7 +99,7 @@ def _pane_labels(viewer, frame) -> None:
         draw_list.pop_clip_rect()
 
 
-def _light_gizmo(viewer, frame, draw_list, rect) -> None:
+def _light_gizmo(viewer, frame: Frame, draw_list: imgui.ImDrawList, rect: tuple[int, int, int, int]) -> None:
     """A sun on a stick from the model's centre towards the light, projected into the pane."""
     x, y, w, h = rect
     mvp = frame.model_view_projection
@@ -120,7 +128,7 @@ def _light_gizmo(viewer, frame, draw_list, rect) -> None:
             draw_list.add_line(inner, outer, colour, thickness * 0.6)
 
 
-def _panel(viewer, frame) -> None:
+def _panel(viewer, frame: Frame | None) -> None:
     state = viewer.state
     if not state.show_panel:
         return
@@ -151,7 +159,7 @@ def _panel(viewer, frame) -> None:
         state.changed()
 
 
-def _panes_section(state, fit) -> bool:
+def _panes_section(state: ViewerState, fit: FitCheck | None) -> bool:
     """How many panes, what each shows, the wipe and the heatmap's scale; whether any changed."""
     changed = False
     value = value_slider("panes", state.pane_count, 1, 4, str(state.pane_count), fit, integer=True)
@@ -174,14 +182,14 @@ def _panes_section(state, fit) -> bool:
             if picked[0]:
                 wipe = list(state.wipe_modes)
                 wipe[side] = modes[picked[1]]
-                state.wipe_modes, changed = tuple(wipe), True
+                state.wipe_modes, changed = (wipe[0], wipe[1]), True
     scale = value_slider("heatmap white at (LSB)", state.heat_full_scale_lsb, 1.0, 64.0, f"{state.heat_full_scale_lsb:.0f}", fit)
     if scale[0]:
         state.heat_full_scale_lsb, changed = scale[1], True
     return changed
 
 
-def _light_section(state, fit) -> bool:
+def _light_section(state: ViewerState, fit: FitCheck | None) -> bool:
     """The lights: which one, its direction, colour and intensity, the material and ambient, the sweep, the presets."""
     changed = False
     for index in range(len(state.lights)):
@@ -205,16 +213,16 @@ def _light_section(state, fit) -> bool:
         state.set_light(typed[1])
     colour = imgui.color_edit3("light colour", list(state.light_colour))
     if colour[0]:
-        state.light_colour, changed = tuple(colour[1]), True
+        state.light_colour, changed = _rgb(colour[1]), True
     intensity = value_slider("intensity", state.intensity, 0.0, 4.0, f"{state.intensity:.2f}", fit)
     if intensity[0]:
         state.intensity, changed = intensity[1], True
     material = imgui.color_edit3("material colour", list(state.material_colour))
     if material[0]:
-        state.material_colour, changed = tuple(material[1]), True
+        state.material_colour, changed = _rgb(material[1]), True
     ambient = imgui.color_edit3("ambient", list(state.ambient))
     if ambient[0]:
-        state.ambient, changed = tuple(ambient[1]), True
+        state.ambient, changed = _rgb(ambient[1]), True
     sweep = imgui.checkbox("sweep around the model (L)", state.sweep)
     if sweep[0]:
         state.sweep, changed = sweep[1], True
@@ -224,6 +232,12 @@ def _light_section(state, fit) -> bool:
         if imgui.small_button(name.replace("octant ", "")):
             state.set_light(direction)
     return changed
+
+
+def _rgb(edited: list[float]) -> tuple[float, float, float]:
+    """A colour as color_edit3 gives it back (a list of three) as the state keeps it."""
+    red, green, blue = edited
+    return red, green, blue
 
 
 def _maps_section(viewer) -> None:
@@ -255,7 +269,7 @@ def _maps_section(viewer) -> None:
             imgui.end_group()
 
 
-def _stats_section(viewer, frame) -> None:
+def _stats_section(viewer, frame: Frame | None) -> None:
     imgui.text_wrapped(f"GL: {viewer.ctx.info['GL_RENDERER']}")
     prepared = viewer.panes.prepared
     if prepared is not None:
@@ -268,7 +282,7 @@ def _stats_section(viewer, frame) -> None:
         imgui.text(pass_count_line(viewer.panes, frame))
 
 
-def _pass_controls(viewer, frame) -> bool:
+def _pass_controls(viewer, frame: Frame) -> bool:
     """"After pass k of n", the pass order, and the pass table with a switch per pass."""
     state = viewer.state
     changed = False
