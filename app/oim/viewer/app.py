@@ -221,7 +221,7 @@ class Viewer:
 
     # --- input -------------------------------------------------------------------------------
 
-    def _connect_events(self) -> None:
+    def _connect_events(self) -> None:  # the drop callback: glfw's stub types C's (window, count, paths), its wrapper gives (window, paths)
         window = self.window
         window.key_event_func = self.on_key
         window.mouse_position_event_func = self.on_mouse_move
@@ -231,16 +231,12 @@ class Viewer:
         window.mouse_scroll_event_func = self.on_scroll
         window.unicode_char_entered_func = self.on_char
         window.resize_func = self._on_resize
-        # glfw's stub types the C callback (window, count, paths); its wrapper calls ours with (window, paths).
-        self.glfw.set_drop_callback(window._window, self._on_drop)  # type: ignore[arg-type]
+        self.glfw.set_drop_callback(window._window, lambda _window, paths: self.on_files_dropped(list(paths)))  # type: ignore[arg-type, misc]
 
-    def _on_resize(self, width: int, height: int) -> None:
-        self.set_text_scale(self.text_scale)  # the largest text size the window fits changed
+    def _on_resize(self, width: int, height: int) -> None:  # the largest text size the window fits changed
+        self.set_text_scale(self.text_scale)
         self.state.changed()
         self.request_redraw()
-
-    def _on_drop(self, _window: object, paths: list[str]) -> None:
-        self.on_files_dropped(list(paths))
 
     def _pixel(self, x: float, y: float) -> tuple[float, float]:
         """Window coordinates (top-left origin) to framebuffer pixels (bottom-left origin, as GL)."""

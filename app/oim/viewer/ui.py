@@ -25,6 +25,7 @@ if TYPE_CHECKING:
     from oim.gl.modes import Frame
     from oim.session import ViewerState
     from oim.viewer.fit import FitCheck
+    from oim.viewer.shell import ViewerShell
 
 GIZMO_COLOUR = imgui.IM_COL32(255, 214, 64, 255)
 # The panel's longest widget labels: the widgets leave them this much room (at any font and scale).
@@ -35,7 +36,7 @@ MAP_NAMES = ("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas")
 class ViewerUI:
     """The interface's own state (what else it shows it reads from the viewer's parts each frame)."""
 
-    def __init__(self, viewer):
+    def __init__(self, viewer: ViewerShell):
         # The shell, whole: the interface shows every part (the state, the panes, the jobs, the tour,
         # the messages) and offers the actions the menus share with the keys.
         self.viewer = viewer
@@ -51,7 +52,7 @@ class ViewerUI:
         draw(self.viewer, frame)
 
 
-def draw(viewer, frame: Frame | None) -> None:
+def draw(viewer: ViewerShell, frame: Frame | None) -> None:
     if viewer.ui.close_popups:  # Esc with a menu or a popup open: close it, and only it
         imgui.internal.close_popup_to_level(0, True)
         viewer.ui.close_popups = False
@@ -71,12 +72,12 @@ def draw(viewer, frame: Frame | None) -> None:
     _messages(viewer)
 
 
-def _to_window(viewer, x_pixels: float, y_pixels_from_bottom: float) -> tuple[float, float]:
+def _to_window(viewer: ViewerShell, x_pixels: float, y_pixels_from_bottom: float) -> tuple[float, float]:
     scale = viewer.window.buffer_size[0] / max(viewer.window.size[0], 1)
     return x_pixels / scale, (viewer.window.buffer_size[1] - y_pixels_from_bottom) / scale
 
 
-def _pane_labels(viewer, frame: Frame) -> None:
+def _pane_labels(viewer: ViewerShell, frame: Frame) -> None:
     """Each pane: its mode and live error against the reference (the light gizmo: _light_gizmo)."""
     draw_list = imgui.get_background_draw_list()
     state = viewer.state
@@ -91,15 +92,15 @@ def _pane_labels(viewer, frame: Frame) -> None:
         rows = [row for line in lines for row in _wrapped(line, right - left - 16).split("\n")]
         draw_list.push_clip_rect((left, top), (right - 4, bottom), True)
         for row, text in enumerate(rows):
-            x, y = left + 8, top + 6 + row * imgui.get_text_line_height_with_spacing()
+            text_x, text_y = left + 8, top + 6 + row * imgui.get_text_line_height_with_spacing()
             width, height = imgui.calc_text_size(text)
             # A dark band under the line: readable where it crosses the model (a large text size, a white heatmap).
-            draw_list.add_rect_filled((x - 3, y - 1), (x + width + 3, y + height + 1), imgui.IM_COL32(0, 0, 0, 150))
-            draw_list.add_text((x, y), imgui.IM_COL32(235, 235, 235, 255), text)
+            draw_list.add_rect_filled((text_x - 3, text_y - 1), (text_x + width + 3, text_y + height + 1), imgui.IM_COL32(0, 0, 0, 150))
+            draw_list.add_text((text_x, text_y), imgui.IM_COL32(235, 235, 235, 255), text)
         draw_list.pop_clip_rect()
 
 
-def _light_gizmo(viewer, frame: Frame, draw_list: imgui.ImDrawList, rect: tuple[int, int, int, int]) -> None:
+def _light_gizmo(viewer: ViewerShell, frame: Frame, draw_list: imgui.ImDrawList, rect: tuple[int, int, int, int]) -> None:
     """A sun on a stick from the model's centre towards the light, projected into the pane."""
     x, y, w, h = rect
     mvp = frame.model_view_projection
@@ -128,7 +129,7 @@ def _light_gizmo(viewer, frame: Frame, draw_list: imgui.ImDrawList, rect: tuple[
             draw_list.add_line(inner, outer, colour, thickness * 0.6)
 
 
-def _panel(viewer, frame: Frame | None) -> None:
+def _panel(viewer: ViewerShell, frame: Frame | None) -> None:
     state = viewer.state
     if not state.show_panel:
         return
@@ -240,7 +241,7 @@ def _rgb(edited: list[float]) -> tuple[float, float, float]:
     return red, green, blue
 
 
-def _maps_section(viewer) -> None:
+def _maps_section(viewer: ViewerShell) -> None:
     """Precision, filtering, map size and crease, and the six maps and the atlas as buttons that open them."""
     state = viewer.state
     for label, attribute, names in (("precision", "precision", defaults.PRECISION_NAMES), ("filtering", "filtering", defaults.FILTERINGS)):
@@ -269,7 +270,7 @@ def _maps_section(viewer) -> None:
             imgui.end_group()
 
 
-def _stats_section(viewer, frame: Frame | None) -> None:
+def _stats_section(viewer: ViewerShell, frame: Frame | None) -> None:
     imgui.text_wrapped(f"GL: {viewer.ctx.info['GL_RENDERER']}")
     prepared = viewer.panes.prepared
     if prepared is not None:
@@ -282,7 +283,7 @@ def _stats_section(viewer, frame: Frame | None) -> None:
         imgui.text(pass_count_line(viewer.panes, frame))
 
 
-def _pass_controls(viewer, frame: Frame) -> bool:
+def _pass_controls(viewer: ViewerShell, frame: Frame) -> bool:
     """"After pass k of n", the pass order, and the pass table with a switch per pass."""
     state = viewer.state
     changed = False
@@ -332,7 +333,7 @@ def _pass_controls(viewer, frame: Frame) -> bool:
     return changed
 
 
-def _map_window(viewer) -> None:
+def _map_window(viewer: ViewerShell) -> None:
     if viewer.state.map_view is None:
         return
     images = viewer.panes.map_images()
@@ -360,7 +361,7 @@ def _map_window(viewer) -> None:
         viewer.ui.map_window_layout = None
 
 
-def map_window_place(viewer) -> tuple[float, float, float, float]:
+def map_window_place(viewer: ViewerShell) -> tuple[float, float, float, float]:
     """Where the full-size map opens (left, top, width, height in window units): over one pane, never
     the pane the tour points at; the reference's if it shows, else the last other pane."""
     state = viewer.state
@@ -378,7 +379,7 @@ def map_window_place(viewer) -> tuple[float, float, float, float]:
     return left, top, right - left, bottom - top
 
 
-def _help(viewer) -> None:
+def _help(viewer: ViewerShell) -> None:
     """The keys and the mouse, in a window that fits the viewer's at any text size: the actions wrap, the rows scroll."""
     width, height = viewer.window.size
     size = (min(0.9 * width, 52 * imgui.get_font_size()), 0.85 * height)
@@ -402,7 +403,7 @@ def _help(viewer) -> None:
         viewer.ui.show_help = False
 
 
-def _messages(viewer) -> None:
+def _messages(viewer: ViewerShell) -> None:
     """An error (a bad file: the previous model stays loaded) in a red bar under the menu, and a
     notice (a fallback atlas and why, a larger map than asked) in an amber bar below it."""
     y = 26 * viewer.ui_scale
@@ -435,7 +436,7 @@ def _wrapped(line: str, width: float) -> str:
     return "\n".join([*rows, row])
 
 
-def _crease_slider(viewer) -> None:
+def _crease_slider(viewer: ViewerShell) -> None:
     """Hard edges: computed normals split at this angle; the model reloads when the slider is let go."""
     state = viewer.state
     _, state.crease_deg = value_slider("crease angle", state.crease_deg, 0.0, 180.0, f"{state.crease_deg:.0f} deg", viewer.ui.fit)
