@@ -15,10 +15,12 @@ from typing import TYPE_CHECKING, Any
 
 from oim.glm import glm
 import moderngl
+import numpy as np
 
 from oim.core.lighting.executor import Operation, Recorder, execute, one_pass_per_draw
 from oim.core.lighting.passes import MAX_LIGHTS, PassStep, light_groups
 from oim.core.lighting.precision import PRECISIONS, PrecisionModel, TargetFormat
+from oim.core.lighting.specular import OFF, Specular
 from oim.core.lighting.strategies import DEFAULT_STRATEGY, STRATEGIES
 from oim.gl.bake import IlluminationTextures
 from oim.gl.programs import load_program
@@ -61,6 +63,14 @@ class Frame:
     clamp_before_base_colour: bool = False
     two_sided: bool = False  # back faces lit with the opposite normal (open surfaces seen from behind)
     strategy: str = "blend"  # how the plan's terms reach the framebuffer (core/lighting/strategies.py)
+    specular: Specular = OFF  # Cs and n (core/lighting/specular.py)
+    half_vectors: tuple = ()  # each light's H, object space (an infinite viewer)
+    # Point lights: (position in object space, colour) each, and the per-vertex weights (V, 6 a light)
+    # their passes multiply by (the signed parts of a(d) L at each vertex, 8-bit where colours are).
+    point_lights: tuple = ()
+    vertex_weights: object = None
+    attenuation: tuple = (1.0, 0.0, 0.0)
+    eye_object: tuple | None = None  # a local viewer's eye in object space (None: an infinite viewer)
 
     @property
     def all_lights(self) -> tuple:
@@ -122,6 +132,22 @@ def set_light_uniforms(program: moderngl.Program, frame: Frame) -> None:
         program["clamp_before_base_colour"].value = frame.clamp_before_base_colour
     if "two_sided" in program:
         program["two_sided"].value = frame.two_sided
+    if "point_count" in program:
+        points = list(frame.point_lights)
+        pad = [(0.0, 0.0, 0.0)] * (MAX_LIGHTS - len(points))
+        program["point_positions"].value = [tuple(p) for p, _ in points] + pad
+        program["point_colours"].value = [tuple(c) for _, c in points] + pad
+        program["point_count"].value = len(points)
+        program["attenuation_terms"].value = tuple(frame.attenuation)
+    if "local_viewer" in program:  # maps-dot reads the flag only (its lit_colour skips the infinite viewer's highlight)
+        program["local_viewer"].value = frame.eye_object is not None
+    if "eye_position" in program:
+        program["eye_position"].value = tuple(frame.eye_object or (0.0, 0.0, 0.0))
+    if "specular_colour" in program:
+        program["specular_colour"].value = tuple(frame.specular.colour) if frame.specular.on else (0.0, 0.0, 0.0)
+        program["shininess"].value = float(frame.specular.shininess)
+        halves = [tuple(h) for h in frame.half_vectors] if frame.specular.on else []
+        program["half_vectors"].value = halves + [(0.0, 0.0, 0.0)] * (MAX_LIGHTS - len(halves))
 
 
 BASE_COLOUR_UNIT = 7  # the texture unit of the base colour in the lit programs
@@ -217,6 +243,7 @@ class OimMode(RenderMode):
         self.vao = mesh.vertex_array(self.program)
         self.targets: dict[str, Any] = {}  # role -> target: the float image, one light, the sweep
         self._strategy_resources: StrategyResources | None = None  # made for the first frame drawn with a strategy other than blend
+        self._weights: list[Any] | None = None  # point lights: (the frame's weights uploaded, buffer, {plane: vertex array})
 
     @property
     def float_target(self) -> RenderTarget | None:
@@ -234,6 +261,28 @@ class OimMode(RenderMode):
         from oim.gl.strategy_backend import StrategyGlBackend
 
         return StrategyGlBackend(self, frame, display, size, targets, frame.strategy, self.strategy_resources()), STRATEGIES[frame.strategy].draws
+
+    def weighted_vertex_array(self, frame: Frame, plane: int) -> moderngl.VertexArray:
+        """The mesh with in_vertex_weight fed from plane `plane` of the frame's vertex weights (one
+        buffer a frame, its vertex arrays kept while the number of planes stays)."""
+        weights = np.ascontiguousarray(frame.vertex_weights, dtype="f4")
+        if self._weights is None or self._weights[1].size != weights.nbytes:
+            self.release_weights()
+            self._weights = [None, self.ctx.buffer(reserve=weights.nbytes), {}]
+        if self._weights[0] is not frame.vertex_weights:
+            self._weights[1].write(weights.tobytes())
+            self._weights[0] = frame.vertex_weights
+        arrays = self._weights[2]
+        if plane not in arrays:
+            arrays[plane] = self.mesh.vertex_array(self.program, extra=(self._weights[1], plane, weights.shape[1], "in_vertex_weight"))
+        return arrays[plane]
+
+    def release_weights(self) -> None:
+        if self._weights is not None:
+            for vao in self._weights[2].values():
+                vao.release()
+            self._weights[1].release()
+            self._weights = None
 
     def strategy_resources(self):
         """The strategies' vertex arrays and dot3's normal map, made on first use."""
@@ -285,6 +334,7 @@ class OimMode(RenderMode):
                 target.release()
         if self._strategy_resources is not None:
             self._strategy_resources.release()
+        self.release_weights()
 
 
 class _Sweep(Recorder):

@@ -10,7 +10,8 @@ from oim.core.lighting.passes import Blend
 ADD_COLOUR = (0.35, 0.85, 0.45, 1.0)
 SUBTRACT_COLOUR = (0.95, 0.4, 0.35, 1.0)
 OTHER_COLOUR = (0.6, 0.7, 0.95, 1.0)
-BLEND_SIGNS = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max ", Blend.MODULATE: "x"}
+BLEND_SIGNS = {Blend.ADD: "+", Blend.REVERSE_SUBTRACT: "-", Blend.SCALE_UP: "x", Blend.CLAMP: "max ", Blend.MODULATE: "x",
+               Blend.SQUARE: "^2 ", Blend.TINT: "x"}
 
 
 def blend_colour(blend: Blend):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
 
 from imgui_bundle import imgui
 from pyglm import glm
@@ -21,12 +20,6 @@ from oim.viewer.tour_panel import draw_tour
 from oim.viewer.file_browser import draw_file_browser
 from oim.viewer.widgets import value_slider, whole_combo
 
-if TYPE_CHECKING:
-    from oim.gl.modes import Frame
-    from oim.session import ViewerState
-    from oim.viewer.fit import FitCheck
-    from oim.viewer.shell import ViewerShell
-
 GIZMO_COLOUR = imgui.IM_COL32(255, 214, 64, 255)
 # The panel's longest widget labels: the widgets leave them this much room (at any font and scale).
 LONGEST_LABELS = ("heatmap white at (LSB)", "after pass k of n", "material colour")
@@ -36,23 +29,21 @@ MAP_NAMES = ("Nx+", "Nx-", "Ny+", "Ny-", "Nz+", "Nz-", "atlas")
 class ViewerUI:
     """The interface's own state (what else it shows it reads from the viewer's parts each frame)."""
 
-    def __init__(self, viewer: ViewerShell):
-        # The shell, whole: the interface shows every part (the state, the panes, the jobs, the tour,
-        # the messages) and offers the actions the menus share with the keys.
-        self.viewer = viewer
+    def __init__(self, viewer):
+        self.viewer = viewer  # the shell: its parts, and the actions the menus share with the keys
         self.show_help = False
         self.close_popups = False  # Esc: close imgui's open menus and popups in the next frame
         self.include_ui_in_screenshots = False
-        self.map_window_layout: tuple[Any, ...] | None = None  # the layout the map window was last placed for
-        self.fit: FitCheck | None = None  # in the check mode (fit.py): where each text went, whether it fits
+        self.map_window_layout = None  # the layout the map window was last placed for
+        self.fit = None  # a FitCheck (fit.py) in the check mode: where each text went, whether it fits
 
-    def draw(self, frame: Frame | None) -> None:
+    def draw(self, frame) -> None:
         if self.fit is not None:
             self.fit.new_frame()
         draw(self.viewer, frame)
 
 
-def draw(viewer: ViewerShell, frame: Frame | None) -> None:
+def draw(viewer, frame) -> None:
     if viewer.ui.close_popups:  # Esc with a menu or a popup open: close it, and only it
         imgui.internal.close_popup_to_level(0, True)
         viewer.ui.close_popups = False
@@ -72,12 +63,12 @@ def draw(viewer: ViewerShell, frame: Frame | None) -> None:
     _messages(viewer)
 
 
-def _to_window(viewer: ViewerShell, x_pixels: float, y_pixels_from_bottom: float) -> tuple[float, float]:
+def _to_window(viewer, x_pixels: float, y_pixels_from_bottom: float) -> tuple[float, float]:
     scale = viewer.window.buffer_size[0] / max(viewer.window.size[0], 1)
     return x_pixels / scale, (viewer.window.buffer_size[1] - y_pixels_from_bottom) / scale
 
 
-def _pane_labels(viewer: ViewerShell, frame: Frame) -> None:
+def _pane_labels(viewer, frame) -> None:
     """Each pane: its mode and live error against the reference (the light gizmo: _light_gizmo)."""
     draw_list = imgui.get_background_draw_list()
     state = viewer.state
@@ -92,15 +83,15 @@ def _pane_labels(viewer: ViewerShell, frame: Frame) -> None:
         rows = [row for line in lines for row in _wrapped(line, right - left - 16).split("\n")]
         draw_list.push_clip_rect((left, top), (right - 4, bottom), True)
         for row, text in enumerate(rows):
-            text_x, text_y = left + 8, top + 6 + row * imgui.get_text_line_height_with_spacing()
+            x, y = left + 8, top + 6 + row * imgui.get_text_line_height_with_spacing()
             width, height = imgui.calc_text_size(text)
             # A dark band under the line: readable where it crosses the model (a large text size, a white heatmap).
-            draw_list.add_rect_filled((text_x - 3, text_y - 1), (text_x + width + 3, text_y + height + 1), imgui.IM_COL32(0, 0, 0, 150))
-            draw_list.add_text((text_x, text_y), imgui.IM_COL32(235, 235, 235, 255), text)
+            draw_list.add_rect_filled((x - 3, y - 1), (x + width + 3, y + height + 1), imgui.IM_COL32(0, 0, 0, 150))
+            draw_list.add_text((x, y), imgui.IM_COL32(235, 235, 235, 255), text)
         draw_list.pop_clip_rect()
 
 
-def _light_gizmo(viewer: ViewerShell, frame: Frame, draw_list: imgui.ImDrawList, rect: tuple[int, int, int, int]) -> None:
+def _light_gizmo(viewer, frame, draw_list, rect) -> None:
     """A sun on a stick from the model's centre towards the light, projected into the pane."""
     x, y, w, h = rect
     mvp = frame.model_view_projection
@@ -129,7 +120,7 @@ def _light_gizmo(viewer: ViewerShell, frame: Frame, draw_list: imgui.ImDrawList,
             draw_list.add_line(inner, outer, colour, thickness * 0.6)
 
 
-def _panel(viewer: ViewerShell, frame: Frame | None) -> None:
+def _panel(viewer, frame) -> None:
     state = viewer.state
     if not state.show_panel:
         return
@@ -160,7 +151,24 @@ def _panel(viewer: ViewerShell, frame: Frame | None) -> None:
         state.changed()
 
 
-def _panes_section(state: ViewerState, fit: FitCheck | None) -> bool:
+def _specular_controls(state) -> bool:
+    """Cs and n of the highlight (--specular-colour, --shininess): Cs black turns it off."""
+    from oim.core.lighting.specular import SHININESS_VALUES
+
+    changed = False
+    specular = imgui.color_edit3("specular colour", list(state.specular_colour))
+    if specular[0]:
+        state.specular_colour, changed = tuple(specular[1]), True
+    names = [str(n) for n in SHININESS_VALUES]
+    picked = imgui.combo("shininess", SHININESS_VALUES.index(state.shininess), names)
+    if picked[0]:
+        state.shininess, changed = SHININESS_VALUES[picked[1]], True
+    if any(c > 0 for c in state.specular_colour):
+        imgui.text_disabled(f"highlight: N.H passes, {state.shininess.bit_length() - 1} squarings, x Cl Cs")
+    return changed
+
+
+def _panes_section(state, fit) -> bool:
     """How many panes, what each shows, the wipe and the heatmap's scale; whether any changed."""
     changed = False
     value = value_slider("panes", state.pane_count, 1, 4, str(state.pane_count), fit, integer=True)
@@ -183,14 +191,14 @@ def _panes_section(state: ViewerState, fit: FitCheck | None) -> bool:
             if picked[0]:
                 wipe = list(state.wipe_modes)
                 wipe[side] = modes[picked[1]]
-                state.wipe_modes, changed = (wipe[0], wipe[1]), True
+                state.wipe_modes, changed = tuple(wipe), True
     scale = value_slider("heatmap white at (LSB)", state.heat_full_scale_lsb, 1.0, 64.0, f"{state.heat_full_scale_lsb:.0f}", fit)
     if scale[0]:
         state.heat_full_scale_lsb, changed = scale[1], True
     return changed
 
 
-def _light_section(state: ViewerState, fit: FitCheck | None) -> bool:
+def _light_section(state, fit) -> bool:
     """The lights: which one, its direction, colour and intensity, the material and ambient, the sweep, the presets."""
     changed = False
     for index in range(len(state.lights)):
@@ -214,16 +222,17 @@ def _light_section(state: ViewerState, fit: FitCheck | None) -> bool:
         state.set_light(typed[1])
     colour = imgui.color_edit3("light colour", list(state.light_colour))
     if colour[0]:
-        state.light_colour, changed = _rgb(colour[1]), True
+        state.light_colour, changed = tuple(colour[1]), True
     intensity = value_slider("intensity", state.intensity, 0.0, 4.0, f"{state.intensity:.2f}", fit)
     if intensity[0]:
         state.intensity, changed = intensity[1], True
     material = imgui.color_edit3("material colour", list(state.material_colour))
     if material[0]:
-        state.material_colour, changed = _rgb(material[1]), True
+        state.material_colour, changed = tuple(material[1]), True
     ambient = imgui.color_edit3("ambient", list(state.ambient))
     if ambient[0]:
-        state.ambient, changed = _rgb(ambient[1]), True
+        state.ambient, changed = tuple(ambient[1]), True
+    changed |= _specular_controls(state)
     sweep = imgui.checkbox("sweep around the model (L)", state.sweep)
     if sweep[0]:
         state.sweep, changed = sweep[1], True
@@ -235,13 +244,7 @@ def _light_section(state: ViewerState, fit: FitCheck | None) -> bool:
     return changed
 
 
-def _rgb(edited: list[float]) -> tuple[float, float, float]:
-    """A colour as color_edit3 gives it back (a list of three) as the state keeps it."""
-    red, green, blue = edited
-    return red, green, blue
-
-
-def _maps_section(viewer: ViewerShell) -> None:
+def _maps_section(viewer) -> None:
     """Precision, filtering, map size and crease, and the six maps and the atlas as buttons that open them."""
     state = viewer.state
     for label, attribute, names in (("precision", "precision", defaults.PRECISION_NAMES), ("filtering", "filtering", defaults.FILTERINGS)):
@@ -270,7 +273,7 @@ def _maps_section(viewer: ViewerShell) -> None:
             imgui.end_group()
 
 
-def _stats_section(viewer: ViewerShell, frame: Frame | None) -> None:
+def _stats_section(viewer, frame) -> None:
     imgui.text_wrapped(f"GL: {viewer.ctx.info['GL_RENDERER']}")
     prepared = viewer.panes.prepared
     if prepared is not None:
@@ -283,7 +286,7 @@ def _stats_section(viewer: ViewerShell, frame: Frame | None) -> None:
         imgui.text(pass_count_line(viewer.panes, frame))
 
 
-def _pass_controls(viewer: ViewerShell, frame: Frame) -> bool:
+def _pass_controls(viewer, frame) -> bool:
     """"After pass k of n", the pass order, and the pass table with a switch per pass."""
     state = viewer.state
     changed = False
@@ -333,7 +336,7 @@ def _pass_controls(viewer: ViewerShell, frame: Frame) -> bool:
     return changed
 
 
-def _map_window(viewer: ViewerShell) -> None:
+def _map_window(viewer) -> None:
     if viewer.state.map_view is None:
         return
     images = viewer.panes.map_images()
@@ -361,7 +364,7 @@ def _map_window(viewer: ViewerShell) -> None:
         viewer.ui.map_window_layout = None
 
 
-def map_window_place(viewer: ViewerShell) -> tuple[float, float, float, float]:
+def map_window_place(viewer) -> tuple[float, float, float, float]:
     """Where the full-size map opens (left, top, width, height in window units): over one pane, never
     the pane the tour points at; the reference's if it shows, else the last other pane."""
     state = viewer.state
@@ -379,7 +382,7 @@ def map_window_place(viewer: ViewerShell) -> tuple[float, float, float, float]:
     return left, top, right - left, bottom - top
 
 
-def _help(viewer: ViewerShell) -> None:
+def _help(viewer) -> None:
     """The keys and the mouse, in a window that fits the viewer's at any text size: the actions wrap, the rows scroll."""
     width, height = viewer.window.size
     size = (min(0.9 * width, 52 * imgui.get_font_size()), 0.85 * height)
@@ -403,7 +406,7 @@ def _help(viewer: ViewerShell) -> None:
         viewer.ui.show_help = False
 
 
-def _messages(viewer: ViewerShell) -> None:
+def _messages(viewer) -> None:
     """An error (a bad file: the previous model stays loaded) in a red bar under the menu, and a
     notice (a fallback atlas and why, a larger map than asked) in an amber bar below it."""
     y = 26 * viewer.ui_scale
@@ -436,7 +439,7 @@ def _wrapped(line: str, width: float) -> str:
     return "\n".join([*rows, row])
 
 
-def _crease_slider(viewer: ViewerShell) -> None:
+def _crease_slider(viewer) -> None:
     """Hard edges: computed normals split at this angle; the model reloads when the slider is let go."""
     state = viewer.state
     _, state.crease_deg = value_slider("crease angle", state.crease_deg, 0.0, 180.0, f"{state.crease_deg:.0f} deg", viewer.ui.fit)

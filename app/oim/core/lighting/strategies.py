@@ -65,6 +65,8 @@ def accumulated(steps: Sequence[PassStep]) -> list[Draw]:
     """
     draws: list[Draw] = []
     gain, scale_steps = 1.0, list[PassStep]()
+    after = after_the_sum(steps)
+    steps = steps[:len(steps) - len(after)]
     for step in steps:
         if step.blend in (Blend.ADD, Blend.REVERSE_SUBTRACT):
             weight = max(step.colour)
@@ -75,28 +77,51 @@ def accumulated(steps: Sequence[PassStep]) -> list[Draw]:
             scale_steps.append(step)
         else:
             raise ValueError(f"a {step.blend.value} step cannot be part of one light's accumulation")
-    return draws + [Draw(DrawKind.RETURN, tuple(scale_steps), value=gain)]
+    return draws + [Draw(DrawKind.RETURN, tuple(scale_steps), value=gain)] + one_step_a_draw(after)
 
 
-def one_draw_a_light(make_draw: Callable[[tuple[PassStep, ...]], Draw]) -> Callable[[Sequence[PassStep]], list[Draw]]:
+def after_the_sum(steps: Sequence[PassStep]) -> list[PassStep]:
+    """A highlight's steps from its first SQUARE or TINT on: they act on the clamped sum N.H, so a
+    strategy draws them as blend passes on the target after the sum is made (the shader: in its pass)."""
+    for index, step in enumerate(steps):
+        if step.blend in (Blend.SQUARE, Blend.TINT):
+            return list(steps[index:])
+    return []
+
+
+def one_draw_a_light(make_draw: Callable[[tuple[PassStep, ...]], Draw], whole_highlight: bool = False,
+                     ) -> Callable[[Sequence[PassStep]], list[Draw]]:
     """dot3 / shader: all the light's terms in one draw, where its first term was; other steps stay blends.
 
     The other steps keep their places: before it the ambient of --ambient-first (which then is not
     inside the light's clamp: A + max(0, L.N), not max(0, A + L.N)), after it the scale-ups.
-    make_draw: the draw of the light's terms (dot3's recovers the light from them).
+    make_draw: the draw of the light's terms (dot3's recovers the light from them). whole_highlight:
+    a highlight's group is one HIGHLIGHT draw, N.H clamped, squared and tinted in the pass (the
+    float target's CLAMP step is in it too); else its squarings and tint stay blend passes.
     """
 
     def group(steps: Sequence[PassStep]) -> list[Draw]:
         terms = tuple(step for step in steps if is_term(step))
+        powers = after_the_sum(steps) if whole_highlight else []
         draws: list[Draw] = []
         for step in steps:
+            if powers and step.blend in (Blend.CLAMP, Blend.SQUARE, Blend.TINT):
+                continue  # in the HIGHLIGHT draw
             if not is_term(step):
                 draws.append(Draw(DrawKind.BLEND, (step,)))
             elif step is terms[0]:
-                draws.append(make_draw(terms))
+                draws.append(highlight_draw(terms, powers) if powers else make_draw(terms))
         return draws
 
     return group
+
+
+def highlight_draw(terms: tuple[PassStep, ...], powers: Sequence[PassStep]) -> Draw:
+    """The HIGHLIGHT draw of N.H's terms and the squarings and tint after them; any scale-up passes
+    after the tint (Cl Cs above 1 at 8 bits) stay blend draws."""
+    squares = tuple(step for step in powers if step.blend is Blend.SQUARE)
+    tint = next(step for step in powers if step.blend is Blend.TINT)
+    return Draw(DrawKind.HIGHLIGHT, terms + squares + (tint,), value=2.0 ** len(squares), colour=tint.colour)
 
 
 def signed_weights(terms: Sequence[PassStep]) -> list[list[float]]:
@@ -198,6 +223,7 @@ STRATEGIES: dict[str, Strategy] = {strategy.name: strategy for strategy in (
              "4((r - .5)(lr - .5) + ...) clamped, times Cl Cd", "EXT/ARB_texture_env_dot3 (2000-2001)",
              one_draw_a_light(dot3_draw), order_matters=False, rgb_normal_map=True),
     Strategy("shader", "one pass that samples the six maps and sums them in float, clamped at 0 once",
-             "fragment programs (2002-)", one_draw_a_light(lambda terms: Draw(DrawKind.SHADER, terms)), order_matters=False),
+             "fragment programs (2002-)", one_draw_a_light(lambda terms: Draw(DrawKind.SHADER, terms), whole_highlight=True),
+             order_matters=False),
 )}
 DEFAULT_STRATEGY = "blend"
