@@ -230,23 +230,29 @@ CASES = {"moved": lambda page_dir: "?step=4&dump=1&light=-0.6,0.45,0.66",
          "cut": lambda page_dir: "?step=5&dump=1&light=0.3,0.7,0.65&passes=3",
          "accum": lambda page_dir: f"?step={_step_where(page_dir, lambda s: s['strategy'] == 'accum' and s['ways'])}&dump=1",
          "zoomed": lambda page_dir: f"?step={_step_where(page_dir, lambda s: s['zoom'] != 1)}&dump=1"}
+# The historical ways' step with its way selector set to multitexture or DOT3 (ways.js), against `oim shot --strategy NAME`.
+WAYS = ("multitex2", "multitex4", "dot3")
+CASES.update({way: CASES["accum"] for way in WAYS})
 
 
-@pytest.mark.parametrize("case", CASES)  # a moved light; a state cut after pass 3; the accumulation buffer; the zoomed step
+@pytest.mark.parametrize("case", CASES)  # a moved light; a state cut after pass 3; the accumulation buffer; the zoomed step; the other ways
 def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_dir, tmp_path, case):
     from PIL import Image
 
     query = CASES[case](page_dir)
     tab = _open(browser, page_dir, query)
     tab.wait_for_selector("#oim-canvas-reference", state="attached", timeout=60000)
+    if case in WAYS:  # the dump follows the redraw the selector makes
+        tab.select_option("select:has(option[value=dot3])", case)
+        tab.wait_for_function(f"() => JSON.parse(document.querySelector('#oim-state').textContent).settings.way === '{case}'", timeout=60000)
     state = json.loads(tab.text_content("#oim-state"))
     canvases = {name: _decode(tab.text_content(f"#oim-canvas{suffix}"))
                 for name, suffix in (("oim", ""), ("vertex", "-vertex"), ("reference", "-reference"))}
     assert state["shot_reproduces"] and all(image.shape[:2] == tuple(state["size"][::-1]) for image in canvases.values())
     if case == "zoomed":  # the zoomed step is the high-to-low one: the reference lit on the full mesh, as shot lights it
         assert "--zoom" in state["shot_args"] and "--simplify" in state["shot_args"]
-    if case == "accum":  # the historical ways' step draws the accumulation buffer, as its pictures do
-        assert state["shot_args"][state["shot_args"].index("--strategy") + 1] == "accum" and state["settings"]["way"] == "accum"
+    if case == "accum" or case in WAYS:  # the historical ways' step draws the accumulation buffer, as its pictures do, or the way chosen
+        assert state["shot_args"][state["shot_args"].index("--strategy") + 1] == case and state["settings"]["way"] == case
     if case == "cut":
         assert state["drawn"] == 3 < state["passes"] and state["shot_args"][-2:] == ["--stop-after-pass", "3"]
     run = subprocess.run([sys.executable, "-m", "oim", "shot", *state["shot_args"], "--mode", "all", "--size", "x".join(map(str, state["size"])),

@@ -149,7 +149,7 @@ def page(tmp_path_factory, gl_ctx):
 def test_the_page_travels_as_one_folder_and_shows_its_pictures_without_scripts(page):
     index = (page / "index.html").read_text()
     scripts = re.findall(r'<script src="([^"]+)"></script>', index)
-    assert scripts[0] == "live/steps.js" and scripts[-3:] == ["live/plan.js", "live/gl.js", "live/live.js"]
+    assert scripts[0] == "live/steps.js" and scripts[-4:] == ["live/plan.js", "live/gl.js", "live/ways.js", "live/live.js"]
     assert all((page / script).is_file() for script in scripts) and "http" not in index.split('<aside id="sources">')[0]
     assert index.count('class="live"') == index.count("<section") == index.count("<img")  # a canvas beside every picture
     assert index.count(" hidden></div>") == index.count('class="live"')  # shown by the script only

@@ -19,6 +19,7 @@ import base64
 import hashlib
 import copy
 import json
+import re
 import zlib
 from importlib import resources
 from pathlib import Path
@@ -30,6 +31,7 @@ from oim.core.lighting.passes import HALF_LSB, MAP_NAMES, MAX_LIGHTS, Blend, app
 from oim.core.lighting.emulate import pass_colour
 from oim.core.lighting.draw_kinds import ACCUM_ONE
 from oim.core.lighting.precision import PRECISIONS
+from oim.core.lighting.strategy_models import stored_rgb_normal_map
 from oim.core.metrics import HEAT_BACKGROUND, HEAT_RAMP
 from oim.files import write_text
 from oim.session import ViewerState
@@ -38,7 +40,7 @@ from oim.session import ViewerState
 LIVE_MAP_SIZE = 256
 # High-to-low: the full mesh travels for the reference up to this size (the bunny's 3,674 triangles: 80 kB).
 MAX_SOURCE_TRIANGLES = 20_000
-WEB_FILES = ("live.js", "gl.js", "plan.js", "live.css", "course.js", "course.css")  # oim.web, copied beside index.html
+WEB_FILES = ("live.js", "gl.js", "plan.js", "ways.js", "live.css", "course.js", "course.css")  # oim.web, copied beside index.html
 # The page's float steps: 8-bit maps (as 16f), so a 32f step is drawn on an RGBA32F target from
 # the 8-bit maps, the plan of 16f; float maps would quadruple the page's largest part.
 PAGE_PRECISION = {"8bit": "8bit", "16f": "16f", "32f": "16f"}
@@ -56,7 +58,8 @@ def _matrix(matrix) -> list[float]:
 def plan_as_data(plan, precision) -> list[dict]:
     """The plan as the page reads it: map, blend, colour (as planned) and gpu_colour (as drawn)."""
     return [{"map": step.map_index, "blend": step.blend.value, "colour": list(step.colour), "gpu_colour": list(pass_colour(step, precision)),
-             "light": step.light, "skipped": step.skipped, "reason": step.reason} for step in plan]
+             "light": step.light, "skipped": step.skipped, "reason": step.reason,
+             "light_colour": None if step.light_colour is None else list(step.light_colour)} for step in plan]
 
 
 def _number(value: float) -> str:
@@ -102,6 +105,36 @@ PAGE_SAMPLE = ("texture(illumination_map, map_uv)", "page_texture(illumination_m
 MAIN = "void main() {"
 
 
+# The historical ways the page draws with a program of their own: strategy_multitex.glsl (N_UNITS
+# units) and strategy_dot3.glsl, 8-bit stages or float, as the GL back end's table defines them.
+WAY_PROGRAMS = {"multitex2": ("strategy_multitex.glsl", {"N_UNITS": 2}), "multitex4": ("strategy_multitex.glsl", {"N_UNITS": 4}),
+                "dot3": ("strategy_dot3.glsl", {})}
+# DOT3's RGB normal map travels as three grey planes, each read through the page's 8-bit filter
+# (llvmpipe filters each channel of an RGBA8 texture with the same arithmetic).
+DOT3_SAMPLE = ("texture(normal_map, map_uv).rgb", "vec3(page_texture(normal_map, exact_map_uv()).r, "
+               "page_texture(normal_map_g, exact_map_uv()).r, page_texture(normal_map_b, exact_map_uv()).r)")
+
+
+def way_program(name: str, eight_bit: bool) -> dict[str, str]:
+    """A strategy's mesh program for the page: oim_pass.glsl's page vertex stage (the triangle's
+    corners, so the same vertex arrays serve), and the strategy's fragment stage with its map reads
+    at exact_uv.glsl's coordinate through fixed_point_filter.glsl, as the OIM pass reads them."""
+    from oim.gl.programs import stage_source
+
+    file, defines = WAY_PROGRAMS[name]
+    fragment = stage_source(file, "FRAGMENT_SHADER", {**defines, "EIGHT_BIT_STAGES": int(eight_bit)}).partition("\n")[2]
+    head, marker, tail = fragment.partition("#elif defined FRAGMENT_SHADER")
+    before, _, after = tail.partition(MAIN)
+    before = before.replace(*DOT3_SAMPLE).replace("uniform sampler2D normal_map;", "uniform sampler2D normal_map, normal_map_g, normal_map_b;")
+    before = re.sub(r"(?<![_a-z])texture\((\w+(?:\[k\])?), map_uv\)", r"page_texture(\1, exact_map_uv())", before)
+    after = after.replace(*DOT3_SAMPLE)
+    if "map_uv)" in before.replace("exact_map_uv()", "") or "map_uv)" in after:
+        raise RuntimeError(f"{file} changed its shape: the live page cannot swap in its map coordinate and filter")
+    parts = _page_part("exact_uv.glsl", "FRAGMENT_SHADER") + _page_part("fixed_point_filter.glsl", "")
+    header = "#version 300 es\nprecision highp float;\nprecision highp int;\n"
+    return {"VERTEX_SHADER": glsl_es("oim_pass.glsl")["VERTEX_SHADER"], "FRAGMENT_SHADER": header + head + marker + before + parts + MAIN + after}
+
+
 def _page_part(name: str, stage: str) -> str:
     """The `stage` part of a page-only GLSL file of oim.web (the whole file when it has no stages)."""
     text = resources.files("oim.web").joinpath(name).read_text()
@@ -145,6 +178,7 @@ class LivePage:
         self.models: dict[Any, Any] = {}
         self.renderers: dict[Any, Any] = {}
         self.multiplied: set[Any] = set()  # the models some step multiplies by their base colour: only theirs travel
+        self.dot3_models: set[Any] = set()  # the models of the historical ways' step: their RGB normal maps travel
         self.sources: dict[Any, Any] = {}  # high-to-low: the full mesh the reference is lit on, by model key
 
     def _renderer(self, state: ViewerState):
@@ -178,6 +212,8 @@ class LivePage:
         prepared = self.models[(state.model_path, state.scene, state.simplify, state.crease_deg)][1]
         if page_state.colour_texture:
             self.multiplied.add(model_id)
+        if "strategies" in figures:  # the historical ways' step draws DOT3, which reads the RGB normal map
+            self.dot3_models.add(model_id)
         frame = scene.frame(page_state.camera, page_state.lighting())
         plan = apply_user_choices(frame.plan, page_state.passes_off)  # the page cuts it after pass k itself
         camera = page_state.camera
@@ -243,6 +279,8 @@ class LivePage:
                 # row 0 at v = 0, as GL uploads them; one set of six a map size some step uses
                 "maps": {str(size): [_packed(plane) for plane in maps.stored("f1")] for size, maps in bakes.items()},
                 "base_colour": {"width": int(base.shape[1]), "height": int(base.shape[0]), "rgb": _packed(base[::-1])}}
+        if model_id in self.dot3_models:  # (N + 1) / 2 as DOT3 reads it, 8 bits, one grey plane a channel
+            data["normal_maps"] = {str(size): [_packed(plane) for plane in stored_rgb_normal_map(maps.normals, "f1")] for size, maps in bakes.items()}
         if model.texture_uvs is not None:
             data["texture_uvs"] = _packed(model.texture_uvs.astype("<f4"))
         return data
@@ -260,6 +298,9 @@ class LivePage:
         # The accum strategy's glAccum(GL_ACCUM) and glAccum(GL_RETURN), for the steps about the historical ways.
         programs.update({name: glsl_es("strategy_accum.glsl", {"ACCUM_ONE": float(ACCUM_ONE), "RETURN_STEP": step})
                          for name, step in (("accumulate", 0), ("accum_return", 1))})
+        # multitex2, multitex4 and dot3 (ways.js), each with 8-bit stages ("_8bit") and in float ("_float").
+        programs.update({f"{name}_{suffix}": way_program(name, eight_bit) for name in WAY_PROGRAMS
+                         for suffix, eight_bit in (("8bit", True), ("float", False))})
         write_text(folder / "steps.js", "// Written by oim tour: every step's pass plan, camera and light.\n"
                    "var OIM_LIVE = window.OIM_LIVE = window.OIM_LIVE || {models: {}};\n"
                    f"OIM_LIVE.constants = {json.dumps(constants)};\nOIM_LIVE.programs = {json.dumps(programs)};\n"
@@ -273,7 +314,7 @@ class LivePage:
             write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: the full mesh {model_id} the reference is lit on, zlib, base64.\n"
                        f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._source_data(source))};\n")
             scripts.append(f"live/model-{model_id}.js")
-        return scripts + ["live/course.js", "live/plan.js", "live/gl.js", "live/live.js"]
+        return scripts + ["live/course.js", "live/plan.js", "live/gl.js", "live/ways.js", "live/live.js"]
 
     def release(self) -> None:
         for renderer in self.renderers.values():

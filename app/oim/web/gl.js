@@ -15,12 +15,15 @@
     if (!arrays[id]) {
       var m = LIVE.models[id], sizes = Object.keys(m.maps);
       var parts = [m.positions, m.uvs, m.texture_uvs || m.uvs, m.normals, m.indices, m.base_colour.rgb];
+      var normalSizes = Object.keys(m.normal_maps || {});  // DOT3's RGB normal map, three planes, where a step draws it
       sizes.forEach(function (size) { parts = parts.concat(m.maps[size]); });
+      normalSizes.forEach(function (size) { parts = parts.concat(m.normal_maps[size]); });
       arrays[id] = Promise.all(parts.map(inflate)).then(function (b) {
-        var maps = {};
-        sizes.forEach(function (size, i) { maps[size] = b.slice(6 + 6 * i, 12 + 6 * i).map(function (x) { return new Uint8Array(x); }); });
+        var maps = {}, normalMaps = {}, bytes = function (x) { return new Uint8Array(x); }, first = 6 + 6 * sizes.length;
+        sizes.forEach(function (size, i) { maps[size] = b.slice(6 + 6 * i, 12 + 6 * i).map(bytes); });
+        normalSizes.forEach(function (size, i) { normalMaps[size] = b.slice(first + 3 * i, first + 3 + 3 * i).map(bytes); });
         return {positions: new Float32Array(b[0]), uvs: new Float32Array(b[1]), textureUvs: new Float32Array(b[2]), normals: new Float32Array(b[3]),
-                indices: new Uint32Array(b[4]), baseColour: new Uint8Array(b[5]), maps: maps};
+                indices: new Uint32Array(b[4]), baseColour: new Uint8Array(b[5]), maps: maps, normalMaps: normalMaps};
       });
     }
     return arrays[id];

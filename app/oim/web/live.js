@@ -17,7 +17,7 @@
 // PageUp) step the tour; f presents one step full screen (arrows, space step it there), Esc leaves.
 (function () {
   "use strict";
-  var LIVE = window.OIM_LIVE, P = window.OimPlan, G = window.OimGl;
+  var LIVE = window.OIM_LIVE, P = window.OimPlan, G = window.OimGl, W = window.OimWays;
   var params = new URLSearchParams(window.location.search);
   var PROBE_CROSS = "#ffd640";
   var LSB = 1 / 255;
@@ -73,7 +73,7 @@
       gl.bufferData(gl.ARRAY_BUFFER, corners[name].data, gl.STATIC_DRAW);
     });
     var programs = this.programs;
-    ["oim_pass", "vertex_lit", "reference"].forEach(function (program) {
+    ["oim_pass", "vertex_lit", "reference"].concat(W.PROGRAMS).forEach(function (program) {
       var vao = out.arrays[program] = gl.createVertexArray();
       gl.bindVertexArray(vao);
       Object.keys(corners).forEach(function (name) {
@@ -127,9 +127,10 @@
     this.build();
   }
 
-  // The way the step's pictures reach the framebuffer, where the page draws it: blend or accum.
+  // The way the step's pictures reach the framebuffer, where the page draws it: blend, accum, or one of ways.js.
   StepView.prototype.stepWay = function () {
-    return this.step.strategy === "accum" ? "accum" : "blend";
+    var step = this.step;
+    return step.strategy === "accum" || (step.ways && W.handles(step.strategy)) ? step.strategy : "blend";
   };
 
   // The intensity: the first light's colour over the colour it was given (the step's, or now).
@@ -241,10 +242,11 @@
     label("filtering", filtering, place("filtering"));
     var ambient = this.inputs.ambient = range(0, 0.5, 0.01, Math.max.apply(null, this.settings.ambient));
     label("ambient (grey)", ambient, place("ambient"));
-    if (step.ways) {  // the historical ways, as the page draws them: blending and the accumulation buffer
-      var way = this.inputs.way = select([["blend", "blending (OIM as published)"], ["accum", "accumulation buffer (glAccum)"]], this.settings.way);
+    if (step.ways) {  // the historical ways, as oim shot --strategy NAME draws them
+      var way = this.inputs.way = select([["blend", "blending (OIM as published)"], ["accum", "accumulation buffer (glAccum)"],
+                                          ["multitex2", "multitexture, 2 units a pass"], ["multitex4", "multitexture, 4 units a pass"],
+                                          ["dot3", "DOT3 (RGB normal map)"]], this.settings.way);
       label("way", way, settings);
-      settings.appendChild(element("span", "live-aside", "multitexture and DOT3 are not drawn live: they are in the picture above"));
     }
     var changed = function () {
       self.settings = {order: order.value, precision: precision.value, intensity: Number(intensity.value), filtering: filtering.value,
@@ -320,7 +322,8 @@
     var step = this.step;
     if (!this.moved) {
       return step.plan.map(function (s) {
-        return {map: s.map, colour: s.colour, gpu: s.gpu_colour, blend: s.blend, light: s.light, skipped: s.skipped, reason: s.reason};
+        return {map: s.map, colour: s.colour, gpu: s.gpu_colour, blend: s.blend, light: s.light, skipped: s.skipped, reason: s.reason,
+                lightColour: s.light_colour};
       });
     }
     var lights = this.objectLights(), precision = this.precisionNow(), settings = this.settings;
@@ -360,17 +363,23 @@
     var parts = P.lightGroups(plan);
     if (this.settings.way === "accum" && parts.groups.length <= 1 && !parts.tail.length) return this.renderAccum(plan);
     if (parts.groups.length <= 1) {
-      this.drawPasses(plan.filter(function (s) { return !s.skipped; }), this.accumulation, true);
+      this.drawLight(plan.filter(function (s) { return !s.skipped; }), this.accumulation);
     } else {
       this.clear(this.accumulation);
       this.layDepth(this.accumulation);
       for (var i = 0; i < parts.groups.length; i++) {
-        this.drawPasses(parts.groups[i], this.lightTarget, true);
+        this.drawLight(parts.groups[i], this.lightTarget);
         this.resolve(this.lightTarget, this.accumulation, 65504.0, true);  // the largest half float: no ceiling
       }
       if (parts.tail.length) this.drawPasses(parts.tail, this.accumulation, false);
     }
     this.resolve(this.accumulation, null, 1.0, false);
+  };
+
+  // One target's steps into it, cleared: passes blended, or as the way of ways.js draws them.
+  StepView.prototype.drawLight = function (steps, target) {
+    if (W.handles(this.settings.way)) W.draw(this, this.settings.way, steps, target);
+    else this.drawPasses(steps, target, true);
   };
 
   // The accum strategy (strategies.accumulated, strategy_draws._draw_accumulate): each term drawn into
@@ -717,7 +726,7 @@
     var names = LIVE.constants.MAP_NAMES, box = this.readout, objectLight = this.objectLights()[0][0];
     var fmt = function (v) { return "(" + v.map(function (c) { return c.toFixed(2); }).join(", ") + ")"; };
     box.innerHTML = "";
-    var strategyNote = this.step.strategy === this.settings.way ? "" : this.step.strategy_note;
+    var strategyNote = this.settings.way === "blend" && this.step.strategy !== "blend" ? this.step.strategy_note : "";  // drawn by blending
     var notes = [this.formatNote, this.referenceNote, strategyNote, this.step.reference_note].filter(Boolean);
     box.appendChild(element("p", "", "L = " + fmt(this.lights[0][0]) + " in world space, " + fmt(objectLight) + " in object space; " +
       plan.filter(function (s) { return !s.skipped; }).length + " passes drawn." + notes.map(function (n) { return " Note: " + n + "."; }).join("")));
@@ -899,7 +908,7 @@
       if (step.ambient_first && first < 0) rest.push("--ambient-first");
       if (!step.ambient_first && first >= 0) rest.splice(first, 1);
     }
-    if (this.settings.way === "accum") rest.push("--strategy", "accum");
+    if (this.settings.way !== "blend") rest.push("--strategy", this.settings.way);
     var drawn = this.current.filter(function (s) { return !s.skipped; }).length;
     if (drawn < this.drawnTotal) rest.push("--stop-after-pass", String(drawn));
     var lightArgs = this.lights.map(function (l, i) {

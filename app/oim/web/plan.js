@@ -57,8 +57,10 @@
   }
 
   function scaled(s, scale) {
-    return step(s.map, s.colour.map(function (c) { return c * scale; }), s.blend,
-                s.reason + ", scaled by " + scale.toFixed(3) + " against saturation", s.skipped, s.light);
+    var out = step(s.map, s.colour.map(function (c) { return c * scale; }), s.blend,
+                   s.reason + ", scaled by " + scale.toFixed(3) + " against saturation", s.skipped, s.light);
+    if (s.lightColour) out.lightColour = s.lightColour.map(function (c) { return c * scale; });
+    return out;
   }
 
   function scaleUpPasses(factor, light) {
@@ -101,7 +103,9 @@
         var reason = name + ": " + g[2] + " " + weight.toFixed(3) + " " + names[g[1]];
         if (g[3] === SUB && o.order === "additive-first") reason += " after the additive passes";
         var empty = o.mapMax && maxima[g[1]] <= 0 ? "map " + names[g[1]] + " is empty" : "";
-        g[0].push(step(g[1], colour, g[3], reason, empty, o.lightIndex || 0));
+        var term = step(g[1], colour, g[3], reason, empty, o.lightIndex || 0);
+        term.lightColour = base;  // PassStep.light_colour: Cl Cd, which DOT3 multiplies by (ways.js)
+        g[0].push(term);
       });
     }
     var peak = additivePeak(additive.filter(function (s) { return !s.skipped; }), maxima);
