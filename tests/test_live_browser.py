@@ -259,6 +259,9 @@ def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_di
                           "--out-dir", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     metrics = json.loads((tmp_path / "metrics.json").read_text())
+    if case in WAYS:  # the page groups the terms into shot's draws (at 8 bits multitex's picture is blend's: round(k + x) = k + round(x))
+        assert [(d["draw"], d["maps"]) for d in state["draws"]] == [(d["draw"], d["maps"]) for d in metrics["oim"]["passes"]]
+        assert len(state["draws"]) == {"multitex2": 4, "multitex4": 2, "dot3": 1}[case]
     covered = np.asarray(Image.open(tmp_path / "mask.png").convert("L")) > 127
     assert covered.sum() > 0.15 * covered.size
     assert abs(int(covered.sum()) - state["covered"]) <= 0.002 * covered.sum()

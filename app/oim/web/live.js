@@ -928,7 +928,8 @@
             shot_reproduces: true,  // shot_args hold the zoom, and --stop-after-pass cuts the passes as the slider does
             covered: e.oim.covered, error: {oim: metric(e.oim), vertex: metric(e.vertex)}, heatmap: this.heat,
             probe: this.probe ? {pixel: this.probe, after_each_pass: this.probeValues, passes: this.probeRows} : null,
-            plan: plan.map(function (s) { return {map: s.map, blend: s.blend, gpu_colour: s.gpu, light: s.light, skipped: s.skipped}; })};
+            plan: plan.map(function (s) { return {map: s.map, blend: s.blend, gpu_colour: s.gpu, light: s.light, skipped: s.skipped}; }),
+            draws: W.handles(this.settings.way) ? W.describe(this.settings.way, plan) : null};  // a way of ways.js: its draws
   };
 
   // <pre id="oim-state"> and the canvases as data URLs, replaced after every redraw.

@@ -38,9 +38,9 @@
     var lengths = [0, 1, 2].map(function (c) { return Math.sqrt(weights[0][c] * weights[0][c] + weights[1][c] * weights[1][c] + weights[2][c] * weights[2][c]); });
     var brightest = 0;
     for (var c = 1; c < 3; c++) if (lengths[c] > lengths[brightest]) brightest = c;
-    if (lengths[brightest] === 0) return {kind: "dot3", colour: [0, 0, 0], light: [0, 0, 0]};
+    if (lengths[brightest] === 0) return {kind: "dot3", terms: terms, colour: [0, 0, 0], light: [0, 0, 0]};
     if (!terms[0].lightColour) throw new Error("a dot3 draw takes Cl Cd from the plan's terms, and one has none");
-    return {kind: "dot3", colour: terms[0].lightColour, light: [0, 1, 2].map(function (a) { return weights[a][brightest] / lengths[brightest]; })};
+    return {kind: "dot3", terms: terms, colour: terms[0].lightColour, light: [0, 1, 2].map(function (a) { return weights[a][brightest] / lengths[brightest]; })};
   }
 
   // strategies.one_draw_a_light(dot3_draw): the light's terms one draw where its first term was.
@@ -132,5 +132,14 @@
     });
   }
 
-  window.OimWays = {WAYS: WAYS, PROGRAMS: PROGRAMS, draws: draws, draw: draw, handles: function (way) { return WAYS.indexOf(way) >= 0; }};
+  // The draws as metrics.json's oim.passes names them: {draw: its kind, maps: the maps it reads}.
+  function describe(way, steps) {
+    var names = window.OIM_LIVE.constants.MAP_NAMES, name = function (s) { return names[s.map]; };
+    return draws(way, steps).map(function (d) {
+      if (d.kind === "pass") return {draw: "blend", maps: d.step.map === null ? [] : [name(d.step)]};
+      return {draw: d.kind, maps: (d.terms || []).map(name)};
+    });
+  }
+
+  window.OimWays = {WAYS: WAYS, PROGRAMS: PROGRAMS, draws: draws, draw: draw, describe: describe, handles: function (way) { return WAYS.indexOf(way) >= 0; }};
 })();
