@@ -1,6 +1,6 @@
 """The live part of the `oim tour` page: each step's pass plan, camera and model as data for WebGL2.
 
-The page (oim.web: live.js, gl.js, plan.js, live.css) draws every step's passes in the browser with the
+The page (oim.web: live.js, gl.js, plan.js, ways.js, live.css) draws every step's passes in the browser with the
 same blending as the GL back end. What it draws comes from here, computed by the same code that
 `oim shot` runs: the pass plan (plan_lights, through SceneRenderer.frame), the model-view-projection
 matrix, the light's world-to-object transform, the 8-bit pass colours, the shaders' own text. The
@@ -9,7 +9,7 @@ oim.core.lighting.passes that tests/test_live_page.py holds against the Python p
 
 Browsers refuse fetch() and cross-origin texture uploads from file://, so the data travels as
 scripts: DIR/live/steps.js (every step) and DIR/live/model-K.js (positions, UVs, indices, the six
-maps at LIVE_MAP_SIZE, the base colour), the binary arrays zlib-compressed and base64-encoded
+maps at LIVE_MAP_SIZE, the base colour; for the historical ways' step DOT3's RGB normal map), the binary arrays zlib-compressed and base64-encoded
 (the page inflates them with the browser's DecompressionStream).
 """
 

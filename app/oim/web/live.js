@@ -2,7 +2,8 @@
 // draws them: per-vertex (vertex_lit.glsl), OIM (the passes blended ONE, ONE with FUNC_ADD or
 // FUNC_REVERSE_SUBTRACT into an 8-bit framebuffer, or a float one clamped once at the end, as
 // OimMode draws them) and the per-pixel float reference (reference.glsl), with the error of OIM and
-// per-vertex against the float reference (max, RMSE, p99 in 8-bit LSB) and a heatmap.
+// per-vertex against the float reference (max, RMSE, p99 in 8-bit LSB) and a heatmap. The historical
+// ways' step also draws the accumulation buffer (renderAccum), and multitexture and DOT3 (ways.js).
 //
 // One WebGL2 context draws every step (a browser keeps about 16; the page has 23 steps): it draws
 // into its own canvas, off the page, and each step's canvases are 2D ones the pixels are copied
