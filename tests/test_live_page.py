@@ -41,7 +41,7 @@ process.stdin.on("end", () => {
     const plan = P.planLights(c.lights, c.material, {order: c.order, mapMax: c.map_max, ambient: c.ambient, targetClamps: c.target_clamps,
                                                      quantisedColour: c.quantised, colourTexture: c.colour_texture, ambientFirst: c.ambient_first});
     return P.applyShown(plan, c.shown).map((s) => ({map: s.map, colour: s.colour, gpu: P.gpuColour(s, c.quantised), blend: s.blend,
-                                                    light: s.light, skipped: s.skipped, reason: s.reason}));
+                                                    light: s.light, skipped: s.skipped, reason: s.reason, light_colour: s.lightColour || null}));
   });
   process.stdout.write(JSON.stringify(out));
 });
@@ -99,7 +99,7 @@ def test_plan_js_gives_the_python_plan_for_many_lights(node):
 
     cases = _cases(400)
     plans = _run_node(node, cases)
-    compared = scaled = skipped = 0
+    compared = scaled = skipped = dot3_colours = 0
     for case, js in zip(cases, plans):
         precision = PRECISIONS["8bit" if case["target_clamps"] else "16f"]
         python = plan_lights([tuple(map(tuple, light)) for light in case["lights"]], case["material"], PassOrder(case["order"]),
@@ -113,10 +113,13 @@ def test_plan_js_gives_the_python_plan_for_many_lights(node):
             assert ours["reason"] == theirs.reason, (case, theirs.reason, ours["reason"])  # what the page's pass list says
             assert ours["colour"] == pytest.approx(list(theirs.colour), rel=1e-12, abs=1e-15)
             assert ours["gpu"] == list(pass_colour(theirs, precision))  # the 8-bit rounding, half to even, exactly
+            if not theirs.skipped and theirs.light_colour is not None:  # Cl Cd as planned (scaled with it): DOT3 multiplies by it (ways.js)
+                assert ours["light_colour"] == pytest.approx(list(theirs.light_colour), rel=1e-12, abs=1e-15)
+                dot3_colours += 1
             compared += 1
             scaled += theirs.blend.value == "scale-up"
             skipped += bool(theirs.skipped)
-    assert compared > 2000 and scaled > 20 and skipped > 50  # the rules that bite were reached
+    assert compared > 2000 and scaled > 20 and skipped > 50 and dot3_colours > 1000  # the rules that bite were reached
 
 
 def test_plan_js_brings_the_light_into_object_space_as_the_renderer_does(node):
