@@ -233,6 +233,7 @@ CASES = {"moved": lambda page_dir: "?step=4&dump=1&light=-0.6,0.45,0.66",
 # The historical ways' step with its way selector set to multitexture or DOT3 (ways.js), against `oim shot --strategy NAME`.
 WAYS = ("multitex2", "multitex4", "dot3")
 CASES.update({way: CASES["accum"] for way in WAYS})
+CASES["dot3 moved"] = lambda page_dir: CASES["accum"](page_dir) + "&light=0.5,-0.4,0.7"  # planned by plan.js: its Cl Cd
 
 
 @pytest.mark.parametrize("case", CASES)  # a moved light; a state cut after pass 3; the accumulation buffer; the zoomed step; the other ways
@@ -242,26 +243,27 @@ def test_the_three_canvases_and_the_error_are_oim_shot_mode_all(browser, page_di
     query = CASES[case](page_dir)
     tab = _open(browser, page_dir, query)
     tab.wait_for_selector("#oim-canvas-reference", state="attached", timeout=60000)
-    if case in WAYS:  # the dump follows the redraw the selector makes
-        tab.select_option("select:has(option[value=dot3])", case)
-        tab.wait_for_function(f"() => JSON.parse(document.querySelector('#oim-state').textContent).settings.way === '{case}'", timeout=60000)
+    way = case.split()[0]
+    if way in WAYS:  # the dump follows the redraw the selector makes
+        tab.select_option("select:has(option[value=dot3])", way)
+        tab.wait_for_function(f"() => JSON.parse(document.querySelector('#oim-state').textContent).settings.way === '{way}'", timeout=60000)
     state = json.loads(tab.text_content("#oim-state"))
     canvases = {name: _decode(tab.text_content(f"#oim-canvas{suffix}"))
                 for name, suffix in (("oim", ""), ("vertex", "-vertex"), ("reference", "-reference"))}
     assert state["shot_reproduces"] and all(image.shape[:2] == tuple(state["size"][::-1]) for image in canvases.values())
     if case == "zoomed":  # the zoomed step is the high-to-low one: the reference lit on the full mesh, as shot lights it
         assert "--zoom" in state["shot_args"] and "--simplify" in state["shot_args"]
-    if case == "accum" or case in WAYS:  # the historical ways' step draws the accumulation buffer, as its pictures do, or the way chosen
-        assert state["shot_args"][state["shot_args"].index("--strategy") + 1] == case and state["settings"]["way"] == case
+    if way == "accum" or way in WAYS:  # the historical ways' step draws the accumulation buffer, as its pictures do, or the way chosen
+        assert state["shot_args"][state["shot_args"].index("--strategy") + 1] == way and state["settings"]["way"] == way
     if case == "cut":
         assert state["drawn"] == 3 < state["passes"] and state["shot_args"][-2:] == ["--stop-after-pass", "3"]
     run = subprocess.run([sys.executable, "-m", "oim", "shot", *state["shot_args"], "--mode", "all", "--size", "x".join(map(str, state["size"])),
                           "--out-dir", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     metrics = json.loads((tmp_path / "metrics.json").read_text())
-    if case in WAYS:  # the page groups the terms into shot's draws (at 8 bits multitex's picture is blend's: round(k + x) = k + round(x))
+    if way in WAYS:  # the page groups the terms into shot's draws (at 8 bits multitex's picture is blend's: round(k + x) = k + round(x))
         assert [(d["draw"], d["maps"]) for d in state["draws"]] == [(d["draw"], d["maps"]) for d in metrics["oim"]["passes"]]
-        assert len(state["draws"]) == {"multitex2": 4, "multitex4": 2, "dot3": 1}[case]
+        assert len(state["draws"]) == {"multitex2": 4, "multitex4": 2, "dot3": 1}[way]
     covered = np.asarray(Image.open(tmp_path / "mask.png").convert("L")) > 127
     assert covered.sum() > 0.15 * covered.size
     assert abs(int(covered.sum()) - state["covered"]) <= 0.002 * covered.sum()
