@@ -178,7 +178,7 @@ class LivePage:
         self.models: dict[Any, Any] = {}
         self.renderers: dict[Any, Any] = {}
         self.multiplied: set[Any] = set()  # the models some step multiplies by their base colour: only theirs travel
-        self.dot3_models: set[Any] = set()  # the models of the historical ways' step: their RGB normal maps travel
+        self.dot3_maps: dict[Any, set[int]] = {}  # model id: the map sizes of the historical ways' steps (their RGB normal maps travel)
         self.sources: dict[Any, Any] = {}  # high-to-low: the full mesh the reference is lit on, by model key
 
     def _renderer(self, state: ViewerState):
@@ -213,7 +213,7 @@ class LivePage:
         if page_state.colour_texture:
             self.multiplied.add(model_id)
         if "strategies" in figures:  # the historical ways' step draws DOT3, which reads the RGB normal map
-            self.dot3_models.add(model_id)
+            self.dot3_maps.setdefault(model_id, set()).add(maps.size)
         frame = scene.frame(page_state.camera, page_state.lighting())
         plan = apply_user_choices(frame.plan, page_state.passes_off)  # the page cuts it after pass k itself
         camera = page_state.camera
@@ -279,8 +279,9 @@ class LivePage:
                 # row 0 at v = 0, as GL uploads them; one set of six a map size some step uses
                 "maps": {str(size): [_packed(plane) for plane in maps.stored("f1")] for size, maps in bakes.items()},
                 "base_colour": {"width": int(base.shape[1]), "height": int(base.shape[0]), "rgb": _packed(base[::-1])}}
-        if model_id in self.dot3_models:  # (N + 1) / 2 as DOT3 reads it, 8 bits, one grey plane a channel
-            data["normal_maps"] = {str(size): [_packed(plane) for plane in stored_rgb_normal_map(maps.normals, "f1")] for size, maps in bakes.items()}
+        if model_id in self.dot3_maps:  # (N + 1) / 2 as DOT3 reads it, 8 bits, one grey plane a channel
+            data["normal_maps"] = {str(size): [_packed(plane) for plane in stored_rgb_normal_map(maps.normals, "f1")]
+                                   for size, maps in bakes.items() if size in self.dot3_maps[model_id]}
         if model.texture_uvs is not None:
             data["texture_uvs"] = _packed(model.texture_uvs.astype("<f4"))
         return data
