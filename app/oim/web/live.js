@@ -2,7 +2,8 @@
 // draws them: per-vertex (vertex_lit.glsl), OIM (the passes blended ONE, ONE with FUNC_ADD or
 // FUNC_REVERSE_SUBTRACT into an 8-bit framebuffer, or a float one clamped once at the end, as
 // OimMode draws them) and the per-pixel float reference (reference.glsl), with the error of OIM and
-// per-vertex against the float reference (max, RMSE, p99 in 8-bit LSB) and a heatmap.
+// per-vertex against the float reference (max, RMSE, p99 in 8-bit LSB) and a heatmap. The historical
+// ways' step also draws the accumulation buffer (renderAccum), and multitexture and DOT3 (ways.js).
 //
 // One WebGL2 context draws every step (a browser keeps about 16; the page has 23 steps): it draws
 // into its own canvas, off the page, and each step's canvases are 2D ones the pixels are copied
@@ -17,7 +18,7 @@
 // PageUp) step the tour; f presents one step full screen (arrows, space step it there), Esc leaves.
 (function () {
   "use strict";
-  var LIVE = window.OIM_LIVE, P = window.OimPlan, G = window.OimGl, S = window.OimSpecular;  // S: specular.js
+  var LIVE = window.OIM_LIVE, P = window.OimPlan, G = window.OimGl, S = window.OimSpecular, W = window.OimWays;  // S: specular.js, W: ways.js
   var params = new URLSearchParams(window.location.search);
   var PROBE_CROSS = "#ffd640";
   var LSB = 1 / 255;
@@ -73,7 +74,7 @@
       gl.bufferData(gl.ARRAY_BUFFER, corners[name].data, gl.STATIC_DRAW);
     });
     var programs = this.programs;
-    ["oim_pass", "vertex_lit", "reference"].forEach(function (program) {
+    ["oim_pass", "vertex_lit", "reference"].concat(W.PROGRAMS).forEach(function (program) {
       var vao = out.arrays[program] = gl.createVertexArray();
       gl.bindVertexArray(vao);
       Object.keys(corners).forEach(function (name) {
@@ -127,9 +128,10 @@
     this.build();
   }
 
-  // The way the step's pictures reach the framebuffer, where the page draws it: blend or accum.
+  // The way the step's pictures reach the framebuffer, where the page draws it: blend, accum, or one of ways.js.
   StepView.prototype.stepWay = function () {
-    return this.step.strategy === "accum" ? "accum" : "blend";
+    var step = this.step;
+    return step.strategy === "accum" || (step.ways && W.handles(step.strategy)) ? step.strategy : "blend";
   };
 
   // The intensity: the first light's colour over the colour it was given (the step's, or now).
@@ -241,10 +243,11 @@
     label("filtering", filtering, place("filtering"));
     var ambient = this.inputs.ambient = range(0, 0.5, 0.01, Math.max.apply(null, this.settings.ambient));
     label("ambient (grey)", ambient, place("ambient"));
-    if (step.ways) {  // the historical ways, as the page draws them: blending and the accumulation buffer
-      var way = this.inputs.way = select([["blend", "blending (OIM as published)"], ["accum", "accumulation buffer (glAccum)"]], this.settings.way);
+    if (step.ways) {  // the historical ways, as oim shot --strategy NAME draws them
+      var way = this.inputs.way = select([["blend", "blending (OIM as published)"], ["accum", "accumulation buffer (glAccum)"],
+                                          ["multitex2", "multitexture, 2 units a pass"], ["multitex4", "multitexture, 4 units a pass"],
+                                          ["dot3", "DOT3 (RGB normal map)"]], this.settings.way);
       label("way", way, settings);
-      settings.appendChild(element("span", "live-aside", "multitexture and DOT3 are not drawn live: they are in the picture above"));
     }
     var changed = function () {
       self.settings = {order: order.value, precision: precision.value, intensity: Number(intensity.value), filtering: filtering.value,
@@ -320,7 +323,8 @@
     var step = this.step;
     if (!this.moved) {
       return step.plan.map(function (s) {
-        return {map: s.map, colour: s.colour, gpu: s.gpu_colour, blend: s.blend, light: s.light, skipped: s.skipped, reason: s.reason};
+        return {map: s.map, colour: s.colour, gpu: s.gpu_colour, blend: s.blend, light: s.light, skipped: s.skipped, reason: s.reason,
+                lightColour: s.light_colour};
       });
     }
     var lights = this.objectLights(), precision = this.precisionNow(), settings = this.settings;
@@ -363,17 +367,23 @@
     var parts = P.lightGroups(plan);
     if (this.settings.way === "accum" && parts.groups.length <= 1 && !parts.tail.length) return this.renderAccum(plan);
     if (parts.groups.length <= 1) {
-      this.drawPasses(plan.filter(function (s) { return !s.skipped; }), this.accumulation, true);
+      this.drawLight(plan.filter(function (s) { return !s.skipped; }), this.accumulation);
     } else {
       this.clear(this.accumulation);
       this.layDepth(this.accumulation);
       for (var i = 0; i < parts.groups.length; i++) {
-        this.drawPasses(parts.groups[i], this.lightTarget, true);
+        this.drawLight(parts.groups[i], this.lightTarget);
         this.resolve(this.lightTarget, this.accumulation, 65504.0, true);  // the largest half float: no ceiling
       }
       if (parts.tail.length) this.drawPasses(parts.tail, this.accumulation, false);
     }
     this.resolve(this.accumulation, null, 1.0, false);
+  };
+
+  // One target's steps into it, cleared: passes blended, or as the way of ways.js draws them.
+  StepView.prototype.drawLight = function (steps, target) {
+    if (W.handles(this.settings.way)) W.draw(this, this.settings.way, steps, target);
+    else this.drawPasses(steps, target, true);
   };
 
   // The accum strategy (strategies.accumulated, strategy_draws._draw_accumulate): each term drawn into
@@ -727,7 +737,7 @@
     var names = LIVE.constants.MAP_NAMES, box = this.readout, objectLight = this.objectLights()[0][0];
     var fmt = function (v) { return "(" + v.map(function (c) { return c.toFixed(2); }).join(", ") + ")"; };
     box.innerHTML = "";
-    var strategyNote = this.step.strategy === this.settings.way ? "" : this.step.strategy_note;
+    var strategyNote = this.settings.way === "blend" && this.step.strategy !== "blend" ? this.step.strategy_note : "";  // drawn by blending
     var notes = [this.formatNote, this.referenceNote, strategyNote, this.step.reference_note].filter(Boolean);
     box.appendChild(element("p", "", "L = " + fmt(this.lights[0][0]) + " in world space, " + fmt(objectLight) + " in object space; " +
       plan.filter(function (s) { return !s.skipped; }).length + " passes drawn." + notes.map(function (n) { return " Note: " + n + "."; }).join("")));
@@ -909,7 +919,7 @@
       if (step.ambient_first && first < 0) rest.push("--ambient-first");
       if (!step.ambient_first && first >= 0) rest.splice(first, 1);
     }
-    if (this.settings.way === "accum") rest.push("--strategy", "accum");
+    if (this.settings.way !== "blend") rest.push("--strategy", this.settings.way);
     var drawn = this.current.filter(function (s) { return !s.skipped; }).length;
     if (drawn < this.drawnTotal) rest.push("--stop-after-pass", String(drawn));
     var lightArgs = this.lights.map(function (l, i) {
@@ -929,7 +939,8 @@
             shot_reproduces: true,  // shot_args hold the zoom, and --stop-after-pass cuts the passes as the slider does
             covered: e.oim.covered, error: {oim: metric(e.oim), vertex: metric(e.vertex)}, heatmap: this.heat,
             probe: this.probe ? {pixel: this.probe, after_each_pass: this.probeValues, passes: this.probeRows} : null,
-            plan: plan.map(function (s) { return {map: s.map, blend: s.blend, gpu_colour: s.gpu, light: s.light, skipped: s.skipped}; })};
+            plan: plan.map(function (s) { return {map: s.map, blend: s.blend, gpu_colour: s.gpu, light: s.light, skipped: s.skipped}; }),
+            draws: W.handles(this.settings.way) ? W.describe(this.settings.way, plan) : null};  // a way of ways.js: its draws
   };
 
   // <pre id="oim-state"> and the canvases as data URLs, replaced after every redraw.
