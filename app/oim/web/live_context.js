@@ -11,7 +11,7 @@
 (function () {
   "use strict";
   var L = window.OimLive = window.OimLive || {};
-  var LIVE = window.OIM_LIVE, G = window.OimGl;
+  var LIVE = window.OIM_LIVE, G = window.OimGl, W = window.OimWays;  // W: ways.js
   L.LSB = 1 / 255;
   L.PAGE_PRECISION = {"8bit": "8bit", "16f": "16f", "32f": "16f"};  // live_page.PAGE_PRECISION: shot's plan of a page's target
 
@@ -64,7 +64,7 @@
       gl.bufferData(gl.ARRAY_BUFFER, corners[name].data, gl.STATIC_DRAW);
     });
     var programs = this.programs;
-    ["oim_pass", "vertex_lit", "reference"].forEach(function (program) {
+    ["oim_pass", "vertex_lit", "reference"].concat(W.PROGRAMS).forEach(function (program) {
       var vao = out.arrays[program] = gl.createVertexArray();
       gl.bindVertexArray(vao);
       Object.keys(corners).forEach(function (name) {

@@ -3,7 +3,7 @@
 (function () {
   "use strict";
   var L = window.OimLive, LIVE = window.OIM_LIVE, P = window.OimPlan, G = window.OimGl, StepView = L.StepView;
-  var S = window.OimSpecular;  // S: specular.js
+  var S = window.OimSpecular, W = window.OimWays;  // S: specular.js, W: ways.js
   var measure = L.measure, heatPixels = L.heatPixels;
 
   // Everything one drawing needs from the shared context: the mesh, the maps, the targets.
@@ -31,17 +31,23 @@
     var parts = P.lightGroups(plan);
     if (this.settings.way === "accum" && parts.groups.length <= 1 && !parts.tail.length) return this.renderAccum(plan);
     if (parts.groups.length <= 1) {
-      this.drawPasses(plan.filter(function (s) { return !s.skipped; }), this.accumulation, true);
+      this.drawLight(plan.filter(function (s) { return !s.skipped; }), this.accumulation);
     } else {
       this.clear(this.accumulation);
       this.layDepth(this.accumulation);
       for (var i = 0; i < parts.groups.length; i++) {
-        this.drawPasses(parts.groups[i], this.lightTarget, true);
+        this.drawLight(parts.groups[i], this.lightTarget);
         this.resolve(this.lightTarget, this.accumulation, 65504.0, true);  // the largest half float: no ceiling
       }
       if (parts.tail.length) this.drawPasses(parts.tail, this.accumulation, false);
     }
     this.resolve(this.accumulation, null, 1.0, false);
+  };
+
+  // One target's steps into it, cleared: passes blended, or as the way of ways.js draws them.
+  StepView.prototype.drawLight = function (steps, target) {
+    if (W.handles(this.settings.way)) W.draw(this, this.settings.way, steps, target);
+    else this.drawPasses(steps, target, true);
   };
 
   // The accum strategy (strategies.accumulated, strategy_draws._draw_accumulate): each term drawn into

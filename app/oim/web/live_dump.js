@@ -2,7 +2,7 @@
 // and the canvases in <pre> elements, for headless checks.
 (function () {
   "use strict";
-  var L = window.OimLive, StepView = L.StepView, element = L.element, PAGE_PRECISION = L.PAGE_PRECISION;
+  var L = window.OimLive, StepView = L.StepView, element = L.element, PAGE_PRECISION = L.PAGE_PRECISION, W = window.OimWays;
 
 
   // The `oim shot` arguments of this state: the step's, with the lights, settings and pass cut now shown.
@@ -19,7 +19,7 @@
       if (step.ambient_first && first < 0) rest.push("--ambient-first");
       if (!step.ambient_first && first >= 0) rest.splice(first, 1);
     }
-    if (this.settings.way === "accum") rest.push("--strategy", "accum");
+    if (this.settings.way !== "blend") rest.push("--strategy", this.settings.way);
     var drawn = this.current.filter(function (s) { return !s.skipped; }).length;
     if (drawn < this.drawnTotal) rest.push("--stop-after-pass", String(drawn));
     var lightArgs = this.lights.map(function (l, i) {
@@ -39,7 +39,8 @@
             shot_reproduces: true,  // shot_args hold the zoom, and --stop-after-pass cuts the passes as the slider does
             covered: e.oim.covered, error: {oim: metric(e.oim), vertex: metric(e.vertex)}, heatmap: this.heat,
             probe: this.probe ? {pixel: this.probe, after_each_pass: this.probeValues, passes: this.probeRows} : null,
-            plan: plan.map(function (s) { return {map: s.map, blend: s.blend, gpu_colour: s.gpu, light: s.light, skipped: s.skipped}; })};
+            plan: plan.map(function (s) { return {map: s.map, blend: s.blend, gpu_colour: s.gpu, light: s.light, skipped: s.skipped}; }),
+            draws: W.handles(this.settings.way) ? W.describe(this.settings.way, plan) : null};  // a way of ways.js: its draws
   };
 
   // <pre id="oim-state"> and the canvases as data URLs, replaced after every redraw.

@@ -1,7 +1,7 @@
 // The live page: one step's canvases, its controls and settings, its plan, and the words under it.
 (function () {
   "use strict";
-  var L = window.OimLive, LIVE = window.OIM_LIVE, P = window.OimPlan, G = window.OimGl;
+  var L = window.OimLive, LIVE = window.OIM_LIVE, P = window.OimPlan, G = window.OimGl, W = window.OimWays;  // W: ways.js
   var element = L.element, PAGE_PRECISION = L.PAGE_PRECISION;
 
   // --- one step's live canvases -----------------------------------------------------------------
@@ -21,9 +21,10 @@
     this.build();
   }
 
-  // The way the step's pictures reach the framebuffer, where the page draws it: blend or accum.
+  // The way the step's pictures reach the framebuffer, where the page draws it: blend, accum, or one of ways.js.
   StepView.prototype.stepWay = function () {
-    return this.step.strategy === "accum" ? "accum" : "blend";
+    var step = this.step;
+    return step.strategy === "accum" || (step.ways && W.handles(step.strategy)) ? step.strategy : "blend";
   };
 
   // The intensity: the first light's colour over the colour it was given (the step's, or now).
@@ -135,10 +136,11 @@
     label("filtering", filtering, place("filtering"));
     var ambient = this.inputs.ambient = range(0, 0.5, 0.01, Math.max.apply(null, this.settings.ambient));
     label("ambient (grey)", ambient, place("ambient"));
-    if (step.ways) {  // the historical ways, as the page draws them: blending and the accumulation buffer
-      var way = this.inputs.way = select([["blend", "blending (OIM as published)"], ["accum", "accumulation buffer (glAccum)"]], this.settings.way);
+    if (step.ways) {  // the historical ways, as oim shot --strategy NAME draws them
+      var way = this.inputs.way = select([["blend", "blending (OIM as published)"], ["accum", "accumulation buffer (glAccum)"],
+                                          ["multitex2", "multitexture, 2 units a pass"], ["multitex4", "multitexture, 4 units a pass"],
+                                          ["dot3", "DOT3 (RGB normal map)"]], this.settings.way);
       label("way", way, settings);
-      settings.appendChild(element("span", "live-aside", "multitexture and DOT3 are not drawn live: they are in the picture above"));
     }
     var changed = function () {
       self.settings = {order: order.value, precision: precision.value, intensity: Number(intensity.value), filtering: filtering.value,
@@ -214,7 +216,8 @@
     var step = this.step;
     if (!this.moved) {
       return step.plan.map(function (s) {
-        return {map: s.map, colour: s.colour, gpu: s.gpu_colour, blend: s.blend, light: s.light, skipped: s.skipped, reason: s.reason};
+        return {map: s.map, colour: s.colour, gpu: s.gpu_colour, blend: s.blend, light: s.light, skipped: s.skipped, reason: s.reason,
+                lightColour: s.light_colour};
       });
     }
     var lights = this.objectLights(), precision = this.precisionNow(), settings = this.settings;
@@ -281,7 +284,7 @@
     var names = LIVE.constants.MAP_NAMES, box = this.readout, objectLight = this.objectLights()[0][0];
     var fmt = function (v) { return "(" + v.map(function (c) { return c.toFixed(2); }).join(", ") + ")"; };
     box.innerHTML = "";
-    var strategyNote = this.step.strategy === this.settings.way ? "" : this.step.strategy_note;
+    var strategyNote = this.settings.way === "blend" && this.step.strategy !== "blend" ? this.step.strategy_note : "";  // drawn by blending
     var notes = [this.formatNote, this.referenceNote, strategyNote, this.step.reference_note].filter(Boolean);
     box.appendChild(element("p", "", "L = " + fmt(this.lights[0][0]) + " in world space, " + fmt(objectLight) + " in object space; " +
       plan.filter(function (s) { return !s.skipped; }).length + " passes drawn." + notes.map(function (n) { return " Note: " + n + "."; }).join("")));
