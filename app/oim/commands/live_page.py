@@ -331,7 +331,8 @@ class LivePage:
             write_text(folder / f"model-{model_id}.js", f"// Written by oim tour: the full mesh {model_id} the reference is lit on, zlib, base64.\n"
                        f"OIM_LIVE.models[{json.dumps(model_id)}] = {json.dumps(self._source_data(source))};\n")
             scripts.append(f"live/model-{model_id}.js")
-        return scripts + ["live/course.js", "live/plan.js", "live/specular.js", "live/gl.js", "live/ways.js"] + [f"live/{name}" for name in LIVE_SCRIPTS]
+        before = ["live/course.js", "live/plan.js", "live/specular.js", "live/gl.js", "live/ways.js"]
+        return scripts + before + [f"live/{name}" for name in LIVE_SCRIPTS]
 
     def release(self) -> None:
         for renderer in self.renderers.values():

@@ -1,1 +1,2 @@
-"""The live tour page's script and style (plan.js, gl.js, ways.js, live.js and its live_*.js parts, live.css), copied beside index.html by `oim tour`."""
+"""The live tour page's scripts and style (plan.js, gl.js, ways.js, live.js and its live_*.js parts, live.css),
+copied beside index.html by `oim tour`."""
