@@ -35,8 +35,8 @@ def heightfield(cells: int = 48, seed: int = 3) -> Model:
 def low_against_high(ctx, low: Model, high: Model, maps, camera, lighting, size, model_matrix=None):
     """Per-vertex and OIM on `low` against the per-pixel reference of `high` (the same camera and
     light), over the pixels both cover: (vertex metrics, OIM metrics, mask, frame of `low`)."""
-    from oim.core.metrics import error_metrics
     from oim.core.lighting.precision import PRECISIONS
+    from oim.core.metrics import error_metrics
     from oim.gl.modes import ModeName
     from oim.gl.scene import SceneRenderer, reference_and_mask
 

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 import trimesh
+from scenes import uv_sphere
 
+from oim.core.mesh.model import build_model
 from oim.core.unwrap.atlas import grid_atlas, prepare_atlas
 from oim.core.unwrap.checks import uv_atlas_problem, uv_coverage
-from oim.core.mesh.model import build_model
-from scenes import uv_sphere
 
 
 def icosphere_model(subdivisions: int):

@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 from oim.core import cache
-from oim.core.cache import (CACHE_FORMAT, FORMAT_KEY, cached_files, clear_cache, enforce_limit, entry_path, finish_writes,
-                            read_entry, write_entry)
+from oim.core.cache import CACHE_FORMAT, FORMAT_KEY, cached_files, clear_cache, enforce_limit, entry_path, finish_writes, read_entry, write_entry
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -4,9 +4,8 @@ smaller than a texel) and a 16k-face noisy scan without normals. None may speckl
 
 import json
 
-import pytest
-
 import faulty_models
+import pytest
 from cad_models import gear_stl
 from test_cli import oim
 

@@ -6,10 +6,10 @@ import subprocess
 import sys
 
 import pytest
+from test_cli import ROOT, oim
 
 from oim.cli import build_parser, main
 from oim.cli_options import unrecognized
-from test_cli import ROOT, oim
 
 
 def _refused(args, capsys) -> list[str]:

@@ -4,9 +4,9 @@ import subprocess
 import sys
 
 import pytest
+from test_cli import ROOT, oim
 
 from oim.cli import build_parser, main
-from test_cli import ROOT, oim
 
 
 @pytest.mark.parametrize("args, expected", [

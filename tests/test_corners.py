@@ -8,17 +8,17 @@ import math
 
 import numpy as np
 import pytest
+from scenes import heightfield
 
-from oim.core.unwrap.atlas import prepare_atlas
 from oim.core.camera import OrbitCamera
-from oim.core.metrics import error_metrics
+from oim.core.lighting.light import Lighting
 from oim.core.lighting.passes import Blend, drawn_passes, plan_lights, plan_passes
 from oim.core.lighting.precision import PRECISIONS
+from oim.core.metrics import error_metrics
+from oim.core.unwrap.atlas import prepare_atlas
 from oim.gl.bake import bake_oim_maps
 from oim.gl.modes import ModeName
-from oim.core.lighting.light import Lighting
 from oim.gl.scene import SceneRenderer
-from scenes import heightfield
 
 TOP = OrbitCamera(yaw_deg=0, pitch_deg=60)
 
@@ -135,9 +135,10 @@ def test_the_high_to_low_reference_multiplies_by_the_same_texture(gl_ctx):
     28.6 with the texture against 5.0 without (here 35 against 1.05). What the texture may add is
     the error of its grid lines and chart edges moving with the surface (measured 5.5), not a
     different texture."""
-    from oim.core.mesh.transfer import simplify
     from scenes import low_against_high
     from test_high_to_low import sphere
+
+    from oim.core.mesh.transfer import simplify
 
     high = sphere(5)
     low, atlas = prepare_atlas(simplify(high, 2000))

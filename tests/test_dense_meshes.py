@@ -44,8 +44,8 @@ def xatlas_off(monkeypatch, tmp_path):
 
 
 def shot_options(path: Path, map_size: int):
-    from oim.core.lighting.light import Lighting
     from oim.commands.shot import ShotOptions
+    from oim.core.lighting.light import Lighting
 
     lighting = Lighting(tuple(unit_light_direction(defaults.LIGHT_WORLD)), defaults.LIGHT_COLOUR, defaults.MATERIAL_COLOUR,
                         PassOrder.ADDITIVE_FIRST)

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from oim.core.camera import OrbitCamera
-from oim.core.metrics import error_metrics
+from oim.core.lighting.light import Lighting
 from oim.core.lighting.precision import PRECISIONS
+from oim.core.metrics import error_metrics
 from oim.gl.bake import bake_oim_maps
 from oim.gl.error_reduction import BLOCK, ErrorReduction
 from oim.gl.modes import ModeName
-from oim.core.lighting.light import Lighting
 from oim.gl.scene import SceneRenderer
 from oim.pipeline import prepare_model
 

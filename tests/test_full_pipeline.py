@@ -17,9 +17,10 @@ def test_the_plan_has_eight_passes_in_the_corrected_and_the_original_order():
 
 @pytest.fixture(scope="module")
 def textured_sphere(gl_ctx):
+    from scenes import uv_sphere
+
     from oim.core.unwrap.atlas import prepare_atlas
     from oim.gl.bake import bake_oim_maps
-    from scenes import uv_sphere
 
     model, _ = prepare_atlas(uv_sphere(96, 48))
     return model, bake_oim_maps(gl_ctx, model, 512)
@@ -28,10 +29,11 @@ def textured_sphere(gl_ctx):
 @pytest.mark.parametrize("precision", ["8bit", "32f"])
 @pytest.mark.parametrize("ambient_first", [False, True])
 def test_every_pass_kind_on_gpu_equals_the_emulator(gl_ctx, textured_sphere, precision, ambient_first):
-    from oim.core.lighting.emulate import emulate_oim
-    from oim.core.lighting.precision import PRECISIONS
-    from oim.core.lighting.light import Lighting
     from scenes import render_oim
+
+    from oim.core.lighting.emulate import emulate_oim
+    from oim.core.lighting.light import Lighting
+    from oim.core.lighting.precision import PRECISIONS
 
     lighting = Lighting((-0.6, 0.3, 0.7), ambient=(0.2, 0.2, 0.2), colour_texture=True, ambient_first=ambient_first)
     frame, oim, _, mask, texels = render_oim(gl_ctx, *textured_sphere, lighting, precision=precision, size=(192, 192))
@@ -43,10 +45,10 @@ def test_every_pass_kind_on_gpu_equals_the_emulator(gl_ctx, textured_sphere, pre
 
 def test_ambient_first_lets_the_subtractive_passes_eat_the_ambient(gl_ctx, textured_sphere):
     from oim.core.camera import OrbitCamera
-    from oim.core.metrics import error_metrics
-    from oim.core.lighting.precision import PRECISIONS
-    from oim.gl.modes import ModeName
     from oim.core.lighting.light import Lighting
+    from oim.core.lighting.precision import PRECISIONS
+    from oim.core.metrics import error_metrics
+    from oim.gl.modes import ModeName
     from oim.gl.scene import SceneRenderer
 
     scene = SceneRenderer(gl_ctx, *textured_sphere, PRECISIONS["8bit"], "bilinear", (192, 192))

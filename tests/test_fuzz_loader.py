@@ -5,16 +5,15 @@ A few hundred inputs here; the 10,000-input run is `nice -n 19 .venv/bin/python 
 
 import os
 import random
+import signal
 import tempfile
 from pathlib import Path
-import signal
 
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
-
 from bombs import write_bombs
 from fuzz_loader import SECONDS_PER_INPUT, check_input, corpus_files, keep_in_corpus, mutate, seed_files
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from oim.core.mesh.declared_sizes import LoadLimits
 from oim.core.mesh.model import load_model

@@ -2,18 +2,18 @@
 
 import numpy as np
 import pytest
+from scenes import heightfield, render_oim, uv_sphere
 
-from oim.core.unwrap.atlas import prepare_atlas
 from oim.core.camera import OrbitCamera
 from oim.core.lighting.emulate import emulate_oim
-from oim.core.metrics import error_metrics
+from oim.core.lighting.light import Lighting
 from oim.core.lighting.passes import Blend, PassOrder
 from oim.core.lighting.precision import PRECISIONS
+from oim.core.metrics import error_metrics
+from oim.core.unwrap.atlas import prepare_atlas
 from oim.gl.bake import bake_oim_maps
 from oim.gl.modes import ModeName
-from oim.core.lighting.light import Lighting
 from oim.gl.scene import SceneRenderer
-from scenes import heightfield, render_oim, uv_sphere
 
 TOP = OrbitCamera(yaw_deg=0, pitch_deg=60)
 

@@ -2,19 +2,19 @@
 
 import numpy as np
 import pytest
+from scenes import uv_sphere
 
-from oim.core.unwrap.atlas import prepare_atlas
 from oim.core.camera import OrbitCamera
 from oim.core.lighting.emulate import emulate_oim
-from oim.core.metrics import error_metrics
+from oim.core.lighting.light import Lighting
 from oim.core.lighting.passes import PassOrder
 from oim.core.lighting.precision import PRECISIONS
+from oim.core.metrics import error_metrics
+from oim.core.unwrap.atlas import prepare_atlas
 from oim.gl.bake import bake_oim_maps
 from oim.gl.modes import ModeName
-from oim.core.lighting.light import Lighting
 from oim.gl.scene import SceneRenderer
 from oim.pipeline import prepare_model
-from scenes import uv_sphere
 
 LIGHTS = [(0.3, 0.5, 0.8), (-0.7, 0.2, -0.4), (0.0, -1.0, 0.0), (0.5, -0.5, 0.7)]
 

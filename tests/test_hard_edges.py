@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from oim.core.unwrap.atlas import prepare_atlas
-from oim.core.unwrap.checks import chart_statistics, hard_edges_spanned
 from oim.core.mesh.hard_edged import cad_part, flat_icosphere, net_cube
 from oim.core.mesh.model import build_model, crease_normals, load_model
+from oim.core.unwrap.atlas import prepare_atlas
+from oim.core.unwrap.checks import chart_statistics, hard_edges_spanned
 from oim.errors import OimError
 
 
@@ -111,12 +111,11 @@ def test_xatlas_charts_never_span_a_hard_edge(tmp_path):
 def _oim_against_reference(ctx, model, atlas_dir, size=(400, 400)):
     from oim import defaults
     from oim.core.camera import OrbitCamera
-    from oim.core.lighting.light import unit_light_direction
-    from oim.core.metrics import error_metrics
+    from oim.core.lighting.light import Lighting, unit_light_direction
     from oim.core.lighting.precision import PRECISIONS
+    from oim.core.metrics import error_metrics
     from oim.gl.bake import bake_oim_maps
     from oim.gl.modes import ModeName
-    from oim.core.lighting.light import Lighting
     from oim.gl.scene import SceneRenderer
 
     prepared, atlas = prepare_atlas(model, cache_dir=atlas_dir)

@@ -3,9 +3,9 @@
 import numpy as np
 import trimesh
 
-from oim.core.unwrap.atlas import prepare_atlas
 from oim.core.mesh.model import build_model
 from oim.core.mesh.transfer import HighPolySurface, simplify
+from oim.core.unwrap.atlas import prepare_atlas
 
 
 def sphere(subdivisions, bumps=0.0):
@@ -54,10 +54,11 @@ def test_baked_low_poly_maps_carry_the_high_poly_normals(gl_ctx):
 
 
 def test_oim_on_a_simplified_bumpy_model_beats_per_vertex(gl_ctx, tmp_path):
-    from oim.core.camera import OrbitCamera
-    from oim.gl.bake import bake_oim_maps
-    from oim.core.lighting.light import Lighting
     from scenes import low_against_high
+
+    from oim.core.camera import OrbitCamera
+    from oim.core.lighting.light import Lighting
+    from oim.gl.bake import bake_oim_maps
 
     high = sphere(6, bumps=0.015)
     low, atlas = prepare_atlas(simplify(high, 3000))

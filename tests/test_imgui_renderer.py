@@ -1,7 +1,6 @@
 """The project's moderngl renderer for ImGui 1.92: a UI frame drawn offscreen shows its text."""
 
 import numpy as np
-
 from imgui_bundle import imgui  # a dependency: missing, the test run fails, never skips
 
 

@@ -20,7 +20,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from required import unavailable
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -109,7 +108,7 @@ def test_keys_move_the_light_step_the_passes_and_the_tour_and_present_one_step(b
     tab.focus("#live-4 .live-overlay")
     tab.keyboard.press("ArrowLeft")
     tab.keyboard.press("ArrowUp")
-    tab.wait_for_function("OIM_LIVE.views[3].state().error.oim.rmse_lsb !== %r" % before["error"]["oim"]["rmse_lsb"])
+    tab.wait_for_function(f"OIM_LIVE.views[3].state().error.oim.rmse_lsb !== {before['error']['oim']['rmse_lsb']!r}")
     moved = tab.evaluate("OIM_LIVE.views[3].state()")
     assert moved["light_world"] != before["light_world"] and moved["error"]["oim"]["rmse_lsb"] != before["error"]["oim"]["rmse_lsb"]
     assert np.linalg.norm(moved["light_world"]) == pytest.approx(np.linalg.norm(before["light_world"]), rel=1e-6)  # turned, not scaled

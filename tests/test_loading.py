@@ -177,8 +177,8 @@ def test_binary_stl_with_nan_is_refused(tmp_path):
 def test_a_textured_model_keeps_its_texture_and_uvs_through_unwrap_and_subdivision(tmp_path):
     from PIL import Image
 
-    from oim.core.unwrap.atlas import prepare_atlas
     from oim.core.mesh.model import subdivide_midpoint
+    from oim.core.unwrap.atlas import prepare_atlas
 
     box = trimesh.creation.box()
     box.visual = trimesh.visual.TextureVisuals(uv=np.random.default_rng(0).random((len(box.vertices), 2)),
@@ -197,11 +197,12 @@ def test_a_tiny_model_far_from_the_origin_stored_as_text_renders_like_the_unit_m
     """The stress cases scaled to 1e-6 / 1e6 are normalised before the GPU sees them, so they test
     the renderer on a unit model; this tests the loader itself on such a file: size 1e-5 at 3e6,
     every coordinate written out as text (17 digits), must render like the unit sphere."""
-    from oim.core.unwrap.atlas import prepare_atlas
-    from oim.core.metrics import error_metrics
-    from oim.gl.bake import bake_oim_maps
-    from oim.core.lighting.light import Lighting
     from scenes import render_oim
+
+    from oim.core.lighting.light import Lighting
+    from oim.core.metrics import error_metrics
+    from oim.core.unwrap.atlas import prepare_atlas
+    from oim.gl.bake import bake_oim_maps
 
     sphere = trimesh.creation.icosphere(subdivisions=3)
     images = {}

@@ -8,7 +8,12 @@ import numpy as np
 import pytest
 
 from oim.core.lighting.local_lights import (
-    attenuation, interpolation_study, point_light_vectors, signed_parts, vertex_light_plan, vertex_light_sum,
+    attenuation,
+    interpolation_study,
+    point_light_vectors,
+    signed_parts,
+    vertex_light_plan,
+    vertex_light_sum,
 )
 from oim.core.lighting.maps import six_maps
 

@@ -6,16 +6,16 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 
+import faulty_models
 import numpy as np
 import pytest
 from PIL import Image
 
-import faulty_models
 from oim import defaults
-from oim.defaults import STRATEGY_NAMES
 from oim.core.lighting.light import unit_light_direction
 from oim.core.mesh.model import load_model
 from oim.core.mesh.orientation import repair_orientation
+from oim.defaults import STRATEGY_NAMES
 
 
 def _outward_fraction(positions: np.ndarray, faces: np.ndarray) -> float:
@@ -156,6 +156,7 @@ def test_two_sided_oim_on_back_faces_equals_the_cpu_model_for_every_strategy(tmp
     CPU model (its texels sampled on the CPU, the partners taken where the GPU says a back face is)
     at every pixel (measured 0 LSB), within the same error of the reference as the sheet's front."""
     from oim.core.camera import OrbitCamera
+    from oim.core.lighting.light import Lighting
     from oim.core.lighting.precision import PRECISIONS
     from oim.core.lighting.strategies import STRATEGIES
     from oim.core.lighting.strategy_models import emulate_strategy
@@ -163,7 +164,6 @@ def test_two_sided_oim_on_back_faces_equals_the_cpu_model_for_every_strategy(tmp
     from oim.core.unwrap.atlas import prepare_atlas
     from oim.gl.bake import bake_oim_maps
     from oim.gl.modes import ModeName
-    from oim.core.lighting.light import Lighting
     from oim.gl.scene import SceneRenderer
 
     monkeypatch.setenv("OIM_CACHE_DIR", str(tmp_path / "cache"))

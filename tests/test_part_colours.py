@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 import trimesh
 from PIL import Image
+from test_cli import oim
 from trimesh.visual import TextureVisuals
 from trimesh.visual.material import PBRMaterial
 
 from oim.core.mesh.base_colour import PartColour, merge_base_colours
 from oim.core.mesh.model import load_model
-from test_cli import oim
 
 RED, YELLOW, BLUE, GREEN = (255, 0, 0), (255, 255, 0), (0, 0, 255), (0, 255, 0)
 TEAL = (51, 204, 229)  # the glass's baseColorFactor, 0.2 0.8 0.9 as uint8

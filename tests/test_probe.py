@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
+from oim.core.lighting.emulate import emulate_oim, texels_from_normals
 from oim.core.lighting.passes import PassOrder, plan_lights, plan_passes
 from oim.core.lighting.precision import PRECISIONS
-from oim.core.lighting.emulate import emulate_oim, texels_from_normals
 from oim.core.lighting.probe import PixelProbe, probe_lines, probe_pixel, probe_pixel_in, probe_position
 
 # A normal with Nx = 100/255 and Ny = 50/255 (8-bit texels, so nothing rounds), lit by L = (0.6, -0.8, 0):

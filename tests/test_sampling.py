@@ -162,13 +162,14 @@ def test_the_cpu_samples_the_stored_maps_as_the_gpu_does(gl_ctx, noise_maps, pre
     where the bilinear weights are fixed point (1/256 of a texel) and each lerp rounds. On noise a
     wrong filter misses by tens of LSB on average (level 0 read where levels 2-3 were wanted: 43 LSB).
     """
+    from scenes import heightfield
+
     from oim.core.camera import OrbitCamera
     from oim.core.lighting.emulate import emulate_oim
+    from oim.core.lighting.light import Lighting
     from oim.core.lighting.precision import PRECISIONS
     from oim.gl.modes import ModeName
-    from oim.core.lighting.light import Lighting
     from oim.gl.scene import SceneRenderer
-    from scenes import heightfield
 
     scene = SceneRenderer(gl_ctx, heightfield(16), noise_maps, PRECISIONS[precision], filtering, (size, size))
     try:

@@ -55,15 +55,16 @@ ADDITIVE_COLOURS = [0.9, 0.72, 0.324, 0.432]  # what the bounds above were worke
 def test_gpu_several_lights_equal_the_emulator_and_the_reference(gl_ctx, precision):
     """Each precision within its own derived bound (it was one loose 10.7 / 1.2 LSB for all three:
     measured 3.0 / 0.66 at 8bit and 0.60 / 0.28 at 32f)."""
-    from oim.core.unwrap.atlas import prepare_atlas
+    from scenes import render_oim, uv_sphere
+
     from oim.core.camera import OrbitCamera
-    from oim.core.metrics import error_metrics
+    from oim.core.lighting.light import Lighting
     from oim.core.lighting.precision import PRECISIONS
+    from oim.core.metrics import error_metrics
+    from oim.core.unwrap.atlas import prepare_atlas
     from oim.gl.bake import bake_oim_maps
     from oim.gl.modes import MAPS_DOT
-    from oim.core.lighting.light import Lighting
     from oim.gl.scene import SceneRenderer
-    from scenes import render_oim, uv_sphere
 
     model, _ = prepare_atlas(uv_sphere(128, 64))
     maps = bake_oim_maps(gl_ctx, model, 1024)
@@ -95,14 +96,15 @@ def test_gpu_several_lights_equal_the_emulator_and_the_reference(gl_ctx, precisi
 def test_two_renderers_drawing_several_lights_in_turn_stay_right(gl_ctx):
     """The viewer draws its panes and then the pass strip with a second renderer; an earlier depth
     pass that used a colour mask went wrong on llvmpipe after such an interleaving."""
-    from oim.core.unwrap.atlas import prepare_atlas
+    from scenes import uv_sphere
+
     from oim.core.camera import OrbitCamera
+    from oim.core.lighting.light import Lighting
     from oim.core.lighting.precision import PRECISIONS
+    from oim.core.unwrap.atlas import prepare_atlas
     from oim.gl.bake import bake_oim_maps
     from oim.gl.modes import ModeName
-    from oim.core.lighting.light import Lighting
     from oim.gl.scene import SceneRenderer
-    from scenes import uv_sphere
 
     model, _ = prepare_atlas(uv_sphere(64, 32))
     maps = bake_oim_maps(gl_ctx, model, 256)

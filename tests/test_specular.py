@@ -6,13 +6,19 @@ import math
 import numpy as np
 import pytest
 
+from oim.core.lighting.draw_kinds import DrawKind
 from oim.core.lighting.emulate import accumulate_passes, emulate_oim, texels_from_normals
 from oim.core.lighting.passes import SPECULAR, Blend, drawn_passes, plan_lights, plan_specular
 from oim.core.lighting.precision import PRECISIONS
 from oim.core.lighting.specular import (
-    Specular, blinn_phong, half_vector, precision_bound_lsb, self_shadow_bound, shininess_error, squarings,
+    Specular,
+    blinn_phong,
+    half_vector,
+    precision_bound_lsb,
+    self_shadow_bound,
+    shininess_error,
+    squarings,
 )
-from oim.core.lighting.draw_kinds import DrawKind
 from oim.core.lighting.strategies import STRATEGIES
 from oim.core.lighting.strategy_models import emulate_strategy, rgb_normal_map
 from oim.errors import OimError

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from oim.core.unwrap.atlas import prepare_atlas
 from oim.core.mesh.model import load_model
-from oim.core.unwrap.prestarted import PrestartedUnwrap
 from oim.core.mesh.simple_ply import read_simple_ply
+from oim.core.unwrap.atlas import prepare_atlas
+from oim.core.unwrap.prestarted import PrestartedUnwrap
 from oim.resources import bundled_model
 
 BUNDLED_PLY = ["bunny.ply", "noisy_sphere.ply"]
@@ -111,8 +111,8 @@ def test_the_maps_made_plane_by_plane_equal_the_maps_from_the_float_values():
 # --- GL: the shots -------------------------------------------------------------------------
 
 def _options(tmp_path: Path, **fields):
-    from oim.core.lighting.light import Lighting
     from oim.commands.shot import ShotOptions
+    from oim.core.lighting.light import Lighting
 
     fields.setdefault("model", None)
     return ShotOptions(lighting=Lighting((0.3, 0.5, 0.8), material=(0.9, 0.85, 0.75)), size=(160, 160),
@@ -208,8 +208,8 @@ def test_the_numpy_connected_components_label_as_scipy_does():
 def test_the_early_unwrap_child_starts_only_for_an_uncached_model_and_is_used(tmp_path, monkeypatch):
     import shutil
 
-    from oim.core.unwrap import prestarted as prestarted_unwrap
     from oim.core.mesh.options import ModelOptions
+    from oim.core.unwrap import prestarted as prestarted_unwrap
     from oim.pipeline import prepare_model
 
     monkeypatch.setenv("OIM_CACHE_DIR", str(tmp_path / "cache"))

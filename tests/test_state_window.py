@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
-
 from test_viewer import ROOT, drive
 
 DRIVER = Path(__file__).with_name("state_driver.py")

@@ -10,10 +10,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from oim.core.lighting.draw_kinds import ACCUM_ONE
 from oim.core.lighting.emulate import emulate_oim, texels_from_normals
 from oim.core.lighting.passes import Blend, PassOrder, plan_lights
 from oim.core.lighting.precision import PRECISIONS
-from oim.core.lighting.draw_kinds import ACCUM_ONE
 from oim.core.lighting.strategies import STRATEGIES
 from oim.core.lighting.strategy_models import emulate_strategy, model_draws, rgb_normal_map
 

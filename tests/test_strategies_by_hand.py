@@ -9,9 +9,9 @@ one float sum of the shader. The numbers in the comments are the arithmetic, in 
 import numpy as np
 import pytest
 
+from oim.core.lighting.draw_kinds import ACCUM_ONE, Draw, DrawKind
 from oim.core.lighting.passes import GLOBAL, Blend, PassOrder, PassStep, plan_lights, plan_passes
 from oim.core.lighting.precision import PRECISIONS
-from oim.core.lighting.draw_kinds import ACCUM_ONE, Draw, DrawKind
 from oim.core.lighting.strategies import STRATEGIES, combined
 from oim.core.lighting.strategy_models import emulate_strategy, model_draws, rgb_normal_map
 

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from oim.core.camera import OrbitCamera
+from oim.core.lighting.light import Lighting
 from oim.core.lighting.passes import PassOrder
 from oim.core.lighting.precision import PRECISIONS
 from oim.core.lighting.strategies import STRATEGIES
@@ -12,7 +13,6 @@ from oim.core.lighting.strategy_models import emulate_strategy
 from oim.core.metrics import error_metrics
 from oim.gl.bake import bake_oim_maps
 from oim.gl.modes import ModeName
-from oim.core.lighting.light import Lighting
 from oim.gl.scene import SceneRenderer
 from oim.pipeline import prepare_model
 

@@ -9,16 +9,23 @@ import moderngl
 import numpy as np
 import pytest
 
+from oim.core.lighting.draw_kinds import ACCUM_ONE, DrawKind, accumulate_colour
 from oim.core.lighting.passes import PassOrder, plan_lights
 from oim.core.lighting.precision import PRECISIONS, TargetFormat
-from oim.core.lighting.draw_kinds import ACCUM_ONE, DrawKind, accumulate_colour
+from oim.core.lighting.sampling import sample_bilinear
 from oim.core.lighting.strategies import STRATEGIES
 from oim.core.lighting.strategy_models import model_draws, rgb_normal_map
 from oim.gl.programs import load_program
-from oim.core.lighting.sampling import sample_bilinear
 from oim.gl.strategy_draws import (
-    WORD_FIELD_BITS, WORD_OFFSET, full_screen_vertex_array, packed_map_words, packed_maps, run_full_screen, set_blend_state,
-    set_draw_uniforms, strategy_program,
+    WORD_FIELD_BITS,
+    WORD_OFFSET,
+    full_screen_vertex_array,
+    packed_map_words,
+    packed_maps,
+    run_full_screen,
+    set_blend_state,
+    set_draw_uniforms,
+    strategy_program,
 )
 
 EIGHT, SINGLE = PRECISIONS["8bit"], PRECISIONS["32f"]

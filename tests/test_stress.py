@@ -41,15 +41,15 @@ def test_the_vertex_check_compares_the_gpu_with_the_cpu_and_can_fail(gl_ctx, mon
     """It replaced per-vertex against reference at the vertices: both ran lighting.glsl on the same
     input, so that could not fail. A light uniform that is off by a sign must be caught."""
     import numpy as np
+    from scenes import uv_sphere
 
     import oim.gl.modes as modes
-    from oim.core.unwrap.atlas import prepare_atlas
     from oim.core.camera import OrbitCamera
-    from oim.core.lighting.precision import PRECISIONS
-    from oim.gl.bake import bake_oim_maps
     from oim.core.lighting.light import Lighting
+    from oim.core.lighting.precision import PRECISIONS
+    from oim.core.unwrap.atlas import prepare_atlas
+    from oim.gl.bake import bake_oim_maps
     from oim.gl.scene import SceneRenderer
-    from scenes import uv_sphere
 
     model, _ = prepare_atlas(uv_sphere(48, 24))
     scene = SceneRenderer(gl_ctx, model, bake_oim_maps(gl_ctx, model, 128), PRECISIONS["32f"], "bilinear", (192, 192))

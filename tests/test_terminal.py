@@ -109,8 +109,8 @@ def test_ctrl_c_exits_130_with_one_line_and_leaves_no_temporary_file(gl_ctx, tmp
 
 def _shot_options(size, **fields):
     from oim import defaults
-    from oim.core.lighting.light import Lighting
     from oim.commands.shot import ShotOptions
+    from oim.core.lighting.light import Lighting
 
     return ShotOptions(None, Lighting(defaults.LIGHT_WORLD, defaults.LIGHT_COLOUR, defaults.MATERIAL_COLOUR), size=size, **fields)
 

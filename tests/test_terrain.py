@@ -17,11 +17,12 @@ def test_the_subsampled_terrain_is_the_same_surface_every_sixteenth_sample():
 
 
 def test_terrain_skips_nz_minus_and_oim_beats_per_vertex_from_above(gl_ctx):
-    from oim.core.unwrap.atlas import OWN_UV_GUTTER
-    from oim.core.camera import OrbitCamera
-    from oim.gl.bake import bake_oim_maps
-    from oim.core.lighting.light import Lighting
     from scenes import low_against_high
+
+    from oim.core.camera import OrbitCamera
+    from oim.core.lighting.light import Lighting
+    from oim.core.unwrap.atlas import OWN_UV_GUTTER
+    from oim.gl.bake import bake_oim_maps
 
     high, low = terrain_models(samples=257, subsample=16)
     maps = bake_oim_maps(gl_ctx, low, 512, OWN_UV_GUTTER, source=high, use_cache=False)
@@ -35,9 +36,9 @@ def test_terrain_skips_nz_minus_and_oim_beats_per_vertex_from_above(gl_ctx):
 
 def test_the_light_reaches_object_space_through_the_model_matrix(gl_ctx):
     from oim.core.camera import OrbitCamera
+    from oim.core.lighting.light import Lighting
     from oim.core.lighting.precision import PRECISIONS
     from oim.gl.bake import bake_oim_maps
-    from oim.core.lighting.light import Lighting
     from oim.gl.scene import SceneRenderer
 
     low = heightfield_mesh(fractal_heights(33), 1)

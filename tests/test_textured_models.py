@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
+from scenes import uv_sphere
 
 from oim.core.mesh.model import load_model
 from oim.errors import OimError
-from scenes import uv_sphere
 
 ROOT = Path(__file__).resolve().parents[1]
 RED, BLUE = (220, 30, 30), (30, 30, 220)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import replace
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -16,9 +16,9 @@ from hypothesis import strategies as st
 
 from oim.core.lighting.light import unit_light_direction
 from oim.core.lighting.passes import plan_passes
-from oim.tour.steps import EQUATION_VALUES, TourError, equation_fields, equation_values, fill_equation, load_tour
 from oim.session import ViewerState
 from oim.tour.player import REBAKE, RELOAD, RESTORE_MAPS, TourPlayer, apply_settings, in_force
+from oim.tour.steps import EQUATION_VALUES, TourError, equation_fields, equation_values, fill_equation, load_tour
 
 ROOT = Path(__file__).resolve().parents[1]
 

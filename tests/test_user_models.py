@@ -5,11 +5,11 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import faulty_models
 import numpy as np
 import pytest
-
-import faulty_models
 from test_dense_meshes import shot_options
+
 from oim.core.mesh.creases import DANGLING_NOISE, crease_for_surface, dangling_share, hard_edge_ends
 from oim.core.mesh.hard_edged import cad_part
 from oim.core.mesh.model import load_model, subdivide_midpoint

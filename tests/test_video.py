@@ -16,7 +16,6 @@ from oim.core.camera import OrbitCamera
 from oim.core.lighting.light import Lighting
 from oim.video import read_mp4, write_mp4
 
-
 SIDE = 128
 GAP = caption_layout([(np.zeros((SIDE, SIDE, 3)), [""])], 1).gap  # between the tiles of a frame
 # 4:2:0 H.264 at CRF 16 against the lossless still, over the OIM pane: measured 0.80 LSB mean, p99

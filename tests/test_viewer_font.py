@@ -1,8 +1,9 @@
 """The interface's font has every character the tour's text uses (ImGui's built-in font draws '?')."""
 
 
-from oim.viewer.fonts import ui_font_path
 from required import unavailable
+
+from oim.viewer.fonts import ui_font_path
 
 
 def _tour_characters() -> set[str]:

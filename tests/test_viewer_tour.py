@@ -11,14 +11,13 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
+from test_viewer import drive as drive_window
 
 from oim import defaults
 from oim.core.lighting.passes import plan_passes
 from oim.tour.steps import EQUATION_VALUES, PAGE_VALUES, TourStep, equation_fields, equation_values, fill_equation, load_tour
 from oim.viewer.tour_panel import measuring, panel_equation
 from oim.viewer.tour_values import FRAME_VALUES, PAGE_MARK, STATE_VALUES, needed_values
-
-from test_viewer import drive as drive_window
 
 ROOT = Path(__file__).resolve().parents[1]
 DRIVER = ROOT / "tests" / "tour_driver.py"

@@ -6,12 +6,12 @@ import pytest
 from pyglm import glm
 
 from oim.core.camera import OrbitCamera
+from oim.core.lighting.light import Lighting
 from oim.core.lighting.precision import PRECISIONS
 from oim.core.mesh.model import build_model
 from oim.core.unwrap.atlas import prepare_atlas
 from oim.gl.bake import bake_oim_maps
 from oim.gl.modes import ModeName
-from oim.core.lighting.light import Lighting
 from oim.gl.scene import SceneRenderer
 from oim.gl.wireframe import LINE_COLOUR, WireframeOverlay
 

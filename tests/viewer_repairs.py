@@ -23,8 +23,9 @@ def oim_pane_lit(viewer) -> float:
 
 
 def repairs(viewer, folder: Path) -> dict:
-    from oim.compose import save_png
     from viewer_driver import press, settle
+
+    from oim.compose import save_png
 
     result = {}
     viewer.open_model(str(faulty_models.inward_sphere(folder)))

@@ -14,8 +14,8 @@ from PIL import Image
 
 from oim import defaults
 from oim.compose import labelled_row, to_uint8
-from oim.core.metrics import error_metrics
 from oim.core.lighting.passes import Blend, drawn_passes
+from oim.core.metrics import error_metrics
 from oim.gl.modes import ModeName
 
 SWEEP_DELAY_MS = round(1000 / defaults.ANIMATION_FPS)  # 80 ms: a 48-frame turn in about four seconds

@@ -179,10 +179,10 @@ def _shot(args: argparse.Namespace) -> int:
 
 
 def _shot_with(args: argparse.Namespace, early) -> int:
-    from oim.core.camera import OrbitCamera
-    from oim.core.lighting.passes import PassOrder
-    from oim.core.lighting.light import Lighting
     from oim.commands.shot import ShotOptions, run_shot
+    from oim.core.camera import OrbitCamera
+    from oim.core.lighting.light import Lighting
+    from oim.core.lighting.passes import PassOrder
 
 
     lights = look_lights(args)
@@ -325,8 +325,8 @@ def _stress(args: argparse.Namespace) -> int:
 def _tour(args: argparse.Namespace) -> int:
     import time
 
-    from oim.tour.steps import load_tour
     from oim.commands.tour import export_tour
+    from oim.tour.steps import load_tour
 
     tour = load_tour(args.tour)
     start = time.perf_counter()
@@ -341,10 +341,10 @@ def _bench(args: argparse.Namespace) -> int:
 
     if find_spec("matplotlib") is None:  # before the sweep, not after it
         raise OimError("oim bench plots pareto.png with matplotlib, not installed: pip install 'oim-viewer[bench]'")
+    from dataclasses import replace
+
     from oim.commands.bench import BenchPlan, run_bench
     from oim.core.mesh.options import ModelOptions
-
-    from dataclasses import replace
 
     plan = BenchPlan.quick() if args.quick else BenchPlan.full()
     if args.simplify:

@@ -10,7 +10,6 @@ from pathlib import Path
 
 from oim.errors import OimError
 
-
 # Picture formats a user may ask for by name that shot does not write: refused rather than PNG bytes under their name.
 OTHER_IMAGE_SUFFIXES = (".jpg", ".jpeg", ".webp", ".bmp", ".tif", ".tiff", ".tga", ".exr", ".hdr", ".avif", ".heic")
 

@@ -10,9 +10,25 @@ from pathlib import Path
 from typing import Any
 
 from oim import defaults
+from oim.cli_options import (
+    OimParser,
+    Renamed,
+    Version,
+    _crease,
+    _floats,
+    _image_size,
+    _int_range,
+    _light,
+    _map_size,
+    _number,
+    _pixel,
+    _precision,
+    _shininess,
+    _simplify_faces,
+    _square_size,
+    _triple,
+)
 from oim.core.lighting.passes import PASS_ORDERS
-from oim.cli_options import (OimParser, Renamed, Version, _crease, _floats, _image_size, _int_range, _light, _map_size, _number,
-                             _pixel, _precision, _shininess, _simplify_faces, _square_size, _triple)
 
 MODES = ("vertex", "oim", "reference", "all")
 PRECISIONS = defaults.PRECISION_NAMES

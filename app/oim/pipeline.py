@@ -9,11 +9,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from oim.core.unwrap.atlas import AtlasInfo, prepare_atlas
 from oim.core.cache import read_entry, write_entry
 from oim.core.cache_keys import prepared_model_key
 from oim.core.mesh.model import Model, load_model
 from oim.core.mesh.options import DEFAULT_MODEL_OPTIONS, ModelOptions
+from oim.core.unwrap.atlas import AtlasInfo, prepare_atlas
 from oim.errors import OimError
 from oim.resources import model_path
 
@@ -88,8 +88,8 @@ SCENES = ("terrain",)
 
 def prepare_scene(name: str) -> PreparedModel:
     """A built-in scene: `terrain`, the original demo's (full-resolution maps over geometry subsampled by 16)."""
-    from oim.core.unwrap.atlas import OWN_UV_GUTTER
     from oim.core.mesh.terrain import Z_UP_TO_Y_UP, terrain_models
+    from oim.core.unwrap.atlas import OWN_UV_GUTTER
 
     if name not in SCENES:
         raise OimError(f"unknown scene '{name}' (there is: {', '.join(SCENES)})")

@@ -26,8 +26,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-import oim.gl.scene as scene  # noqa: E402
 import oim.commands.shot as shot  # noqa: E402
+import oim.gl.scene as scene  # noqa: E402
 
 spans = collections.defaultdict(lambda: [0.0, 0.0, 0])  # (thread, stage) -> wall s, CPU s, calls
 

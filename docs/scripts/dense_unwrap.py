@@ -68,17 +68,16 @@ def unwrap(model, how: str):
 
 def oim_error(ctx, model, result) -> str:
     from oim import defaults
-    from oim.core.unwrap.atlas import AtlasInfo, grid_atlas, grid_gutter_uv, map_size_for_atlas
-    from oim.core.unwrap.checks import uv_atlas_problem, uv_coverage
     from oim.core.camera import OrbitCamera
-    from oim.core.lighting.light import unit_light_direction
-    from oim.core.metrics import error_metrics
+    from oim.core.lighting.light import Lighting, unit_light_direction
     from oim.core.lighting.passes import PassOrder
     from oim.core.lighting.precision import PRECISIONS
+    from oim.core.metrics import error_metrics
+    from oim.core.unwrap.atlas import AtlasInfo, grid_atlas, grid_gutter_uv, map_size_for_atlas
+    from oim.core.unwrap.checks import uv_atlas_problem, uv_coverage
     from oim.errors import OimError
     from oim.gl.bake import bake_oim_maps
     from oim.gl.modes import ModeName
-    from oim.core.lighting.light import Lighting
     from oim.gl.scene import SceneRenderer, reference_and_mask
 
     if isinstance(result, Exception):

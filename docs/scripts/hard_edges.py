@@ -21,18 +21,17 @@ import numpy as np
 
 from oim import defaults
 from oim.compose import save_png
+from oim.core.camera import OrbitCamera
+from oim.core.lighting.light import Lighting, unit_light_direction
+from oim.core.lighting.precision import PRECISIONS
+from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
+from oim.core.mesh.model import load_model
+from oim.core.metrics import error_heatmap, error_metrics
 from oim.core.unwrap.atlas import prepare_atlas
 from oim.core.unwrap.checks import chart_statistics, hard_edges_spanned
-from oim.core.camera import OrbitCamera
-from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
-from oim.core.lighting.light import unit_light_direction
-from oim.core.metrics import error_heatmap, error_metrics
-from oim.core.mesh.model import load_model
-from oim.core.lighting.precision import PRECISIONS
 from oim.gl.bake import bake_oim_maps
 from oim.gl.context import create_headless_context
 from oim.gl.modes import ModeName
-from oim.core.lighting.light import Lighting
 from oim.gl.scene import SceneRenderer, reference_and_mask
 from oim.resources import bundled_model
 

@@ -30,9 +30,9 @@ def make_source(path: Path) -> None:
 
 
 def main(runs: int) -> None:
+    from oim.core.mesh.options import ModelOptions
     from oim.gl.bake import bake_oim_maps
     from oim.gl.context import create_headless_context
-    from oim.core.mesh.options import ModelOptions
     from oim.pipeline import prepare_model
 
     source = Path(tempfile.mkdtemp()) / "source-100k.ply"

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 
 from oim.compose import save_png
-from oim.core.unwrap.atlas import fallback_notice, map_size_for_atlas
+from oim.core.lighting.passes import MAP_NAMES
 from oim.core.mesh.options import DEFAULT_MODEL_OPTIONS, ModelOptions
+from oim.core.unwrap.atlas import fallback_notice, map_size_for_atlas
 from oim.core.unwrap.checks import chart_statistics
 from oim.files import replacing, write_text
-from oim.core.lighting.passes import MAP_NAMES
 from oim.gl.bake import MAP_FORMATS, atlas_preview, bake_oim_maps
 from oim.gl.context import create_headless_context
 from oim.pipeline import prepare_model

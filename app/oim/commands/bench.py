@@ -22,24 +22,29 @@ from typing import Any
 
 import numpy as np
 
+from oim import defaults
 from oim.commands.bench_specular import (
-    POINT_OIM, POINT_VERTEX, SPECULAR_OIM, SPECULAR_VERTEX, point_light_series, specular_count, specular_series,
+    POINT_OIM,
+    POINT_VERTEX,
+    SPECULAR_OIM,
+    SPECULAR_VERTEX,
+    point_light_series,
+    specular_count,
+    specular_series,
 )
 from oim.commands.bench_strategies import STRATEGY_METHOD, strategy_count, strategy_series
 from oim.core.camera import OrbitCamera
-from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
-from oim.core.mesh.options import DEFAULT_MODEL_OPTIONS, ModelOptions
-from oim.files import replacing, write_text
-from oim import defaults
-from oim.core.lighting.light import unit_light_direction
-from oim.core.metrics import error_metrics
-from oim.core.mesh.model import subdivide_midpoint
+from oim.core.lighting.light import Lighting, unit_light_direction
 from oim.core.lighting.passes import drawn_passes
 from oim.core.lighting.precision import PRECISIONS
+from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
+from oim.core.mesh.model import subdivide_midpoint
+from oim.core.mesh.options import DEFAULT_MODEL_OPTIONS, ModelOptions
+from oim.core.metrics import error_metrics
+from oim.files import replacing, write_text
 from oim.gl.bake import Filtering, bake_oim_maps
 from oim.gl.context import create_headless_context, renderer_name
 from oim.gl.modes import MAPS_DOT, ModeName
-from oim.core.lighting.light import Lighting
 from oim.gl.scene import SceneRenderer, reference_and_mask
 from oim.pipeline import prepare_model, prepare_scene
 
@@ -243,8 +248,8 @@ def _per_vertex_series(ctx, model, name, plan, camera, lighting, reference, mask
 def _simplified_series(ctx, model, name, plan, camera, lighting, reference, mask, progress) -> list[BenchPoint]:
     """Per-vertex and OIM on decimated copies, the maps baked from the full model (high-to-low),
     against the full model's reference: how far geometry can drop before the error rises."""
-    from oim.core.unwrap.atlas import prepare_atlas
     from oim.core.mesh.transfer import simplify
+    from oim.core.unwrap.atlas import prepare_atlas
 
     points = []
     for fraction in plan.simplified:

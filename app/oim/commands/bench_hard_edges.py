@@ -12,12 +12,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from oim.core.unwrap.atlas import prepare_atlas
-from oim.core.unwrap.checks import chart_statistics
-from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
-from oim.core.metrics import error_metrics
 from oim.core.lighting.passes import drawn_passes
 from oim.core.lighting.precision import PRECISIONS
+from oim.core.mesh.hard_edged import HARD_EDGED_MODELS
+from oim.core.metrics import error_metrics
+from oim.core.unwrap.atlas import prepare_atlas
+from oim.core.unwrap.checks import chart_statistics
 from oim.gl.bake import Filtering, bake_oim_maps
 from oim.gl.modes import ModeName
 from oim.gl.scene import SceneRenderer, reference_and_mask

@@ -6,8 +6,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 from oim import defaults
-from oim.core.lighting.strategies import STRATEGIES
 from oim.core.lighting.precision import PRECISIONS
+from oim.core.lighting.strategies import STRATEGIES
 from oim.gl.bake import Filtering
 from oim.gl.modes import ModeName
 

@@ -16,8 +16,8 @@ maps at LIVE_MAP_SIZE, the base colour; for the historical ways' step DOT3's RGB
 from __future__ import annotations
 
 import base64
-import hashlib
 import copy
+import hashlib
 import json
 import re
 import zlib
@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 
-from oim.core.lighting.passes import HALF_LSB, MAP_NAMES, MAX_LIGHTS, Blend, apply_user_choices
-from oim.core.lighting.emulate import pass_colour
 from oim.core.lighting.draw_kinds import ACCUM_ONE
+from oim.core.lighting.emulate import pass_colour
+from oim.core.lighting.passes import HALF_LSB, MAP_NAMES, MAX_LIGHTS, Blend, apply_user_choices
 from oim.core.lighting.precision import PRECISIONS
 from oim.core.lighting.strategy_models import stored_rgb_normal_map
 from oim.core.metrics import HEAT_BACKGROUND, HEAT_RAMP

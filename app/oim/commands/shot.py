@@ -16,19 +16,19 @@ from oim.commands.shot_sheets import HEAT_FULL_SCALE_LSB, contact_sheet, sheet_t
 from oim.commands.shot_sheets import side_by_side as compose_side_by_side
 from oim.commands.shot_strategy import draws_json, strategy_pass_tiles, verify
 from oim.compose import save_png
+from oim.core.camera import OrbitCamera
+from oim.core.lighting.light import FACING_AWAY_WARNING, Lighting, facing_away_warning
+from oim.core.lighting.passes import apply_user_choices, drawn_passes
+from oim.core.lighting.precision import PRECISIONS
+from oim.core.mesh.options import UNTIMED, ModelOptions
+from oim.core.metrics import error_metrics, measure_images, paint_heatmap, vertex_below_oim_estimate
 from oim.core.unwrap.atlas import fallback_notice, map_size_for_atlas
 from oim.core.unwrap.checks import chart_statistics
-from oim.core.camera import OrbitCamera
-from oim.core.mesh.options import UNTIMED, ModelOptions
-from oim.core.lighting.passes import apply_user_choices, drawn_passes
-from oim.core.metrics import error_metrics, measure_images, paint_heatmap, vertex_below_oim_estimate
-from oim.core.lighting.precision import PRECISIONS
 from oim.errors import OimError
 from oim.files import write_text
 from oim.gl.bake import bake_oim_maps
 from oim.gl.context import create_headless_context, renderer_name
 from oim.gl.modes import Frame, ModeName
-from oim.core.lighting.light import FACING_AWAY_WARNING, Lighting, facing_away_warning
 from oim.gl.scene import SceneRenderer, reference_and_mask
 from oim.gl.wireframe import WIREFRAME_MODES, wireframe_image
 from oim.pipeline import model_notes, prepare_model, prepare_scene

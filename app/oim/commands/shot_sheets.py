@@ -7,11 +7,11 @@ from pathlib import Path
 
 import numpy as np
 
-from oim.core.lighting.strategies import STRATEGIES
 from oim.compose import labelled_row
-from oim.files import replacing
 from oim.core.lighting.passes import Blend, drawn_passes
+from oim.core.lighting.strategies import STRATEGIES
 from oim.core.metrics import ErrorMetrics, error_heatmap, vertex_below_oim_estimate
+from oim.files import replacing
 from oim.gl.modes import ModeName
 
 HEAT_FULL_SCALE_LSB = 8.0  # white in every heatmap, so heatmaps of different modes compare by eye

@@ -11,10 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from oim.glm import glm
 
 from oim.gl.modes import Frame, ModeName
 from oim.gl.scene import reference_and_mask
+from oim.glm import glm
 
 TILE_SIDE = 2048  # a tile's largest side: its targets are 44 x 2048^2 bytes, 185 MB
 TILE_BYTES_PER_PIXEL = 44  # three RGBA8 targets and an RGBA32F one, each with its depth buffer

@@ -19,10 +19,9 @@ import numpy as np
 from oim.core.lighting.emulate import emulate_oim, texels_from_normals
 from oim.core.lighting.light import unit_light_direction
 from oim.core.lighting.passes import plan_passes
-from oim.defaults import PRECISION_NAMES
 from oim.core.lighting.precision import PRECISIONS, arithmetic_bound_lsb
+from oim.defaults import PRECISION_NAMES
 from oim.errors import OimError
-
 
 
 @dataclass
@@ -214,8 +213,8 @@ def _check_texture_and_ambient(result: CaseResult, light, normals, ambient: floa
 
 def run_geometry_cases(quick: bool) -> list[CaseResult]:
     """GPU cases; an empty list and a note when no GL context can be made."""
-    from oim.core.unwrap.atlas import prepare_atlas
     from oim.core.mesh.model import build_model
+    from oim.core.unwrap.atlas import prepare_atlas
     from oim.gl.context import create_headless_context
 
     try:
@@ -276,9 +275,9 @@ def _non_manifold(vertices, faces):
 
 def _check_geometry(ctx, result: CaseResult, model, gutter_uv: float, precision: str, rng) -> None:
     from oim.core.camera import OrbitCamera
+    from oim.core.lighting.light import Lighting
     from oim.gl.bake import bake_oim_maps
     from oim.gl.modes import MAPS_DOT, ModeName
-    from oim.core.lighting.light import Lighting
     from oim.gl.scene import SceneRenderer
 
     maps = bake_oim_maps(ctx, model, 512, gutter_uv)
@@ -375,13 +374,13 @@ def _check_vertices(ctx, scene, frame, result: CaseResult) -> None:
 
 def _mipmap_case(ctx, case) -> CaseResult:
     """Mip-mapped maps: OIM then computes L.avg(N), not L.normalise(avg N). Measured, not bounded."""
-    from oim.core.unwrap.atlas import prepare_atlas
     from oim.core.camera import OrbitCamera
-    from oim.core.metrics import error_metrics
+    from oim.core.lighting.light import Lighting
     from oim.core.mesh.model import build_model
+    from oim.core.metrics import error_metrics
+    from oim.core.unwrap.atlas import prepare_atlas
     from oim.gl.bake import bake_oim_maps
     from oim.gl.modes import ModeName
-    from oim.core.lighting.light import Lighting
     from oim.gl.scene import SceneRenderer
 
     positions, faces, normals = case

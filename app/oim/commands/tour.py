@@ -16,16 +16,16 @@ from pathlib import Path
 
 import numpy as np
 
-from oim.compose import labelled_row, save_png, to_uint8
-from oim.files import write_text
-from oim.core.metrics import error_heatmap, error_metrics
-from oim.core.lighting.passes import MAP_NAMES, apply_user_choices
 from oim.commands.live_page import LivePage
+from oim.compose import labelled_row, save_png, to_uint8
+from oim.core.lighting.passes import MAP_NAMES, apply_user_choices
 from oim.core.lighting.precision import PRECISIONS
-from oim.tour.steps import Tour, TourStep, equation_values, fill_equation
+from oim.core.metrics import error_heatmap, error_metrics
+from oim.files import write_text
 from oim.session import HEATMAP_OF, PANE_LABELS, ViewerState
 from oim.tour.extras import measured_values, pass_strip, step_extras
 from oim.tour.player import apply_settings
+from oim.tour.steps import Tour, TourStep, equation_values, fill_equation
 
 TILE = 360  # pixels a side of each picture on the page
 
@@ -135,9 +135,8 @@ def _render_step(scenes: _Scenes, state: ViewerState, step: TourStep, keep=None)
     probe_lines, probe_xy = [], None
     if state.probe is not None:
         from oim.core.lighting.probe import probe_lines as describe
-        from oim.gl.probe import probe_frame
-
         from oim.core.lighting.probe import probe_pixel_in
+        from oim.gl.probe import probe_frame
 
         width, height = scene.size
         x, y = probe_xy = probe_pixel_in((0, 0, width, height), state.probe)

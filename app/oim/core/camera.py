@@ -5,9 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from oim.glm import glm
-
 from oim.defaults import CAMERA_PITCH_DEG, CAMERA_YAW_DEG
+from oim.glm import glm
 
 
 @dataclass(frozen=True)

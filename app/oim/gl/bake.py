@@ -2,21 +2,21 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Callable
 
 import moderngl
 import numpy as np
 
 from oim import defaults
-from oim.core.unwrap.atlas import OWN_UV_GUTTER
 from oim.core.cache import entry_path, read_entry, touch, write_entry_soon
-from oim.core.mesh.model import Model
-from oim.core.mesh.transfer import DEFAULT_MAX_DISTANCE
 from oim.core.lighting.maps import map_plane, six_maps, stored_8bit
 from oim.core.lighting.passes import MAP_NAMES
 from oim.core.lighting.precision import TargetFormat
+from oim.core.mesh.model import Model
+from oim.core.mesh.transfer import DEFAULT_MAX_DISTANCE
+from oim.core.unwrap.atlas import OWN_UV_GUTTER
 from oim.gl.programs import load_program
 from oim.gl.resources import RenderTarget
 

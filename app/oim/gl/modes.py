@@ -13,7 +13,6 @@ import enum
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from oim.glm import glm
 import moderngl
 import numpy as np
 
@@ -23,9 +22,10 @@ from oim.core.lighting.precision import PRECISIONS, PrecisionModel, TargetFormat
 from oim.core.lighting.specular import OFF, Specular
 from oim.core.lighting.strategies import DEFAULT_STRATEGY, STRATEGIES
 from oim.gl.bake import IlluminationTextures
-from oim.gl.programs import load_program
 from oim.gl.pass_backend import GlBackend
+from oim.gl.programs import load_program
 from oim.gl.resources import GpuMesh, RenderTarget, matching_target
+from oim.glm import glm
 
 if TYPE_CHECKING:
     from oim.gl.strategy_backend import StrategyResources

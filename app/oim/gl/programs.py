@@ -8,7 +8,7 @@ shared with Python lives only in Python.
 from __future__ import annotations
 
 import re
-from functools import lru_cache
+from functools import cache
 
 import moderngl
 
@@ -17,7 +17,7 @@ from oim.resources import resource_dir
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', re.M)
 
 
-@lru_cache(maxsize=None)
+@cache
 def shader_source(name: str) -> str:
     """The file's text with every `#include "file"` replaced by that file's text (recursively)."""
     text = (resource_dir("shaders") / name).read_text()

@@ -5,8 +5,8 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from oim.core.mesh.model import Model
 from oim.core.lighting.precision import TargetFormat
+from oim.core.mesh.model import Model
 from oim.gl.context import finish_drawing
 
 # (attribute name in the shaders, float components), interleaved in this order.

@@ -9,20 +9,20 @@ from typing import TYPE_CHECKING, Any
 
 import moderngl
 import numpy as np
-from oim.glm import glm
 
 from oim.core.camera import OrbitCamera
 from oim.core.lighting.light import Lighting, light_to_object
-from oim.core.mesh.model import Model
-from oim.core.lighting.passes import MAX_LIGHTS, plan_lights, rgb
-from oim.core.lighting.specular import half_vector, viewer_direction
-from oim.core.lighting.precision import PrecisionModel, TargetFormat
-from oim.core.lighting.strategies import STRATEGIES
-from oim.gl.bake import Filtering, IlluminationTextures, OimMaps
 from oim.core.lighting.maps import partner_map_index
+from oim.core.lighting.passes import MAX_LIGHTS, plan_lights, rgb
+from oim.core.lighting.precision import PrecisionModel, TargetFormat
+from oim.core.lighting.specular import half_vector, viewer_direction
+from oim.core.lighting.strategies import STRATEGIES
+from oim.core.mesh.model import Model
+from oim.gl.bake import Filtering, IlluminationTextures, OimMaps
 from oim.gl.modes import MAPS_DOT, FloatResolve, Frame, MapsDotMode, ModeName, OimMode, PerVertexMode, ReferenceMode
 from oim.gl.programs import load_program
 from oim.gl.resources import GpuMesh, RenderTarget
+from oim.glm import glm
 
 if TYPE_CHECKING:
     from oim.core.lighting.sampling import MapSampler

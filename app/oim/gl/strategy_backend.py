@@ -10,8 +10,8 @@ full-screen by the GL_ACCUM program.
 
 from __future__ import annotations
 
-
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -27,7 +27,14 @@ from oim.gl.pass_backend import GlBackend, GlTarget, PassFrame, PassMode
 from oim.gl.programs import load_program
 from oim.gl.resources import RenderTarget, matching_target
 from oim.gl.strategy_draws import (
-    ACCUMULATION, COLOUR_BUFFER, GL_DRAW_KINDS, StripShows, full_screen_vertex_array, packed_map_words, packed_maps, run_full_screen,
+    ACCUMULATION,
+    COLOUR_BUFFER,
+    GL_DRAW_KINDS,
+    StripShows,
+    full_screen_vertex_array,
+    packed_map_words,
+    packed_maps,
+    run_full_screen,
     strategy_program,
 )
 

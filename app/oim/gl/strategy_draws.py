@@ -12,15 +12,27 @@ only the full-screen triangle of GL_ACCUM and GL_RETURN is drawn here); nothing 
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any, Callable, Protocol, Sequence
+from typing import Any, Protocol
 
 import moderngl
 import numpy as np
 
 from oim.core.lighting.draw_kinds import (
-    ACCUM_ONE, DRAW_KINDS, MAX_TEXTURE_UNITS, Draw, DrawKind, KindBlend, combine_colours, dot3_back_light_colour, dot3_colour,
-    dot3_light_colour, highlight_squarings, highlight_tint, shader_map_colours,
+    ACCUM_ONE,
+    DRAW_KINDS,
+    MAX_TEXTURE_UNITS,
+    Draw,
+    DrawKind,
+    KindBlend,
+    combine_colours,
+    dot3_back_light_colour,
+    dot3_colour,
+    dot3_light_colour,
+    highlight_squarings,
+    highlight_tint,
+    shader_map_colours,
 )
 from oim.core.lighting.maps import partner_map_index
 from oim.core.lighting.passes import Blend, PassStep

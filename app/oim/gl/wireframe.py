@@ -26,7 +26,7 @@ class WireframeOverlay:
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self.program = load_program(ctx, "wireframe.glsl", {"LINE_COLOUR": "vec4(%s)" % ", ".join(f"{c:.6f}" for c in LINE_COLOUR)})
+        self.program = load_program(ctx, "wireframe.glsl", {"LINE_COLOUR": f"vec4({', '.join(f'{c:.6f}' for c in LINE_COLOUR)})"})
         self._vaos: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # per GpuMesh: released with it
         self._targets: dict = {}
 

@@ -16,11 +16,18 @@ import numpy as np
 from oim.compose import labelled_row, to_uint8
 from oim.core.lighting.light import unit_light_direction
 from oim.core.lighting.passes import Blend, apply_user_choices, drawn_passes
-from oim.defaults import FILTERINGS
 from oim.core.metrics import error_heatmap, error_metrics
+from oim.defaults import FILTERINGS
 from oim.tour.figures import (
-    changed_by, changed_pixels_picture, contribution_picture, interior_values, naive_order, opposite_passes, vector_diagram,
-    worked_pixel_lines, zoomed,
+    changed_by,
+    changed_pixels_picture,
+    contribution_picture,
+    interior_values,
+    naive_order,
+    opposite_passes,
+    vector_diagram,
+    worked_pixel_lines,
+    zoomed,
 )
 
 # The lights of the "lights" figure beside the step's own: one on an axis, and the diagonal.
@@ -207,9 +214,9 @@ def _strategies_row(scene, reference_scene, state, values, evidence) -> np.ndarr
     """The four historical ways (HISTORICAL_STRATEGIES) on this step's light, each additive first and
     in the naive order: their draws, errors and heatmaps."""
     from oim.core.lighting.passes import PassOrder
+    from oim.core.lighting.strategies import STRATEGIES
     from oim.gl.modes import ModeName
     from oim.gl.scene import reference_and_mask
-    from oim.core.lighting.strategies import STRATEGIES
     from oim.tour.steps import HISTORICAL_STRATEGIES
 
     tiles, heats = [], []

@@ -9,7 +9,7 @@ frame did not produce. Pictures are uint8 (H, W, 3).
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

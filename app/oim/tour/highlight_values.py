@@ -3,7 +3,8 @@ so the viewer and the exported page print the same."""
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 
 def shininess_setting(value: Any) -> int:

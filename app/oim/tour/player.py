@@ -10,15 +10,15 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Callable
 
 import numpy as np
 
 from oim.core.lighting.light import unit_light_direction
 from oim.core.lighting.passes import PassOrder
-from oim.tour.steps import MAP_VIEWS, Tour, TourStep
 from oim.session import ViewerState
+from oim.tour.steps import MAP_VIEWS, Tour, TourStep
 
 TRANSITION_S = 0.5
 

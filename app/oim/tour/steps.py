@@ -12,9 +12,10 @@ from __future__ import annotations
 import math
 import string
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from oim.core.lighting.passes import PASS_ORDERS
 from oim.defaults import FILTERINGS, MAP_SIZES, PRECISION_NAMES, STRATEGY_NAMES

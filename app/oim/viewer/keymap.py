@@ -8,8 +8,8 @@ every row's key through the real handler. Mouse gestures are not keys: MOUSE_BIN
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 # How a key's moderngl-window name is written for a reader.
 KEY_LABELS = {"ENTER": "Enter", "ESCAPE": "Esc", "SPACE": "Space", "LEFT": "Left", "RIGHT": "Right", "PAGE_UP": "Page Up",

@@ -248,8 +248,8 @@ class PaneRenderer:
 
     def _measure_probe(self, frame, rendered, reference_float) -> None:
         """The probe's numbers for this frame: they follow the light while it moves."""
-        from oim.gl.probe import LiveProbe
         from oim.core.lighting.probe import probe_pixel_in
+        from oim.gl.probe import LiveProbe
 
         if self.state.probe is None:
             self.probe = self.probe_gpu = None

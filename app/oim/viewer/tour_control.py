@@ -44,8 +44,8 @@ class ViewerTour:
 
     def start(self, tour: Tour | None = None) -> None:
         """Start a tour (the bundled one by default) at its first step; a bad file is a message."""
-        from oim.tour.steps import load_tour
         from oim.tour.player import TourPlayer
+        from oim.tour.steps import load_tour
 
         try:
             tour = tour if tour is not None else load_tour()

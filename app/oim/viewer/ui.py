@@ -9,15 +9,15 @@ from pyglm import glm
 
 from oim import defaults
 from oim.core.lighting.passes import PassOrder
+from oim.session import LIGHT_PRESETS, PANE_LABELS, PANE_MODES
+from oim.viewer.captions import pane_caption, pass_count_line
+from oim.viewer.file_browser import draw_file_browser
 from oim.viewer.keymap import documented_rows
 from oim.viewer.menu import draw_menu
-from oim.viewer.pass_strip import BLEND_SIGNS, blend_colour, draw_pass_strip
-from oim.viewer.captions import pass_count_line, pane_caption
 from oim.viewer.panes import MENU_HEIGHT
+from oim.viewer.pass_strip import BLEND_SIGNS, blend_colour, draw_pass_strip
 from oim.viewer.probe_panel import draw_markers, draw_probe
-from oim.session import LIGHT_PRESETS, PANE_LABELS, PANE_MODES
 from oim.viewer.tour_panel import draw_tour
-from oim.viewer.file_browser import draw_file_browser
 from oim.viewer.widgets import value_slider, whole_combo
 
 GIZMO_COLOUR = imgui.IM_COL32(255, 214, 64, 255)

@@ -7,7 +7,7 @@ returns what the framebuffer holds after each pass.
 
 from __future__ import annotations
 
-from typing import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 import numpy as np
 

@@ -26,8 +26,9 @@ viewer's pass strip copies the GL target after each pass.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Protocol, Sequence, TypeVar
+from typing import Any, Protocol, TypeVar
 
 from oim.core.lighting.passes import PassStep, drawn_passes, group_name, light_groups
 from oim.core.lighting.precision import TargetFormat

@@ -4,15 +4,14 @@ the Lighting every mode draws with, as plain data."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
 from oim.core.lighting.passes import RGB, PassOrder
 from oim.core.lighting.specular import OFF, Specular
 from oim.errors import OimError
-
 
 Direction = Sequence[float] | np.ndarray  # three components
 LightSpec = tuple[RGB, RGB]  # (direction in world space, colour)

@@ -10,8 +10,9 @@ Values are in 0-255 units (floats): one 8-bit LSB is 1.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 

@@ -21,8 +21,8 @@ n = 32 has levels 1/255 of N.H apart becoming steps of up to 32/255: it bands.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 

@@ -15,8 +15,8 @@ draw of its own, except in `accum`, whose GL_RETURN does the scaling (its value 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence
 
 from oim.core.lighting.draw_kinds import DRAW_KINDS, MAX_TEXTURE_UNITS, Draw, DrawKind
 from oim.core.lighting.passes import Blend, PassStep, light_groups, rgb

@@ -13,15 +13,15 @@ the lights, sums them and resolves, for every strategy alike.
 
 from __future__ import annotations
 
-from typing import Iterator, Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 
+from oim.core.lighting.draw_kinds import ACCUM_ONE, DRAW_KINDS, Draw
 from oim.core.lighting.emulate import CpuBackend, CpuTarget
 from oim.core.lighting.executor import Recorder, execute
 from oim.core.lighting.passes import PassStep
 from oim.core.lighting.precision import PrecisionModel, quantise_unorm8
-from oim.core.lighting.draw_kinds import ACCUM_ONE, DRAW_KINDS, Draw
 from oim.core.lighting.strategies import Strategy
 
 

@@ -36,8 +36,7 @@ class OrientationRepair:
 
 def repair_orientation(positions: np.ndarray, faces: np.ndarray) -> OrientationRepair:
     """The faces wound consistently (outward on closed surfaces); positions (V, 3), faces (F, 3)."""
-    from oim.core.mesh.graph import connected_components
-    from oim.core.mesh.graph import manifold_edge_pairs
+    from oim.core.mesh.graph import connected_components, manifold_edge_pairs
 
     faces = np.asarray(faces, dtype=np.int64)
     count = len(faces)

@@ -18,9 +18,9 @@ import numpy as np
 from oim import defaults
 from oim.core.cache import entry_path, read_entry, write_entry
 from oim.core.mesh.model import Model
-from oim.core.unwrap.texel_need import map_size_by_texel_need
 from oim.core.unwrap.apart import APART_ALONE, APART_GROUPED, APART_NOT, with_faces_apart
 from oim.core.unwrap.checks import faces_sharing_texels_across_hard_edges, hard_edge_uv_problem, uv_atlas_problem
+from oim.core.unwrap.texel_need import map_size_by_texel_need
 from oim.errors import OimError
 
 ATLAS_FORMAT = 6  # bump when the cached arrays or their meaning change (6: hard-edge faces unwrapped apart in groups)
