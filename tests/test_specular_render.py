@@ -104,20 +104,26 @@ def test_a_point_light_as_vertex_colours_equals_its_cpu_model_and_beats_per_vert
 
     position = tuple(np.array([0.4, 0.6, 1.2]))
     lighting = Lighting((0.3, 0.5, 0.8), (0.0, 0.0, 0.0), MATERIAL, point_lights=((position, (1.0, 1.0, 1.0)),))
-    scene = SceneRenderer(gl_ctx, *coarse_sphere, PRECISIONS[precision], "bilinear", (192, 192))
-    try:
-        frame = scene.frame(OrbitCamera(), lighting)
-        reference, mask = scene.reference_float(frame)
-        gpu, vertex = scene.image(ModeName.OIM, frame), scene.image(ModeName.VERTEX, frame)
-        texels, weights = scene.cpu_sampled_texels(frame), scene.sample_vertex_weights(frame)
-    finally:
-        scene.release()
+    frame, reference, mask, gpu, vertex, texels, weights = _vertex_weighted_frame(gl_ctx, coarse_sphere, precision, lighting)
     assert 6 <= sum(step.vertex_weight is not None for step in frame.plan if step.drawn) <= 12
     cpu = emulate_oim(frame.plan, texels, PRECISIONS[precision], vertex_weights=weights)
     difference = np.abs(gpu - cpu)[mask] * 255
     assert difference.max() <= 1.0 + 1e-3 and (difference < 0.5).all(axis=-1).mean() >= 0.999
     oim, gouraud = error_metrics(gpu, reference, mask), error_metrics(vertex, reference, mask)
     assert oim.rmse_lsb <= 0.5 * gouraud.rmse_lsb, (oim, gouraud)
+
+
+def _vertex_weighted_frame(gl_ctx, coarse_sphere, precision, lighting):
+    """One frame at 192 x 192: its plan, the reference and its mask, the OIM and per-vertex images, and
+    what the CPU model reads (the texels and the interpolated vertex weights, read back)."""
+    scene = SceneRenderer(gl_ctx, *coarse_sphere, PRECISIONS[precision], "bilinear", (192, 192))
+    try:
+        frame = scene.frame(OrbitCamera(), lighting)
+        reference, mask = scene.reference_float(frame)
+        gpu, vertex = scene.image(ModeName.OIM, frame), scene.image(ModeName.VERTEX, frame)
+        return frame, reference, mask, gpu, vertex, scene.cpu_sampled_texels(frame), scene.sample_vertex_weights(frame)
+    finally:
+        scene.release()
 
 
 def test_point_lights_refuse_what_they_cannot_draw():
@@ -140,14 +146,7 @@ def test_a_local_viewer_draws_h_per_vertex_and_equals_its_cpu_model(gl_ctx, coar
     images = {}
     for local in (True, False):
         lighting = Lighting((0.3, 0.5, 0.8), material=MATERIAL, specular=HIGHLIGHT, local_viewer=local)
-        scene = SceneRenderer(gl_ctx, *coarse_sphere, PRECISIONS[precision], "bilinear", (192, 192))
-        try:
-            frame = scene.frame(OrbitCamera(), lighting)
-            reference, mask = scene.reference_float(frame)
-            gpu, vertex = scene.image(ModeName.OIM, frame), scene.image(ModeName.VERTEX, frame)
-            texels, weights = scene.cpu_sampled_texels(frame), scene.sample_vertex_weights(frame)
-        finally:
-            scene.release()
+        frame, reference, mask, gpu, vertex, texels, weights = _vertex_weighted_frame(gl_ctx, coarse_sphere, precision, lighting)
         images[local] = gpu
         if not local:
             continue
