@@ -28,7 +28,7 @@ rm -rf "$stage/oim" "$stage/tests"
 mkdir -p "$stage"
 cp -a app/oim "$stage/oim"
 cp -a tests "$stage/tests"
-cp -a pyproject.toml "$stage/"
+cp -a pyproject.toml README.md "$stage/"  # README.md: tests/test_project.py checks the key map against its table
 find "$stage/oim" "$stage/tests" -name __pycache__ -prune -exec rm -rf {} +
 cd "$stage"
 # llvmpipe on one thread: mutmut's time limit counts CPU seconds, and a rasteriser thread per core

@@ -21,8 +21,8 @@ VERDICTS = {1: "killed", 0: "survived", 33: "no tests", 34: "skipped", 36: "time
 
 
 def metas(mutants: Path, files: list[str] | None = None) -> list[Path]:
-    """The .meta files of the mutated files under mutants/oim/core (every one, or those named)."""
-    found = sorted(mutants.glob("oim/core/**/*.py.meta"))
+    """The .meta files of the mutated files under mutants/oim (every one, or those named)."""
+    found = sorted(mutants.glob("oim/**/*.py.meta"))
     return [meta for meta in found if not files or meta.name[:-5] in files]
 
 
