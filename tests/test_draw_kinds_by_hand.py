@@ -89,3 +89,30 @@ def test_a_draw_alone_in_the_strip_and_the_probes_colour():
     assert DRAW_KINDS[DrawKind.RETURN].probe_colour(Draw(DrawKind.RETURN, (), value=2.5), EIGHT) == (2.5, 2.5, 2.5)
     assert DRAW_KINDS[DrawKind.ACCUMULATE].probe_colour(Draw(DrawKind.ACCUMULATE, (add,), colour=(1.0, 0.5, 0.0)), EIGHT) == (1.0, 0.5, 0.0)
     assert ACCUM_ONE == 32767
+
+
+def test_return_of_exactly_full_scale_is_no_clamp():
+    target = returned(EIGHT, [32767, 0, 0])  # 32767 / 32767 = 1: stored as 255, nothing clamped
+    assert (target.clamped, target.values.tolist()) == ("", [[255, 0, 0]])
+
+
+def test_a_fragment_draw_clears_the_clamp_report_and_keeps_the_targets_storage():
+    backend = StrategyCpuBackend(np.array([[0.5], [0], [0], [0], [0], [0]]), SINGLE)
+    target = backend.target(SINGLE.target)
+    target.clamped = "at 0"  # left by a RETURN before
+    DRAW_KINDS[DrawKind.SHADER].cpu_draw(backend, Draw(DrawKind.SHADER, (step(Blend.ADD, 0, (0.5, 0.25, 0.0)),)), target)
+    assert target.clamped == "" and target.values.dtype == np.float32
+    assert target.values.tolist() == [[0.25, 0.125, 0.0]]  # 0.5 x (0.5, 0.25, 0)
+    with pytest.raises(ValueError, match="^a return draw has no fragment model$"):
+        DRAW_KINDS[DrawKind.SHADER].cpu_draw(backend, Draw(DrawKind.RETURN, ()), target)
+    with pytest.raises(ValueError, match=r"^the dot3 strategy needs the RGB normal map's texels \(normal_texels\)$"):
+        DRAW_KINDS[DrawKind.DOT3].fragment(Draw(DrawKind.DOT3, ()), backend.texels, SINGLE, None, None)
+
+
+def test_an_8bit_combine_stage_is_clamped_at_full_scale():
+    # Nx+ = 204/255 twice, white: 204, then 204 + 204 = 408 -> 255 (each stage stored in 8 bits)
+    maps = np.array([[204 / 255], [0], [0], [0], [0], [0]])
+    draw = Draw(DrawKind.COMBINE, (step(Blend.ADD, 0), step(Blend.ADD, 0)))
+    assert DRAW_KINDS[DrawKind.COMBINE].fragment(draw, maps, EIGHT, None, None).tolist() == [[255.0, 255.0, 255.0]]
+    single = DRAW_KINDS[DrawKind.COMBINE].fragment(draw, maps, SINGLE, None, None)
+    assert single.tolist() == [[pytest.approx(408 / 255, abs=1e-6)] * 3]  # a float stage keeps the sum
