@@ -132,3 +132,26 @@ def test_each_index_of_the_quad_pattern_decides():
         check = FitCheck()
         check._scan_command(vertices, np.array(broken, np.uint32), CLIP)
         assert check.misfits == [], broken
+
+
+def test_scrolling_allows_a_cut_on_every_side_of_its_axes():
+    check = FitCheck()
+    check.scrolls(CLIP, "xy")
+    assert misfits((-5, 10, 3, 24), (95, 10, 103, 24), (10, -4, 18, 10), (10, 45, 18, 59), check=check) == []
+    check = FitCheck()
+    check.scrolls(CLIP, "y")
+    assert [m[0] for m in misfits((-5, -4, 3, 24), check=check)] == ["cut left"]
+    check = FitCheck()
+    check.scrolls(CLIP, "x")
+    assert [m[0] for m in misfits((-5, -4, 3, 24), check=check)] == ["cut top"]
+
+
+def test_each_quad_is_a_glyph_by_its_own_uvs_beside_a_glyph():
+    glyph_vertices, glyph_indices = quads((10, 10, 18, 24))  # inside
+    for uv in (((0.1, 0.2), (0.1, 0.4)), ((0.1, 0.2), (0.3, 0.2))):  # one u, one v: not glyphs, though they cross
+        line_vertices, line_indices = quads((95, 10, 130, 24), uv=uv)
+        vertices = np.concatenate([glyph_vertices, line_vertices])
+        indices = np.concatenate([glyph_indices, line_indices + len(glyph_vertices)])
+        check = FitCheck()
+        check._scan_command(vertices, indices, CLIP)
+        assert check.misfits == [], uv
