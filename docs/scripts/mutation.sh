@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Mutation testing of the GL-free core that decides and checks the OIM arithmetic:
 # app/oim/core/lighting/passes.py, emulate.py, precision.py, executor.py, sampling.py, maps.py, probe.py
-# and app/oim/core/metrics.py (configuration: [tool.mutmut] in pyproject.toml). mutmut mutates those files
+# app/oim/core/lighting/draw_kinds.py, app/oim/core/metrics.py and the viewer's GL-free fit.py, parts.py, keymap.py,
+# tour_values.py (configuration: [tool.mutmut] in pyproject.toml). mutmut mutates those files
 # one change at a time and runs only the tests that reach the changed function, chosen from the
 # fast pure tests. Survivors and why they are left: docs/mutation.md. Two tiers: mutmut runs every
 # mutant against the fast pure tests, then docs/scripts/mutation_gl_tier.py runs the survivors
